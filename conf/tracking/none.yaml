@@ -1,0 +1,2 @@
+# Record nothing.
+enabled: false

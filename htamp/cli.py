@@ -1,0 +1,100 @@
+"""The ``htamp`` command: Hydra composes the config, the pipeline runs the stages."""
+
+from __future__ import annotations
+
+import os
+import sys
+from pathlib import Path
+
+import hydra
+from hydra.core.override_parser.overrides_parser import OverridesParser
+from omegaconf import DictConfig
+
+from htamp.config.scenario import ScenarioError
+from htamp.config.scenario_file import load_scenario_file, resolve_scenario
+from htamp.config.scenario_source import register
+from htamp.config.store import register_configs
+from htamp.pipeline.context import UserError
+
+CONF_DIR = Path(__file__).resolve().parents[1] / "conf"
+
+register()
+register_configs()
+
+
+def _scenario_values(args: list[str]) -> list[str]:
+    """The ``scenario=`` choices among command-line overrides (sweeps included)."""
+    parser = OverridesParser.create()
+    values: list[str] = []
+    for arg in args:
+        if arg.startswith("-") or not arg.startswith("scenario="):
+            continue
+        try:
+            override = parser.parse_overrides([arg])[0]
+        except Exception:  # noqa: BLE001 - Hydra reports its own syntax errors
+            continue
+        if override.is_sweep_override():
+            values.extend(override.sweep_string_iterator())
+        else:
+            values.append(str(override.value()))
+    return values
+
+
+def _expand_home(arg: str) -> str:
+    """``scenario=~/x.yaml`` -> an absolute path (Hydra's grammar has no ``~``)."""
+    if not arg.startswith("scenario="):
+        return arg
+    parts = arg[len("scenario="):].split(",")
+    return "scenario=" + ",".join(os.path.expanduser(p) if p.startswith("~") else p for p in parts)
+
+
+def _fail(message: str) -> None:
+    print(f"htamp: error: {message}", file=sys.stderr)
+    sys.exit(2)
+
+
+def _explain(err: ScenarioError, cfg: DictConfig) -> str:
+    """Point at the command-line override that introduced the bad value, if one did."""
+    from hydra.core.hydra_config import HydraConfig
+
+    if not HydraConfig.initialized():
+        return str(err)
+    key = f"scenario.{err.key}"
+    for ov in HydraConfig.get().overrides.task:
+        name = ov.split("=", 1)[0].lstrip("+~")
+        if name.startswith("scenario.") and (
+            key == name or key.startswith(name + ".") or name.startswith(key + ".")
+        ):
+            return f"{err} (from the command-line override '{ov}')"
+    return str(err)
+
+
+@hydra.main(version_base="1.3", config_path=str(CONF_DIR), config_name="config")
+def app(cfg: DictConfig) -> None:
+    """Hydra task function: one invocation of the pipeline."""
+    from htamp.pipeline.runner import run_invocation
+    from htamp.tracking.sweep import fail_sweep
+
+    try:
+        run_invocation(cfg)
+    except ScenarioError as err:
+        fail_sweep(cfg)
+        _fail(_explain(err, cfg))
+    except UserError as err:
+        fail_sweep(cfg)
+        _fail(str(err))
+
+
+def main() -> None:
+    """Console entry point: check scenario files first, then hand over to Hydra."""
+    sys.argv[1:] = [_expand_home(a) for a in sys.argv[1:]]
+    try:
+        for value in _scenario_values(sys.argv[1:]):
+            load_scenario_file(resolve_scenario(value))
+    except ScenarioError as err:
+        _fail(str(err))
+    app()
+
+
+if __name__ == "__main__":
+    main()

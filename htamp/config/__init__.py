@@ -1,0 +1,1 @@
+"""Typed configuration: the schema of every config group and the scenario format."""

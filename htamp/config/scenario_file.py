@@ -1,0 +1,157 @@
+"""Reading a scenario file: safe YAML, precise errors, world keys vs. group overrides.
+
+A scenario file holds the world (``name``, ``workspace``, ``tables``, ``objects``,
+``goals``, ``robots``) and may override values of other config groups under their
+group name (``curriculum``, ``motion``, ``uncertainty``, ...). The world keys become
+``scenario.*`` in the composed config; override sections are merged into their groups.
+"""
+
+from __future__ import annotations
+
+import os
+from collections.abc import Mapping
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import yaml
+from omegaconf import OmegaConf
+from omegaconf.errors import OmegaConfBaseException
+
+from htamp.config.scenario import OVERRIDE_KEYS, Scenario, ScenarioError, find_target, parse_scenario
+
+#: Shipped scenarios live here, selectable by name.
+SCENARIO_DIR = Path(__file__).resolve().parents[2] / "scenarios"
+#: Key set by htamp in ``scenario.*``: the file the scenario was read from.
+SOURCE_KEY = "source"
+
+
+class _StrictLoader(yaml.SafeLoader):
+    """A safe YAML loader that refuses duplicate keys instead of keeping the last one."""
+
+
+def _mapping_no_duplicates(loader: _StrictLoader, node: yaml.MappingNode, deep: bool = False) -> dict:
+    seen = set()
+    for key_node, _ in node.value:
+        key = loader.construct_object(key_node, deep=deep)
+        if key in seen:
+            mark = key_node.start_mark
+            raise yaml.constructor.ConstructorError(
+                None, None, f"duplicate key {key!r} (line {mark.line + 1})", mark
+            )
+        seen.add(key)
+    return loader.construct_mapping(node, deep=deep)
+
+
+_StrictLoader.add_constructor(yaml.resolver.BaseResolver.DEFAULT_MAPPING_TAG, _mapping_no_duplicates)
+
+
+@dataclass(frozen=True)
+class ScenarioFile:
+    """A scenario file, read and validated."""
+
+    path: Path
+    """Absolute path of the file."""
+    world: dict[str, Any]
+    """The world keys, as written (plus ``source``)."""
+    overrides: dict[str, Any]
+    """Sections overriding other config groups, keyed by group name."""
+    scenario: Scenario
+    """The validated world."""
+
+
+def display_path(path: Path | str) -> str:
+    """``path`` relative to the working directory when under it, for short messages."""
+    path = Path(path)
+    try:
+        return str(path.resolve().relative_to(Path.cwd().resolve()))
+    except ValueError:
+        return str(path)
+
+
+def resolve_scenario(name: str) -> Path:
+    """Map a ``scenario=`` value to a file: a shipped name, or a path to a YAML file.
+
+    Raises:
+        ScenarioError: when no such scenario exists.
+    """
+    expanded = os.path.expanduser(name)
+    if expanded.endswith((".yaml", ".yml")) or os.sep in expanded or "/" in expanded:
+        path = Path(expanded)
+        if not path.is_absolute():
+            path = Path.cwd() / path
+        if not path.is_file():
+            raise ScenarioError(name, "", "scenario file not found")
+        return path.resolve()
+    path = SCENARIO_DIR / f"{name}.yaml"
+    if not path.is_file():
+        shipped = ", ".join(shipped_scenarios()) or "none"
+        raise ScenarioError(
+            f"scenario={name}", "", f"no shipped scenario of that name (shipped: {shipped}; or give a path to a .yaml file)"
+        )
+    return path
+
+
+def shipped_scenarios() -> list[str]:
+    """Names of the scenarios under ``scenarios/``."""
+    return sorted(p.stem for p in SCENARIO_DIR.glob("*.yaml")) if SCENARIO_DIR.is_dir() else []
+
+
+def read_yaml(path: Path) -> Any:
+    """Parse ``path`` with the strict safe loader; errors become one-line ScenarioErrors."""
+    shown = display_path(path)
+    try:
+        text = path.read_text(encoding="utf-8")
+    except OSError as err:
+        raise ScenarioError(shown, "", f"cannot read file ({err.strerror})") from err
+    try:
+        return yaml.load(text, Loader=_StrictLoader)  # noqa: S506 - _StrictLoader is a SafeLoader
+    except yaml.YAMLError as err:
+        mark = getattr(err, "problem_mark", None)
+        where = f"line {mark.line + 1}, column {mark.column + 1}" if mark else "YAML"
+        problem = " ".join(str(getattr(err, "problem", None) or err).split())
+        raise ScenarioError(shown, where, f"invalid YAML: {problem}") from err
+
+
+def validate_overrides(overrides: Mapping[str, Any], source: str) -> None:
+    """Check each group-override section against that group's schema."""
+    from htamp.config.store import group_schema
+
+    for group, section in overrides.items():
+        if not isinstance(section, Mapping):
+            raise ScenarioError(source, group, f"expected a mapping of {group} settings")
+        base = OmegaConf.structured(group_schema(group, section))
+        OmegaConf.set_struct(base, True)
+        try:
+            OmegaConf.merge(base, section)
+        except OmegaConfBaseException as err:
+            key = f"{group}.{err.full_key}" if getattr(err, "full_key", None) else group
+            problem = str(err).splitlines()[0]
+            raise ScenarioError(source, key, problem) from err
+
+
+def load_scenario_file(path: Path) -> ScenarioFile:
+    """Read, split and validate the scenario at ``path``.
+
+    Raises:
+        ScenarioError: naming the file and the offending key.
+    """
+    shown = display_path(path)
+    data = read_yaml(path)
+    if data is None:
+        raise ScenarioError(shown, "", "the file is empty")
+    if isinstance(data, Mapping) and SOURCE_KEY in data:
+        raise ScenarioError(shown, SOURCE_KEY, "reserved key: htamp sets it to the scenario's file")
+    scenario = parse_scenario(data, shown)
+    world = {k: v for k, v in data.items() if k not in OVERRIDE_KEYS}
+    world[SOURCE_KEY] = str(path)
+    overrides = {k: v for k, v in data.items() if k in OVERRIDE_KEYS}
+    validate_overrides(overrides, shown)
+    return ScenarioFile(path=path, world=world, overrides=overrides, scenario=scenario)
+
+
+def scenario_from_config(node: Any) -> Scenario:
+    """Validate the composed ``scenario`` node (after command-line overrides)."""
+    data = OmegaConf.to_container(node, resolve=True) if OmegaConf.is_config(node) else dict(node)
+    source = data.pop(SOURCE_KEY, None)
+    return parse_scenario(data, display_path(source) if source else "<config>")

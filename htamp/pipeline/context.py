@@ -1,0 +1,35 @@
+"""What a stage receives: the config, the validated scenario, a recorder, a directory."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+from omegaconf import DictConfig
+
+from htamp.config.scenario import Scenario
+
+
+class UserError(Exception):
+    """A problem the user can fix; reported as one line, without a traceback."""
+
+
+@dataclass
+class StageContext:
+    """Inputs and outputs of one stage."""
+
+    name: str
+    """Stage name (``motion``, ``task``, ``mission``)."""
+    cfg: DictConfig
+    """The composed config of the invocation."""
+    scenario: Scenario
+    """The validated scenario."""
+    out_dir: Path
+    """A fresh directory for the stage's files; its contents become artifacts."""
+    recorder: Any
+    """Records metrics, params and artifacts into the stage's run (see htamp.tracking)."""
+    results: dict[str, Any] = field(default_factory=dict)
+    """Outputs of earlier stages, keyed by stage name; a stage adds its own."""
+    seed: int = 0
+    """Seed of the invocation."""

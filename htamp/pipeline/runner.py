@@ -1,0 +1,99 @@
+"""Run one invocation: validate, record the invocation run, run each stage in a child run."""
+
+from __future__ import annotations
+
+import random
+from pathlib import Path
+
+import numpy as np
+from hydra.core.hydra_config import HydraConfig
+from hydra.types import RunMode
+from omegaconf import DictConfig, OmegaConf
+
+from htamp.config.scenario import Scenario
+from htamp.config.scenario_file import scenario_from_config
+from htamp.pipeline.context import StageContext
+from htamp.pipeline.plan import describe_plan
+from htamp.pipeline.stages import STAGES, check_stages
+from htamp.tracking import NullRecorder, open_tracking
+from htamp.tracking.provenance import git_tags
+from htamp.tracking.sweep import read_sweep_run_id
+
+
+def seed_everything(seed: int) -> None:
+    """Seed Python, NumPy and torch."""
+    random.seed(seed)
+    np.random.seed(seed % 2**32)
+    import torch
+
+    torch.manual_seed(seed)
+
+
+def _run_name(scenario: Scenario, hc: HydraConfig | None) -> str:
+    overrides = hc.job.override_dirname if hc is not None else ""
+    return f"{scenario.name} {overrides}".strip() if overrides else scenario.name
+
+
+def run_invocation(cfg: DictConfig) -> dict:
+    """Validate ``cfg``, then run its stages, recording into MLflow.
+
+    Returns the stages' results keyed by stage name. Raises ScenarioError or UserError
+    for bad input before any run is created; a failing stage marks its run, the
+    invocation run and any sweep run FAILED and re-raises.
+    """
+    scenario = scenario_from_config(cfg.scenario)
+    stages = [str(getattr(s, "value", s)) for s in cfg.stages]
+    check_stages(stages)
+    hc = HydraConfig.get() if HydraConfig.initialized() else None
+    out_dir = Path(hc.runtime.output_dir) if hc else Path.cwd() / "outputs" / "runs" / "adhoc"
+    if cfg.dry_run:
+        print(describe_plan(cfg, scenario, stages, out_dir))
+        return {}
+
+    seed_everything(cfg.seed)
+    resolved = OmegaConf.to_container(cfg, resolve=True, enum_to_str=True)
+    tr = cfg.tracking
+    tracking = open_tracking(tr.enabled, tr.uri, tr.artifact_root, tr.metric_flush_every)
+    sweep_id = None
+    if hc is not None and hc.mode == RunMode.MULTIRUN:
+        sweep_id = read_sweep_run_id(hc.sweep.dir)
+    tags = {"htamp.scenario": scenario.name, "htamp.seed": cfg.seed,
+            "htamp.overrides": " ".join(hc.overrides.task) if hc else "",
+            "htamp.output_dir": str(out_dir), **git_tags()}
+
+    def start(name: str, stage: str, parent: str | None):
+        if tracking is None:
+            return NullRecorder()
+        rec = tracking.start_run(scenario.name, name, {**tags, "htamp.stage": stage}, parent)
+        rec.log_params(resolved)
+        return rec
+
+    parent = start(_run_name(scenario, hc), "pipeline", sweep_id)
+    parent.log_artifacts(out_dir / ".hydra", ".hydra")
+    results: dict = {}
+    status = "FAILED"
+    try:
+        for name in stages:
+            child = start(name, name, parent.run_id)
+            child_status = "FAILED"
+            stage_dir = out_dir / name
+            stage_dir.mkdir(parents=True, exist_ok=True)
+            ctx = StageContext(name, cfg, scenario, stage_dir, child, results, cfg.seed)
+            try:
+                STAGES[name](ctx)
+                child.log_artifacts(stage_dir)
+                child_status = "FINISHED"
+            except KeyboardInterrupt:
+                child_status = "KILLED"
+                raise
+            finally:
+                child.end(child_status)
+        status = "FINISHED"
+    except KeyboardInterrupt:
+        status = "KILLED"
+        raise
+    finally:
+        parent.end(status)
+        if tracking is not None and sweep_id and status != "FINISHED":
+            tracking.client.set_terminated(sweep_id, "FAILED")
+    return results

@@ -1,0 +1,9 @@
+"""MLflow tracking: the run layout, params, metrics in batches, artifacts, sweep runs.
+
+The only package of htamp that imports mlflow.
+"""
+
+from htamp.tracking.recorder import NullRecorder, Recorder
+from htamp.tracking.runs import Tracking, open_tracking
+
+__all__ = ["NullRecorder", "Recorder", "Tracking", "open_tracking"]

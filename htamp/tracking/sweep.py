@@ -1,0 +1,84 @@
+"""A Hydra callback that puts one MLflow sweep run above the jobs of a multirun.
+
+The run is created once in the launching process before any job starts (which also
+creates the store, so parallel jobs do not race on a schema migration), and its id is
+written into the sweep directory, where every job, in whatever process or host,
+finds it. Jobs mark it FAILED when they fail; the end of the multirun finishes it.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any
+
+from hydra.core.override_parser.overrides_parser import OverridesParser
+from hydra.experimental.callback import Callback
+from omegaconf import DictConfig
+
+from htamp.tracking.provenance import git_tags
+from htamp.tracking.runs import open_tracking
+
+SWEEP_ID_FILE = "mlflow_sweep_run_id"
+#: Experiment for sweeps whose jobs span several scenarios.
+MIXED_EXPERIMENT = "htamp-sweeps"
+
+
+def sweep_experiment(config: DictConfig) -> str:
+    """The sweep run's experiment: the scenario's, unless the sweep varies the scenario."""
+    overrides = OverridesParser.create().parse_overrides(list(config.hydra.overrides.task))
+    if any(o.key_or_group == "scenario" and o.is_sweep_override() for o in overrides):
+        return MIXED_EXPERIMENT
+    return str(config.scenario.name)
+
+
+def read_sweep_run_id(sweep_dir: str | Path) -> str | None:
+    """The sweep run id a multirun's callback left in ``sweep_dir``, if any."""
+    path = Path(sweep_dir) / SWEEP_ID_FILE
+    return path.read_text().strip() if path.is_file() else None
+
+
+class SweepRunCallback(Callback):
+    """Creates and ends the sweep run of a multirun."""
+
+    def __init__(self) -> None:
+        self.run = None
+        self.tracking = None
+
+    def on_multirun_start(self, config: DictConfig, **kwargs: Any) -> None:
+        if not config.tracking.enabled or config.get("dry_run"):
+            return
+        self.tracking = open_tracking(True, config.tracking.uri, config.tracking.artifact_root)
+        sweep_dir = Path(config.hydra.sweep.dir)
+        overrides = list(config.hydra.overrides.task)
+        self.run = self.tracking.start_run(
+            sweep_experiment(config), f"sweep {sweep_dir.name}",
+            tags={"htamp.stage": "sweep", "htamp.scenario": config.scenario.name,
+                  "htamp.sweep": " ".join(overrides), **git_tags()},
+        )
+        self.run.log_params({"sweep.overrides": " ".join(overrides), "sweep.dir": str(sweep_dir)})
+        sweep_dir.mkdir(parents=True, exist_ok=True)
+        (sweep_dir / SWEEP_ID_FILE).write_text(self.run.run_id)
+
+    def on_multirun_end(self, config: DictConfig, **kwargs: Any) -> None:
+        if self.run is None:
+            return
+        sweep_dir = Path(config.hydra.sweep.dir)
+        multirun_yaml = sweep_dir / "multirun.yaml"
+        if multirun_yaml.is_file():
+            self.run.log_artifact(multirun_yaml, ".hydra")
+        status = self.tracking.status(self.run.run_id)
+        self.run.end("FINISHED" if status == "RUNNING" else status)
+
+
+def fail_sweep(config: DictConfig) -> None:
+    """Mark the current multirun's sweep run FAILED (a job hit an error)."""
+    from hydra.core.hydra_config import HydraConfig
+    from hydra.types import RunMode
+
+    if not HydraConfig.initialized() or not config.tracking.enabled:
+        return
+    hc = HydraConfig.get()
+    run_id = read_sweep_run_id(hc.sweep.dir) if hc.mode == RunMode.MULTIRUN else None
+    if run_id:
+        tracking = open_tracking(True, config.tracking.uri, config.tracking.artifact_root)
+        tracking.client.set_terminated(run_id, "FAILED")
