@@ -8,10 +8,10 @@ from pathlib import Path
 
 import hydra
 from hydra.core.override_parser.overrides_parser import OverridesParser
-from omegaconf import DictConfig
+from omegaconf import DictConfig, OmegaConf
 
 from htamp.config.scenario import ScenarioError
-from htamp.config.scenario_file import load_scenario_file, resolve_scenario
+from htamp.config.scenario_file import load_scenario_file, resolve_scenario, shipped_scenarios
 from htamp.config.scenario_source import register
 from htamp.config.store import register_configs
 from htamp.pipeline.context import UserError
@@ -20,6 +20,8 @@ CONF_DIR = Path(__file__).resolve().parents[1] / "conf"
 
 register()
 register_configs()
+# `htamp --help` lists the shipped scenarios through this resolver (conf/hydra/help/htamp.yaml).
+OmegaConf.register_new_resolver("htamp_scenarios", lambda: ", ".join(shipped_scenarios()), replace=True)
 
 
 def _scenario_values(args: list[str]) -> list[str]:

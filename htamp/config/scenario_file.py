@@ -18,7 +18,12 @@ import yaml
 from omegaconf import OmegaConf
 from omegaconf.errors import OmegaConfBaseException
 
-from htamp.config.scenario import OVERRIDE_KEYS, Scenario, ScenarioError, find_target, parse_scenario
+from htamp.config.scenario import (
+    OVERRIDE_KEYS,
+    Scenario,
+    ScenarioError,
+    parse_scenario,
+)
 
 #: Shipped scenarios live here, selectable by name.
 SCENARIO_DIR = Path(__file__).resolve().parents[2] / "scenarios"

@@ -27,6 +27,7 @@ template: |
   Compose your configuration from those groups (group=option)
 
   $APP_CONFIG_GROUPS
+  scenario: ${htamp_scenarios:} (or the path of any scenario .yaml file)
 
   == Config ==
   Override anything in the config (foo.bar=value)

@@ -1,0 +1,4 @@
+# expect-key: 
+# expect-message: empty
+# nothing here
+

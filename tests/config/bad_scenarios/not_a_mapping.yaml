@@ -1,0 +1,5 @@
+# expect-key: 
+# expect-message: must be a mapping
+- just
+- a list
+

@@ -1,0 +1,84 @@
+"""Real Hydra composition of the shipped config, shipped scenarios and users' own files."""
+
+from __future__ import annotations
+
+import shutil
+from pathlib import Path
+
+import pytest
+from omegaconf import OmegaConf
+
+from htamp.config.scenario_file import SCENARIO_DIR, scenario_from_config
+
+
+@pytest.mark.parametrize("name", ["paper_setting_a", "paper_setting_b"])
+def test_paper_settings_compose(compose_cfg, name: str) -> None:
+    cfg = compose_cfg(f"scenario={name}")
+    scenario = scenario_from_config(cfg.scenario)
+    assert scenario.name == name
+    assert [t.name for t in scenario.tables] == ["table_1", "table_2"]
+    assert cfg.scenario.source.endswith(f"scenarios/{name}.yaml")
+    assert list(cfg.stages) == ["motion", "task", "mission"]
+
+
+def test_scenario_from_another_directory(compose_cfg, tmp_path: Path, monkeypatch) -> None:
+    other = tmp_path / "warehouses"
+    other.mkdir()
+    text = (SCENARIO_DIR / "paper_setting_b.yaml").read_text().replace("name: paper_setting_b", "name: dock3")
+    (other / "dock3.yaml").write_text(text)
+    absolute = compose_cfg(f"scenario={other / 'dock3.yaml'}")
+    assert absolute.scenario.name == "dock3"
+    monkeypatch.chdir(tmp_path)
+    relative = compose_cfg("scenario=warehouses/dock3.yaml", "scenario.goals.red=table_1")
+    assert relative.scenario.name == "dock3"
+    assert relative.scenario.goals.red == "table_1"
+    assert scenario_from_config(relative.scenario).goals["red"] == "table_1"
+
+
+def test_scenario_overrides_other_groups(compose_cfg, tmp_path: Path) -> None:
+    text = (SCENARIO_DIR / "paper_setting_a.yaml").read_text()
+    text += (
+        "curriculum:\n  stages:\n    - {name: hover, env: htamp/QuadHover-v0, promotion_threshold: 0.9, max_episodes: 50}\n"
+        "motion:\n  actor_hidden: [32, 32]\n"
+        "uncertainty:\n  p_pick: 0.8\n"
+    )
+    path = tmp_path / "small.yaml"
+    path.write_text(text)
+    cfg = compose_cfg(f"scenario={path}", "uncertainty=fixed")
+    assert len(cfg.curriculum.stages) == 1 and cfg.curriculum.stages[0].max_episodes == 50
+    assert list(cfg.motion.actor_hidden) == [32, 32]
+    assert cfg.uncertainty.kind == "fixed" and cfg.uncertainty.p_pick == 0.8
+    assert "curriculum" not in cfg.scenario
+    # the command line still wins over the scenario
+    cfg = compose_cfg(f"scenario={path}", "motion.actor_hidden=[8]")
+    assert list(cfg.motion.actor_hidden) == [8]
+
+
+def test_schema_types_group_values(compose_cfg) -> None:
+    with pytest.raises(Exception, match="num_envs"):
+        compose_cfg("motion.num_envs=lots")
+    with pytest.raises(Exception, match="stages"):
+        compose_cfg("stages=[motion,dance]")
+
+
+def test_cfg_job_shows_scenario_keys(htamp, tmp_path: Path) -> None:
+    shutil.copy(SCENARIO_DIR / "paper_setting_b.yaml", tmp_path / "mine.yaml")
+    proc = htamp("scenario=mine.yaml", "scenario.tables.0.slots=7", "--cfg", "job")
+    assert proc.returncode == 0, proc.stderr
+    cfg = OmegaConf.create(proc.stdout)
+    assert cfg.scenario.name == "paper_setting_b"
+    assert cfg.scenario.tables[0].slots == 7
+    assert cfg.scenario.objects[0].slot == 3
+
+
+def test_help_lists_groups_and_scenarios(htamp) -> None:
+    proc = htamp("--help")
+    assert proc.returncode == 0
+    for word in ("scenario: paper_setting_a, paper_setting_b", "uncertainty: fixed, measured, none", "mlflow ui"):
+        assert word in proc.stdout
+
+
+def test_shell_completion_offers_scenarios(htamp) -> None:
+    proc = htamp("-sc", "query=bash", env={"COMP_LINE": "htamp scenario=paper"})
+    assert proc.returncode == 0, proc.stderr
+    assert "scenario=paper_setting_a" in proc.stdout and "scenario=paper_setting_b" in proc.stdout

@@ -1,0 +1,69 @@
+"""The MLflow run layout a real ``htamp`` invocation leaves in a real SQLite store."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from mlflow.tracking import MlflowClient
+
+
+def test_multirun_over_two_scenarios(htamp, tmp_path: Path, mlflow_runs) -> None:
+    proc = htamp("-m", "scenario=paper_setting_a,paper_setting_b", "stages=[]", "seed=7")
+    assert proc.returncode == 0, proc.stderr
+    db = tmp_path / "outputs" / "mlflow.db"
+    runs = mlflow_runs(db)
+    sweeps = [r for r in runs if r.data.tags.get("htamp.stage") == "sweep"]
+    jobs = [r for r in runs if r.data.tags.get("htamp.stage") == "pipeline"]
+    assert len(sweeps) == 1 and len(jobs) == 2
+    sweep = sweeps[0]
+    assert sweep.info.status == "FINISHED"
+    assert "scenario=paper_setting_a,paper_setting_b" in sweep.data.params["sweep.overrides"]
+    client = MlflowClient(f"sqlite:///{db}")
+    experiments = {r.data.tags["htamp.scenario"]: client.get_experiment(r.info.experiment_id).name for r in jobs}
+    assert experiments == {"paper_setting_a": "paper_setting_a", "paper_setting_b": "paper_setting_b"}
+    for job in jobs:
+        assert job.info.status == "FINISHED"
+        assert job.data.tags["mlflow.parentRunId"] == sweep.info.run_id
+        assert job.data.tags["git.commit"] and job.data.tags["git.commit"] != ""
+        assert job.data.params["seed"] == "7"
+        assert job.data.params["scenario.tables.0.name"] == "table_1"
+        assert job.data.params["motion.actor_hidden"] == "[64, 64]"
+        assert job.data.params["scenario.name"] == job.data.tags["htamp.scenario"]
+        artifacts = {a.path for a in client.list_artifacts(job.info.run_id, ".hydra")}
+        assert {".hydra/config.yaml", ".hydra/overrides.yaml", ".hydra/hydra.yaml"} <= artifacts
+        # artifacts live under outputs/ of the directory the command started from
+        assert client.get_run(job.info.run_id).info.artifact_uri.startswith((tmp_path / "outputs").as_uri())
+    assert not (tmp_path / "mlruns").exists()
+    assert not list((tmp_path / "outputs" / "multirun").rglob("mlflow.db"))
+
+
+def test_tracking_none_records_nothing(htamp, tmp_path: Path) -> None:
+    proc = htamp("stages=[]", "tracking=none")
+    assert proc.returncode == 0, proc.stderr
+    assert not (tmp_path / "outputs" / "mlflow.db").exists()
+
+
+def test_tracking_uri_from_environment_and_config(htamp, tmp_path: Path, mlflow_runs) -> None:
+    env_db = tmp_path / "elsewhere" / "env.db"
+    env_db.parent.mkdir()
+    proc = htamp("stages=[]", env={"MLFLOW_TRACKING_URI": f"sqlite:///{env_db}"})
+    assert proc.returncode == 0, proc.stderr
+    cfg_db = tmp_path / "elsewhere" / "cfg.db"
+    proc = htamp("stages=[]", f"tracking.uri=sqlite:///{cfg_db}")
+    assert proc.returncode == 0, proc.stderr
+    assert not (tmp_path / "outputs" / "mlflow.db").exists()
+    for db in (env_db, cfg_db):
+        (run,) = mlflow_runs(db)
+        assert run.info.status == "FINISHED" and run.data.tags["htamp.stage"] == "pipeline"
+
+
+def test_unavailable_stage_fails_clearly(htamp, tmp_path: Path) -> None:
+    from htamp.pipeline.stages import available_stages
+
+    missing = [s for s in ("motion", "task", "mission") if s not in available_stages()]
+    if not missing:
+        return
+    proc = htamp(f"stages=[{missing[0]}]")
+    assert proc.returncode == 2
+    assert f"'{missing[0]}' cannot run" in proc.stderr and "Traceback" not in proc.stderr
+    assert not (tmp_path / "outputs" / "mlflow.db").exists()
