@@ -28,6 +28,7 @@ hydra:
     dir: outputs/multirun/${now:%Y-%m-%d}/${now:%H-%M-%S}
     subdir: ${hydra.job.num}
   job:
+    name: htamp
     chdir: false
   callbacks:
     sweep_run:

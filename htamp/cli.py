@@ -13,7 +13,7 @@ from omegaconf import DictConfig, OmegaConf
 from htamp.config.scenario import ScenarioError
 from htamp.config.scenario_file import load_scenario_file, resolve_scenario, shipped_scenarios
 from htamp.config.scenario_source import register
-from htamp.config.store import register_configs
+from htamp.config.store import ConfigValueError, register_configs
 from htamp.pipeline.context import UserError
 
 CONF_DIR = Path(__file__).resolve().parents[1] / "conf"
@@ -51,6 +51,9 @@ def _expand_home(arg: str) -> str:
 
 
 def _fail(message: str) -> None:
+    """Report a user error in one line and exit 2; HYDRA_FULL_ERROR=1 keeps the traceback."""
+    if os.environ.get("HYDRA_FULL_ERROR") == "1":
+        raise
     print(f"htamp: error: {message}", file=sys.stderr)
     sys.exit(2)
 
@@ -82,7 +85,7 @@ def app(cfg: DictConfig) -> None:
     except ScenarioError as err:
         fail_sweep(cfg)
         _fail(_explain(err, cfg))
-    except UserError as err:
+    except (UserError, ConfigValueError) as err:
         fail_sweep(cfg)
         _fail(str(err))
 

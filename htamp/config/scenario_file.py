@@ -135,6 +135,17 @@ def validate_overrides(overrides: Mapping[str, Any], source: str) -> None:
             raise ScenarioError(source, key, problem) from err
 
 
+def _resolve_mesh(obj: dict, index: int, path: Path, shown: str) -> dict:
+    """Make an object's ``mesh`` absolute, relative to the scenario file, and check it exists."""
+    if obj.get("mesh") is None:
+        return obj
+    mesh = Path(os.path.expanduser(obj["mesh"]))
+    mesh = mesh if mesh.is_absolute() else path.parent / mesh
+    if not mesh.is_file():
+        raise ScenarioError(shown, f"objects.{index}.mesh", f"mesh file not found: {mesh}")
+    return {**obj, "mesh": str(mesh.resolve())}
+
+
 def load_scenario_file(path: Path) -> ScenarioFile:
     """Read, split and validate the scenario at ``path``.
 
@@ -149,6 +160,7 @@ def load_scenario_file(path: Path) -> ScenarioFile:
         raise ScenarioError(shown, SOURCE_KEY, "reserved key: htamp sets it to the scenario's file")
     scenario = parse_scenario(data, shown)
     world = {k: v for k, v in data.items() if k not in OVERRIDE_KEYS}
+    world["objects"] = [_resolve_mesh(o, i, path, shown) for i, o in enumerate(world["objects"])]
     world[SOURCE_KEY] = str(path)
     overrides = {k: v for k, v in data.items() if k in OVERRIDE_KEYS}
     validate_overrides(overrides, shown)

@@ -6,6 +6,8 @@ from collections.abc import Mapping
 from typing import Any
 
 from hydra.core.config_store import ConfigStore
+from omegaconf import OmegaConf
+from omegaconf.errors import OmegaConfBaseException
 
 from htamp.config import schema
 
@@ -45,6 +47,33 @@ def group_schema(group: str, section: Mapping[str, Any] | None = None) -> type:
         return _GROUP_SCHEMAS[group]
     except KeyError:
         raise KeyError(f"config group {group!r} has no schema") from None
+
+
+class ConfigValueError(ValueError):
+    """A composed config value fails its schema's own checks (one line, naming the key)."""
+
+
+def typed_group(cfg: Any, group: str) -> Any:
+    """The composed ``cfg.<group>`` as an instance of its dataclass, checks run.
+
+    Raises:
+        ConfigValueError: when the dataclass's ``__post_init__`` rejects a value.
+    """
+    node = cfg[group]
+    if not OmegaConf.is_config(node) or OmegaConf.get_type(node) is dict:
+        node = OmegaConf.merge(OmegaConf.structured(group_schema(group)), node)
+    try:
+        return OmegaConf.to_object(node)
+    except (ValueError, OmegaConfBaseException) as err:
+        message = str(err).splitlines()[0]
+        raise ConfigValueError(message if message.startswith(group) else f"{group}: {message}") from err
+
+
+def validate_groups(cfg: Any) -> None:
+    """Run every typed group's checks, so that bad values fail before any work starts."""
+    for group in _GROUP_SCHEMAS:
+        if group in cfg:
+            typed_group(cfg, group)
 
 
 def register_configs() -> None:

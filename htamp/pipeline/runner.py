@@ -12,6 +12,7 @@ from omegaconf import DictConfig, OmegaConf
 
 from htamp.config.scenario import Scenario
 from htamp.config.scenario_file import scenario_from_config
+from htamp.config.store import validate_groups
 from htamp.pipeline.context import StageContext
 from htamp.pipeline.plan import describe_plan
 from htamp.pipeline.stages import STAGES, check_stages
@@ -42,6 +43,7 @@ def run_invocation(cfg: DictConfig) -> dict:
     invocation run and any sweep run FAILED and re-raises.
     """
     scenario = scenario_from_config(cfg.scenario)
+    validate_groups(cfg)
     stages = [str(getattr(s, "value", s)) for s in cfg.stages]
     check_stages(stages)
     hc = HydraConfig.get() if HydraConfig.initialized() else None

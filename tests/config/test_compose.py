@@ -82,3 +82,22 @@ def test_shell_completion_offers_scenarios(htamp) -> None:
     proc = htamp("-sc", "query=bash", env={"COMP_LINE": "htamp scenario=paper"})
     assert proc.returncode == 0, proc.stderr
     assert "scenario=paper_setting_a" in proc.stdout and "scenario=paper_setting_b" in proc.stdout
+
+
+def test_mesh_paths_resolve_next_to_the_scenario(compose_cfg, tmp_path: Path) -> None:
+    import trimesh
+
+    (tmp_path / "meshes").mkdir()
+    trimesh.creation.box((0.03, 0.03, 0.03)).export(tmp_path / "meshes" / "crate.stl")
+    text = (SCENARIO_DIR / "paper_setting_a.yaml").read_text().replace(
+        "{name: r1, color: red, table: table_1, slot: 0}",
+        "{name: r1, color: red, table: table_1, slot: 0, mesh: meshes/crate.stl}")
+    (tmp_path / "crates.yaml").write_text(text)
+    cfg = compose_cfg(f"scenario={tmp_path / 'crates.yaml'}")
+    assert cfg.scenario.objects[0].mesh == str((tmp_path / "meshes" / "crate.stl").resolve())
+    (tmp_path / "meshes" / "crate.stl").unlink()
+    from htamp.config.scenario import ScenarioError
+    from htamp.config.scenario_file import load_scenario_file
+
+    with pytest.raises(ScenarioError, match=r"objects\.0\.mesh: mesh file not found"):
+        load_scenario_file(tmp_path / "crates.yaml")
