@@ -17,6 +17,7 @@ defaults:
 
 stages: [motion, task, mission]
 seed: 0
+torch_threads: 1
 dry_run: false
 
 hydra:

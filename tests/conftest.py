@@ -8,11 +8,16 @@ import sys
 from pathlib import Path
 
 import pytest
+import torch
 from hydra import compose, initialize_config_dir
 
 from htamp.cli import CONF_DIR
 
 REPO = Path(__file__).resolve().parents[1]
+
+# The networks here are tiny: one intra-op thread is many times faster than two on a
+# loaded 2-core machine (thread contention), and results do not depend on timing.
+torch.set_num_threads(1)
 
 
 @pytest.fixture

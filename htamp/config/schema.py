@@ -12,6 +12,8 @@ from typing import Any
 
 from omegaconf import MISSING
 
+from htamp.config.motion import MotionConfig
+
 
 class Stage(str, Enum):
     """A pipeline stage, run in the order given by ``stages``."""
@@ -19,39 +21,6 @@ class Stage(str, Enum):
     motion = "motion"
     task = "task"
     mission = "mission"
-
-
-class MotionAlgo(str, Enum):
-    """Motion-learning algorithm."""
-
-    ddpg = "ddpg"
-    td3 = "td3"
-    ppo = "ppo"
-
-
-class SimBackend(str, Enum):
-    """Physics backend for batched motion learning."""
-
-    torch = "torch"
-    pybullet = "pybullet"
-
-
-@dataclass
-class MotionConfig:
-    """Low-level motion learning (paper section IV-A)."""
-
-    algo: MotionAlgo = MotionAlgo.ddpg
-    """Learning algorithm: the paper's DDPG, TD3 (its standard fix) or PPO (rsl-rl)."""
-    actor_hidden: list[int] = field(default_factory=lambda: [64, 64])
-    """Hidden layer widths of the actor (paper: two layers of 64, ReLU, tanh output)."""
-    critic_hidden: list[int] = field(default_factory=lambda: [64, 64])
-    """Hidden layer widths of the critic (paper: two layers of 64, ReLU, linear output)."""
-    backend: SimBackend = SimBackend.torch
-    """Physics backend used for training; evaluation always runs in PyBullet."""
-    num_envs: int = 256
-    """Robots simulated in parallel while training."""
-    pretrained: str | None = None
-    """Path or MLflow run id of a trained policy to load instead of training."""
 
 
 @dataclass
@@ -149,5 +118,8 @@ class HtampConfig:
     """Stages to run, in order; ``[]`` records the invocation and runs nothing."""
     seed: int = 0
     """Seed of every random generator in the run."""
+    torch_threads: int = 1
+    """Intra-op threads of torch. The paper's networks are tiny: one thread is fastest
+    (bench: a DDPG update takes 2.4 ms with 1 thread, 57 ms with 2 on a busy 2-core machine)."""
     dry_run: bool = False
     """Validate everything, print the plan and exit without running or recording."""

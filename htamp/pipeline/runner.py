@@ -21,13 +21,14 @@ from htamp.tracking.provenance import git_tags
 from htamp.tracking.sweep import read_sweep_run_id
 
 
-def seed_everything(seed: int) -> None:
-    """Seed Python, NumPy and torch."""
+def seed_everything(seed: int, torch_threads: int = 1) -> None:
+    """Seed Python, NumPy and torch; set torch's intra-op thread count."""
     random.seed(seed)
     np.random.seed(seed % 2**32)
     import torch
 
     torch.manual_seed(seed)
+    torch.set_num_threads(max(1, torch_threads))
 
 
 def _run_name(scenario: Scenario, hc: HydraConfig | None) -> str:
@@ -52,7 +53,7 @@ def run_invocation(cfg: DictConfig) -> dict:
         print(describe_plan(cfg, scenario, stages, out_dir))
         return {}
 
-    seed_everything(cfg.seed)
+    seed_everything(cfg.seed, cfg.torch_threads)
     resolved = OmegaConf.to_container(cfg, resolve=True, enum_to_str=True)
     tr = cfg.tracking
     tracking = open_tracking(tr.enabled, tr.uri, tr.artifact_root, tr.metric_flush_every)

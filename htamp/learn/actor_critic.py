@@ -1,0 +1,127 @@
+"""DDPG and TD3: the loss math only (the loop is in :mod:`htamp.learn.off_policy`).
+
+DDPG (Lillicrap et al.) as the paper uses it: a tanh actor, a critic Q(s, a) with a
+linear output, MSE loss, Adam, Polyak-averaged target networks. TD3 (Fujimoto et al.)
+is DDPG with twin critics (min of two targets), target-policy smoothing and delayed
+actor updates; here both are one class with those three switches.
+"""
+
+from __future__ import annotations
+
+import copy
+
+import torch
+import torch.nn.functional as F
+from torch import nn
+
+from htamp.config.motion import MotionAlgo, OffPolicyConfig
+from htamp.learn.networks import mlp
+
+
+class Critic(nn.Module):
+    """Q(s, a): state and action concatenated into an MLP with a linear output."""
+
+    def __init__(self, obs_dim: int, action_dim: int, hidden: list[int]) -> None:
+        super().__init__()
+        self.net = mlp(obs_dim + action_dim, hidden, 1)
+
+    def forward(self, obs: torch.Tensor, action: torch.Tensor) -> torch.Tensor:
+        """(B, obs_dim), (B, action_dim) -> (B,)."""
+        return self.net(torch.cat([obs, action], dim=-1)).squeeze(-1)
+
+
+class ActorCritic:
+    """The learner of DDPG or TD3 for actions in [-1, 1]^action_dim."""
+
+    def __init__(self, obs_dim: int, action_dim: int, actor_hidden: list[int],
+                 critic_hidden: list[int], cfg: OffPolicyConfig, algo: MotionAlgo = MotionAlgo.ddpg) -> None:
+        algo = MotionAlgo(algo)
+        if algo not in (MotionAlgo.ddpg, MotionAlgo.td3):
+            raise ValueError(f"ActorCritic implements ddpg and td3, not {algo.value}")
+        self.cfg = cfg
+        """Hyperparameters."""
+        self.algo = algo
+        """``ddpg`` or ``td3``."""
+        self.twin = algo is MotionAlgo.td3
+        """Two critics and the min of their targets."""
+        self.policy_delay = cfg.policy_delay if self.twin else 1
+        """Critic updates per actor update."""
+        self.target_noise = cfg.target_noise if self.twin else 0.0
+        """Std of the target-policy smoothing noise."""
+        self.actor = mlp(obs_dim, actor_hidden, action_dim, nn.Tanh())
+        """The policy: state -> action in [-1, 1]."""
+        self.critics = nn.ModuleList(
+            Critic(obs_dim, action_dim, critic_hidden) for _ in range(2 if self.twin else 1))
+        """One critic (DDPG) or two (TD3)."""
+        self.actor_target = copy.deepcopy(self.actor).requires_grad_(False)
+        self.critic_targets = copy.deepcopy(self.critics).requires_grad_(False)
+        self.actor_opt = torch.optim.Adam(self.actor.parameters(), lr=cfg.actor_lr)
+        self.critic_opt = torch.optim.Adam(self.critics.parameters(), lr=cfg.critic_lr)
+        self.updates = 0
+        """Critic updates done so far."""
+
+    @torch.no_grad()
+    def act(self, obs: torch.Tensor) -> torch.Tensor:
+        """Deterministic action (B, action_dim) for observations (B, obs_dim)."""
+        return self.actor(obs)
+
+    def _target(self, batch: dict[str, torch.Tensor]) -> torch.Tensor:
+        with torch.no_grad():
+            next_action = self.actor_target(batch["next_obs"])
+            if self.target_noise > 0:
+                clip = self.cfg.target_noise_clip
+                noise = (torch.randn_like(next_action) * self.target_noise).clamp(-clip, clip)
+                next_action = (next_action + noise).clamp(-1.0, 1.0)
+            q_next = torch.stack([c(batch["next_obs"], next_action) for c in self.critic_targets]).min(0).values
+            return batch["reward"] + self.cfg.gamma * (1.0 - batch["terminal"]) * q_next
+
+    def _step(self, optimizer: torch.optim.Optimizer, loss: torch.Tensor, params) -> None:
+        optimizer.zero_grad(set_to_none=True)
+        loss.backward()
+        if self.cfg.max_grad_norm > 0:
+            nn.utils.clip_grad_norm_(params, self.cfg.max_grad_norm)
+        optimizer.step()
+
+    def update(self, batch: dict[str, torch.Tensor]) -> dict[str, float]:
+        """One gradient step on a batch with ``obs``, ``action``, ``reward``, ``next_obs``
+        and ``terminal`` (1.0 where the episode truly ended; time limits bootstrap)."""
+        target = self._target(batch)
+        critic_loss = sum(F.mse_loss(c(batch["obs"], batch["action"]), target) for c in self.critics)
+        self._step(self.critic_opt, critic_loss, self.critics.parameters())
+        self.updates += 1
+        info = {"critic_loss": float(critic_loss.detach()) / len(self.critics)}
+        if self.updates % self.policy_delay == 0:
+            self.critics.requires_grad_(False)
+            actor_loss = -self.critics[0](batch["obs"], self.actor(batch["obs"])).mean()
+            self.critics.requires_grad_(True)
+            self._step(self.actor_opt, actor_loss, self.actor.parameters())
+            self.soft_update()
+            info["actor_loss"] = float(actor_loss.detach())
+        return info
+
+    @torch.no_grad()
+    def soft_update(self) -> None:
+        """Move every target network a fraction ``tau`` towards its online network."""
+        tau = self.cfg.tau
+        pairs = [(self.actor_target, self.actor), (self.critic_targets, self.critics)]
+        for target, online in pairs:
+            for t, o in zip(target.parameters(), online.parameters(), strict=True):
+                t.lerp_(o, tau)
+
+    def state_dict(self) -> dict:
+        """Weights and optimiser states, for checkpoints."""
+        return {"actor": self.actor.state_dict(), "critics": self.critics.state_dict(),
+                "actor_target": self.actor_target.state_dict(),
+                "critic_targets": self.critic_targets.state_dict(),
+                "actor_opt": self.actor_opt.state_dict(), "critic_opt": self.critic_opt.state_dict(),
+                "updates": self.updates, "algo": self.algo.value}
+
+    def load_state_dict(self, state: dict) -> None:
+        """Restore what :meth:`state_dict` saved (e.g. a predecessor curriculum stage)."""
+        self.actor.load_state_dict(state["actor"])
+        self.critics.load_state_dict(state["critics"])
+        self.actor_target.load_state_dict(state["actor_target"])
+        self.critic_targets.load_state_dict(state["critic_targets"])
+        self.actor_opt.load_state_dict(state["actor_opt"])
+        self.critic_opt.load_state_dict(state["critic_opt"])
+        self.updates = int(state["updates"])

@@ -1,0 +1,111 @@
+"""The off-policy loop of DDPG / TD3 over an rsl-rl VecEnv: act -> step -> store -> update.
+
+Throughput comes from many robots per environment step and large batches per update
+(one small update costs milliseconds in eager torch on a laptop CPU), not from many
+tiny updates. Robots whose episode hit its time limit bootstrap from the final
+observation (``extras["final_observation"]``); only true terminations stop the return.
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Callable
+from dataclasses import dataclass, field
+
+import torch
+from tqdm import tqdm
+
+from htamp.config.motion import NoiseKind, OffPolicyConfig
+from htamp.learn.actor_critic import ActorCritic
+from htamp.learn.noise import GaussianNoise, OUNoise
+from htamp.learn.replay import ReplayBuffer
+
+MetricsCallback = Callable[[dict[str, float], int], None]
+
+
+@dataclass
+class TrainResult:
+    """What one training run (a curriculum stage) did."""
+
+    episode_returns: list[float] = field(default_factory=list)
+    """Return of every finished episode, in order of completion."""
+    env_steps: int = 0
+    """Robot control steps simulated (transitions stored)."""
+    updates: int = 0
+    """Gradient steps."""
+    wall_s: float = 0.0
+    """Wall-clock seconds."""
+    stopped_by: str = "budget"
+    """``budget`` or ``threshold`` (the ``should_stop`` callback said so)."""
+
+
+def make_noise(cfg: OffPolicyConfig, num_envs: int, action_dim: int, generator: torch.Generator):
+    """The exploration noise ``cfg.noise`` names."""
+    if NoiseKind(cfg.noise) is NoiseKind.ou:
+        return OUNoise(num_envs, action_dim, cfg.noise_sigma, cfg.ou_theta, generator)
+    return GaussianNoise(num_envs, action_dim, cfg.noise_sigma, generator)
+
+
+def train_off_policy(env, agent: ActorCritic, cfg: OffPolicyConfig, *, max_episodes: int,
+                     metric_prefix: str = "motion", on_metrics: MetricsCallback | None = None,
+                     should_stop: Callable[[int], bool] | None = None, check_every: int = 100,
+                     progress: bool = False, seed: int = 0,
+                     buffer: ReplayBuffer | None = None) -> TrainResult:
+    """Train ``agent`` on ``env`` until ``max_episodes`` episodes have finished (over all
+    robots) or ``should_stop(episodes)``, asked every ``check_every`` episodes, is true.
+
+    Reports ``<metric_prefix>/train/episode_return`` for every finished episode (step =
+    episode index) through ``on_metrics``.
+    """
+    gen = torch.Generator().manual_seed(seed)
+    obs = env.get_observations()["policy"].clone()
+    n, obs_dim, action_dim = obs.shape[0], obs.shape[1], env.num_actions
+    if buffer is None:
+        f32 = torch.float32
+        buffer = ReplayBuffer(cfg.buffer_size, {
+            "obs": ((obs_dim,), f32), "action": ((action_dim,), f32), "reward": ((), f32),
+            "next_obs": ((obs_dim,), f32), "terminal": ((), f32)})
+    noise = make_noise(cfg, n, action_dim, gen)
+    running = torch.zeros(n)
+    result = TrainResult()
+    next_check = check_every
+    start = time.perf_counter()
+    bar = tqdm(total=max_episodes, desc=f"{metric_prefix} episodes", unit="ep", disable=not progress,
+               dynamic_ncols=True)
+    while len(result.episode_returns) < max_episodes:
+        if len(buffer) < cfg.learning_starts:
+            action = torch.rand((n, action_dim), generator=gen) * 2 - 1
+        else:
+            action = (agent.act(obs) + noise.sample()).clamp(-1.0, 1.0)
+        next_obs, reward, done, extras = env.step(action)
+        reward, done = reward.float().clone(), done.bool().clone()
+        time_out = extras.get("time_outs", torch.zeros(n)).bool()
+        final = extras.get("final_observation", next_obs["policy"])
+        buffer.add(obs=obs, action=action, reward=reward, next_obs=final,
+                   terminal=(done & ~time_out).float())
+        result.env_steps += n
+        running += reward
+        if done.any():
+            finished = running[done].tolist()
+            first = len(result.episode_returns)
+            result.episode_returns.extend(finished)
+            if on_metrics is not None:
+                for i, ret in enumerate(finished):
+                    on_metrics({f"{metric_prefix}/train/episode_return": ret}, first + i)
+            running[done] = 0.0
+            noise.reset(done)
+            bar.update(len(finished))
+            bar.set_postfix(ret=f"{sum(finished) / len(finished):.1f}", refresh=False)
+        obs = next_obs["policy"].clone()
+        if len(buffer) >= cfg.learning_starts:
+            for _ in range(cfg.updates_per_step):
+                agent.update(buffer.sample(cfg.batch_size, gen))
+                result.updates += 1
+        if should_stop is not None and len(result.episode_returns) >= next_check:
+            next_check += check_every
+            if should_stop(len(result.episode_returns)):
+                result.stopped_by = "threshold"
+                break
+    bar.close()
+    result.wall_s = time.perf_counter() - start
+    return result
