@@ -17,7 +17,7 @@ from typing import Any
 #: Top-level keys of a scenario that describe the world (they land under ``scenario.``).
 WORLD_KEYS = ("name", "description", "workspace", "tables", "objects", "goals", "robots")
 #: Top-level keys a scenario may add to override other config groups.
-OVERRIDE_KEYS = ("robot", "motion", "curriculum", "task", "mission", "uncertainty")
+OVERRIDE_KEYS = ("robot", "sim", "motion", "curriculum", "task", "mission", "uncertainty")
 
 
 class ScenarioError(ValueError):

@@ -13,6 +13,9 @@ from typing import Any
 from omegaconf import MISSING
 
 from htamp.config.motion import MotionConfig
+from htamp.config.robot import RobotConfig
+from htamp.config.sim import SimConfig
+from htamp.config.task import TaskConfig, UncertaintyConfig
 
 
 class Stage(str, Enum):
@@ -95,15 +98,17 @@ class PresetConfig:
 class HtampConfig:
     """The composed configuration of one ``htamp`` invocation."""
 
-    robot: Any = MISSING
+    robot: RobotConfig = field(default_factory=RobotConfig)
     """Airframe and rotor model (``robot`` group)."""
+    sim: SimConfig = field(default_factory=SimConfig)
+    """Physics and control rates shared by every simulator backend."""
     motion: MotionConfig = field(default_factory=MotionConfig)
     """Motion learning (``motion`` group)."""
     curriculum: CurriculumConfig = field(default_factory=CurriculumConfig)
     """Motion curriculum (``curriculum`` group)."""
-    task: Any = MISSING
+    task: TaskConfig = field(default_factory=TaskConfig)
     """Task planning (``task`` group)."""
-    uncertainty: Any = MISSING
+    uncertainty: UncertaintyConfig = field(default_factory=UncertaintyConfig)
     """Task-level success probabilities (``uncertainty`` group)."""
     mission: MissionConfig = field(default_factory=MissionConfig)
     """Mission execution (``mission`` group)."""

@@ -10,35 +10,22 @@ from omegaconf import OmegaConf
 from omegaconf.errors import OmegaConfBaseException
 
 from htamp.config import schema
+from htamp.config.robot import RobotConfig
+from htamp.config.sim import SimConfig
+from htamp.config.task import TaskConfig, UncertaintyConfig
 
-#: Config groups whose YAML files are type-checked against a dataclass.
+#: Config groups (and top-level sections) typed by a dataclass; a scenario may override these.
 _GROUP_SCHEMAS: dict[str, type] = {
+    "robot": RobotConfig,
+    "sim": SimConfig,
     "motion": schema.MotionConfig,
     "curriculum": schema.CurriculumConfig,
+    "task": TaskConfig,
+    "uncertainty": UncertaintyConfig,
     "mission": schema.MissionConfig,
     "tracking": schema.TrackingConfig,
     "preset": schema.PresetConfig,
 }
-
-
-def _optional_schemas() -> None:
-    """Add the schemas of layers that define their own config modules."""
-    try:
-        from htamp.config.robot import RobotConfig
-
-        _GROUP_SCHEMAS["robot"] = RobotConfig
-    except ImportError:
-        pass
-    try:
-        from htamp.config.task import TaskConfig, UncertaintyConfig
-
-        _GROUP_SCHEMAS["task"] = TaskConfig
-        _GROUP_SCHEMAS["uncertainty"] = UncertaintyConfig
-    except ImportError:
-        pass
-
-
-_optional_schemas()
 
 
 def group_schema(group: str, section: Mapping[str, Any] | None = None) -> type:

@@ -1,0 +1,127 @@
+"""The motion MDP (paper section V-A/B): observation, reward, termination, episodes.
+
+The formulas these fields enter are written out in :mod:`htamp.envs.motion_terms`.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from enum import Enum
+
+
+class MotionTask(Enum):
+    """Which motion behaviour an environment trains."""
+
+    HOVER = "hover"
+    """Reach and hold a fixed target anywhere in the workspace."""
+    TRACK = "track"
+    """Follow a target moving on a horizontal circle at constant speed."""
+
+
+@dataclass
+class ObservationConfig:
+    """The 12-D error state of paper eq. (5), target minus robot, world frame."""
+
+    scale: list[float] = field(default_factory=lambda: [1.0] * 12)
+    """Per-component factor applied to (e_xyz, e_rpy, de_xyz, de_rpy)."""
+    clip: float = 0.0
+    """Clip each scaled component to [-clip, clip]; 0 disables clipping."""
+    min_cos_pitch: float = 0.05
+    """Floor on |cos(pitch)| in the Euler-rate formula, which is singular at a pitch of
+    +-90 deg (a flip ends the episode there anyway)."""
+
+    def __post_init__(self) -> None:
+        """Check the scale covers the 12 components."""
+        if len(self.scale) != 12:
+            raise ValueError(f"observation.scale needs 12 numbers, got {len(self.scale)}")
+
+
+@dataclass
+class RewardConfig:
+    """Per-step reward ``distance_weight / (1 + d / distance_scale)`` minus penalties."""
+
+    distance_weight: float = 1.0
+    """Reward at zero distance to the target."""
+    distance_scale: float = 0.1
+    """Distance at which the distance reward has halved (m)."""
+    tilt_weight: float = 0.0
+    """Penalty per rad^2 of tilt (angle between body z and world z)."""
+    spin_weight: float = 0.0
+    """Penalty per (rad/s)^2 of angular speed."""
+    action_weight: float = 0.0
+    """Penalty per unit of squared action norm."""
+    crash_reward: float = -10.0
+    """Reward of the step that flips or leaves the workspace (replaces the terms above)."""
+
+
+@dataclass
+class TerminationConfig:
+    """When an episode ends early (the step gets :attr:`RewardConfig.crash_reward`)."""
+
+    max_tilt_deg: float = 90.0
+    """A flip: tilt beyond this angle (deg)."""
+    workspace_size: list[float] = field(default_factory=lambda: [3.0, 3.0, 3.0])
+    """Box (x, y, z) centred on the origin in x, y, standing on z = 0, that the body
+    centre must stay inside (m); the paper's 3 m cube."""
+
+
+@dataclass
+class HoverConfig:
+    """Stage ``hover``: random start, random fixed target."""
+
+    episode_s: float = 5.0
+    """Episode length (s)."""
+    start_margin: float = 0.3
+    """Starts are drawn uniformly in the workspace shrunk by this on every side (m)."""
+    target_margin: float = 0.3
+    """Targets are drawn uniformly in the workspace shrunk by this on every side (m)."""
+    start_tilt_deg: float = 0.0
+    """Initial roll and pitch are drawn uniformly in +-this (deg)."""
+    start_yaw_deg: float = 0.0
+    """Initial yaw is drawn uniformly in +-this (deg)."""
+    start_speed: float = 0.0
+    """Initial velocity components are drawn uniformly in +-this (m/s)."""
+
+
+@dataclass
+class TrackConfig:
+    """Stage ``track``: a target on a horizontal circle at constant speed."""
+
+    episode_s: float = 5.0
+    """Episode length (s)."""
+    radius: float = 1.0
+    """Circle radius (m)."""
+    speed: float = 4.0
+    """Target speed along the circle (m/s)."""
+    center: list[float] = field(default_factory=lambda: [0.0, 0.0, 1.5])
+    """Circle centre (m)."""
+    clockwise: bool = False
+    """Direction of travel seen from above."""
+    random_phase: bool = True
+    """Start the target at a random angle on the circle (else at angle 0, on +x)."""
+    start_jitter: float = 0.0
+    """The robot starts at the target's first position plus a uniform offset in +-this
+    per axis (m)."""
+
+    def __post_init__(self) -> None:
+        """A circle needs a positive radius."""
+        if not self.radius > 0:
+            raise ValueError(f"track.radius must be positive, got {self.radius}")
+
+
+@dataclass
+class MotionEnvConfig:
+    """Everything a motion environment needs besides the robot and the simulator."""
+
+    task: MotionTask = MotionTask.HOVER
+    """Behaviour trained (the gymnasium ids fix it: QuadHover-v0 / QuadTrack-v0)."""
+    observation: ObservationConfig = field(default_factory=ObservationConfig)
+    """Error-state scaling."""
+    reward: RewardConfig = field(default_factory=RewardConfig)
+    """Reward weights."""
+    termination: TerminationConfig = field(default_factory=TerminationConfig)
+    """Flip and workspace limits."""
+    hover: HoverConfig = field(default_factory=HoverConfig)
+    """Hover stage settings."""
+    track: TrackConfig = field(default_factory=TrackConfig)
+    """Track stage settings."""

@@ -1,0 +1,217 @@
+"""Typed configs of the task level: the DQN, the task MMDP and its uncertainty.
+
+These dataclasses are the schema of the ``task`` and ``uncertainty`` config groups
+(registered in Hydra's ConfigStore by :mod:`htamp.config.store`), so they only use
+OmegaConf-friendly field types. Library code takes instances of them; the CLI turns a
+composed ``DictConfig`` into one with ``OmegaConf.to_object``.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from enum import Enum
+
+
+class LossKind(str, Enum):
+    """TD loss of the DQN."""
+
+    huber = "huber"
+    mse = "mse"
+
+
+@dataclass
+class DQNConfig:
+    """The paper's DQN (section IV-C): three ReLU layers of 16, one Q-value per joint action.
+
+    Defaults are tuned so that the greedy policy reaches V* on both paper settings with
+    and without uncertainty in seconds on a 2-core CPU (see ``bench/bench_task.py``).
+    """
+
+    hidden_sizes: list[int] = field(default_factory=lambda: [16, 16, 16])
+    """Widths of the hidden ReLU layers (paper: 16, 16, 16)."""
+    learning_rate: float = 2e-3
+    """Adam step size at the start."""
+    learning_rate_end: float = 2e-3
+    """Adam step size at the end; it falls linearly over the run (steadies the final greedy policy)."""
+    gamma: float = 0.99
+    """Discount of the TD target; must equal ``task.gamma`` for the comparison with V*."""
+    batch_size: int = 128
+    """Transitions per gradient step."""
+    buffer_size: int = 50_000
+    """Replay capacity in transitions (oldest overwritten first)."""
+    learning_starts: int = 2_000
+    """Environment steps collected before the first gradient step."""
+    target_update_period: int = 200
+    """Gradient steps between target-network updates."""
+    tau: float = 1.0
+    """Target update weight: 1 copies the online network, < 1 is a Polyak average."""
+    epsilon_start: float = 1.0
+    """Exploration rate at the first step."""
+    epsilon_end: float = 0.05
+    """Exploration rate after the decay."""
+    epsilon_decay_steps: int = 40_000
+    """Environment steps over which epsilon falls linearly from start to end."""
+    double_dqn: bool = True
+    """Select the next action with the online network and value it with the target (Double DQN)."""
+    loss: LossKind = LossKind.huber
+    """TD loss: Huber (smooth L1) or mean squared error."""
+    total_env_steps: int = 100_000
+    """Environment transitions collected in all, over all parallel envs."""
+    num_envs: int = 16
+    """Environments stepped in parallel."""
+    train_frequency: int = 1
+    """Vector steps between training phases."""
+    gradient_steps: int = 2
+    """Gradient steps per training phase."""
+    reward_scale: float = 0.01
+    """Rewards are multiplied by this before learning (Q in scaled units; greedy policy unchanged)."""
+    max_grad_norm: float = 10.0
+    """Gradient-norm clip per step; <= 0 disables clipping."""
+    log_interval: int = 2_000
+    """Environment steps between two reports of the mean episode return."""
+    device: str = "cpu"
+    """Torch device of the networks and the replay buffer."""
+    torch_threads: int = 1
+    """CPU threads torch may use while training (restored afterwards); nets this small run
+    fastest on one, and more threads spin against other work on a shared machine."""
+
+    def __post_init__(self) -> None:
+        for name in ("batch_size", "buffer_size", "target_update_period", "total_env_steps",
+                     "num_envs", "train_frequency", "log_interval", "torch_threads"):
+            if getattr(self, name) < 1:
+                raise ValueError(f"dqn.{name} must be >= 1, got {getattr(self, name)}")
+        if not self.hidden_sizes or min(self.hidden_sizes) < 1:
+            raise ValueError(f"dqn.hidden_sizes must be a non-empty list of positive widths, got {self.hidden_sizes}")
+        if not 0.0 < self.tau <= 1.0:
+            raise ValueError(f"dqn.tau must be in (0, 1], got {self.tau}")
+        if not 0.0 <= self.gamma < 1.0:
+            raise ValueError(f"dqn.gamma must be in [0, 1), got {self.gamma}")
+        for name in ("epsilon_start", "epsilon_end"):
+            _check_probability(f"dqn.{name}", getattr(self, name))
+
+
+@dataclass
+class TaskRewardConfig:
+    """The shared reward of the task MMDP (DESIGN section 5); defaults are the normative values."""
+
+    step: float = -1.0
+    """Every step."""
+    delivery: float = 10.0
+    """Each object dropped on its goal table."""
+    collision: float = -20.0
+    """Each colliding pair of robots."""
+    invalid: float = -2.0
+    """Each invalid robot action (pick with nothing to pick, drop with nothing held or no slot)."""
+    finish: float = 100.0
+    """The step that puts every object on its goal table (terminal)."""
+
+
+@dataclass
+class TaskConfig:
+    """Task planning (paper section V-C): the MMDP, its exact solution and the DQN."""
+
+    dqn: DQNConfig = field(default_factory=DQNConfig)
+    """The learner."""
+    rewards: TaskRewardConfig = field(default_factory=TaskRewardConfig)
+    """Reward terms of the MMDP."""
+    horizon: int = 60
+    """Steps after which training and evaluation episodes are truncated."""
+    gamma: float = 0.99
+    """Discount of the MMDP (value iteration, exact evaluation, logged returns)."""
+    eval_episodes: int = 1000
+    """Simulated greedy episodes for ``task/dqn/success_rate``."""
+    observe_flags: bool = True
+    """Append the paper's per-robot flags of the last step to the DQN's observation."""
+    vi_tolerance: float = 1e-8
+    """Value iteration stops when no state value changes by more than this."""
+    vi_max_iterations: int = 100_000
+    """Value iteration gives up (with an error) after this many sweeps."""
+
+    def __post_init__(self) -> None:
+        if self.horizon < 1:
+            raise ValueError(f"task.horizon must be >= 1, got {self.horizon}")
+        if not 0.0 <= self.gamma < 1.0:
+            raise ValueError(f"task.gamma must be in [0, 1), got {self.gamma}")
+        if self.eval_episodes < 1:
+            raise ValueError(f"task.eval_episodes must be >= 1, got {self.eval_episodes}")
+        if self.vi_tolerance <= 0:
+            raise ValueError(f"task.vi_tolerance must be positive, got {self.vi_tolerance}")
+
+
+class UncertaintyKind(str, Enum):
+    """Where the task-level success probabilities come from."""
+
+    none = "none"
+    fixed = "fixed"
+    measured = "measured"
+
+
+@dataclass(frozen=True)
+class TransitionProbabilities:
+    """Effective probabilities used by the task MMDP."""
+
+    p_pick: float
+    """A valid pick succeeds."""
+    p_drop: float
+    """A valid drop succeeds."""
+    p_move: float
+    """A move to another table succeeds."""
+    p_collision: float
+    """A pair of robots at risk (head-on move, pick/drop at one table) collides."""
+
+    def __post_init__(self) -> None:
+        for name in ("p_pick", "p_drop", "p_move", "p_collision"):
+            _check_probability(f"uncertainty.{name}", getattr(self, name))
+
+
+class MeasuredUncertaintyUnavailable(NotImplementedError):
+    """``uncertainty=measured`` was asked for before any PyBullet estimate exists."""
+
+
+@dataclass
+class UncertaintyConfig:
+    """Task-level success probabilities (DESIGN section 5, ``uncertainty`` group)."""
+
+    kind: UncertaintyKind = UncertaintyKind.none
+    """``none``: all succeed, no collisions; ``fixed``: the fields below; ``measured``: PyBullet estimates."""
+    p_pick: float = 0.9
+    """Success probability of a valid pick (``fixed``)."""
+    p_drop: float = 0.95
+    """Success probability of a valid drop (``fixed``)."""
+    p_move: float = 0.95
+    """Success probability of a move to another table (``fixed``)."""
+    p_collision: float = 0.3
+    """Collision probability of a pair of robots at risk (``fixed``)."""
+
+    def __post_init__(self) -> None:
+        for name in ("p_pick", "p_drop", "p_move", "p_collision"):
+            _check_probability(f"uncertainty.{name}", getattr(self, name))
+
+    def effective(self, measured: TransitionProbabilities | None = None) -> TransitionProbabilities:
+        """The probabilities the MMDP uses for this ``kind``.
+
+        Args:
+            measured: estimates from flying the motion policy in PyBullet; only read
+                (and then required) when ``kind`` is ``measured``.
+
+        Raises:
+            MeasuredUncertaintyUnavailable: ``kind`` is ``measured`` and no estimate was given.
+            ValueError: a probability lies outside [0, 1].
+        """
+        kind = UncertaintyKind(self.kind)
+        if kind is UncertaintyKind.none:
+            return TransitionProbabilities(1.0, 1.0, 1.0, 0.0)
+        if kind is UncertaintyKind.fixed:
+            return TransitionProbabilities(self.p_pick, self.p_drop, self.p_move, self.p_collision)
+        if measured is None:
+            raise MeasuredUncertaintyUnavailable(
+                "uncertainty=measured needs the mission stage's PyBullet estimates of the pick, "
+                "drop, move and collision probabilities, which do not exist yet; use "
+                "uncertainty=fixed (set uncertainty.p_pick etc.) or uncertainty=none")
+        return measured
+
+
+def _check_probability(name: str, value: float) -> None:
+    """Raise a ValueError naming ``name`` unless ``value`` is a probability."""
+    if isinstance(value, bool) or not isinstance(value, int | float) or not 0.0 <= value <= 1.0:
+        raise ValueError(f"{name} must be a probability in [0, 1], got {value!r}")

@@ -1,0 +1,203 @@
+"""The motion task over N robots on any :class:`~htamp.sim.backend.QuadBackend`.
+
+One class drives both the gymnasium envs (N = 1, numpy, PyBullet) and the rsl-rl VecEnv
+(N robots, numpy/PyBullet or torch): start and target sampling, the moving target of
+stage ``track``, and the step -> observation/reward/termination of
+:mod:`htamp.envs.motion_terms`. Arrays are those of the backend (an :class:`ArrayKit`
+makes and draws them).
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+import numpy as np
+import torch
+
+from htamp.config.motion_env import MotionEnvConfig, MotionTask
+from htamp.envs.motion_terms import Outcome, error_state, outcome, workspace_bounds
+from htamp.sim.backend import QuadBackend, QuadState
+from htamp.sim.rotations import Array, euler_to_quat
+
+
+class ArrayKit:
+    """Creates arrays of one kind (numpy or torch) and draws uniform numbers."""
+
+    def __init__(self, rng: np.random.Generator | torch.Generator | None = None,
+                 device: str | torch.device | None = None, dtype: Any = None) -> None:
+        """numpy when ``device`` is None (``rng`` a numpy Generator), else torch."""
+        self.torch = device is not None
+        """Whether arrays are torch tensors."""
+        self.rng = rng
+        """The random generator (replaceable, e.g. on a gymnasium reseed)."""
+        self.device = device
+        self.dtype = dtype or (torch.float32 if self.torch else np.float64)
+
+    def array(self, values: Any) -> Array:
+        """An array of floats from nested lists or arrays."""
+        if self.torch:
+            return torch.as_tensor(values, device=self.device, dtype=self.dtype)
+        return np.asarray(values, dtype=self.dtype)
+
+    def zeros(self, *shape: int) -> Array:
+        """Float zeros."""
+        if self.torch:
+            return torch.zeros(shape, device=self.device, dtype=self.dtype)
+        return np.zeros(shape, dtype=self.dtype)
+
+    def counters(self, n: int) -> Array:
+        """Integer zeros, for step counters."""
+        if self.torch:
+            return torch.zeros(n, device=self.device, dtype=torch.long)
+        return np.zeros(n, dtype=np.int64)
+
+    def uniform(self, low: Any, high: Any, *shape: int) -> Array:
+        """Uniform draws in [low, high), broadcast to ``shape``."""
+        if self.torch:
+            u = torch.rand(shape, generator=self.rng, device=self.device, dtype=self.dtype)
+        else:
+            u = self.rng.random(shape)
+        return self.array(low) + (self.array(high) - self.array(low)) * u
+
+
+class MotionTaskRunner:
+    """Batched motion task: N robots, each chasing its own target."""
+
+    def __init__(self, cfg: MotionEnvConfig, backend: QuadBackend, kit: ArrayKit) -> None:
+        """Set up the task for ``backend.num_robots`` robots; call :meth:`reset` before use."""
+        self.cfg = cfg
+        self.backend = backend
+        self.params = backend.params
+        self.kit = kit
+        n = backend.num_robots
+        self.num_envs = n
+        """N."""
+        stage = cfg.hover if cfg.task is MotionTask.HOVER else cfg.track
+        self.max_steps = max(1, round(stage.episode_s / self.params.control_dt))
+        """Episode length in control steps."""
+        low, high = workspace_bounds(cfg.termination)
+        self.low, self.high = kit.array(low), kit.array(high)
+        self._scale = kit.array(cfg.observation.scale)
+        self.steps = kit.counters(n)
+        """(N,) control steps since each robot's reset."""
+        self.anchor = kit.zeros(n, 3)
+        """(N, 3) hover: the target; track: the circle's centre."""
+        self.phase = kit.zeros(n)
+        """(N,) track: the target's angle on the circle at step 0 (rad)."""
+        self.target_pos = kit.zeros(n, 3)
+        """(N, 3) current target position (m)."""
+        self.target_vel = kit.zeros(n, 3)
+        """(N, 3) current target velocity (m/s)."""
+        track = cfg.track
+        self._omega = (-1.0 if track.clockwise else 1.0) * track.speed / track.radius
+
+    # ------------------------------------------------------------------ targets
+    def _update_targets(self) -> None:
+        if self.cfg.task is MotionTask.HOVER:
+            self.target_pos[:] = self.anchor
+            return
+        xp = torch if self.kit.torch else np
+        r = self.cfg.track.radius
+        angle = self.phase + self._omega * self.params.control_dt * self.steps
+        c, s = xp.cos(angle), xp.sin(angle)
+        self.target_pos[:, 0] = self.anchor[:, 0] + r * c
+        self.target_pos[:, 1] = self.anchor[:, 1] + r * s
+        self.target_pos[:, 2] = self.anchor[:, 2]
+        self.target_vel[:, 0] = -r * self._omega * s
+        self.target_vel[:, 1] = r * self._omega * c
+
+    # ------------------------------------------------------------------ reset
+    def reset(self, ids: Array, options: dict[str, Any] | None = None) -> None:
+        """Draw new starts and targets for robots ``ids`` (an integer index array).
+
+        ``options`` may fix them exactly: ``position`` and ``target`` ((3,) or (k, 3)
+        lists, m) and, for ``track``, ``phase`` (rad): the target starts at ``target``
+        and moves on a circle of the configured radius through it.
+        """
+        options = options or {}
+        kit, cfg, k = self.kit, self.cfg, len(ids)
+        zeros = kit.zeros(k, 3)
+        quat = kit.zeros(k, 4)
+        quat[:, 3] = 1.0
+        vel = zeros
+        if cfg.task is MotionTask.HOVER:
+            h = cfg.hover
+            target = self._uniform_in_workspace(h.target_margin, k)
+            pos = self._uniform_in_workspace(h.start_margin, k)
+            if h.start_tilt_deg or h.start_yaw_deg:
+                tilt, yaw = math.radians(h.start_tilt_deg), math.radians(h.start_yaw_deg)
+                quat = euler_to_quat(kit.uniform([-tilt, -tilt, -yaw], [tilt, tilt, yaw], k, 3))
+            if h.start_speed:
+                vel = kit.uniform(-h.start_speed, h.start_speed, k, 3)
+        else:
+            t = cfg.track
+            phase = (kit.uniform(0.0, 2.0 * math.pi, k) if t.random_phase else kit.zeros(k))
+            if "phase" in options:
+                phase = phase * 0.0 + kit.array(options["phase"])
+            center = kit.zeros(k, 3) + kit.array(t.center)
+            target = center + self._circle_offset(phase)
+            pos = target + (kit.uniform(-t.start_jitter, t.start_jitter, k, 3)
+                            if t.start_jitter else zeros)
+        if "target" in options:
+            target = zeros + kit.array(options["target"])
+        if "position" in options:
+            pos = zeros + kit.array(options["position"])
+        if cfg.task is MotionTask.HOVER:
+            self.anchor[ids] = target
+        else:
+            self.phase[ids] = phase
+            self.anchor[ids] = target - self._circle_offset(phase)
+        self.steps[ids] = 0
+        self.backend.reset(ids, pos, quat, vel, zeros)
+        self._update_targets()
+
+    def _uniform_in_workspace(self, margin: float, k: int) -> Array:
+        low = [v + margin for v in workspace_bounds(self.cfg.termination)[0]]
+        high = [v - margin for v in workspace_bounds(self.cfg.termination)[1]]
+        if any(lo >= hi for lo, hi in zip(low, high, strict=True)):
+            raise ValueError(f"motion margin {margin} m leaves no room in the workspace "
+                             f"{self.cfg.termination.workspace_size}")
+        return self.kit.uniform(low, high, k, 3)
+
+    def _circle_offset(self, phase: Array) -> Array:
+        r = self.cfg.track.radius
+        xp = torch if self.kit.torch else np
+        return xp.stack([r * xp.cos(phase), r * xp.sin(phase), phase * 0.0], -1)
+
+    def set_steps(self, steps: Array) -> None:
+        """Overwrite the step counters (rsl-rl randomises them at the start of training);
+        track targets stay where they are (their phase absorbs the jump in time)."""
+        if self.cfg.task is MotionTask.TRACK:
+            self.phase -= self._omega * self.params.control_dt * (steps - self.steps)
+        self.steps[:] = steps
+        self._update_targets()
+
+    # ------------------------------------------------------------------ step
+    def observe(self, ids: Array | None = None) -> Array:
+        """(N, 12) current observations, or (k, 12) for robots ``ids``."""
+        state = self.backend.state()
+        if ids is None:
+            return error_state(state, self.target_pos, self.target_vel, self.cfg.observation,
+                               self._scale)
+        state = QuadState(*(x[ids] for x in state))
+        return error_state(state, self.target_pos[ids], self.target_vel[ids],
+                           self.cfg.observation, self._scale)
+
+    def step(self, action: Array) -> tuple[Array, Outcome, Array]:
+        """Apply (N, R) actions in [-1, 1] for one control step.
+
+        Returns:
+            (obs, outcome, truncated): observations after the step (before any reset),
+            reward/termination, and (N,) bool time-outs (episode length reached and
+            not terminated).
+        """
+        self.backend.step(self.params.action_to_rpm(action))
+        self.steps += 1
+        self._update_targets()
+        state = self.backend.state()
+        obs = error_state(state, self.target_pos, self.target_vel, self.cfg.observation, self._scale)
+        result = outcome(state, self.target_pos, action, self.cfg.reward, self.cfg.termination,
+                         self.low, self.high)
+        truncated = (self.steps >= self.max_steps) & ~result.terminated
+        return obs, result, truncated

@@ -1,0 +1,165 @@
+"""Batched rigid-body quadrotor dynamics in torch (no PyBullet), N robots at once.
+
+Per physics step of length dt, for every robot (body frame b, world frame w):
+
+1. rotor lag: ``rpm += motor_alpha * (rpm_cmd - rpm)`` (exact discretisation of a
+   first-order lag; alpha = 1 without lag);
+2. body wrench: ``(F_z, tau) = rpm^2 @ mixer`` (thrust kf w^2 at each arm, yaw torque
+   +-km w^2), drag ``F_b = -drag * v_b``;
+3. accelerations from the state at the start of the step:
+   ``a = R (F_z e_z + F_b) / m - g e_z``, ``alpha_b = I^-1 (tau - w_b x I w_b)``;
+4. semi-implicit (symplectic) Euler, the scheme of Bullet's multibody integrator:
+   velocities first, then positions from the new velocities, and the orientation by
+   the exact rotation of the new angular velocity over dt, ``q <- q * exp(w_b dt / 2)``,
+   renormalised.
+
+A payload held by suction adds its mass at the body centre (``payload`` below), which
+is how the PyBullet fixed constraint acts on the robot too.
+
+Speed: the state is stored component-major, one contiguous (N,) row per coordinate, and
+the integrator is written out per component. On CPU an elementwise op on an (N,) row
+costs about a microsecond while reductions, stacks and crosses over a trailing axis of
+3 cost 20-70 us each (measured with torch.profiler at N = 4096), so the written-out
+form is several times faster.
+"""
+
+from __future__ import annotations
+
+import torch
+
+from htamp.sim.backend import QuadState
+from htamp.sim.params import QuadParams
+from htamp.sim.rotations import quat_rotate, quat_rotate_inverse
+
+_POS, _QUAT, _VEL, _ANGVEL = slice(0, 3), slice(3, 7), slice(7, 10), slice(10, 13)
+
+# Rows of q * e_x, q * e_y, q * e_z (unit pure quaternions) as a linear map of q (x, y, z, w):
+# q * e_x = (w, z, -y, -x), q * e_y = (-z, w, x, -y), q * e_z = (y, -x, w, -z).
+_QUAT_RIGHT = [
+    [0, 0, 0, 1], [0, 0, 1, 0], [0, -1, 0, 0], [-1, 0, 0, 0],
+    [0, 0, -1, 0], [0, 0, 0, 1], [1, 0, 0, 0], [0, -1, 0, 0],
+    [0, 1, 0, 0], [-1, 0, 0, 0], [0, 0, 0, 1], [0, 0, -1, 0],
+]
+
+
+class TorchQuads:
+    """N quadrotors integrated in torch; implements :class:`~htamp.sim.backend.QuadBackend`.
+
+    State tensors are preallocated and updated in place, so the views returned by
+    :meth:`state` stay valid (and change) across steps. Run it under
+    ``torch.inference_mode()`` for speed; it never needs gradients.
+    """
+
+    def __init__(self, params: QuadParams, num_robots: int, device: str | torch.device = "cpu",
+                 dtype: torch.dtype = torch.float32) -> None:
+        """Allocate N robots at the origin, level, rotors at hover speed."""
+        self.params = params
+        self.num_robots = num_robots
+        self.device = torch.device(device)
+        self.dtype = dtype
+        like = {"device": self.device, "dtype": dtype}
+        self._x = torch.zeros(13, num_robots, **like)
+        self._x[6] = 1.0
+        self._angvel_world = torch.zeros(3, num_robots, **like)
+        self._rpm = torch.full((params.num_rotors, num_robots), params.hover_rpm, **like)
+        self.payload = torch.zeros(num_robots, **like)
+        """(N,) extra mass held at the body centre (kg)."""
+        self._mixer_t = torch.as_tensor(params.mixer.T.copy(), **like)
+        self._drag = torch.as_tensor(params.drag, **like).unsqueeze(-1)
+        self._use_drag = bool((params.drag != 0).any())
+        ix, iy, iz = params.inertia.tolist()
+        dt = params.physics_dt
+        # Diagonal inertia: (w x I w)_x = (Iz - Iy) w_y w_z, and cyclically.
+        self._gyro_dt = torch.tensor([[(iz - iy) / ix], [(ix - iz) / iy], [(iy - ix) / iz]], **like) * dt
+        self._inv_inertia_dt = torch.tensor([[1.0 / ix], [1.0 / iy], [1.0 / iz]], **like) * dt
+        self._next = torch.tensor([1, 2, 0], device=self.device)
+        self._prev = torch.tensor([2, 0, 1], device=self.device)
+        self._quat_right = torch.as_tensor(_QUAT_RIGHT, **like)
+
+    @property
+    def pos(self) -> torch.Tensor:
+        """(N, 3) positions (m), a view."""
+        return self._x[_POS].T
+
+    @property
+    def quat(self) -> torch.Tensor:
+        """(N, 4) orientations (x, y, z, w), a view."""
+        return self._x[_QUAT].T
+
+    @property
+    def vel(self) -> torch.Tensor:
+        """(N, 3) world velocities (m/s), a view."""
+        return self._x[_VEL].T
+
+    @property
+    def angvel_body(self) -> torch.Tensor:
+        """(N, 3) angular velocities in the body frame (rad/s), a view."""
+        return self._x[_ANGVEL].T
+
+    @property
+    def rpm(self) -> torch.Tensor:
+        """(N, R) rotor speeds (rpm), a view."""
+        return self._rpm.T
+
+    def reset(self, ids: torch.Tensor, pos: torch.Tensor, quat: torch.Tensor, vel: torch.Tensor,
+              angvel: torch.Tensor) -> None:
+        """Place robots ``ids`` at the given world-frame state; rotors at hover speed."""
+        quat = quat / quat.norm(dim=-1, keepdim=True)
+        x = self._x
+        x[_POS, ids] = pos.to(self.dtype).T
+        x[_QUAT, ids] = quat.to(self.dtype).T
+        x[_VEL, ids] = vel.to(self.dtype).T
+        x[_ANGVEL, ids] = quat_rotate_inverse(quat, angvel).to(self.dtype).T
+        self._rpm[:, ids] = self.params.hover_rpm
+
+    def set_payload(self, ids: torch.Tensor, mass: torch.Tensor | float) -> None:
+        """Set the mass held at the body centre of robots ``ids`` (0 to release)."""
+        self.payload[ids] = mass
+
+    def step(self, rpm_cmd: torch.Tensor) -> None:
+        """Hold the (N, R) rotor command for ``params.substeps`` physics steps."""
+        p = self.params
+        cmd = rpm_cmd.to(self.dtype).T
+        inv_mass = 1.0 / (self.payload + p.mass)
+        lag = p.motor_alpha < 1.0
+        if not lag:
+            self._rpm.copy_(cmd)
+            wrench = self._mixer_t @ (self._rpm * self._rpm)
+        for _ in range(p.substeps):
+            if lag:
+                self._rpm.add_(cmd - self._rpm, alpha=p.motor_alpha)
+                wrench = self._mixer_t @ (self._rpm * self._rpm)
+            self._substep(wrench, inv_mass, p.physics_dt)
+
+    def _substep(self, wrench: torch.Tensor, inv_mass: torch.Tensor, dt: float) -> None:
+        """One physics step; ``wrench`` is (4, N): thrust, torque x, y, z (body frame)."""
+        x = self._x
+        q, vel, w = x[_QUAT], x[_VEL], x[_ANGVEL]
+        qx, qy, qz, qw = x[3], x[4], x[5], x[6]
+        # Linear: thrust along body z (third column of R), gravity, optional drag.
+        body_z = torch.stack([qx * qz + qw * qy, qy * qz - qw * qx, (qx * qx + qy * qy).neg_()])
+        body_z.mul_(2.0)[2].add_(1.0)
+        if self._use_drag:  # from the velocity at the start of the step
+            quat = self.quat
+            drag = quat_rotate(quat, -self._drag.T * quat_rotate_inverse(quat, self.vel))
+        vel.addcmul_(body_z, wrench[0] * inv_mass, value=dt)
+        vel[2].sub_(self.params.gravity * dt)
+        if self._use_drag:
+            self.vel.add_(drag * (inv_mass * dt).unsqueeze(-1))
+        x[_POS].add_(vel, alpha=dt)
+        # Angular, body frame: Euler's equations w' = (tau - w x I w) / I, from the old w.
+        w_next = w.index_select(0, self._next)
+        w_prev = w.index_select(0, self._prev)
+        w.add_((wrench[1:] * self._inv_inertia_dt).sub_(w_next.mul_(w_prev).mul_(self._gyro_dt)))
+        # q <- q * (sin(h) w/|w|, cos(h)), h = |w| dt / 2; sinc keeps |w| -> 0 exact.
+        half = (w * w).sum(0).sqrt_().mul_(0.5 * dt)
+        d = w * torch.sinc(half / torch.pi).mul_(0.5 * dt)
+        perm = (self._quat_right @ q).view(3, 4, -1)  # q * e_x, q * e_y, q * e_z
+        new = q * half.cos_()
+        new.addcmul_(perm[0], d[0]).addcmul_(perm[1], d[1]).addcmul_(perm[2], d[2])
+        q.copy_(new.mul_((new * new).sum(0).rsqrt_()))
+
+    def state(self) -> QuadState:
+        """Current state (views); ``angvel`` is rotated to the world frame."""
+        self._angvel_world.copy_(quat_rotate(self.quat, self.angvel_body).T)
+        return QuadState(self.pos, self.quat, self.vel, self._angvel_world.T, self.rpm)

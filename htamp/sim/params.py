@@ -1,0 +1,118 @@
+"""Constants derived from the robot and simulation configs, shared by every backend.
+
+Both simulators (PyBullet and the batched torch dynamics) read a :class:`QuadParams`,
+so they cannot disagree on a number. The model (DESIGN section 3): rotor ``i`` turning
+at ``w_i`` rpm pushes ``kf w_i^2`` along body z at its arm position and twists the body
+by ``rotor_spin[i] * km * w_i^2`` about body z.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from htamp.config.robot import RobotConfig
+from htamp.config.sim import SimConfig
+from htamp.sim.body import principal_inertia, rotor_positions
+
+
+def hover_rpm(mass: float, kf: float, gravity: float, num_rotors: int = 4) -> float:
+    """Rotor speed at which ``num_rotors`` equal rotors carry ``mass``: sqrt(m g / (n kf))."""
+    return math.sqrt(mass * gravity / (num_rotors * kf))
+
+
+@dataclass(frozen=True)
+class QuadParams:
+    """Every number the dynamics need, derived once. Arrays are float64 numpy."""
+
+    mass: float
+    """Robot mass without payload (kg)."""
+    inertia: np.ndarray
+    """(3,) principal moments about the centre of mass, body axes (kg m^2)."""
+    kf: float
+    """Thrust coefficient (N / rpm^2)."""
+    km: float
+    """Reaction-torque coefficient (N m / rpm^2)."""
+    gravity: float
+    """g (m/s^2), acting along -z."""
+    rotor_positions: np.ndarray
+    """(R, 3) rotor positions, body frame (m)."""
+    rotor_spin: np.ndarray
+    """(R,) sign of each rotor's yaw reaction torque."""
+    mixer: np.ndarray
+    """(R, 4): body wrench (thrust z, torque x, y, z) = rpm^2 @ mixer."""
+    hover_rpm: float
+    """Rotor speed that holds the robot's weight (rpm)."""
+    action_range: float
+    """rpm = hover_rpm * (1 + action_range * a)."""
+    motor_alpha: float
+    """Fraction of the gap to the commanded rpm closed per physics step (1 = no lag)."""
+    drag: np.ndarray
+    """(3,) linear drag per body axis (N s/m)."""
+    physics_dt: float
+    """Physics time step (s)."""
+    substeps: int
+    """Physics steps per control step."""
+
+    @property
+    def num_rotors(self) -> int:
+        """Number of rotors R (the action dimension)."""
+        return len(self.rotor_spin)
+
+    @property
+    def control_dt(self) -> float:
+        """Control period (s)."""
+        return self.physics_dt * self.substeps
+
+    @property
+    def min_rpm(self) -> float:
+        """Rotor speed at action -1."""
+        return self.hover_rpm * (1.0 - self.action_range)
+
+    @property
+    def max_rpm(self) -> float:
+        """Rotor speed at action +1."""
+        return self.hover_rpm * (1.0 + self.action_range)
+
+    @classmethod
+    def from_config(cls, robot: RobotConfig, sim: SimConfig) -> QuadParams:
+        """Derive the parameters (the configs validate themselves on construction)."""
+        n = len(robot.rotor_spin)
+        positions = rotor_positions(robot)
+        spin = np.asarray(robot.rotor_spin, dtype=float)
+        mixer = np.stack([np.full(n, robot.kf), robot.kf * positions[:, 1],
+                          -robot.kf * positions[:, 0], robot.km * spin], 1)
+        action_range = (math.sqrt(robot.thrust_to_weight) - 1.0 if robot.action_range is None
+                        else robot.action_range)
+        if not 0 < action_range <= 1:
+            raise ValueError(f"robot.thrust_to_weight {robot.thrust_to_weight} gives an action "
+                             f"range {action_range:.3f} outside (0, 1]; set robot.action_range")
+        dt = 1.0 / sim.physics_hz
+        tau = robot.motor_time_constant
+        return cls(
+            mass=robot.mass,
+            inertia=principal_inertia(robot),
+            kf=robot.kf,
+            km=robot.km,
+            gravity=sim.gravity,
+            rotor_positions=positions,
+            rotor_spin=spin,
+            mixer=mixer,
+            hover_rpm=hover_rpm(robot.mass, robot.kf, sim.gravity, n),
+            action_range=action_range,
+            motor_alpha=1.0 - math.exp(-dt / tau) if tau > 0 else 1.0,
+            drag=np.asarray(robot.drag, dtype=float),
+            physics_dt=dt,
+            substeps=sim.physics_hz // sim.control_hz,
+        )
+
+    def action_to_rpm(self, action: Any) -> Any:
+        """Map actions in [-1, 1] (clipped) to rpm; works on numpy arrays and torch tensors."""
+        return self.hover_rpm * (1.0 + self.action_range * action.clip(-1.0, 1.0))
+
+    def rpm_to_action(self, rpm: Any) -> Any:
+        """Inverse of :meth:`action_to_rpm` (no clipping)."""
+        return (rpm / self.hover_rpm - 1.0) / self.action_range

@@ -1,0 +1,152 @@
+"""Quadrotors in a PyBullet DIRECT client, built with createMultiBody (no URDF).
+
+Each robot is one rigid multibody base whose origin is its centre of mass (the
+airframe mesh is shifted accordingly), with the mass and the principal inertia of
+:class:`~htamp.sim.params.QuadParams`. Per physics step we apply, for each rotor, its
+thrust ``(0, 0, kf w^2)`` with ``applyExternalForce`` in ``LINK_FRAME`` at the rotor's
+body-frame position (PyBullet turns it into a world force and the arm's moment), and
+the summed yaw reaction torque ``(0, 0, sum_i spin_i km w_i^2)`` with
+``applyExternalTorque`` in ``LINK_FRAME``, then ``stepSimulation``; PyBullet clears
+external forces after every step, so they are re-applied each time.
+
+Frame quirk: before bullet3 PR #3950 (2021), ``applyExternalTorque`` on a base swapped
+LINK_FRAME and WORLD_FRAME (bullet3 issue #1949). PyBullet 3.2.x has the fix; the test
+``tests/sim/test_pybullet_frames.py`` pins the behaviour we rely on (LINK_FRAME torque
+about a rotated body's own z axis), so a regressed PyBullet fails loudly instead of
+yawing the wrong way.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pybullet as p
+
+from htamp.config.robot import CollisionShape, RobotConfig
+from htamp.sim.backend import QuadState
+from htamp.sim.body import airframe_mesh
+from htamp.sim.bullet import convex_collision, free_motion, mesh_visual
+from htamp.sim.params import QuadParams
+from htamp.sim.rotations import quat_rotate_inverse
+
+
+def collision_shape(client: int, robot: RobotConfig) -> int:
+    """The robot's collision shape, per ``robot.collision_shape``."""
+    if robot.collision_shape is CollisionShape.DISC:
+        return p.createCollisionShape(p.GEOM_CYLINDER, radius=robot.collision_radius,
+                                      height=robot.collision_height, physicsClientId=client)
+    if robot.collision_shape is CollisionShape.SPHERE:
+        return p.createCollisionShape(p.GEOM_SPHERE, radius=robot.collision_radius,
+                                      physicsClientId=client)
+    return convex_collision(client, airframe_mesh(robot))
+
+
+class PyBulletQuads:
+    """N quadrotors in one PyBullet client; implements :class:`~htamp.sim.backend.QuadBackend`.
+
+    Arrays are float64 numpy. The client is stepped by :meth:`step`, so anything else in
+    the same world (tables, objects, suction constraints) moves with the robots.
+    """
+
+    def __init__(self, params: QuadParams, robot: RobotConfig, client: int, num_robots: int,
+                 collide: bool = False, visual: bool = False,
+                 start_positions: np.ndarray | None = None) -> None:
+        """Create ``num_robots`` robots in ``client``.
+
+        Args:
+            params: derived constants (mass, inertia, rotors, time step).
+            robot: the config the geometry comes from.
+            client: a PyBullet client (see :func:`htamp.sim.bullet.connect_direct`).
+            num_robots: N.
+            collide: give the robots collision shapes; without, they pass through
+                everything (the collision-free motion environments).
+            visual: give the robots the airframe mesh for rendering.
+            start_positions: (N, 3) initial positions; default the origin.
+        """
+        self.params = params
+        self.num_robots = num_robots
+        self.client = client
+        col = collision_shape(client, robot) if collide else -1
+        vis = mesh_visual(client, airframe_mesh(robot), robot.body.color) if visual else -1
+        starts = np.zeros((num_robots, 3)) if start_positions is None else start_positions
+        self.body_ids: list[int] = []
+        """PyBullet body id of each robot, in robot order."""
+        for i in range(num_robots):
+            body = p.createMultiBody(params.mass, col, vis, list(map(float, starts[i])),
+                                     physicsClientId=client)
+            free_motion(client, body, params.inertia.tolist())
+            self.body_ids.append(body)
+        self.rpm = np.full((num_robots, params.num_rotors), params.hover_rpm)
+        """(N, R) current rotor speeds (rpm)."""
+        self._rotor_pos = [tuple(map(float, r)) for r in params.rotor_positions]
+        self._use_drag = bool((params.drag != 0).any())
+        self._state = np.zeros((num_robots, 13))
+        self._fresh = False  # whether _state matches PyBullet (reset on every change)
+
+    def reset(self, ids: np.ndarray, pos: np.ndarray, quat: np.ndarray, vel: np.ndarray,
+              angvel: np.ndarray) -> None:
+        """Place robots ``ids`` at the given world-frame state; rotors at hover speed."""
+        for row, i in enumerate(np.asarray(ids).tolist()):
+            body = self.body_ids[i]
+            p.resetBasePositionAndOrientation(body, pos[row].tolist(), quat[row].tolist(),
+                                              physicsClientId=self.client)
+            p.resetBaseVelocity(body, vel[row].tolist(), angvel[row].tolist(),
+                                physicsClientId=self.client)
+            self.rpm[i] = self.params.hover_rpm
+        self._fresh = False
+
+    def step(self, rpm_cmd: np.ndarray) -> None:
+        """Hold the (N, R) rotor command for ``params.substeps`` physics steps."""
+        prm = self.params
+        lag = prm.motor_alpha < 1.0
+        if not lag:
+            self.rpm[:] = rpm_cmd
+            forces, torques = self._rotor_loads()
+        for _ in range(prm.substeps):
+            if lag:
+                self.rpm += prm.motor_alpha * (rpm_cmd - self.rpm)
+                forces, torques = self._rotor_loads()
+            self._apply(forces, torques)
+            p.stepSimulation(physicsClientId=self.client)
+            self._fresh = False
+
+    def _rotor_loads(self) -> tuple[list[list[float]], list[float]]:
+        """Per-robot rotor thrusts (N) and summed yaw torque (N m), as Python lists."""
+        w2 = self.rpm * self.rpm
+        return (w2 * self.params.kf).tolist(), (w2 @ self.params.mixer[:, 3]).tolist()
+
+    def _apply(self, forces: list[list[float]], torques: list[float]) -> None:
+        apply_force, apply_torque = p.applyExternalForce, p.applyExternalTorque
+        link, client, rotor_pos = p.LINK_FRAME, self.client, self._rotor_pos
+        if self._use_drag:
+            drag = self._drag_forces()
+        for i, body in enumerate(self.body_ids):
+            for thrust, pos in zip(forces[i], rotor_pos, strict=True):
+                apply_force(body, -1, (0.0, 0.0, thrust), pos, link, client)
+            apply_torque(body, -1, (0.0, 0.0, torques[i]), link, client)
+            if self._use_drag:
+                apply_force(body, -1, drag[i], (0.0, 0.0, 0.0), link, client)
+
+    def _drag_forces(self) -> list[list[float]]:
+        """Body-frame drag ``-drag * v_b`` of every robot at the current state."""
+        state = self.state()
+        return (-self.params.drag * quat_rotate_inverse(state.quat, state.vel)).tolist()
+
+    def invalidate(self) -> None:
+        """Forget the cached state (call after moving robots by other PyBullet calls)."""
+        self._fresh = False
+
+    def state(self) -> QuadState:
+        """Current state, read from PyBullet once per step (the arrays are overwritten
+        in place by later steps)."""
+        s = self._state
+        if self._fresh:
+            return QuadState(s[:, 0:3], s[:, 3:7], s[:, 7:10], s[:, 10:13], self.rpm)
+        get_pose, get_vel, client = p.getBasePositionAndOrientation, p.getBaseVelocity, self.client
+        rows = []
+        for body in self.body_ids:
+            pos, orn = get_pose(body, client)
+            lin, ang = get_vel(body, client)
+            rows.append(pos + orn + lin + ang)
+        s[:] = rows
+        self._fresh = True
+        return QuadState(s[:, 0:3], s[:, 3:7], s[:, 7:10], s[:, 10:13], self.rpm)

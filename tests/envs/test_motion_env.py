@@ -1,0 +1,140 @@
+"""The gymnasium motion envs: API, reset options, reward and termination."""
+
+from __future__ import annotations
+
+import math
+
+import gymnasium as gym
+import numpy as np
+import pytest
+from gymnasium.utils.env_checker import check_env
+
+import htamp.envs  # noqa: F401  (registers the ids)
+from htamp.config.motion_env import MotionEnvConfig, RewardConfig, TrackConfig
+from htamp.envs.motion import QuadHover, QuadTrack
+
+IDS = ["htamp/QuadHover-v0", "htamp/QuadTrack-v0"]
+
+
+@pytest.fixture
+def hover():
+    env = QuadHover()
+    yield env
+    env.close()
+
+
+@pytest.mark.filterwarnings("ignore:.*infinity")  # the error state is unbounded by design
+@pytest.mark.parametrize("env_id", IDS)
+def test_check_env_passes(env_id):
+    env = gym.make(env_id)
+    try:
+        check_env(env.unwrapped, skip_render_check=True)
+        obs, info = env.reset(seed=3)
+        assert obs.shape == (12,) and obs.dtype == np.float32
+        assert {"position", "target", "rpm", "collision"} <= set(info)
+        obs, reward, terminated, truncated, info = env.step(env.action_space.sample())
+        assert isinstance(reward, float) and {"position", "target", "rpm", "collision"} <= set(info)
+    finally:
+        env.close()
+
+
+@pytest.mark.parametrize("cls", [QuadHover, QuadTrack])
+def test_reset_options_place_robot_and_target_exactly(cls):
+    env = cls()
+    try:
+        obs, info = env.reset(seed=0, options={"position": [0.1, -0.2, 1.1], "target": [0.5, 0.4, 2.0]})
+        np.testing.assert_array_equal(info["position"], [0.1, -0.2, 1.1])
+        np.testing.assert_allclose(info["target"], [0.5, 0.4, 2.0], atol=1e-12)
+        np.testing.assert_allclose(obs[:3], [0.4, 0.6, 0.9], atol=1e-6)
+        np.testing.assert_allclose(obs[3:6], 0.0, atol=1e-7)
+    finally:
+        env.close()
+
+
+def test_same_seed_same_episode(hover):
+    a, _ = hover.reset(seed=11)
+    b, _ = hover.reset(seed=11)
+    c, _ = hover.reset(seed=12)
+    np.testing.assert_array_equal(a, b)
+    assert not np.array_equal(a, c)
+
+
+def test_reward_grows_as_distance_shrinks(hover):
+    rewards = []
+    for d in (1.0, 0.5, 0.1, 0.0):
+        hover.reset(options={"position": [0.0, 0.0, 1.5], "target": [d, 0.0, 1.5]})
+        _, r, term, _, info = hover.step(np.zeros(4))
+        assert not term and math.isclose(info["distance"], d, abs_tol=1e-6)
+        rewards.append(r)
+    assert all(r > 0 for r in rewards) and rewards == sorted(rewards)
+    assert math.isclose(rewards[-1], 1.0, rel_tol=1e-6)  # distance_weight at d = 0
+    assert math.isclose(rewards[0], 1.0 / (1.0 + 1.0 / 0.1), rel_tol=1e-4)
+
+
+def test_flip_ends_the_episode_with_the_crash_reward(hover):
+    hover.reset(options={"position": [0.0, 0.0, 1.5], "target": [0.0, 0.0, 1.5]})
+    for _ in range(48):
+        _, r, terminated, truncated, info = hover.step(np.array([-1.0, -1.0, 1.0, 1.0]))
+        if terminated:
+            break
+    assert terminated and not truncated and info["flipped"] and not info["out_of_bounds"]
+    assert r == RewardConfig().crash_reward
+
+
+def test_leaving_the_workspace_ends_the_episode(hover):
+    hover.reset(options={"position": [0.0, 0.0, 0.1], "target": [0.0, 0.0, 1.5]})
+    for _ in range(48):
+        _, r, terminated, _, info = hover.step(-np.ones(4))  # falls through the floor
+        if terminated:
+            break
+    assert terminated and info["out_of_bounds"] and not info["flipped"] and r < 0
+    hover.reset(options={"position": [0.0, 0.0, 2.99], "target": [0.0, 0.0, 1.5]})
+    for _ in range(10):
+        _, r, terminated, _, info = hover.step(np.ones(4))  # climbs out of the top
+        if terminated:
+            break
+    assert terminated and info["out_of_bounds"] and r == RewardConfig().crash_reward
+
+
+def test_episode_truncates_at_its_length():
+    env = QuadHover(MotionEnvConfig())
+    try:
+        env.reset(options={"position": [0.0, 0.0, 1.5], "target": [0.0, 0.0, 1.5]})
+        assert env.max_episode_steps == 240  # 5 s at 48 Hz
+        for k in range(env.max_episode_steps):
+            _, _, terminated, truncated, _ = env.step(np.zeros(4))
+            assert not terminated and truncated == (k == env.max_episode_steps - 1)
+    finally:
+        env.close()
+
+
+def test_track_target_moves_on_the_circle_at_its_speed():
+    cfg = MotionEnvConfig(track=TrackConfig(radius=1.0, speed=4.0, center=[0.0, 0.0, 1.5]))
+    env = QuadTrack(cfg)
+    try:
+        _, info = env.reset(seed=0, options={"phase": 0.0})
+        np.testing.assert_allclose(info["target"], [1.0, 0.0, 1.5], atol=1e-12)
+        np.testing.assert_allclose(info["position"], info["target"])  # starts on the target
+        targets = [info["target"]]
+        for _ in range(12):
+            obs, _, _, _, info = env.step(np.zeros(4))
+            targets.append(info["target"])
+        targets = np.array(targets)
+        np.testing.assert_allclose(np.linalg.norm(targets[:, :2], axis=1), 1.0, atol=1e-12)
+        dt = env.params.control_dt
+        angle = np.unwrap(np.arctan2(targets[:, 1], targets[:, 0]))
+        np.testing.assert_allclose(np.diff(angle), 4.0 * dt, atol=1e-12)  # counter-clockwise
+        # the error state carries the target's velocity (4 m/s, tangent)
+        assert math.isclose(float(np.linalg.norm(obs[6:9])), 4.0, rel_tol=1e-3)
+    finally:
+        env.close()
+
+
+def test_render_rgb_array():
+    env = QuadHover(render_mode="rgb_array")
+    try:
+        env.reset(seed=0)
+        frame = env.render()
+        assert frame.shape == (240, 320, 3) and frame.dtype == np.uint8
+    finally:
+        env.close()

@@ -1,0 +1,66 @@
+"""Fixtures for the simulator tests: cf2x parameters and both backends behind one API."""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Iterator
+
+import numpy as np
+import pytest
+import torch
+
+from htamp.config.robot import RobotConfig
+from htamp.config.sim import SimConfig
+from htamp.sim.bullet import connect_direct, disconnect
+from htamp.sim.dynamics import TorchQuads
+from htamp.sim.params import QuadParams
+from htamp.sim.pybullet_quad import PyBulletQuads
+
+
+class NumpyQuad:
+    """One robot of either backend with numpy in and out, float64."""
+
+    def __init__(self, backend: str, robot: RobotConfig, sim: SimConfig) -> None:
+        self.params = QuadParams.from_config(robot, sim)
+        self.client = None
+        if backend == "pybullet":
+            self.client = connect_direct(sim)
+            self.sim = PyBulletQuads(self.params, robot, self.client, 1)
+        else:
+            self.sim = TorchQuads(self.params, 1, dtype=torch.float64)
+
+    def _in(self, x: np.ndarray):
+        x = np.asarray(x, dtype=float).reshape(1, -1)
+        return x if self.client is not None else torch.as_tensor(x)
+
+    def reset(self, pos, quat=(0, 0, 0, 1), vel=(0, 0, 0), angvel=(0, 0, 0)) -> None:
+        ids = np.array([0]) if self.client is not None else torch.tensor([0])
+        self.sim.reset(ids, self._in(pos), self._in(quat), self._in(vel), self._in(angvel))
+
+    def step_action(self, action) -> None:
+        self.sim.step(self.params.action_to_rpm(self._in(action)))
+
+    def step_rpm(self, rpm) -> None:
+        self.sim.step(self._in(rpm))
+
+    def state(self) -> dict[str, np.ndarray]:
+        s = self.sim.state()
+        return {k: np.asarray(v[0], dtype=float).copy() for k, v in s._asdict().items()}
+
+    def close(self) -> None:
+        if self.client is not None:
+            disconnect(self.client)
+
+
+@pytest.fixture(params=["pybullet", "torch"])
+def make_quad(request) -> Iterator[Callable[..., NumpyQuad]]:
+    """Factory of one-robot simulators of the parametrised backend."""
+    made: list[NumpyQuad] = []
+
+    def _make(robot: RobotConfig | None = None, sim: SimConfig | None = None) -> NumpyQuad:
+        quad = NumpyQuad(request.param, robot or RobotConfig(), sim or SimConfig())
+        made.append(quad)
+        return quad
+
+    yield _make
+    for quad in made:
+        quad.close()
