@@ -31,11 +31,11 @@ class DQNConfig:
     """Widths of the hidden ReLU layers (paper: 16, 16, 16)."""
     learning_rate: float = 2e-3
     """Adam step size at the start."""
-    learning_rate_end: float = 2e-3
+    learning_rate_end: float = 1e-4
     """Adam step size at the end; it falls linearly over the run (steadies the final greedy policy)."""
     gamma: float = 0.99
     """Discount of the TD target; must equal ``task.gamma`` for the comparison with V*."""
-    batch_size: int = 128
+    batch_size: int = 256
     """Transitions per gradient step."""
     buffer_size: int = 50_000
     """Replay capacity in transitions (oldest overwritten first)."""
@@ -49,24 +49,24 @@ class DQNConfig:
     """Exploration rate at the first step."""
     epsilon_end: float = 0.05
     """Exploration rate after the decay."""
-    epsilon_decay_steps: int = 40_000
+    epsilon_decay_steps: int = 50_000
     """Environment steps over which epsilon falls linearly from start to end."""
     double_dqn: bool = True
     """Select the next action with the online network and value it with the target (Double DQN)."""
     loss: LossKind = LossKind.huber
     """TD loss: Huber (smooth L1) or mean squared error."""
-    total_env_steps: int = 100_000
+    total_env_steps: int = 150_000
     """Environment transitions collected in all, over all parallel envs."""
-    num_envs: int = 16
+    num_envs: int = 32
     """Environments stepped in parallel."""
     train_frequency: int = 1
     """Vector steps between training phases."""
-    gradient_steps: int = 2
+    gradient_steps: int = 4
     """Gradient steps per training phase."""
     reward_scale: float = 0.01
     """Rewards are multiplied by this before learning (Q in scaled units; greedy policy unchanged)."""
-    max_grad_norm: float = 10.0
-    """Gradient-norm clip per step; <= 0 disables clipping."""
+    max_grad_norm: float = 0.0
+    """Gradient-norm clip per step; <= 0 disables it (off: scaled TD errors never reached 10, and it costs time)."""
     log_interval: int = 2_000
     """Environment steps between two reports of the mean episode return."""
     device: str = "cpu"
@@ -79,15 +79,15 @@ class DQNConfig:
         for name in ("batch_size", "buffer_size", "target_update_period", "total_env_steps",
                      "num_envs", "train_frequency", "log_interval", "torch_threads"):
             if getattr(self, name) < 1:
-                raise ValueError(f"dqn.{name} must be >= 1, got {getattr(self, name)}")
+                raise ValueError(f"task.dqn.{name} must be >= 1, got {getattr(self, name)}")
         if not self.hidden_sizes or min(self.hidden_sizes) < 1:
-            raise ValueError(f"dqn.hidden_sizes must be a non-empty list of positive widths, got {self.hidden_sizes}")
+            raise ValueError(f"task.dqn.hidden_sizes must be a non-empty list of positive widths, got {self.hidden_sizes}")
         if not 0.0 < self.tau <= 1.0:
-            raise ValueError(f"dqn.tau must be in (0, 1], got {self.tau}")
+            raise ValueError(f"task.dqn.tau must be in (0, 1], got {self.tau}")
         if not 0.0 <= self.gamma < 1.0:
-            raise ValueError(f"dqn.gamma must be in [0, 1), got {self.gamma}")
+            raise ValueError(f"task.dqn.gamma must be in [0, 1), got {self.gamma}")
         for name in ("epsilon_start", "epsilon_end"):
-            _check_probability(f"dqn.{name}", getattr(self, name))
+            _check_probability(f"task.dqn.{name}", getattr(self, name))
 
 
 @dataclass

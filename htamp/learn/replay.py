@@ -64,4 +64,4 @@ class ReplayBuffer:
         if self.size == 0:
             raise RuntimeError("cannot sample from an empty replay buffer")
         rows = torch.randint(0, self.size, (batch_size,), generator=generator).to(self.device)
-        return {name: value[rows] for name, value in self.storage.items()}
+        return {name: value.index_select(0, rows) for name, value in self.storage.items()}

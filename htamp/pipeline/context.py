@@ -33,3 +33,5 @@ class StageContext:
     """Outputs of earlier stages, keyed by stage name; a stage adds its own."""
     seed: int = 0
     """Seed of the invocation."""
+    progress: bool = False
+    """Show progress bars (on when stderr is a terminal)."""

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import random
+import sys
 from pathlib import Path
 
 import numpy as np
@@ -15,7 +16,7 @@ from htamp.config.scenario_file import scenario_from_config
 from htamp.config.store import validate_groups
 from htamp.pipeline.context import StageContext
 from htamp.pipeline.plan import describe_plan
-from htamp.pipeline.stages import STAGES, check_stages
+from htamp.pipeline.stages import STAGES, check_inputs, check_stages
 from htamp.tracking import NullRecorder, open_tracking
 from htamp.tracking.provenance import git_tags
 from htamp.tracking.sweep import read_sweep_run_id
@@ -47,6 +48,7 @@ def run_invocation(cfg: DictConfig) -> dict:
     validate_groups(cfg)
     stages = [str(getattr(s, "value", s)) for s in cfg.stages]
     check_stages(stages)
+    check_inputs(stages, str(getattr(cfg.uncertainty.kind, "value", cfg.uncertainty.kind)))
     hc = HydraConfig.get() if HydraConfig.initialized() else None
     out_dir = Path(hc.runtime.output_dir) if hc else Path.cwd() / "outputs" / "runs" / "adhoc"
     if cfg.dry_run:
@@ -81,7 +83,8 @@ def run_invocation(cfg: DictConfig) -> dict:
             child_status = "FAILED"
             stage_dir = out_dir / name
             stage_dir.mkdir(parents=True, exist_ok=True)
-            ctx = StageContext(name, cfg, scenario, stage_dir, child, results, cfg.seed)
+            ctx = StageContext(name, cfg, scenario, stage_dir, child, results, cfg.seed,
+                               progress=sys.stderr.isatty())
             try:
                 STAGES[name](ctx)
                 child.log_artifacts(stage_dir)

@@ -1,0 +1,74 @@
+"""Task-level benchmark: model size, value iteration, DQN training time and optimality gap.
+
+Runs the whole task stage (:func:`htamp.plan.task_stage.run_task_planning`) with the
+default ``TaskConfig`` on both paper settings with and without uncertainty, plus a
+three-robot and a three-table scenario, and prints one row per run. Targets for the
+paper settings: greedy DQN within 1 % of V*, trained in at most 60 s on a 2-core CPU.
+
+    .venv/bin/python bench/bench_task.py                 # seed 0, artifacts in a temp dir
+    .venv/bin/python bench/bench_task.py --seeds 0 1 2 --out outputs/bench_task
+"""
+
+from __future__ import annotations
+
+import argparse
+import tempfile
+from pathlib import Path
+
+import torch
+import yaml
+
+from htamp.config.scenario import parse_scenario
+from htamp.config.task import TaskConfig, UncertaintyConfig, UncertaintyKind
+from htamp.plan.task_stage import run_task_planning
+
+REPO = Path(__file__).resolve().parents[1]
+PAPER = [REPO / "scenarios/paper_setting_a.yaml", REPO / "scenarios/paper_setting_b.yaml"]
+EXTRA = [REPO / "tests/data/three_robots.yaml", REPO / "tests/data/three_tables.yaml"]
+COLUMNS = ("scenario", "uncert.", "seed", "states", "joint a.", "build s", "VI s", "V*", "E[steps]",
+           "DQN s", "greedy", "gap %", "success")
+
+
+def run(path: Path, kind: str, seed: int, out: Path) -> tuple:
+    """One task stage; returns the table row."""
+    scenario = parse_scenario(yaml.safe_load(path.read_text()), str(path))
+    res = run_task_planning(scenario, TaskConfig(), UncertaintyConfig(kind=UncertaintyKind(kind)), seed,
+                            out / f"{scenario.name}_{kind}_{seed}")
+    m, info = res["metrics"], res["info"]
+    return (scenario.name, kind, seed, info["states"], info["joint_actions"], f"{info['build_s']:.2f}",
+            f"{info['vi_s']:.4f}", f"{m['task/vi/optimal_return']:.3f}", f"{m['task/vi/expected_steps']:.2f}",
+            f"{info['dqn_wall_s']:.1f}", f"{m['task/dqn/greedy_return']:.3f}",
+            f"{100 * m['task/dqn/optimality_gap']:.3f}", f"{m['task/dqn/success_rate']:.3f}")
+
+
+def print_table(rows: list[tuple]) -> None:
+    """Aligned plain-text table."""
+    cells = [COLUMNS, *[tuple(map(str, r)) for r in rows]]
+    widths = [max(len(row[i]) for row in cells) for i in range(len(COLUMNS))]
+    for k, row in enumerate(cells):
+        print("  ".join(c.rjust(w) for c, w in zip(row, widths, strict=True)), flush=True)
+        if k == 0:
+            print("  ".join("-" * w for w in widths))
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--seeds", type=int, nargs="+", default=[0])
+    parser.add_argument("--out", type=Path, default=None, help="keep the artifacts here")
+    parser.add_argument("--paper-only", action="store_true", help="skip the 3-robot and 3-table scenarios")
+    args = parser.parse_args()
+    torch.set_num_threads(1)
+    with tempfile.TemporaryDirectory() as tmp:
+        out = args.out or Path(tmp)
+        rows = []
+        for path in PAPER + ([] if args.paper_only else EXTRA):
+            for kind in ("none", "fixed"):
+                for seed in args.seeds:
+                    rows.append(run(path, kind, seed, out))
+                    print(f"done: {rows[-1][0]} {kind} seed {seed}", flush=True)
+        print()
+        print_table(rows)
+
+
+if __name__ == "__main__":
+    main()

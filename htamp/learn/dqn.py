@@ -1,0 +1,227 @@
+"""The paper's DQN (section IV-C) over a vectorised discrete-action environment.
+
+CleanRL-style: a Q-network, then one flat loop — act epsilon-greedily in every env,
+store, update from replay, refresh the target. It takes a :class:`DQNConfig` and
+tensors; tracking happens in the caller through ``on_metrics``.
+"""
+
+from __future__ import annotations
+
+import copy
+import math
+import time
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from typing import NamedTuple, Protocol
+
+import numpy as np
+import torch
+import torch.nn.functional as F
+from torch import nn
+from tqdm.auto import tqdm
+
+from htamp.config.task import DQNConfig, LossKind
+from htamp.learn.networks import mlp
+from htamp.learn.replay import ReplayBuffer
+
+#: Callback receiving ``(metrics, env_step)``.
+MetricsCallback = Callable[[dict[str, float], int], None]
+
+
+class VecStep(NamedTuple):
+    """What a vectorised env returns from ``step`` (N envs, auto-reset)."""
+
+    obs: torch.Tensor
+    """(N, obs_dim) observation to act on next (after reset where an episode ended)."""
+    reward: torch.Tensor
+    """(N,) float reward."""
+    terminated: torch.Tensor
+    """(N,) bool, the episode reached a terminal state (no bootstrap)."""
+    truncated: torch.Tensor
+    """(N,) bool, the episode hit its time limit (bootstrap from ``final_obs``)."""
+    final_obs: torch.Tensor
+    """(N, obs_dim) the true next observation, before any reset."""
+
+
+class DiscreteVecEnv(Protocol):
+    """The environment contract of :func:`train_dqn`."""
+
+    num_envs: int
+    """Parallel envs N."""
+    obs_dim: int
+    """Observation length."""
+    num_actions: int
+    """Discrete actions."""
+
+    def reset(self) -> torch.Tensor:
+        """(N, obs_dim) first observations."""
+        ...
+
+    def step(self, actions: torch.Tensor) -> VecStep:
+        """Apply (N,) int64 actions."""
+        ...
+
+
+class QNetwork(nn.Module):
+    """MLP with ReLU hidden layers and a linear head: one Q-value per action."""
+
+    def __init__(self, obs_dim: int, num_actions: int, hidden_sizes: list[int]) -> None:
+        super().__init__()
+        self.net = mlp(obs_dim, list(hidden_sizes), num_actions)
+
+    def forward(self, obs: torch.Tensor) -> torch.Tensor:
+        """(B, obs_dim) -> (B, num_actions)."""
+        return self.net(obs)
+
+
+@dataclass
+class DQNResult:
+    """A trained Q-network and its learning curve."""
+
+    q_network: QNetwork
+    """The online network (greedy policy: argmax over its outputs)."""
+    episode_steps: np.ndarray = field(repr=False)
+    """(E,) env step at which each training episode ended."""
+    episode_returns: np.ndarray = field(repr=False)
+    """(E,) discounted return (with ``cfg.gamma``, unscaled reward) of each training episode."""
+    gradient_steps: int = 0
+    """Updates done."""
+    wall_s: float = 0.0
+    """Training wall time (s)."""
+
+
+def epsilon_at(cfg: DQNConfig, env_step: int) -> float:
+    """Linear decay from ``epsilon_start`` to ``epsilon_end`` over ``epsilon_decay_steps``."""
+    frac = min(1.0, env_step / max(1, cfg.epsilon_decay_steps))
+    return cfg.epsilon_start + frac * (cfg.epsilon_end - cfg.epsilon_start)
+
+
+def _td_loss(cfg: DQNConfig, q: QNetwork, target: QNetwork, batch: dict[str, torch.Tensor]) -> torch.Tensor:
+    """The TD loss of one replay batch (Double DQN picks a' with the online network)."""
+    obs, next_obs = batch["obs"], batch["next_obs"]
+    with torch.no_grad():
+        next_target = target(next_obs)
+    if cfg.double_dqn:  # one online pass over obs and next_obs: these nets are overhead-bound
+        both = q(torch.cat([obs, next_obs]))
+        pred_all, best = both[: len(obs)], both[len(obs):].detach().argmax(1, keepdim=True)
+    else:
+        pred_all, best = q(obs), next_target.argmax(1, keepdim=True)
+    y = batch["reward"] + cfg.gamma * (1.0 - batch["done"]) * next_target.gather(1, best).squeeze(1)
+    pred = pred_all.gather(1, batch["action"].unsqueeze(1)).squeeze(1)
+    return F.smooth_l1_loss(pred, y) if LossKind(cfg.loss) is LossKind.huber else F.mse_loss(pred, y)
+
+
+@torch.no_grad()
+def _update_target(q: QNetwork, target: QNetwork, tau: float) -> None:
+    for p, tp in zip(q.parameters(), target.parameters(), strict=True):
+        tp.lerp_(p, tau)
+
+
+def train_dqn(env: DiscreteVecEnv, cfg: DQNConfig, seed: int = 0, on_metrics: MetricsCallback | None = None,
+              progress: bool = False, metric_prefix: str = "task/dqn") -> DQNResult:
+    """Train a DQN on ``env`` for ``cfg.total_env_steps`` transitions.
+
+    Reports ``{metric_prefix}/episode_return`` (mean discounted return of the training
+    episodes that ended in the last ``cfg.log_interval`` env steps) through
+    ``on_metrics(metrics, env_step)``.
+    """
+    threads = torch.get_num_threads()
+    torch.set_num_threads(cfg.torch_threads)
+    try:
+        return _train(env, cfg, seed, on_metrics, progress, metric_prefix)
+    finally:
+        torch.set_num_threads(threads)
+
+
+class _Returns:
+    """Discounted, unscaled return of every env's running episode, and of the finished ones."""
+
+    def __init__(self, n: int, gamma: float) -> None:
+        self.gamma = gamma
+        self.running, self.discount = torch.zeros(n), torch.ones(n)
+        self.steps: list[np.ndarray] = []
+        self.returns: list[np.ndarray] = []
+        self.unreported: list[np.ndarray] = []
+
+    def add(self, reward: torch.Tensor, ended: torch.Tensor, env_step: int) -> None:
+        self.running += self.discount * reward
+        self.discount *= self.gamma
+        if ended.any():
+            self.steps.append(np.full(int(ended.sum()), env_step))
+            self.returns.append(self.running[ended].numpy().copy())
+            self.unreported.append(self.returns[-1])
+            self.running[ended], self.discount[ended] = 0.0, 1.0
+
+    def take_mean(self) -> float | None:
+        """Mean over the episodes finished since the last call, None if there were none."""
+        if not self.unreported:
+            return None
+        mean = float(np.concatenate(self.unreported).mean())
+        self.unreported = []
+        return mean
+
+
+def _train(env: DiscreteVecEnv, cfg: DQNConfig, seed: int, on_metrics: MetricsCallback | None,
+           progress: bool, metric_prefix: str) -> DQNResult:
+    t0 = time.perf_counter()
+    device = torch.device(cfg.device)
+    torch.manual_seed(seed)
+    gen = torch.Generator().manual_seed(seed)
+    n = env.num_envs
+    q = QNetwork(env.obs_dim, env.num_actions, list(cfg.hidden_sizes)).to(device)
+    target = copy.deepcopy(q)
+    optim = torch.optim.Adam(q.parameters(), lr=cfg.learning_rate, fused=True)
+    f32 = torch.float32
+    buffer = ReplayBuffer(cfg.buffer_size, {"obs": ((env.obs_dim,), f32), "action": ((), torch.int64),
+                                            "reward": ((), f32), "next_obs": ((env.obs_dim,), f32),
+                                            "done": ((), f32)}, device)
+    stats = _Returns(n, cfg.gamma)
+    obs = env.reset().to(device)
+    next_log, updates = cfg.log_interval, 0
+    iterations = math.ceil(cfg.total_env_steps / n)
+    bar = tqdm(total=iterations * n, desc="task DQN", unit="step", disable=not progress, dynamic_ncols=True)
+    for it in range(iterations):
+        env_step = (it + 1) * n
+        # act epsilon-greedily in every env, store the transitions
+        actions = greedy_actions(q, obs)
+        explore = (torch.rand(n, generator=gen) < epsilon_at(cfg, it * n)).to(device)
+        random = torch.randint(0, env.num_actions, (n,), generator=gen).to(device)
+        actions = torch.where(explore, random, actions)
+        out = env.step(actions)
+        buffer.add(obs=obs, action=actions, reward=out.reward * cfg.reward_scale, next_obs=out.final_obs,
+                   done=out.terminated.float())
+        stats.add(out.reward.cpu(), (out.terminated | out.truncated).cpu(), env_step)
+        obs = out.obs.to(device)
+        # learn: lr falls linearly over the run
+        if env_step >= cfg.learning_starts and it % cfg.train_frequency == 0:
+            lr = cfg.learning_rate + it / max(1, iterations - 1) * (cfg.learning_rate_end - cfg.learning_rate)
+            for group in optim.param_groups:
+                group["lr"] = lr
+            for _ in range(cfg.gradient_steps):
+                loss = _td_loss(cfg, q, target, buffer.sample(cfg.batch_size, gen))
+                optim.zero_grad(set_to_none=True)
+                loss.backward()
+                if cfg.max_grad_norm > 0:
+                    nn.utils.clip_grad_norm_(q.parameters(), cfg.max_grad_norm)
+                optim.step()
+                updates += 1
+                if updates % cfg.target_update_period == 0:
+                    _update_target(q, target, cfg.tau)
+        # report
+        if env_step >= next_log:
+            next_log += cfg.log_interval
+            mean = stats.take_mean()
+            if mean is not None and on_metrics is not None:
+                on_metrics({f"{metric_prefix}/episode_return": mean}, env_step)
+            bar.set_postfix(eps=f"{epsilon_at(cfg, env_step):.2f}", ret="-" if mean is None else f"{mean:.1f}")
+        bar.update(n)
+    bar.close()
+    empty = np.zeros(0)
+    return DQNResult(q, np.concatenate(stats.steps) if stats.steps else empty.astype(np.int64),
+                     np.concatenate(stats.returns) if stats.returns else empty, updates, time.perf_counter() - t0)
+
+
+def greedy_actions(q: QNetwork, obs: torch.Tensor) -> torch.Tensor:
+    """(B,) argmax joint action of each observation (ties to the lowest index)."""
+    with torch.no_grad():
+        return q(obs).argmax(1)

@@ -1,0 +1,50 @@
+"""Plots of the task level: the DQN's learning curve against the exact optimum."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+from matplotlib.backends.backend_agg import FigureCanvasAgg
+from matplotlib.figure import Figure
+
+
+def moving_average(values: np.ndarray, window: int) -> np.ndarray:
+    """Trailing mean over up to ``window`` values (shorter at the start)."""
+    values = np.asarray(values, dtype=np.float64)
+    if len(values) == 0:
+        return values
+    cum = np.concatenate([[0.0], np.cumsum(values)])
+    idx = np.arange(1, len(values) + 1)
+    lo = np.maximum(0, idx - window)
+    return (cum[idx] - cum[lo]) / (idx - lo)
+
+
+def plot_learning_curve(episode_steps: np.ndarray, episode_returns: np.ndarray, optimal_return: float,
+                        path: Path, greedy_return: float | None = None, title: str = "Task DQN") -> Path:
+    """Save the training episodes' discounted returns, their moving average and V* as a PNG.
+
+    Uses matplotlib's Agg canvas directly, so no display or pyplot state is involved.
+    """
+    fig = Figure(figsize=(7.0, 4.0), dpi=120)
+    FigureCanvasAgg(fig)
+    ax = fig.add_subplot()
+    steps = np.asarray(episode_steps)
+    if len(steps):
+        ax.scatter(steps, episode_returns, s=2, alpha=0.15, color="tab:blue", linewidths=0, label="episode")
+        window = max(10, len(steps) // 50)
+        ax.plot(steps, moving_average(episode_returns, window), color="tab:blue", lw=1.5,
+                label=f"mean of {window} episodes")
+    ax.axhline(optimal_return, color="black", ls="--", lw=1.2, label=f"V* = {optimal_return:.2f}")
+    if greedy_return is not None:
+        ax.axhline(greedy_return, color="tab:green", ls=":", lw=1.2, label=f"greedy DQN = {greedy_return:.2f}")
+    ax.set_xlabel("environment steps")
+    ax.set_ylabel("discounted episode return")
+    ax.set_title(title)
+    ax.grid(alpha=0.3)
+    ax.legend(loc="lower right", fontsize=8)
+    fig.tight_layout()
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(path)
+    return path
