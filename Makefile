@@ -4,7 +4,7 @@ PYTHON  ?= python3
 PY      := $(VENV)/bin/python
 STAMP   := $(VENV)/.htamp-installed
 # Stages this version can run; `make run RUN_ARGS="scenario=paper_setting_b"` adds overrides.
-RUN_STAGES ?= []
+RUN_STAGES ?= [task]
 RUN_ARGS   ?=
 
 .PHONY: run test lint bench clean
