@@ -71,13 +71,10 @@ class DQNConfig:
     """Environment steps between two reports of the mean episode return."""
     device: str = "cpu"
     """Torch device of the networks and the replay buffer."""
-    torch_threads: int = 1
-    """CPU threads torch may use while training (restored afterwards); nets this small run
-    fastest on one, and more threads spin against other work on a shared machine."""
 
     def __post_init__(self) -> None:
         for name in ("batch_size", "buffer_size", "target_update_period", "total_env_steps",
-                     "num_envs", "train_frequency", "log_interval", "torch_threads"):
+                     "num_envs", "train_frequency", "log_interval"):
             if getattr(self, name) < 1:
                 raise ValueError(f"task.dqn.{name} must be >= 1, got {getattr(self, name)}")
         if not self.hidden_sizes or min(self.hidden_sizes) < 1:

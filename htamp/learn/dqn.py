@@ -117,22 +117,6 @@ def _update_target(q: QNetwork, target: QNetwork, tau: float) -> None:
         tp.lerp_(p, tau)
 
 
-def train_dqn(env: DiscreteVecEnv, cfg: DQNConfig, seed: int = 0, on_metrics: MetricsCallback | None = None,
-              progress: bool = False, metric_prefix: str = "task/dqn") -> DQNResult:
-    """Train a DQN on ``env`` for ``cfg.total_env_steps`` transitions.
-
-    Reports ``{metric_prefix}/episode_return`` (mean discounted return of the training
-    episodes that ended in the last ``cfg.log_interval`` env steps) through
-    ``on_metrics(metrics, env_step)``.
-    """
-    threads = torch.get_num_threads()
-    torch.set_num_threads(cfg.torch_threads)
-    try:
-        return _train(env, cfg, seed, on_metrics, progress, metric_prefix)
-    finally:
-        torch.set_num_threads(threads)
-
-
 class _Returns:
     """Discounted, unscaled return of every env's running episode, and of the finished ones."""
 
@@ -161,8 +145,15 @@ class _Returns:
         return mean
 
 
-def _train(env: DiscreteVecEnv, cfg: DQNConfig, seed: int, on_metrics: MetricsCallback | None,
-           progress: bool, metric_prefix: str) -> DQNResult:
+def train_dqn(env: DiscreteVecEnv, cfg: DQNConfig, seed: int = 0, on_metrics: MetricsCallback | None = None,
+              progress: bool = False, metric_prefix: str = "task/dqn") -> DQNResult:
+    """Train a DQN on ``env`` for ``cfg.total_env_steps`` transitions.
+
+    Reports ``{metric_prefix}/episode_return`` (mean discounted return of the training
+    episodes that ended in the last ``cfg.log_interval`` env steps) through
+    ``on_metrics(metrics, env_step)``. Torch's thread count is the caller's (the pipeline
+    sets the top-level ``torch_threads``; one thread is fastest for networks this small).
+    """
     t0 = time.perf_counter()
     device = torch.device(cfg.device)
     torch.manual_seed(seed)
