@@ -1,5 +1,55 @@
+# Hierarchical mission execution in PyBullet (paper figure 7); schema: htamp/config/schema.py MissionConfig.
 missions: 20
 time_limit_s: 120.0
-controller: policy
+controller: policy          # policy: the learned motion policy; pid: the PID baseline (mission.pid)
 cruise_height: 1.0
 video: true
+snapshots: true
+start_jitter: 0.02
+rest_tolerance: 0.01
+flight:
+  cruise_speed: 0.8
+  vertical_speed: 0.5
+  accel: 1.0
+  approach_speed: 0.15
+  approach_distance: 0.08
+  waypoint_tolerance: 0.04
+  settle_speed: 0.15
+  engage_gap: 0.004
+  engage_timeout_s: 1.5
+  drop_clearance: 0.005
+  release_settle_s: 0.3
+  wait_s: 1.0
+  drop_slots: start_free_first   # or first_free (slots emptied by picks count too)
+  lane_offset: 0.0          # > 0: moves keep this far right of the straight line (a traffic rule)
+safety:
+  safety_distance: 0.15
+  response: retreat         # retreat: colliding robots fly back to where the step began; ignore
+  crash_tilt_deg: 75.0
+  step_time_limit_s: 20.0
+recording:
+  fps: 10.0
+  format: auto              # mp4 (needs imageio-ffmpeg), gif, or auto
+  max_frames: 2000
+  camera: {width: 448, height: 336, fov_deg: 60.0, distance: 2.7, yaw_deg: 15.0, pitch_deg: -50.0,
+           target: [0.0, 0.0, 0.45], near: 0.05, far: 20.0, marker_radius: 0.03,
+           marker_color: [0.1, 0.8, 0.2, 0.8]}
+estimate:
+  trials: 8
+  start_jitter: 0.03
+  collision_combine: max    # max or pooled
+  confidence: 0.95
+  seed: 0
+pid:                        # the mission.controller=pid baseline (htamp/mission/controllers.py)
+  kp_pos: [12.0, 12.0, 27.0]
+  kd_pos: [6.0, 6.0, 9.0]
+  ki_pos: [2.0, 2.0, 27.0]
+  integral_limit: 0.2
+  max_tilt_deg: 30.0
+  max_accel: 6.0
+  kp_att: 300.0
+  kd_att: 30.0
+  ki_att: 1000.0
+  att_integral_limit: 0.05
+  kp_yaw: 60.0
+  kd_yaw: 12.0

@@ -1,8 +1,10 @@
 # @package _global_
-# The paper's budgets: 1000 hover and 1100 tracking episodes (figure 4).
+# The paper's budgets: 1000 hover and 1100 tracking episodes (figure 4), counted over all
+# parallel robots. With 1024 robots that would be about one episode each, so this preset
+# flies 16 robots (62 and 69 episodes each) with more updates per step.
 preset:
   name: paper
 curriculum:
-  stages:
-    - {name: hover, env: htamp/QuadHover-v0, promotion_threshold: 0.95, max_episodes: 1000}
-    - {name: track, env: htamp/QuadTrack-v0, promotion_threshold: 0.15, max_episodes: 1100}
+  budgets: {hover: 1000, track: 1100}
+motion:
+  num_envs: 16

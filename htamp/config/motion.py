@@ -1,9 +1,15 @@
-"""Typed config of motion learning: the algorithm, its networks and its off-policy loop."""
+"""Typed config of motion learning: the algorithm, its networks, its loop, its evaluation.
+
+The defaults are the tuned values (``bench/bench_motion.py`` measures them); the files
+under ``conf/motion/`` pick the algorithm and repeat the numbers a reader looks for.
+"""
 
 from __future__ import annotations
 
 from dataclasses import dataclass, field
 from enum import Enum
+
+from htamp.config.motion_env import HoverConfig, MotionEnvConfig, RewardConfig
 
 
 class MotionAlgo(str, Enum):
@@ -28,49 +34,181 @@ class NoiseKind(str, Enum):
     ou = "ou"
 
 
+class WarmupKind(str, Enum):
+    """How the first ``learning_starts`` transitions are collected."""
+
+    policy = "policy"
+    """The untrained actor plus exploration noise (near hover with a near-zero last layer)."""
+    uniform = "uniform"
+    """Uniform random actions in [-1, 1] (flip a quadrotor within a few steps)."""
+
+
 @dataclass
 class OffPolicyConfig:
     """DDPG / TD3 hyperparameters (TD3's three changes are switched by ``algo``)."""
 
-    gamma: float = 0.99
-    """Discount."""
-    tau: float = 0.005
+    gamma: float = 0.97
+    """Discount (0.97: a horizon of ~0.7 s at 48 Hz, long enough to see a tilt become a
+    move; 0.99 learned more slowly in the bench)."""
+    tau: float = 0.01
     """Polyak weight of the slow target networks."""
-    actor_lr: float = 1e-3
+    actor_lr: float = 3e-4
     """Adam step size of the actor."""
     critic_lr: float = 1e-3
     """Adam step size of the critic(s)."""
-    batch_size: int = 1024
+    batch_size: int = 256
     """Transitions per gradient step."""
     buffer_size: int = 1_000_000
     """Replay capacity in transitions."""
     learning_starts: int = 10_000
-    """Transitions collected with the untrained actor before the first update."""
-    updates_per_step: int = 1
-    """Gradient steps per step of the batched environment."""
+    """Transitions collected before the first update (see ``warmup``)."""
+    warmup: WarmupKind = WarmupKind.policy
+    """What collects the first ``learning_starts`` transitions."""
+    updates_per_step: int = 4
+    """Gradient steps per step of the batched environment (all robots at once)."""
+    n_step: int = 3
+    """Steps summed into each TD target (1 = the paper's one-step DDPG; 3 reached 95 %
+    hover success in ~70 % of the updates in the bench)."""
     noise: NoiseKind = NoiseKind.gaussian
     """Exploration noise: Gaussian or Ornstein-Uhlenbeck."""
-    noise_sigma: float = 0.1
-    """Standard deviation of the exploration noise (action units)."""
+    noise_sigma: float = 0.05
+    """Standard deviation of the exploration noise (action units). Small: a rotor-speed
+    difference of 0.1 spins a cf2x at ~50 rad/s^2."""
     ou_theta: float = 0.15
     """Mean reversion of the OU noise per control step."""
     policy_delay: int = 2
     """TD3: critic updates per actor update (DDPG: 1)."""
-    target_noise: float = 0.2
+    target_noise: float = 0.05
     """TD3: std of the target-policy smoothing noise (DDPG: none)."""
-    target_noise_clip: float = 0.5
+    target_noise_clip: float = 0.1
     """TD3: clip of the target-policy smoothing noise."""
     max_grad_norm: float = 0.0
     """Gradient-norm clip; 0 disables it."""
+    final_layer_init: float = 3e-3
+    """The actor's last layer starts uniform in +-this (DDPG paper); 0 keeps torch's init."""
 
     def __post_init__(self) -> None:
-        for name in ("batch_size", "buffer_size", "updates_per_step", "policy_delay"):
+        """Reject values the loop cannot use, naming the key."""
+        for name in ("batch_size", "buffer_size", "updates_per_step", "policy_delay", "n_step"):
             if getattr(self, name) < 1:
                 raise ValueError(f"motion.off_policy.{name} must be >= 1, got {getattr(self, name)}")
         if not 0.0 < self.tau <= 1.0:
             raise ValueError(f"motion.off_policy.tau must be in (0, 1], got {self.tau}")
         if not 0.0 <= self.gamma < 1.0:
             raise ValueError(f"motion.off_policy.gamma must be in [0, 1), got {self.gamma}")
+
+
+@dataclass
+class PPOConfig:
+    """PPO through rsl-rl-lib's OnPolicyRunner (``motion.algo=ppo``)."""
+
+    num_steps_per_env: int = 24
+    """Rollout length per robot between updates (control steps)."""
+    num_learning_epochs: int = 5
+    """Passes over each rollout."""
+    num_mini_batches: int = 4
+    """Mini-batches per pass."""
+    learning_rate: float = 1e-3
+    """Adam step size (adapted to ``desired_kl``)."""
+    gamma: float = 0.99
+    """Discount."""
+    lam: float = 0.95
+    """GAE lambda."""
+    clip_param: float = 0.2
+    """PPO ratio clip."""
+    entropy_coef: float = 0.0
+    """Entropy bonus."""
+    desired_kl: float = 0.01
+    """Target KL of the adaptive learning-rate schedule."""
+    max_grad_norm: float = 1.0
+    """Gradient-norm clip."""
+    init_noise_std: float = 0.2
+    """Initial std of the Gaussian policy (action units)."""
+
+
+@dataclass
+class MotionEvalConfig:
+    """How motion policies are evaluated (DESIGN section 4), always in PyBullet."""
+
+    hover_episodes: int = 100
+    """Hover episodes (random start, random target) per evaluation."""
+    hold_s: float = 1.0
+    """Success: within ``success_radius`` of the target for the last this of an episode (s)."""
+    success_radius: float = 0.10
+    """Success radius (m)."""
+    payload_kg: float = 0.005
+    """Mass of the object held by suction in the payload evaluation (kg)."""
+    payload_size: float = 0.03
+    """Edge of the held cube (m), hanging under the robot's collision shape."""
+    track_transient_s: float = 1.0
+    """Start of the RMSE window on the circle (s)."""
+    track_laps: float = 1.0
+    """Laps of the circle inside the RMSE window."""
+    pair: bool = True
+    """Also fly two robots on the circle, half a lap apart, with the same policy (figure 6)."""
+    extra_track_speeds: list[float] = field(default_factory=lambda: [2.0])
+    """Further target speeds (m/s) the curriculum policy is tracked at, reported as
+    ``track/eval/rmse_at_<v>ms_m`` (the contract's RMSE is at ``env.track.speed``)."""
+    promotion_episodes: int = 256
+    """Episodes of the quick torch-backend evaluation that decides curriculum promotion."""
+    promote_with_payload: bool = True
+    """A hover promotion check scores the lower success rate of flights without and with
+    the payload (a mission needs both)."""
+    seed: int = 12345
+    """Seed of evaluation starts and targets (the same for every policy compared)."""
+
+
+@dataclass
+class RandomizationConfig:
+    """Domain randomisation while training (torch backend)."""
+
+    payload_kg: list[float] = field(default_factory=lambda: [0.0, 0.006])
+    """Range of the payload mass drawn per training episode (kg), so that the policy
+    also holds position carrying a 5 g object."""
+
+    def __post_init__(self) -> None:
+        """A range is two ordered non-negative masses."""
+        lo, hi = self.payload_kg if len(self.payload_kg) == 2 else (-1.0, -1.0)
+        if not 0.0 <= lo <= hi:
+            raise ValueError(f"motion.randomize.payload_kg must be [low, high] with 0 <= low <= high, "
+                             f"got {self.payload_kg}")
+
+
+@dataclass
+class ShapingConfig:
+    """Training-only penalties on the error state the step reached (raw, world frame) and
+    the action, subtracted from the environment's reward except on a crash step::
+
+        r_train = r_env - angle_weight * |e_rpy|^2 - rate_weight * min(|de_rpy|^2, rate_cap^2)
+                        - velocity_weight * min(|de_xyz|^2, velocity_cap^2) - action_weight * |a|^2
+
+    They keep the attitude calm and the approach slow enough to stop (a spinning robot
+    cannot be steered; the environment's tilt term does not see yaw, nor its reward the
+    velocity); capped, so that no state is worth crashing to escape it. All zero: the
+    environment's reward unchanged. Evaluation never sees them.
+    """
+
+    angle_weight: float = 0.2
+    """Per rad^2 of Euler-angle error (roll, pitch and yaw)."""
+    rate_weight: float = 0.005
+    """Per (rad/s)^2 of Euler-rate error."""
+    rate_cap: float = 10.0
+    """Euler-rate error beyond which the penalty stops growing (rad/s)."""
+    velocity_weight: float = 0.02
+    """Per (m/s)^2 of velocity error (target velocity minus robot velocity)."""
+    velocity_cap: float = 5.0
+    """Velocity error beyond which the penalty stops growing (m/s)."""
+    action_weight: float = 0.05
+    """Per unit of squared action norm (0 = hover speed)."""
+
+
+def _tuned_env() -> MotionEnvConfig:
+    # The paper's reward: positive and growing as the distance shrinks, a penalty on a
+    # crash; distance_scale 0.3 m still pulls from 2 m away. Attitude terms: `shaping`.
+    # Starts tilted up to 30 deg: from the first minute the critic sees states where
+    # levelling off matters (the bench reached 95 % success sooner with them).
+    return MotionEnvConfig(reward=RewardConfig(distance_scale=0.3, crash_reward=-10.0),
+                           hover=HoverConfig(start_tilt_deg=30.0))
 
 
 @dataclass
@@ -83,11 +221,38 @@ class MotionConfig:
     """Hidden layer widths of the actor (paper: two layers of 64, ReLU, tanh output)."""
     critic_hidden: list[int] = field(default_factory=lambda: [64, 64])
     """Hidden layer widths of the critic (paper: two layers of 64, ReLU, linear output)."""
+    obs_scale: list[float] = field(default_factory=lambda: [1.0] * 6 + [0.5] * 3 + [0.2] * 3)
+    """Fixed factor per input of the 12-D error state (e_xyz m, e_rpy rad, de_xyz m/s,
+    de_rpy rad/s) in front of both networks; saved with the policy."""
+    obs_clip: float = 1.0
+    """Scaled inputs are clipped to +-this (0 = no clip): a far target reads as 1 m away."""
     backend: SimBackend = SimBackend.torch
     """Physics backend used for training; evaluation always runs in PyBullet."""
     num_envs: int = 256
     """Robots simulated in parallel while training."""
+    env: MotionEnvConfig = field(default_factory=_tuned_env)
+    """The motion MDP (reward, termination, hover and track settings); its workspace is
+    replaced by the scenario's."""
+    shaping: ShapingConfig = field(default_factory=ShapingConfig)
+    """Training-only reward penalties (see the class)."""
+    randomize: RandomizationConfig = field(default_factory=RandomizationConfig)
+    """Domain randomisation while training."""
     off_policy: OffPolicyConfig = field(default_factory=OffPolicyConfig)
     """DDPG / TD3 settings."""
+    ppo: PPOConfig = field(default_factory=PPOConfig)
+    """PPO settings."""
+    eval: MotionEvalConfig = field(default_factory=MotionEvalConfig)
+    """Evaluation protocol."""
+    progress: bool = True
+    """Show a tqdm progress bar while training."""
     pretrained: str | None = None
-    """Path or MLflow run id of a trained policy to load instead of training."""
+    """A trained policy to load instead of training: a path to a ``.pt`` file, an MLflow
+    run id (its ``motion/policy.pt`` artifact), or ``package`` (the policy shipped in
+    ``htamp/assets``)."""
+
+    def __post_init__(self) -> None:
+        """Check sizes, naming the key."""
+        if len(self.obs_scale) != 12:
+            raise ValueError(f"motion.obs_scale needs 12 numbers, got {len(self.obs_scale)}")
+        if self.num_envs < 1:
+            raise ValueError(f"motion.num_envs must be >= 1, got {self.num_envs}")

@@ -6,16 +6,24 @@ registers them in Hydra's ConfigStore so that composition type-checks every valu
 
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass, field
 from enum import Enum
 from typing import Any
 
 from omegaconf import MISSING
 
-from htamp.config.motion import MotionConfig
+from htamp.config.motion import MotionConfig, ShapingConfig
 from htamp.config.robot import RobotConfig
 from htamp.config.sim import SimConfig
 from htamp.config.task import TaskConfig, UncertaintyConfig
+from htamp.mission.config import (
+    EstimateConfig,
+    FlightConfig,
+    PidConfig,
+    RecordingConfig,
+    SafetyConfig,
+)
 
 
 class Stage(str, Enum):
@@ -26,6 +34,15 @@ class Stage(str, Enum):
     mission = "mission"
 
 
+class PromotionMetric(str, Enum):
+    """The evaluation score a curriculum stage is promoted on."""
+
+    success_rate = "success_rate"
+    """Hover success rate (DESIGN section 4); promoted at or above the threshold."""
+    rmse_m = "rmse_m"
+    """Tracking RMSE on the circle (m); promoted at or below the threshold."""
+
+
 @dataclass
 class CurriculumStage:
     """One stage of the motion curriculum (paper section IV-B)."""
@@ -33,11 +50,36 @@ class CurriculumStage:
     name: str = MISSING
     """Stage name, used in metric names (``hover``, ``track``)."""
     env: str = MISSING
-    """Gymnasium id of the stage's environment."""
+    """Gymnasium id of the stage's environment (``htamp/QuadHover-v0``, ``htamp/QuadTrack-v0``)."""
     promotion_threshold: float = MISSING
     """Evaluation score at which the curriculum moves to the next stage."""
     max_episodes: int = MISSING
-    """Training budget in episodes; the stage ends here even below the threshold."""
+    """Training budget in episodes, counted over all parallel robots (256 robots finishing
+    one 5 s episode each are 256 episodes; a crash ends an episode early); the stage ends
+    here even below the threshold."""
+    metric: PromotionMetric | None = None
+    """Score compared with the threshold; null: ``success_rate`` for hover, ``rmse_m`` for track."""
+    rehearsal: float = 0.0
+    """Fraction of the robots that keep flying the previous stage's environment while this
+    stage trains (so that tracking does not erase hovering); 0 = none."""
+    shaping: ShapingConfig | None = None
+    """This stage's training-only reward penalties; null: ``motion.shaping``."""
+    speeds: list[float] = field(default_factory=list)
+    """Track stages: target speeds (m/s) the stage's robots are split over, evenly (a
+    spread of speeds eases the step from hovering to 4 m/s); its promotion checks fly the
+    top speed. Empty: ``motion.env.track.speed`` only."""
+    check_every: int = 500
+    """Steps of the batched environment between promotion checks (a quick evaluation in
+    the torch backend; 500 steps of 1024 robots are ~2000 full episodes, ~4 s of training)."""
+
+    def __post_init__(self) -> None:
+        """Budgets must be positive."""
+        if isinstance(self.max_episodes, int) and self.max_episodes < 1:
+            raise ValueError(f"curriculum stage {self.name}: max_episodes must be >= 1, got {self.max_episodes}")
+        if not 0.0 <= self.rehearsal < 1.0:
+            raise ValueError(f"curriculum stage {self.name}: rehearsal must be in [0, 1), got {self.rehearsal}")
+        if self.check_every < 1:
+            raise ValueError(f"curriculum stage {self.name}: check_every must be >= 1, got {self.check_every}")
 
 
 @dataclass
@@ -46,6 +88,24 @@ class CurriculumConfig:
 
     stages: list[CurriculumStage] = field(default_factory=list)
     """Stages in training order."""
+    budgets: dict[str, int] = field(default_factory=dict)
+    """Episode budget per stage name, replacing that stage's ``max_episodes`` (what the
+    presets set, so that a preset works with any curriculum); names not in ``stages``
+    are ignored."""
+
+    def __post_init__(self) -> None:
+        """Stage names must be unique (they prefix metric names); budgets positive."""
+        names = [s.name for s in self.stages]
+        if len(set(names)) != len(names):
+            raise ValueError(f"curriculum.stages: stage names must be unique, got {names}")
+        for name, budget in self.budgets.items():
+            if budget < 1:
+                raise ValueError(f"curriculum.budgets.{name} must be >= 1, got {budget}")
+
+    def resolved_stages(self) -> list[CurriculumStage]:
+        """The stages with ``budgets`` applied."""
+        return [dataclasses.replace(s, max_episodes=self.budgets.get(s.name, s.max_episodes))
+                for s in self.stages]
 
 
 class Controller(str, Enum):
@@ -64,11 +124,38 @@ class MissionConfig:
     time_limit_s: float = 120.0
     """Simulated time after which a mission counts as failed (s)."""
     controller: Controller = Controller.policy
-    """``policy`` flies the learned motion policy; ``pid`` is a named baseline only."""
+    """``policy`` flies the learned motion policy (all robots share it); ``pid`` flies the
+    cascaded PID baseline of ``mission.pid``."""
     cruise_height: float = 1.0
     """Height above the floor at which robots fly between tables (m)."""
     video: bool = True
     """Record a video of the first mission of each configuration."""
+    snapshots: bool = True
+    """Save frames of the first mission's start, middle and end as a figure."""
+    start_jitter: float = 0.02
+    """Each mission starts every robot uniformly within +-this of its start point, per axis
+    (m), so that repeated missions differ (PyBullet is deterministic)."""
+    rest_tolerance: float = 0.01
+    """An object rests on a table when its lowest point is within this of the top and its
+    centre over the top (m); one neither held nor resting fails the mission."""
+    flight: FlightConfig = field(default_factory=FlightConfig)
+    """Waypoints of the primitives and their tolerances."""
+    safety: SafetyConfig = field(default_factory=SafetyConfig)
+    """Collision and crash detection, per-step time limit."""
+    pid: PidConfig = field(default_factory=PidConfig)
+    """Gains of the PID baseline controller."""
+    recording: RecordingConfig = field(default_factory=RecordingConfig)
+    """Video settings."""
+    estimate: EstimateConfig = field(default_factory=EstimateConfig)
+    """Budget of the measured-uncertainty flights."""
+
+    def __post_init__(self) -> None:
+        """Counts and limits must be positive, naming the key."""
+        if self.missions < 1:
+            raise ValueError(f"mission.missions must be >= 1, got {self.missions}")
+        for name in ("time_limit_s", "cruise_height"):
+            if not getattr(self, name) > 0:
+                raise ValueError(f"mission.{name} must be positive, got {getattr(self, name)}")
 
 
 @dataclass

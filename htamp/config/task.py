@@ -162,7 +162,7 @@ class TransitionProbabilities:
 
 
 class MeasuredUncertaintyUnavailable(NotImplementedError):
-    """``uncertainty=measured`` was asked for before any PyBullet estimate exists."""
+    """``uncertainty=measured`` was asked for without PyBullet estimates."""
 
 
 @dataclass
@@ -202,9 +202,9 @@ class UncertaintyConfig:
             return TransitionProbabilities(self.p_pick, self.p_drop, self.p_move, self.p_collision)
         if measured is None:
             raise MeasuredUncertaintyUnavailable(
-                "uncertainty=measured needs the mission stage's PyBullet estimates of the pick, "
-                "drop, move and collision probabilities, which do not exist yet; use "
-                "uncertainty=fixed (set uncertainty.p_pick etc.) or uncertainty=none")
+                "uncertainty=measured needs PyBullet estimates of the pick, drop, move and "
+                "collision probabilities (htamp.mission.stage.measure_uncertainty, which the task "
+                "stage runs first); pass them as `measured=`")
         return measured
 
 

@@ -15,26 +15,48 @@ import torch.nn.functional as F
 from torch import nn
 
 from htamp.config.motion import MotionAlgo, OffPolicyConfig
-from htamp.learn.networks import mlp
+from htamp.learn.networks import InputScaling, mlp, scaled_mlp
 
 
 class Critic(nn.Module):
     """Q(s, a): state and action concatenated into an MLP with a linear output."""
 
-    def __init__(self, obs_dim: int, action_dim: int, hidden: list[int]) -> None:
+    def __init__(self, obs_dim: int, action_dim: int, hidden: list[int],
+                 scaling: InputScaling | None = None) -> None:
         super().__init__()
+        self.scaling = scaling if scaling is not None else nn.Identity()
+        """The fixed input map of the state (shared with the actor)."""
         self.net = mlp(obs_dim + action_dim, hidden, 1)
 
     def forward(self, obs: torch.Tensor, action: torch.Tensor) -> torch.Tensor:
         """(B, obs_dim), (B, action_dim) -> (B,)."""
-        return self.net(torch.cat([obs, action], dim=-1)).squeeze(-1)
+        return self.net(torch.cat([self.scaling(obs), action], dim=-1)).squeeze(-1)
+
+
+def _adam(params, lr: float) -> torch.optim.Adam:
+    # The fused kernel is ~20 % faster for these tiny networks on CPU (1.7 vs 2.1 ms an update).
+    try:
+        return torch.optim.Adam(params, lr=lr, fused=True)
+    except (RuntimeError, TypeError):
+        return torch.optim.Adam(params, lr=lr)
 
 
 class ActorCritic:
     """The learner of DDPG or TD3 for actions in [-1, 1]^action_dim."""
 
     def __init__(self, obs_dim: int, action_dim: int, actor_hidden: list[int],
-                 critic_hidden: list[int], cfg: OffPolicyConfig, algo: MotionAlgo = MotionAlgo.ddpg) -> None:
+                 critic_hidden: list[int], cfg: OffPolicyConfig, algo: MotionAlgo = MotionAlgo.ddpg,
+                 obs_scale: list[float] | None = None, obs_clip: float = 0.0) -> None:
+        """Networks, targets and optimisers.
+
+        Args:
+            obs_dim, action_dim: sizes of the state and the action.
+            actor_hidden, critic_hidden: hidden widths (the paper: [64, 64] each).
+            cfg: hyperparameters.
+            algo: ``ddpg`` or ``td3``.
+            obs_scale, obs_clip: a fixed :class:`InputScaling` in front of both networks
+                (None: raw inputs); it is part of the policy and saved with it.
+        """
         algo = MotionAlgo(algo)
         if algo not in (MotionAlgo.ddpg, MotionAlgo.td3):
             raise ValueError(f"ActorCritic implements ddpg and td3, not {algo.value}")
@@ -48,15 +70,24 @@ class ActorCritic:
         """Critic updates per actor update."""
         self.target_noise = cfg.target_noise if self.twin else 0.0
         """Std of the target-policy smoothing noise."""
-        self.actor = mlp(obs_dim, actor_hidden, action_dim, nn.Tanh())
-        """The policy: state -> action in [-1, 1]."""
+        scaling = InputScaling(obs_scale, obs_clip) if obs_scale is not None else None
+        self.actor = scaled_mlp(scaling, obs_dim, actor_hidden, action_dim, nn.Tanh())
+        """The policy: state -> action in [-1, 1] (input scaling first, when given)."""
         self.critics = nn.ModuleList(
-            Critic(obs_dim, action_dim, critic_hidden) for _ in range(2 if self.twin else 1))
+            Critic(obs_dim, action_dim, critic_hidden, scaling) for _ in range(2 if self.twin else 1))
         """One critic (DDPG) or two (TD3)."""
+        if cfg.final_layer_init > 0:
+            # DDPG's init (Lillicrap et al.): a near-zero last layer, so that the untrained
+            # actor outputs ~0 = hover speed and early data is flight, not instant flips.
+            head = [m for m in self.actor if isinstance(m, nn.Linear)][-1]
+            nn.init.uniform_(head.weight, -cfg.final_layer_init, cfg.final_layer_init)
+            nn.init.zeros_(head.bias)
         self.actor_target = copy.deepcopy(self.actor).requires_grad_(False)
         self.critic_targets = copy.deepcopy(self.critics).requires_grad_(False)
-        self.actor_opt = torch.optim.Adam(self.actor.parameters(), lr=cfg.actor_lr)
-        self.critic_opt = torch.optim.Adam(self.critics.parameters(), lr=cfg.critic_lr)
+        self.actor_opt = _adam(self.actor.parameters(), cfg.actor_lr)
+        self.critic_opt = _adam(self.critics.parameters(), cfg.critic_lr)
+        self._target_pairs = (list(self.actor_target.parameters()) + list(self.critic_targets.parameters()),
+                              list(self.actor.parameters()) + list(self.critics.parameters()))
         self.updates = 0
         """Critic updates done so far."""
 
@@ -73,7 +104,9 @@ class ActorCritic:
                 noise = (torch.randn_like(next_action) * self.target_noise).clamp(-clip, clip)
                 next_action = (next_action + noise).clamp(-1.0, 1.0)
             q_next = torch.stack([c(batch["next_obs"], next_action) for c in self.critic_targets]).min(0).values
-            return batch["reward"] + self.cfg.gamma * (1.0 - batch["terminal"]) * q_next
+            # n-step transitions carry their own discount gamma^k (k <= n steps to next_obs).
+            discount = batch.get("discount", self.cfg.gamma)
+            return batch["reward"] + discount * (1.0 - batch["terminal"]) * q_next
 
     def _step(self, optimizer: torch.optim.Optimizer, loss: torch.Tensor, params) -> None:
         optimizer.zero_grad(set_to_none=True)
@@ -84,7 +117,8 @@ class ActorCritic:
 
     def update(self, batch: dict[str, torch.Tensor]) -> dict[str, float]:
         """One gradient step on a batch with ``obs``, ``action``, ``reward``, ``next_obs``
-        and ``terminal`` (1.0 where the episode truly ended; time limits bootstrap)."""
+        and ``terminal`` (1.0 where the episode truly ended; time limits bootstrap), and
+        optionally ``discount`` (the factor of the bootstrap, gamma^k for k-step returns)."""
         target = self._target(batch)
         critic_loss = sum(F.mse_loss(c(batch["obs"], batch["action"]), target) for c in self.critics)
         self._step(self.critic_opt, critic_loss, self.critics.parameters())
@@ -102,11 +136,7 @@ class ActorCritic:
     @torch.no_grad()
     def soft_update(self) -> None:
         """Move every target network a fraction ``tau`` towards its online network."""
-        tau = self.cfg.tau
-        pairs = [(self.actor_target, self.actor), (self.critic_targets, self.critics)]
-        for target, online in pairs:
-            for t, o in zip(target.parameters(), online.parameters(), strict=True):
-                t.lerp_(o, tau)
+        torch._foreach_lerp_(*self._target_pairs, self.cfg.tau)
 
     def state_dict(self) -> dict:
         """Weights and optimiser states, for checkpoints."""

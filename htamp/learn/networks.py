@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import torch
 from torch import nn
 
 
@@ -17,3 +18,34 @@ def mlp(in_dim: int, hidden: list[int], out_dim: int, out_activation: nn.Module 
     if out_activation is not None:
         layers.append(out_activation)
     return nn.Sequential(*layers)
+
+
+class InputScaling(nn.Module):
+    """A fixed (not learned) input map ``clip(scale * x, -clip, clip)``.
+
+    It puts the error state's mixed units (m, rad, m/s, rad/s) on one order of magnitude
+    and saturates far targets, so that a target 3 m away looks like one 1 m away in the
+    same direction. It has no parameters, so the networks behind it stay the paper's.
+    """
+
+    def __init__(self, scale: list[float], clip: float = 0.0) -> None:
+        """``scale``: one factor per input; ``clip`` <= 0 disables clipping."""
+        super().__init__()
+        self.register_buffer("scale", torch.as_tensor(scale, dtype=torch.float32))
+        self.clip = float(clip)
+        """Bound on every scaled input; 0 = none."""
+
+    def forward(self, x: torch.Tensor) -> torch.Tensor:
+        """(B, D) -> (B, D)."""
+        x = x * self.scale
+        return x.clamp(-self.clip, self.clip) if self.clip > 0 else x
+
+    def extra_repr(self) -> str:
+        return f"dim={len(self.scale)}, clip={self.clip}"
+
+
+def scaled_mlp(scaling: InputScaling | None, in_dim: int, hidden: list[int], out_dim: int,
+               out_activation: nn.Module | None = None) -> nn.Sequential:
+    """:func:`mlp` behind an optional :class:`InputScaling` (its first module)."""
+    net = mlp(in_dim, hidden, out_dim, out_activation)
+    return nn.Sequential(scaling, *net) if scaling is not None else net

@@ -1,9 +1,10 @@
 """The off-policy loop of DDPG / TD3 over an rsl-rl VecEnv: act -> step -> store -> update.
 
-Throughput comes from many robots per environment step and large batches per update
-(one small update costs milliseconds in eager torch on a laptop CPU), not from many
-tiny updates. Robots whose episode hit its time limit bootstrap from the final
-observation (``extras["final_observation"]``); only true terminations stop the return.
+Throughput comes from many robots per environment step and a few updates per step
+(one small update costs ~2 ms in eager torch on a laptop CPU, one step of 256 robots
+~1 ms), not from many tiny environment steps. Robots whose episode hit its time limit
+bootstrap from the final observation (``extras["final_observation"]``); only true
+terminations stop the return.
 """
 
 from __future__ import annotations
@@ -15,9 +16,11 @@ from dataclasses import dataclass, field
 import torch
 from tqdm import tqdm
 
-from htamp.config.motion import NoiseKind, OffPolicyConfig
+from htamp.config.motion import NoiseKind, OffPolicyConfig, WarmupKind
 from htamp.learn.actor_critic import ActorCritic
 from htamp.learn.noise import GaussianNoise, OUNoise
+from htamp.learn.nstep import NStepAccumulator
+from htamp.learn.policy import MotionPolicy
 from htamp.learn.replay import ReplayBuffer
 
 MetricsCallback = Callable[[dict[str, float], int], None]
@@ -30,7 +33,7 @@ class TrainResult:
     episode_returns: list[float] = field(default_factory=list)
     """Return of every finished episode, in order of completion."""
     env_steps: int = 0
-    """Robot control steps simulated (transitions stored)."""
+    """Robot control steps simulated (transitions collected)."""
     updates: int = 0
     """Gradient steps."""
     wall_s: float = 0.0
@@ -46,34 +49,45 @@ def make_noise(cfg: OffPolicyConfig, num_envs: int, action_dim: int, generator: 
     return GaussianNoise(num_envs, action_dim, cfg.noise_sigma, generator)
 
 
+def make_buffer(cfg: OffPolicyConfig, obs_dim: int, action_dim: int) -> ReplayBuffer:
+    """A replay buffer for transitions of this config (with ``discount`` when n > 1)."""
+    f32 = torch.float32
+    fields = {"obs": ((obs_dim,), f32), "action": ((action_dim,), f32), "reward": ((), f32),
+              "next_obs": ((obs_dim,), f32), "terminal": ((), f32)}
+    if cfg.n_step > 1:
+        fields["discount"] = ((), f32)
+    return ReplayBuffer(cfg.buffer_size, fields)
+
+
 def train_off_policy(env, agent: ActorCritic, cfg: OffPolicyConfig, *, max_episodes: int,
                      metric_prefix: str = "motion", on_metrics: MetricsCallback | None = None,
                      should_stop: Callable[[int], bool] | None = None, check_every: int = 100,
                      progress: bool = False, seed: int = 0,
-                     buffer: ReplayBuffer | None = None) -> TrainResult:
+                     buffer: ReplayBuffer | None = None, first_episode: int = 0) -> TrainResult:
     """Train ``agent`` on ``env`` until ``max_episodes`` episodes have finished (over all
-    robots) or ``should_stop(episodes)``, asked every ``check_every`` episodes, is true.
+    robots) or ``should_stop(episodes)``, asked every ``check_every`` steps of the batched
+    env, is true. (Counting steps, not episodes, keeps the checks evenly spaced in time:
+    early on, robots crash within a second and episodes pour in.)
 
     Reports ``<metric_prefix>/train/episode_return`` for every finished episode (step =
-    episode index) through ``on_metrics``.
+    ``first_episode`` + episode index) through ``on_metrics``. ``buffer`` may carry
+    experience over from an earlier call (it must match ``cfg.n_step``).
     """
     gen = torch.Generator().manual_seed(seed)
     obs = env.get_observations()["policy"].clone()
     n, obs_dim, action_dim = obs.shape[0], obs.shape[1], env.num_actions
-    if buffer is None:
-        f32 = torch.float32
-        buffer = ReplayBuffer(cfg.buffer_size, {
-            "obs": ((obs_dim,), f32), "action": ((action_dim,), f32), "reward": ((), f32),
-            "next_obs": ((obs_dim,), f32), "terminal": ((), f32)})
+    buffer = buffer if buffer is not None else make_buffer(cfg, obs_dim, action_dim)
+    nstep = NStepAccumulator(cfg.n_step, cfg.gamma, n, obs_dim, action_dim)
+    keep_discount = "discount" in buffer.storage
     noise = make_noise(cfg, n, action_dim, gen)
     running = torch.zeros(n)
     result = TrainResult()
-    next_check = check_every
+    steps = 0
     start = time.perf_counter()
     bar = tqdm(total=max_episodes, desc=f"{metric_prefix} episodes", unit="ep", disable=not progress,
                dynamic_ncols=True)
     while len(result.episode_returns) < max_episodes:
-        if len(buffer) < cfg.learning_starts:
+        if len(buffer) < cfg.learning_starts and WarmupKind(cfg.warmup) is WarmupKind.uniform:
             action = torch.rand((n, action_dim), generator=gen) * 2 - 1
         else:
             action = (agent.act(obs) + noise.sample()).clamp(-1.0, 1.0)
@@ -81,13 +95,16 @@ def train_off_policy(env, agent: ActorCritic, cfg: OffPolicyConfig, *, max_episo
         reward, done = reward.float().clone(), done.bool().clone()
         time_out = extras.get("time_outs", torch.zeros(n)).bool()
         final = extras.get("final_observation", next_obs["policy"])
-        buffer.add(obs=obs, action=action, reward=reward, next_obs=final,
-                   terminal=(done & ~time_out).float())
+        ready = nstep.push(obs, action, reward, final, done & ~time_out, done)
+        if ready:
+            if not keep_discount:
+                ready.pop("discount")
+            buffer.add(**ready)
         result.env_steps += n
         running += reward
         if done.any():
             finished = running[done].tolist()
-            first = len(result.episode_returns)
+            first = first_episode + len(result.episode_returns)
             result.episode_returns.extend(finished)
             if on_metrics is not None:
                 for i, ret in enumerate(finished):
@@ -97,15 +114,47 @@ def train_off_policy(env, agent: ActorCritic, cfg: OffPolicyConfig, *, max_episo
             bar.update(len(finished))
             bar.set_postfix(ret=f"{sum(finished) / len(finished):.1f}", refresh=False)
         obs = next_obs["policy"].clone()
+        steps += 1
         if len(buffer) >= cfg.learning_starts:
             for _ in range(cfg.updates_per_step):
                 agent.update(buffer.sample(cfg.batch_size, gen))
                 result.updates += 1
-        if should_stop is not None and len(result.episode_returns) >= next_check:
-            next_check += check_every
-            if should_stop(len(result.episode_returns)):
-                result.stopped_by = "threshold"
-                break
+        if should_stop is not None and steps % check_every == 0 and should_stop(len(result.episode_returns)):
+            result.stopped_by = "threshold"
+            break
     bar.close()
     result.wall_s = time.perf_counter() - start
     return result
+
+
+class OffPolicyLearner:
+    """DDPG / TD3 as a curriculum learner: one agent trained stage after stage (each stage
+    starts from the weights the previous one left; each gets a fresh replay buffer)."""
+
+    def __init__(self, agent: ActorCritic, cfg: OffPolicyConfig, actor_hidden: list[int],
+                 obs_scale: list[float] | None, obs_clip: float) -> None:
+        """Wrap ``agent``; the other arguments describe its actor for policy files."""
+        self.agent = agent
+        """The learner."""
+        self.cfg = cfg
+        """Its hyperparameters."""
+        self.algo = agent.algo.value
+        """``ddpg`` or ``td3``."""
+        self._spec = (list(actor_hidden), obs_scale, obs_clip)
+
+    def train(self, env, **kwargs) -> TrainResult:
+        """:func:`train_off_policy` on ``env`` (keyword arguments as there)."""
+        return train_off_policy(env, self.agent, self.cfg, **kwargs)
+
+    def policy(self, meta: dict | None = None) -> MotionPolicy:
+        """A frozen copy of the current actor."""
+        hidden, scale, clip = self._spec
+        return MotionPolicy.from_actor(self.agent.actor, self.algo, hidden, scale, clip, "tanh", meta)
+
+    def state_dict(self) -> dict:
+        """Everything needed to resume (weights and optimiser states)."""
+        return self.agent.state_dict()
+
+    def load_state_dict(self, state: dict) -> None:
+        """Resume from :meth:`state_dict`."""
+        self.agent.load_state_dict(state)

@@ -16,7 +16,7 @@ from htamp.config.scenario_file import scenario_from_config
 from htamp.config.store import validate_groups
 from htamp.pipeline.context import StageContext
 from htamp.pipeline.plan import describe_plan
-from htamp.pipeline.stages import STAGES, check_inputs, check_stages
+from htamp.pipeline.stages import check_inputs, stage_function
 from htamp.tracking import NullRecorder, open_tracking
 from htamp.tracking.provenance import git_tags
 from htamp.tracking.sweep import read_sweep_run_id
@@ -47,8 +47,7 @@ def run_invocation(cfg: DictConfig) -> dict:
     scenario = scenario_from_config(cfg.scenario)
     validate_groups(cfg)
     stages = [str(getattr(s, "value", s)) for s in cfg.stages]
-    check_stages(stages)
-    check_inputs(stages, str(getattr(cfg.uncertainty.kind, "value", cfg.uncertainty.kind)))
+    check_inputs(cfg)
     hc = HydraConfig.get() if HydraConfig.initialized() else None
     out_dir = Path(hc.runtime.output_dir) if hc else Path.cwd() / "outputs" / "runs" / "adhoc"
     if cfg.dry_run:
@@ -86,7 +85,7 @@ def run_invocation(cfg: DictConfig) -> dict:
             ctx = StageContext(name, cfg, scenario, stage_dir, child, results, cfg.seed,
                                progress=sys.stderr.isatty())
             try:
-                STAGES[name](ctx)
+                stage_function(name)(ctx)
                 child.log_artifacts(stage_dir)
                 child_status = "FINISHED"
             except KeyboardInterrupt:

@@ -3,48 +3,38 @@
 from __future__ import annotations
 
 from collections.abc import Callable
+from importlib import import_module
 
 from htamp.pipeline.context import StageContext, UserError
-from htamp.pipeline.task_stage import run_task_stage
 
 StageFn = Callable[[StageContext], None]
 
-#: Stages known by name, in pipeline order; None marks one this version cannot run yet.
-STAGES: dict[str, StageFn | None] = {
-    "motion": None,
-    "task": run_task_stage,
-    "mission": None,
-}
-
-#: Why a stage is unavailable, for the error message.
-MISSING_REASON = {
-    "motion": "motion learning (DDPG with the hover -> track curriculum) is not built yet",
-    "mission": "hierarchical mission execution in PyBullet is not built yet",
+#: Stages by name, in pipeline order, as ``module:function``; imported only when a stage
+#: runs, so that validation and ``--help`` stay fast and quiet.
+STAGES: dict[str, str] = {
+    "motion": "htamp.motion.stage:run_motion",
+    "task": "htamp.pipeline.task_stage:run_task_stage",
+    "mission": "htamp.mission.stage:run_mission_stage",
 }
 
 
-def available_stages() -> list[str]:
-    """Stages this version can run."""
-    return [name for name, fn in STAGES.items() if fn is not None]
+def stage_function(name: str) -> StageFn:
+    """The function that runs stage ``name``."""
+    module, _, attr = STAGES[name].partition(":")
+    return getattr(import_module(module), attr)
 
 
-def check_stages(names: list[str]) -> None:
-    """Raise UserError, before any work, when a requested stage cannot run."""
-    for name in names:
-        if STAGES.get(name) is None:
-            have = ", ".join(available_stages()) or "none"
-            raise UserError(
-                f"stages: '{name}' cannot run in this version of htamp: {MISSING_REASON[name]} "
-                f"(runnable stages: {have}; e.g. stages=[{','.join(available_stages())}])"
-            )
-
-
-def check_inputs(names: list[str], uncertainty_kind: str) -> None:
-    """Raise UserError, before any work, when the stages lack an input they need."""
-    measuring = STAGES.get("mission") is not None
-    if "task" in names and uncertainty_kind == "measured" and not measuring:
+def check_inputs(cfg) -> None:
+    """Raise UserError, before any work, when the stages lack an input they need: a
+    learned motion policy for ``mission.controller=policy`` (from the motion stage of this
+    invocation, or ``motion.pretrained``) wherever PyBullet flights are needed."""
+    names = [str(getattr(s, "value", s)) for s in cfg.stages]
+    kind = str(getattr(cfg.uncertainty.kind, "value", cfg.uncertainty.kind))
+    flies = "mission" in names or ("task" in names and kind == "measured")
+    controller = str(getattr(cfg.mission.controller, "value", cfg.mission.controller))
+    if flies and controller == "policy" and "motion" not in names and not cfg.motion.get("pretrained"):
         raise UserError(
-            "uncertainty: 'measured' needs success probabilities estimated by flying the motion "
-            "policy in PyBullet (the mission layer), which this version cannot do yet; "
-            "use uncertainty=none or uncertainty=fixed"
+            "mission.controller: 'policy' flies the learned motion policy, but none is available: "
+            "add the motion stage (stages=[motion,...]), set motion.pretrained=<run id or path> "
+            "(or motion=pretrained), or fly the PID baseline with mission.controller=pid"
         )

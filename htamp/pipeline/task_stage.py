@@ -3,19 +3,24 @@
 from __future__ import annotations
 
 from htamp.config.store import typed_group
+from htamp.config.task import UncertaintyKind
 from htamp.pipeline.context import StageContext
 
 
 def run_task_stage(ctx: StageContext) -> None:
     """Solve and learn the scenario's task level; record metrics, plot, rollout, weights.
 
-    Uses the motion level's measured probabilities when an earlier stage left them in
-    ``ctx.results["uncertainty"]``.
+    With ``uncertainty=measured`` the success probabilities are first estimated by flying
+    the motion policy (or the PID baseline) on this scenario's geometry.
     """
     from htamp.plan.task_stage import run_task_planning
 
     task = typed_group(ctx.cfg, "task")
     uncertainty = typed_group(ctx.cfg, "uncertainty")
+    if uncertainty.kind == UncertaintyKind.measured and "uncertainty" not in ctx.results:
+        from htamp.mission.stage import measure_uncertainty
+
+        ctx.results["uncertainty"] = measure_uncertainty(ctx)
     result = run_task_planning(
         ctx.scenario, task, uncertainty, ctx.seed, ctx.out_dir,
         on_metrics=ctx.recorder.log_metrics, progress=ctx.progress,

@@ -104,5 +104,5 @@ def test_should_stop_ends_training_early() -> None:
     cfg = OffPolicyConfig(learning_starts=100, batch_size=32)
     agent = ActorCritic(2, 1, [8], [8], cfg)
     result = train_off_policy(env, agent, cfg, max_episodes=10_000, should_stop=lambda eps: eps >= 64,
-                              check_every=32)
-    assert result.stopped_by == "threshold" and 64 <= len(result.episode_returns) < 200
+                              check_every=5)  # batched steps: 16 robots x 5 steps = 8 episodes
+    assert result.stopped_by == "threshold" and 64 <= len(result.episode_returns) <= 80

@@ -29,7 +29,7 @@ def test_effective_probabilities_per_kind():
     assert UncertaintyConfig(kind=UncertaintyKind.none, p_pick=0.2).effective() == TransitionProbabilities(1, 1, 1, 0)
     fixed = UncertaintyConfig(kind=UncertaintyKind.fixed).effective()
     assert (fixed.p_pick, fixed.p_drop, fixed.p_move, fixed.p_collision) == (0.9, 0.95, 0.95, 0.3)
-    with pytest.raises(MeasuredUncertaintyUnavailable, match="mission stage"):
+    with pytest.raises(MeasuredUncertaintyUnavailable, match="PyBullet estimates"):
         UncertaintyConfig(kind=UncertaintyKind.measured).effective()
     estimate = TransitionProbabilities(0.8, 0.9, 0.99, 0.1)
     assert UncertaintyConfig(kind=UncertaintyKind.measured).effective(estimate) is estimate

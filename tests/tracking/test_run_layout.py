@@ -57,13 +57,9 @@ def test_tracking_uri_from_environment_and_config(htamp, tmp_path: Path, mlflow_
         assert run.info.status == "FINISHED" and run.data.tags["htamp.stage"] == "pipeline"
 
 
-def test_unavailable_stage_fails_clearly(htamp, tmp_path: Path) -> None:
-    from htamp.pipeline.stages import available_stages
-
-    missing = [s for s in ("motion", "task", "mission") if s not in available_stages()]
-    if not missing:
-        return
-    proc = htamp(f"stages=[{missing[0]}]")
+def test_missing_motion_policy_fails_before_any_run(htamp, tmp_path: Path) -> None:
+    proc = htamp("stages=[mission]", "mission.controller=policy", "motion.pretrained=null")
     assert proc.returncode == 2
-    assert f"'{missing[0]}' cannot run" in proc.stderr and "Traceback" not in proc.stderr
+    lines = [line for line in proc.stderr.splitlines() if line.strip()]
+    assert len(lines) == 1 and "mission.controller" in lines[0] and "Traceback" not in proc.stderr
     assert not (tmp_path / "outputs" / "mlflow.db").exists()

@@ -16,20 +16,26 @@ def store(tmp_path: Path, monkeypatch):
     return tmp_path / "outputs" / "mlflow.db"
 
 
-def _stage(fail: bool):
-    def run(ctx) -> None:
-        for step in range(2500):
-            ctx.recorder.log_metrics({"task/dqn/episode_return": float(step)}, step)
-        (ctx.out_dir / "note.txt").write_text("written by the stage")
-        if fail:
-            raise RuntimeError("the stage broke")
-        ctx.results[ctx.name] = "done"
+def _work(ctx) -> None:
+    for step in range(2500):
+        ctx.recorder.log_metrics({"task/dqn/episode_return": float(step)}, step)
+    (ctx.out_dir / "note.txt").write_text("written by the stage")
 
-    return run
+
+def ok_stage(ctx) -> None:
+    """A stage that records 2500 metric values and a file."""
+    _work(ctx)
+    ctx.results[ctx.name] = "done"
+
+
+def failing_stage(ctx) -> None:
+    """A stage that records, then raises."""
+    _work(ctx)
+    raise RuntimeError("the stage broke")
 
 
 def test_stage_child_runs_metrics_and_artifacts(compose_cfg, store, monkeypatch, mlflow_runs) -> None:
-    monkeypatch.setitem(registry.STAGES, "task", _stage(fail=False))
+    monkeypatch.setitem(registry.STAGES, "task", f"{__name__}:ok_stage")
     results = run_invocation(compose_cfg("stages=[task]"))
     assert results == {"task": "done"}
     runs = {r.data.tags["htamp.stage"]: r for r in mlflow_runs(store)}
@@ -46,7 +52,7 @@ def test_stage_child_runs_metrics_and_artifacts(compose_cfg, store, monkeypatch,
 
 
 def test_failed_stage_marks_runs_failed(compose_cfg, store, monkeypatch, mlflow_runs) -> None:
-    monkeypatch.setitem(registry.STAGES, "task", _stage(fail=True))
+    monkeypatch.setitem(registry.STAGES, "task", f"{__name__}:failing_stage")
     with pytest.raises(RuntimeError, match="the stage broke"):
         run_invocation(compose_cfg("stages=[task]"))
     statuses = {r.data.tags["htamp.stage"]: r.info.status for r in mlflow_runs(store)}

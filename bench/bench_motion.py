@@ -1,0 +1,109 @@
+"""Motion learning: time to hover from scratch, then the PyBullet evaluation, as a table.
+
+Trains the hover stage (``motion`` config defaults, as ``htamp stages=[motion]`` would)
+with a quick torch-backend success check every few seconds, stops at the first check
+with success >= ``--threshold`` (or at ``--seconds``), and evaluates that policy exactly
+as DESIGN section 4 says, in PyBullet: 100 hover episodes without and with a 5 g payload
+held by suction. Fixed seeds; one row per seed.
+
+    .venv/bin/python bench/bench_motion.py                      # seeds 0, 1, 2
+    .venv/bin/python bench/bench_motion.py --seeds 0 --seconds 120 off_policy.n_step=3 num_envs=512
+
+Trailing ``key=value`` arguments override :class:`htamp.config.motion.MotionConfig`
+(OmegaConf dot-list). ``time s`` is wall-clock training time to the passing check,
+evaluation excluded (the checks cost ~0.3 s each, counted separately in ``checks s``).
+Run it on an idle machine: the 2-core development machine is shared, and one torch
+thread is used on purpose (see bench/bench_physics.py).
+"""
+
+from __future__ import annotations
+
+import argparse
+import resource
+import time
+
+import torch
+from omegaconf import OmegaConf
+
+from htamp.config.motion import MotionConfig
+from htamp.config.robot import RobotConfig
+from htamp.config.sim import SimConfig
+from htamp.learn.actor_critic import ActorCritic
+from htamp.learn.off_policy import train_off_policy
+from htamp.learn.policy import MotionPolicy
+from htamp.motion.evaluate import evaluate_hover
+from htamp.motion.training_env import make_training_env, stage_env_config
+
+
+def run(seed: int, motion: MotionConfig, threshold: float, seconds: float, every_s: float,
+        save: str | None) -> dict:
+    """Train from scratch until the quick check passes; evaluate in PyBullet."""
+    torch.manual_seed(seed)
+    robot, sim = RobotConfig(), SimConfig()
+    env_cfg = stage_env_config(motion.env, "htamp/QuadHover-v0")
+    env = make_training_env(motion, env_cfg, robot, sim, seed)
+    agent = ActorCritic(12, 4, motion.actor_hidden, motion.critic_hidden, motion.off_policy, motion.algo,
+                        motion.obs_scale, motion.obs_clip)
+    start = time.perf_counter()
+    state = {"checks_s": 0.0, "next": every_s, "score": 0.0, "time": float("nan"), "checks": []}
+
+    def should_stop(episodes: int) -> bool:
+        now = time.perf_counter() - start - state["checks_s"]
+        if now < state["next"] and now < seconds:
+            return False
+        state["next"] = now + every_s
+        t0 = time.perf_counter()
+        res = evaluate_hover(agent.act, env_cfg, robot, sim, motion.eval, backend="torch",
+                             episodes=motion.eval.promotion_episodes, seed=seed + 1000)
+        state["checks_s"] += time.perf_counter() - t0
+        state["score"] = res.success_rate
+        state["checks"].append((round(now, 1), round(res.success_rate, 3), round(res.final_error_m, 3)))
+        print(f"  seed {seed}  t={now:6.1f}s  success={res.success_rate:.3f}  "
+              f"final={res.final_error_m:.3f} m  crash={res.crash_rate:.3f}", flush=True)
+        if res.success_rate >= threshold:
+            state["time"] = now
+            return True
+        return now >= seconds
+
+    result = train_off_policy(env, agent, motion.off_policy, max_episodes=10**9, should_stop=should_stop,
+                              check_every=25, seed=seed)
+    policy = MotionPolicy.from_actor(agent.actor, motion.algo.value, motion.actor_hidden, motion.obs_scale,
+                                     motion.obs_clip, meta={"bench": "bench_motion", "seed": seed})
+    row = {"seed": seed, "time s": state["time"], "checks s": state["checks_s"], "updates": result.updates,
+           "env steps M": result.env_steps / 1e6, "episodes": len(result.episode_returns),
+           "torch success": state["score"]}
+    for label, payload in (("", 0.0), (" 5 g", motion.eval.payload_kg)):
+        res = evaluate_hover(policy, env_cfg, robot, sim, motion.eval, payload_kg=payload)
+        row[f"PyBullet success{label}"] = res.success_rate
+        row[f"final err m{label}"] = res.final_error_m
+    if save:
+        policy.spec["meta"]["row"] = row
+        policy.save(f"{save}_seed{seed}.pt")
+    return row
+
+
+def main() -> None:
+    """Parse arguments, run every seed, print the table."""
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--seeds", type=int, nargs="+", default=[0, 1, 2])
+    parser.add_argument("--threshold", type=float, default=0.95, help="torch-check success to stop at")
+    parser.add_argument("--seconds", type=float, default=180.0, help="training time limit per seed")
+    parser.add_argument("--every", type=float, default=5.0, help="seconds of training between checks")
+    parser.add_argument("--threads", type=int, default=1)
+    parser.add_argument("--save", default=None, help="write each policy to SAVE_seed<k>.pt")
+    parser.add_argument("overrides", nargs="*", help="MotionConfig dot-list, e.g. off_policy.n_step=3")
+    args = parser.parse_args()
+    torch.set_num_threads(args.threads)
+    base = OmegaConf.merge(OmegaConf.structured(MotionConfig), OmegaConf.from_dotlist(args.overrides))
+    motion: MotionConfig = OmegaConf.to_object(base)  # type: ignore[assignment]
+    rows = [run(s, motion, args.threshold, args.seconds, args.every, args.save) for s in args.seeds]
+    keys = list(rows[0])
+    print("\n| " + " | ".join(keys) + " |\n|" + "---|" * len(keys))
+    for r in rows:
+        print("| " + " | ".join(f"{v:.3g}" if isinstance(v, float) else str(v) for v in r.values()) + " |")
+    print(f"\npeak RSS {resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024:.0f} MB; "
+          f"overrides: {' '.join(args.overrides) or 'none'}")
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,50 @@
+"""Ship a trained motion policy in the package (``htamp motion=pretrained``).
+
+Regenerate the shipped policy in two commands (the first trains, evaluates and records
+it like any run; the second copies its policy file and writes the config and metrics
+next to it)::
+
+    htamp stages=[motion] seed=0
+    .venv/bin/python bench/make_pretrained.py outputs/runs/<day>/<time>/motion/policy.pt
+
+The source may also be an MLflow run id (of the motion stage run or its invocation).
+Writes ``htamp/assets/motion_policy.pt`` (the policy file, every curriculum stage's
+weights, its config, metrics and learning curves inside) and
+``htamp/assets/motion_policy.json`` (config, metrics and training summary, for reading).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+
+from htamp.motion.pretrained import ASSETS, PACKAGED_POLICY, resolve_pretrained
+
+
+def main() -> None:
+    """Copy the policy and write its description."""
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("source", help="policy.pt of a motion stage run, or an MLflow run id")
+    parser.add_argument("--tracking-uri", default=None, help="store of a run id (default outputs/mlflow.db)")
+    args = parser.parse_args()
+    policy, origin = resolve_pretrained(args.source, args.tracking_uri)
+    missing = [k for k in ("config", "metrics", "train") if k not in policy.meta]
+    if missing:
+        raise SystemExit(f"make_pretrained: {args.source} lacks {', '.join(missing)}: ship a policy "
+                         "written by the motion stage (htamp stages=[motion])")
+    ASSETS.mkdir(parents=True, exist_ok=True)
+    policy.spec["meta"] = {**policy.meta, "shipped_from": origin}
+    policy.save(PACKAGED_POLICY)
+    info = {"source": origin, "algo": policy.spec["algo"], "stages": list(policy.stages),
+            "metrics": policy.meta["metrics"], "train": policy.meta["train"], "config": policy.meta["config"],
+            "regenerate": ["htamp stages=[motion] seed=0",
+                           ".venv/bin/python bench/make_pretrained.py outputs/runs/<day>/<time>/motion/policy.pt"]}
+    description = PACKAGED_POLICY.with_suffix(".json")
+    description.write_text(json.dumps(info, indent=2) + "\n")
+    print(f"wrote {PACKAGED_POLICY} ({PACKAGED_POLICY.stat().st_size / 1024:.0f} KiB) and {description.name}")
+    for name, value in info["metrics"].items():
+        print(f"  {name:40s} {value:.4g}")
+
+
+if __name__ == "__main__":
+    main()

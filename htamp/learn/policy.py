@@ -1,0 +1,135 @@
+"""A trained motion policy as a file: the actor, its input scaling, its provenance.
+
+File format (``torch.save`` of a dict, loaded with ``weights_only=True``)::
+
+    {"format": "htamp.motion_policy/1",
+     "algo": "ddpg" | "td3" | "ppo",
+     "obs_dim": 12, "action_dim": 4, "hidden": [64, 64],
+     "obs_scale": [12 floats], "obs_clip": float,
+     "output": "tanh" | "clip",          # tanh actor (DDPG/TD3) or clipped Gaussian mean (PPO)
+     "actor": state_dict of the nn.Sequential,
+     "stages": {name: state_dict},       # optional: the actor after each curriculum stage
+     "meta": {...}}                      # plain data: config, metrics, curves, ...
+
+The actor maps the raw 12-D error state of paper eq. (5) (what the default motion env
+observes) to four normalised rotor speeds in [-1, 1]; the scaling is inside it.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import torch
+from torch import nn
+
+from htamp.learn.networks import InputScaling, scaled_mlp
+
+FORMAT = "htamp.motion_policy/1"
+"""Value of the ``format`` key of a policy file."""
+
+
+class Clip(nn.Module):
+    """Clamp to [-1, 1] (the head of a policy without tanh, e.g. PPO's Gaussian mean)."""
+
+    def forward(self, x: torch.Tensor) -> torch.Tensor:
+        """Elementwise clamp."""
+        return x.clamp(-1.0, 1.0)
+
+
+def build_actor(obs_dim: int, action_dim: int, hidden: list[int], obs_scale: list[float] | None,
+                obs_clip: float, output: str = "tanh") -> nn.Sequential:
+    """The actor architecture a policy file describes."""
+    head: nn.Module = nn.Tanh() if output == "tanh" else Clip()
+    scaling = InputScaling(obs_scale, obs_clip) if obs_scale is not None else None
+    return scaled_mlp(scaling, obs_dim, hidden, action_dim, head)
+
+
+class MotionPolicy:
+    """A deterministic motion policy: raw error state -> rotor commands."""
+
+    def __init__(self, actor: nn.Module, spec: dict[str, Any],
+                 stages: dict[str, dict[str, torch.Tensor]] | None = None) -> None:
+        """Wrap ``actor`` (eval mode, no gradients); ``spec`` is the file's header."""
+        self.actor = actor.eval().requires_grad_(False)
+        """The network, input scaling included."""
+        self.spec = spec
+        """Architecture and provenance (the file's keys except ``actor`` and ``stages``)."""
+        self.stages = dict(stages or {})
+        """Curriculum stage name -> the actor's weights at the end of that stage."""
+
+    def stage(self, name: str) -> MotionPolicy:
+        """The policy as it was at the end of curriculum stage ``name``.
+
+        Raises:
+            KeyError: the file holds no such stage.
+        """
+        if name not in self.stages:
+            raise KeyError(f"this motion policy holds no curriculum stage {name!r} "
+                           f"(stages: {', '.join(self.stages) or 'none'})")
+        actor = build_actor(self.spec["obs_dim"], self.spec["action_dim"], self.spec["hidden"],
+                            self.spec["obs_scale"], self.spec["obs_clip"], self.spec.get("output", "tanh"))
+        actor.load_state_dict(self.stages[name])
+        return MotionPolicy(actor, {**self.spec, "meta": {**self.meta, "stage": name}})
+
+    def with_stages(self, policies: dict[str, MotionPolicy]) -> MotionPolicy:
+        """This policy carrying the weights of ``policies`` as its curriculum stages."""
+        stages = {name: {k: v.clone() for k, v in pol.actor.state_dict().items()}
+                  for name, pol in policies.items()}
+        return MotionPolicy(self.actor, self.spec, {**self.stages, **stages})
+
+    @property
+    def meta(self) -> dict[str, Any]:
+        """Provenance: config, metrics, stage (whatever the producer recorded)."""
+        return self.spec.get("meta", {})
+
+    def __call__(self, obs: torch.Tensor | np.ndarray) -> torch.Tensor | np.ndarray:
+        """(N, 12) error states -> (N, 4) actions, as a tensor or as a float64 array."""
+        with torch.no_grad():
+            if isinstance(obs, np.ndarray):
+                return self.actor(torch.from_numpy(obs).float()).double().numpy()
+            return self.actor(obs.float()).to(obs.dtype)
+
+    @classmethod
+    def from_actor(cls, actor: nn.Module, algo: str, hidden: list[int], obs_scale: list[float] | None,
+                   obs_clip: float, output: str = "tanh", meta: dict[str, Any] | None = None) -> MotionPolicy:
+        """A policy around a copy of a live actor (e.g. the learner's, mid-curriculum)."""
+        spec = {"format": FORMAT, "algo": algo, "obs_dim": 12, "action_dim": 4, "hidden": list(hidden),
+                "obs_scale": list(obs_scale) if obs_scale is not None else None,
+                "obs_clip": float(obs_clip), "output": output, "meta": meta or {}}
+        linears = [m for m in actor.modules() if isinstance(m, nn.Linear)]
+        spec["obs_dim"], spec["action_dim"] = linears[0].in_features, linears[-1].out_features
+        copy = build_actor(spec["obs_dim"], spec["action_dim"], hidden, spec["obs_scale"], obs_clip, output)
+        copy.load_state_dict(actor.state_dict())
+        return cls(copy, spec)
+
+    def save(self, path: Path | str) -> Path:
+        """Write the policy file; returns its path."""
+        path = Path(path)
+        path.parent.mkdir(parents=True, exist_ok=True)
+        torch.save({**self.spec, "actor": self.actor.state_dict(), "stages": self.stages}, path)
+        return path
+
+
+def load_policy(path: Path | str) -> MotionPolicy:
+    """Read a policy file written by :meth:`MotionPolicy.save`.
+
+    Raises:
+        FileNotFoundError: no such file.
+        ValueError: the file is not an htamp motion policy.
+    """
+    path = Path(path)
+    if not path.is_file():
+        raise FileNotFoundError(f"motion policy file {path} does not exist")
+    try:
+        data = torch.load(path, map_location="cpu", weights_only=True)
+    except Exception as err:  # torch raises several types for a non-checkpoint file
+        raise ValueError(f"{path} is not a readable motion policy file: {err}") from err
+    if not isinstance(data, dict) or data.get("format") != FORMAT:
+        raise ValueError(f"{path} is not an htamp motion policy (expected format {FORMAT!r})")
+    spec = {k: v for k, v in data.items() if k not in ("actor", "stages")}
+    actor = build_actor(spec["obs_dim"], spec["action_dim"], spec["hidden"], spec["obs_scale"],
+                        spec["obs_clip"], spec.get("output", "tanh"))
+    actor.load_state_dict(data["actor"])
+    return MotionPolicy(actor, spec, data.get("stages"))

@@ -1,0 +1,190 @@
+"""Typed parts of the ``mission`` config group (composed by :class:`htamp.config.schema.MissionConfig`).
+
+Pure dataclasses with OmegaConf-friendly field types, so that Hydra type-checks every value.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from enum import Enum
+
+from htamp.config.sim import RenderConfig
+
+
+class CollisionResponse(str, Enum):
+    """What two robots do when they come closer than the safety distance."""
+
+    retreat = "retreat"
+    """Both abort their primitive and fly back to where they started the step, so a
+    colliding robot's action has no effect (DESIGN section 5)."""
+    ignore = "ignore"
+    """Record the collision and carry on (physical contact may still crash them)."""
+
+
+class DropSlotRule(str, Enum):
+    """Which free slot of a table a drop uses."""
+
+    start_free_first = "start_free_first"
+    """Slots that were empty when the mission started first (index order), then any free
+    slot: deliveries land on the goal table's own free lane, as in the paper's figure 7
+    (setting A's paths cross mid-aisle, setting B's run in parallel lanes)."""
+    first_free = "first_free"
+    """The free slot of lowest index, including those emptied by picks during the mission."""
+
+
+class CollisionCombine(str, Enum):
+    """How the measured collision rates of the two at-risk situations become one p_collision."""
+
+    max = "max"
+    """The larger of the two rates (conservative: the task level avoids both situations
+    if either is dangerous)."""
+    pooled = "pooled"
+    """Collisions over trials, both situations together."""
+
+
+@dataclass
+class PidConfig:
+    """Cascaded position / attitude controller on rotor commands (``mission.controller=pid``).
+
+    Outer loop: a PID on position gives a desired acceleration, hence a thrust vector.
+    Inner loop: a geometric attitude PD (Lee et al. 2010) turns the thrust direction and a
+    yaw of 0 into body torques. The wrench goes through the inverse of the rotor mixer to
+    rotor speeds, then to normalised actions. Gains are per unit mass / inertia, so the same
+    numbers suit any airframe with the cf2x's bandwidth.
+    """
+
+    kp_pos: list[float] = field(default_factory=lambda: [12.0, 12.0, 27.0])
+    """Position gain per axis x, y, z ((m/s^2) / m)."""
+    kd_pos: list[float] = field(default_factory=lambda: [6.0, 6.0, 9.0])
+    """Velocity gain per axis ((m/s^2) / (m/s))."""
+    ki_pos: list[float] = field(default_factory=lambda: [2.0, 2.0, 27.0])
+    """Integral gain per axis ((m/s^2) / (m s)); z carries a payload's weight."""
+    integral_limit: float = 0.2
+    """Bound on each axis of the integrated position error (m s)."""
+    max_tilt_deg: float = 30.0
+    """Largest commanded tilt of the thrust vector from vertical (deg)."""
+    max_accel: float = 6.0
+    """Bound on the commanded horizontal acceleration (m/s^2)."""
+    kp_att: float = 300.0
+    """Attitude gain (rad/s^2 per rad of attitude error)."""
+    kd_att: float = 30.0
+    """Body-rate damping (rad/s^2 per rad/s)."""
+    ki_att: float = 1000.0
+    """Roll/pitch integral gain (rad/s^2 per rad s): an off-centre payload is a steady
+    torque that a PD alone would balance with a tilt, i.e. a drift."""
+    att_integral_limit: float = 0.05
+    """Bound on each axis of the integrated roll/pitch error (rad s)."""
+    kp_yaw: float = 60.0
+    """Yaw gain (rad/s^2 per rad); lower, since yaw authority is small."""
+    kd_yaw: float = 12.0
+    """Yaw-rate damping (rad/s^2 per rad/s)."""
+
+    def __post_init__(self) -> None:
+        """Gains are three per axis and non-negative."""
+        for name in ("kp_pos", "kd_pos", "ki_pos"):
+            values = getattr(self, name)
+            if len(values) != 3 or min(values) < 0:
+                raise ValueError(f"mission.pid.{name} must be 3 non-negative numbers, got {values}")
+        if not 0 < self.max_tilt_deg < 90:
+            raise ValueError(f"mission.pid.max_tilt_deg must be in (0, 90), got {self.max_tilt_deg}")
+
+
+@dataclass
+class FlightConfig:
+    """How primitives become waypoints and when a waypoint counts as reached."""
+
+    cruise_speed: float = 0.8
+    """Speed of the reference point along horizontal legs (m/s)."""
+    vertical_speed: float = 0.5
+    """Speed of the reference point on climbs and descents (m/s)."""
+    accel: float = 1.0
+    """The reference speeds up and slows down at this rate (m/s^2), stopping exactly at
+    each waypoint, so that the controller is never asked for a velocity step."""
+    approach_speed: float = 0.15
+    """Speed of the reference on the last ``approach_distance`` of a descent to a slot (m/s)."""
+    approach_distance: float = 0.08
+    """Length of the slow final part of a descent (m)."""
+    waypoint_tolerance: float = 0.04
+    """A waypoint is reached when the robot is this close to it (m) ..."""
+    settle_speed: float = 0.15
+    """... and slower than this (m/s)."""
+    engage_gap: float = 0.004
+    """Pick: the descent aims the robot's collision shape this far above the object's top (m);
+    within the suction reach, so the gripper engages while hovering."""
+    engage_timeout_s: float = 1.5
+    """Pick: time to wait at the bottom of the descent for suction to catch (s); then the
+    pick has failed and the robot climbs empty."""
+    drop_clearance: float = 0.005
+    """Drop: the held object's underside is brought this far above the table top (m)."""
+    release_settle_s: float = 0.3
+    """Drop: hover this long after releasing before climbing (s)."""
+    wait_s: float = 1.0
+    """Duration of a ``wait`` (and of an action that cannot be attempted), so that a step in
+    which every robot waits still advances the clock (s)."""
+    drop_slots: DropSlotRule = DropSlotRule.start_free_first
+    """Which free slot a drop uses (and a loaded move flies to)."""
+    lane_offset: float = 0.0
+    """Moves fly this far to the right of the straight line between tables (a traffic
+    rule; m). 0 flies straight, so robots meeting in one lane collide."""
+
+
+@dataclass
+class SafetyConfig:
+    """Collision and crash detection."""
+
+    safety_distance: float = 0.15
+    """Two robots whose centres come closer than this collide (m); their physical contact
+    (collision shapes touching) counts too. The cf2x's discs touch at 0.12 m."""
+    response: CollisionResponse = CollisionResponse.retreat
+    """What colliding robots do."""
+    crash_tilt_deg: float = 75.0
+    """A robot tilted further than this has crashed: the mission ends, failed (deg)."""
+    step_time_limit_s: float = 20.0
+    """Simulated time a task-level step may take; a robot still busy then has failed its
+    action and holds where it is (s)."""
+
+
+@dataclass
+class RecordingConfig:
+    """Video and snapshots of a mission (headless TinyRenderer frames)."""
+
+    fps: float = 10.0
+    """Frames per simulated second in the video (and its playback rate)."""
+    format: str = "auto"
+    """``mp4`` (needs imageio-ffmpeg), ``gif``, or ``auto``: mp4 when imageio-ffmpeg imports."""
+    max_frames: int = 2000
+    """Frames kept at most (later frames are skipped) so a stuck mission cannot fill the disk."""
+    camera: RenderConfig = field(default_factory=lambda: RenderConfig(
+        width=448, height=336, distance=2.7, yaw_deg=15.0, pitch_deg=-50.0, target=[0.0, 0.0, 0.45]))
+    """The mission camera: both tables, close enough to see 3 cm objects (about 25 ms a frame)."""
+
+    def __post_init__(self) -> None:
+        """A video needs a positive frame rate."""
+        if not self.fps > 0:
+            raise ValueError(f"mission.recording.fps must be positive, got {self.fps}")
+
+
+@dataclass
+class EstimateConfig:
+    """Measured uncertainty (``uncertainty=measured``): trials flown in PyBullet."""
+
+    trials: int = 8
+    """The budget: trials per measured case, i.e. per delivery (a pick, the move and the drop
+    of one misplaced object), per pair of opposite delivery lanes and per table where two
+    robots pick at once. Paper setting A or B at 8: 120 trials, ~770 s simulated, ~25 s wall."""
+    start_jitter: float = 0.03
+    """Each trial starts the robots uniformly within +-this of their nominal start, per
+    axis (m): the spread a previous primitive leaves; without it PyBullet repeats itself."""
+    collision_combine: CollisionCombine = CollisionCombine.max
+    """How the opposite-move and same-table collision rates make ``p_collision``."""
+    confidence: float = 0.95
+    """Level of the Wilson score intervals in the report."""
+    seed: int = 0
+    """Seed of the trial jitter (added to the run's seed)."""
+
+    def __post_init__(self) -> None:
+        """A budget needs at least one trial."""
+        if self.trials < 1:
+            raise ValueError(f"mission.estimate.trials must be >= 1, got {self.trials}")
+        if not 0 < self.confidence < 1:
+            raise ValueError(f"mission.estimate.confidence must be in (0, 1), got {self.confidence}")

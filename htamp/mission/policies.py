@@ -1,0 +1,99 @@
+"""Where the mission's two policies come from: the task stage's DQN and the motion policy.
+
+The task policy is a :data:`~htamp.plan.evaluation.FlagPolicy` (state index in the task
+table, packed flags -> joint action), so the DQN and the exact optimum are interchangeable.
+The motion policy is any torch actor over the 12-D error state; :func:`resolve_actor`
+accepts the shapes an earlier stage may leave it in.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any
+
+import torch
+from torch import nn
+
+from htamp.config.scenario import Scenario
+from htamp.config.schema import Controller as ControllerKind
+from htamp.config.schema import MissionConfig
+from htamp.config.task import TransitionProbabilities
+from htamp.envs.task_env import TaskObservation
+from htamp.learn.dqn import QNetwork
+from htamp.mission.controllers import Controller, PidController, PolicyController
+from htamp.plan.evaluation import FlagPolicy
+from htamp.plan.mmdp import TaskMMDP
+from htamp.plan.task_stage import network_policy
+from htamp.plan.transition_table import TransitionTable, build_table
+from htamp.sim.params import QuadParams
+
+
+class MissingPolicyError(RuntimeError):
+    """A policy the mission needs is not available; the message says how to get one."""
+
+
+def task_table(scenario: Scenario) -> TransitionTable:
+    """The scenario's enumerated task model, for state indices and names.
+
+    Failures only repeat states that success reaches too, so the table without uncertainty
+    holds every state any uncertainty setting can reach.
+    """
+    return build_table(TaskMMDP(scenario, TransitionProbabilities(1.0, 1.0, 1.0, 0.0)))
+
+
+def dqn_policy(weights: Path | str, table: TransitionTable) -> FlagPolicy:
+    """The greedy policy of a ``task_dqn.pt`` written by the task stage.
+
+    Raises:
+        MissingPolicyError: no such file.
+        ValueError: the network does not fit this scenario's task model.
+    """
+    path = Path(weights)
+    if not path.is_file():
+        raise MissingPolicyError(f"task DQN weights {path} not found; run the task stage first "
+                                 "(e.g. stages=[task,mission])")
+    ckpt = torch.load(path, map_location="cpu", weights_only=True)
+    task = ckpt["task"]
+    encoder = TaskObservation(table, bool(task.get("observe_flags", True)))
+    if ckpt["obs_dim"] != encoder.dim or ckpt["num_actions"] != table.n_actions:
+        raise ValueError(f"{path}: the DQN takes {ckpt['obs_dim']} inputs and {ckpt['num_actions']} joint actions, "
+                         f"but scenario {table.mmdp.scenario.name!r} has {encoder.dim} and {table.n_actions}; "
+                         "train the task stage on this scenario")
+    q = QNetwork(ckpt["obs_dim"], ckpt["num_actions"], list(task["dqn"]["hidden_sizes"]))
+    q.load_state_dict(ckpt["state_dict"])
+    return network_policy(q.eval(), encoder)
+
+
+def resolve_actor(motion: Any) -> nn.Module:
+    """The torch actor inside what the motion stage left: a module, an object with an
+    ``actor`` (e.g. :class:`htamp.learn.policy.MotionPolicy`), a policy file path, or a
+    dict holding one of those under ``policy`` (or ``artifacts["policy"]``).
+
+    Raises:
+        MissingPolicyError: nothing usable was found.
+    """
+    if isinstance(motion, dict):
+        inner = motion.get("policy")
+        if inner is None:
+            inner = (motion.get("artifacts") or {}).get("policy")
+        motion = inner
+    if isinstance(motion, str | Path):
+        from htamp.learn.policy import load_policy
+
+        motion = load_policy(motion)
+    if isinstance(motion, nn.Module):
+        return motion
+    actor = getattr(motion, "actor", None)
+    if isinstance(actor, nn.Module):
+        return actor
+    raise MissingPolicyError(
+        "mission.controller=policy needs a trained motion policy, and none is available: run the "
+        "motion stage first (stages=[motion,task,mission]) or load one with motion.pretrained=..., "
+        "or fly the PID baseline with mission.controller=pid")
+
+
+def make_controller(cfg: MissionConfig, params: QuadParams, num_robots: int, motion: Any = None) -> Controller:
+    """The controller ``cfg.controller`` names: the motion policy (from ``motion``) or the PID."""
+    if ControllerKind(cfg.controller) is ControllerKind.pid:
+        return PidController(params, cfg.pid, num_robots)
+    return PolicyController(resolve_actor(motion))

@@ -1,0 +1,1 @@
+"""Motion learning end to end: training environments, curriculum, evaluation, the pipeline stage."""

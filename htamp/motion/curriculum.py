@@ -1,0 +1,133 @@
+"""The curriculum runner (paper section IV-B): stages in order, each from its predecessor's weights.
+
+Each stage trains one learner (the same object for every stage, so the weights carry
+over) on its own environment until a promotion check passes or its episode budget is
+spent, whichever comes first, and records which. The checks are a caller-supplied score
+(a quick evaluation); the comparison direction follows the stage's metric: a success
+rate is promoted at or above the threshold, an RMSE at or below it.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from typing import Any, Protocol
+
+from htamp.config.schema import CurriculumStage, PromotionMetric
+from htamp.learn.off_policy import MetricsCallback, TrainResult
+from htamp.learn.policy import MotionPolicy
+
+#: Stage environment -> the metric promoted on when the stage names none.
+DEFAULT_METRICS = {"htamp/QuadHover-v0": PromotionMetric.success_rate,
+                   "htamp/QuadTrack-v0": PromotionMetric.rmse_m}
+
+
+class Learner(Protocol):
+    """What the runner trains: one agent carried through every stage."""
+
+    algo: str
+    """Algorithm name, for policy files."""
+
+    def train(self, env: Any, **kwargs: Any) -> TrainResult:
+        """Train on ``env`` (keywords as :func:`htamp.learn.off_policy.train_off_policy`)."""
+
+    def policy(self, meta: dict | None = None) -> MotionPolicy:
+        """A frozen copy of the current policy."""
+
+
+def stage_metric(stage: CurriculumStage) -> PromotionMetric:
+    """The metric a stage is promoted on (its own, or its environment's default)."""
+    if stage.metric is not None:
+        return PromotionMetric(stage.metric)
+    if stage.env not in DEFAULT_METRICS:
+        raise ValueError(f"curriculum stage {stage.name}: no default promotion metric for env "
+                         f"{stage.env!r}; set its metric")
+    return DEFAULT_METRICS[stage.env]
+
+
+def promoted(metric: PromotionMetric, score: float, threshold: float) -> bool:
+    """Whether ``score`` passes ``threshold`` (success: >=, RMSE: <=; NaN never passes)."""
+    if score != score:  # NaN
+        return False
+    return score >= threshold if metric is PromotionMetric.success_rate else score <= threshold
+
+
+@dataclass
+class StageOutcome:
+    """What one curriculum stage did."""
+
+    name: str
+    """Stage name."""
+    env: str
+    """Its environment id."""
+    metric: str
+    """Promotion metric."""
+    threshold: float
+    """Promotion threshold."""
+    promoted_by: str
+    """``threshold`` (a check passed) or ``budget`` (the episode budget ran out)."""
+    score: float
+    """Score of the last check (one is made at the end when the budget runs out)."""
+    passed: bool
+    """Whether that last score passes the threshold."""
+    checks: list[tuple[int, float]]
+    """(episodes so far, score) of every check."""
+    train: TrainResult
+    """Episodes, steps, updates, wall-clock of the stage's training."""
+    policy: MotionPolicy
+    """The policy at the end of the stage."""
+    extra: dict[str, Any] = field(default_factory=dict)
+    """Anything the caller adds."""
+
+
+Score = Callable[[CurriculumStage, MotionPolicy], float]
+"""(stage, current policy) -> promotion score."""
+
+
+def run_curriculum(stages: list[CurriculumStage], learner: Learner, make_env: Callable[[CurriculumStage], Any],
+                   score: Score, *, on_metrics: MetricsCallback | None = None, progress: bool = False,
+                   seed: int = 0, on_stage_end: Callable[[StageOutcome], None] | None = None,
+                   on_check: Callable[[str, int, float], None] | None = None) -> list[StageOutcome]:
+    """Train ``learner`` through ``stages`` in order.
+
+    Args:
+        stages: the curriculum.
+        learner: trained in place; each stage starts from the weights the previous left.
+        make_env: builds the VecEnv of a stage (closed after the stage if it has ``close``).
+        score: the promotion check, run every ``stage.check_every`` episodes.
+        on_metrics: receives ``<stage>/train/episode_return`` per finished episode.
+        progress: show a progress bar per stage.
+        seed: base seed (stage k uses ``seed + k``).
+        on_stage_end: called with each stage's outcome as soon as it ends (e.g. to save it).
+        on_check: called with (stage name, episodes so far, score) after every check.
+    """
+    outcomes: list[StageOutcome] = []
+    for k, stage in enumerate(stages):
+        metric = stage_metric(stage)
+        checks: list[tuple[int, float]] = []
+
+        def should_stop(episodes: int, stage: CurriculumStage = stage, metric=metric, checks=checks) -> bool:
+            value = float(score(stage, learner.policy()))
+            checks.append((episodes, value))
+            if on_check is not None:
+                on_check(stage.name, episodes, value)
+            return promoted(metric, value, stage.promotion_threshold)
+
+        env = make_env(stage)
+        try:
+            result = learner.train(env, max_episodes=stage.max_episodes, metric_prefix=stage.name,
+                                   on_metrics=on_metrics, should_stop=should_stop,
+                                   check_every=stage.check_every, progress=progress, seed=seed + k)
+        finally:
+            if hasattr(env, "close"):
+                env.close()
+        if result.stopped_by != "threshold":
+            should_stop(len(result.episode_returns))  # the score the stage ends with
+        final = checks[-1][1]
+        outcome = StageOutcome(stage.name, stage.env, metric.value, stage.promotion_threshold,
+                               result.stopped_by, final, promoted(metric, final, stage.promotion_threshold),
+                               checks, result, learner.policy({"stage": stage.name}))
+        outcomes.append(outcome)
+        if on_stage_end is not None:
+            on_stage_end(outcome)
+    return outcomes

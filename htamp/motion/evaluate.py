@@ -1,0 +1,173 @@
+"""Motion evaluation as DESIGN section 4 defines it (the contract), in PyBullet by default.
+
+- **Hover**: ``episodes`` robots, each from a random start to a random target in the
+  workspace (both drawn uniformly in the box shrunk by ``hover.start_margin`` /
+  ``hover.target_margin``, level and at rest), for one ``hover.episode_s`` (5 s) episode.
+  Success: never crashed (no flip beyond ``termination.max_tilt_deg``, never outside the
+  workspace) and within ``success_radius`` (0.10 m) of the target at every control step
+  of the last ``hold_s`` (1 s). Final error: distance to the target at the last step (at
+  the crash for a crashed robot), averaged over all episodes. Optionally every robot
+  carries a payload held by a suction constraint (:mod:`htamp.motion.payload`).
+- **Track**: each robot starts at rest on its target, which then moves on the configured
+  circle (4 m/s); RMSE of the position error over ``track_laps`` full laps after a
+  ``track_transient_s`` (1 s) transient. Robots keep flying after a crash (the error
+  grows, nothing is hidden). Several robots fly together, each after its own target.
+
+All robots of one evaluation share one world (PyBullet: one DIRECT client, collisions
+off), so 100 hover episodes cost one 5 s episode of 100 robots. The ``torch`` backend
+runs the same equations (held to PyBullet in ``tests/sim``) for quick in-training checks.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from collections.abc import Callable, Iterator
+from contextlib import contextmanager
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+import torch
+
+from htamp.config.motion import MotionEvalConfig
+from htamp.config.motion_env import MotionEnvConfig, MotionTask
+from htamp.config.robot import RobotConfig
+from htamp.config.sim import SimConfig
+from htamp.envs.motion_task import ArrayKit, MotionTaskRunner
+from htamp.motion.payload import attach_payloads
+from htamp.sim.bullet import connect_direct, disconnect
+from htamp.sim.dynamics import TorchQuads
+from htamp.sim.params import QuadParams
+from htamp.sim.pybullet_quad import PyBulletQuads
+
+Policy = Callable[[Any], Any]
+"""(N, 12) error states -> (N, 4) actions, numpy (PyBullet) or torch (torch backend)."""
+
+
+@dataclass
+class HoverResult:
+    """Outcome of a hover evaluation."""
+
+    success_rate: float
+    """Fraction of episodes that held within the radius for the last ``hold_s``, uncrashed."""
+    final_error_m: float
+    """Mean distance to the target at the end of the episode (m)."""
+    crash_rate: float
+    """Fraction of episodes that flipped or left the workspace."""
+    episodes: int
+    """Episodes flown."""
+    payload_kg: float
+    """Mass each robot carried (kg)."""
+
+
+@dataclass
+class TrackResult:
+    """Outcome of a tracking evaluation of one or more robots flying together."""
+
+    rmse_m: list[float]
+    """Per robot: RMSE of the position error inside the window (m)."""
+    crashed: list[bool]
+    """Per robot: whether it flipped or left the workspace at some point."""
+    positions: np.ndarray
+    """(T + 1, N, 3) robot positions from the start (m)."""
+    targets: np.ndarray
+    """(T + 1, N, 3) target positions (m)."""
+    window: tuple[int, int]
+    """First and one-past-last index into ``positions`` of the RMSE window."""
+
+    @property
+    def mean_rmse_m(self) -> float:
+        """RMSE over all robots' windows together."""
+        return float(np.sqrt(np.mean(np.square(self.rmse_m))))
+
+
+@contextmanager
+def _world(backend: str, n: int, robot: RobotConfig, sim: SimConfig, seed: int) -> Iterator[tuple]:
+    """(quads, kit) of ``n`` robots on ``backend``; a PyBullet client is closed afterwards."""
+    params = QuadParams.from_config(robot, sim)
+    if backend == "torch":
+        dtype = torch.float64 if sim.torch_dtype == "float64" else torch.float32
+        yield TorchQuads(params, n, "cpu", dtype), ArrayKit(torch.Generator().manual_seed(seed), "cpu", dtype)
+        return
+    if backend != "pybullet":
+        raise ValueError(f"evaluation backend must be 'pybullet' or 'torch', got {backend!r}")
+    client = connect_direct(sim)
+    try:
+        yield PyBulletQuads(params, robot, client, n), ArrayKit(np.random.default_rng(seed))
+    finally:
+        disconnect(client)
+
+
+def _numpy(x: Any) -> np.ndarray:
+    return x.detach().cpu().numpy() if isinstance(x, torch.Tensor) else np.asarray(x)
+
+
+def evaluate_hover(policy: Policy, env: MotionEnvConfig, robot: RobotConfig, sim: SimConfig,
+                   cfg: MotionEvalConfig, *, payload_kg: float = 0.0, episodes: int | None = None,
+                   backend: str = "pybullet", seed: int | None = None) -> HoverResult:
+    """Hover success rate and final error (module docstring), ``episodes`` robots at once."""
+    n = episodes or cfg.hover_episodes
+    env = dataclasses.replace(env, task=MotionTask.HOVER)
+    with _world(backend, n, robot, sim, cfg.seed if seed is None else seed) as (quads, kit):
+        task = MotionTaskRunner(env, quads, kit)
+        ids = np.arange(n) if backend == "pybullet" else torch.arange(n)
+        task.reset(ids)
+        if payload_kg > 0:
+            if backend == "pybullet":
+                attach_payloads(quads, robot, payload_kg, cfg.payload_size)
+            else:
+                quads.set_payload(ids, payload_kg)
+        hold = max(1, round(cfg.hold_s / quads.params.control_dt))
+        alive = np.ones(n, dtype=bool)
+        inside = np.ones(n, dtype=bool)
+        final = np.zeros(n)
+        obs = task.observe()
+        for t in range(task.max_steps):
+            obs, out, _ = task.step(policy(obs))
+            distance, crashed = _numpy(out.distance), _numpy(out.terminated)
+            final = np.where(alive, distance, final)
+            alive &= ~crashed
+            if t >= task.max_steps - hold:
+                inside &= distance <= cfg.success_radius
+    return HoverResult(float(np.mean(alive & inside)), float(np.mean(final)), float(np.mean(~alive)), n,
+                       payload_kg)
+
+
+def track_steps(env: MotionEnvConfig, cfg: MotionEvalConfig, control_dt: float) -> tuple[int, int]:
+    """First step and length of the RMSE window (control steps)."""
+    lap_s = 2.0 * math.pi * env.track.radius / env.track.speed
+    return round(cfg.track_transient_s / control_dt), max(1, round(cfg.track_laps * lap_s / control_dt))
+
+
+def evaluate_track(policy: Policy, env: MotionEnvConfig, robot: RobotConfig, sim: SimConfig,
+                   cfg: MotionEvalConfig, *, phases: list[float] | None = None,
+                   backend: str = "pybullet") -> TrackResult:
+    """Fly one robot per phase (rad, where its target starts on the circle) for the
+    transient plus the laps; the RMSE of each over the window (module docstring)."""
+    phases = [0.0] if phases is None else list(phases)
+    n = len(phases)
+    params = QuadParams.from_config(robot, sim)
+    first, length = track_steps(env, cfg, params.control_dt)
+    steps = first + length
+    track = dataclasses.replace(env.track, random_phase=False, start_jitter=0.0,
+                                episode_s=(steps + 1) * params.control_dt)
+    env = dataclasses.replace(env, task=MotionTask.TRACK, track=track)
+    with _world(backend, n, robot, sim, cfg.seed) as (quads, kit):
+        task = MotionTaskRunner(env, quads, kit)
+        ids = np.arange(n) if backend == "pybullet" else torch.arange(n)
+        task.reset(ids, {"phase": phases})
+        positions = [_numpy(quads.state().pos).copy()]
+        targets = [_numpy(task.target_pos).copy()]
+        crashed = np.zeros(n, dtype=bool)
+        obs = task.observe()
+        for _ in range(steps):
+            obs, out, _ = task.step(policy(obs))
+            crashed |= _numpy(out.terminated)
+            positions.append(_numpy(quads.state().pos).copy())
+            targets.append(_numpy(task.target_pos).copy())
+    pos, tgt = np.stack(positions), np.stack(targets)
+    window = (first + 1, first + 1 + length)  # index 0 is the start, before any step
+    err = np.linalg.norm(pos[window[0]:window[1]] - tgt[window[0]:window[1]], axis=-1)
+    rmse = np.sqrt(np.mean(err**2, axis=0))
+    return TrackResult([float(r) for r in rmse], [bool(c) for c in crashed], pos, tgt, window)

@@ -1,0 +1,109 @@
+"""The reported evaluation of a motion policy (PyBullet), its metrics and its figures."""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from dataclasses import dataclass
+from pathlib import Path
+
+from htamp.config.motion import MotionEvalConfig
+from htamp.config.motion_env import MotionEnvConfig
+from htamp.config.robot import RobotConfig
+from htamp.config.sim import SimConfig
+from htamp.learn.policy import MotionPolicy
+from htamp.motion.evaluate import HoverResult, TrackResult, evaluate_hover, evaluate_track
+from htamp.viz.motion_plots import plot_learning_curves, plot_pair, plot_tracking
+
+HOVER_SUCCESS = "hover/eval/success_rate"
+HOVER_ERROR = "hover/eval/final_error_m"
+HOVER_PAYLOAD_SUCCESS = "hover/eval/payload_success_rate"
+HOVER_PAYLOAD_ERROR = "hover/eval/payload_final_error_m"
+TRACK_RMSE = "track/eval/rmse_m"
+TRACK_RMSE_HOVER_ONLY = "track/eval/rmse_hover_only_m"
+TRACK_PAIR_RMSE = "track/eval/pair_rmse_m"
+TRAIN_WALL = "motion/train/wall_s"
+TRAIN_STEPS = "motion/train/env_steps"
+
+#: Figure files written next to the policy (paper figures 4, 5 and 6).
+FIG_CURVES, FIG_TRACKING, FIG_PAIR = "fig4_learning_curves.png", "fig5_tracking.png", "fig6_two_quadrotors.png"
+
+
+@dataclass
+class MotionReport:
+    """Every evaluation of one policy (PyBullet), and its metrics under DESIGN section 8 names."""
+
+    hover: HoverResult
+    """Hover, no payload."""
+    hover_payload: HoverResult
+    """Hover carrying ``payload_kg`` held by suction."""
+    track: TrackResult
+    """One robot, one lap after the transient."""
+    track_hover_only: TrackResult | None
+    """The same flight with the hover-only policy (None when there is none)."""
+    pair: TrackResult | None
+    """Two robots half a lap apart, same policy (None when ``pair`` is off)."""
+    by_speed: dict[float, tuple[TrackResult, TrackResult | None]]
+    """Speed -> the curriculum and the hover-only policy at each of ``extra_track_speeds``."""
+
+    @property
+    def metrics(self) -> dict[str, float]:
+        """Metric name -> value."""
+        out = {HOVER_SUCCESS: self.hover.success_rate, HOVER_ERROR: self.hover.final_error_m,
+               HOVER_PAYLOAD_SUCCESS: self.hover_payload.success_rate,
+               HOVER_PAYLOAD_ERROR: self.hover_payload.final_error_m, TRACK_RMSE: self.track.rmse_m[0]}
+        if self.track_hover_only is not None:
+            out[TRACK_RMSE_HOVER_ONLY] = self.track_hover_only.rmse_m[0]
+        if self.pair is not None:
+            out[TRACK_PAIR_RMSE] = self.pair.mean_rmse_m
+        for speed, (res, base) in self.by_speed.items():
+            out[f"track/eval/rmse_at_{speed:g}ms_m"] = res.rmse_m[0]
+            if base is not None:
+                out[f"track/eval/rmse_hover_only_at_{speed:g}ms_m"] = base.rmse_m[0]
+        return out
+
+
+def evaluate_policy(policy: MotionPolicy, env: MotionEnvConfig, robot: RobotConfig, sim: SimConfig,
+                    cfg: MotionEvalConfig, hover_only: MotionPolicy | None = None) -> MotionReport:
+    """Hover (with and without payload), tracking (and the hover-only policy's), the pair."""
+    hover = evaluate_hover(policy, env, robot, sim, cfg)
+    payload = evaluate_hover(policy, env, robot, sim, cfg, payload_kg=cfg.payload_kg)
+    track = evaluate_track(policy, env, robot, sim, cfg)
+    baseline = evaluate_track(hover_only, env, robot, sim, cfg) if hover_only is not None else None
+    pair = evaluate_track(policy, env, robot, sim, cfg, phases=[0.0, math.pi]) if cfg.pair else None
+    by_speed = {}
+    for speed in cfg.extra_track_speeds:
+        at = dataclasses.replace(env, track=dataclasses.replace(env.track, speed=float(speed)))
+        by_speed[float(speed)] = (evaluate_track(policy, at, robot, sim, cfg),
+                                  evaluate_track(hover_only, at, robot, sim, cfg) if hover_only else None)
+    return MotionReport(hover, payload, track, baseline, pair, by_speed)
+
+
+def write_figures(report: MotionReport, curves: dict[str, dict], env: MotionEnvConfig,
+                  out_dir: Path) -> list[Path]:
+    """Figures 4 (if there are curves), 5 and 6 (if the pair flew) into ``out_dir``."""
+    reference = (env.track.center, env.track.radius)
+    files = []
+    if curves:
+        files.append(plot_learning_curves(curves, out_dir / FIG_CURVES))
+    flights = [(env.track.speed, report.track, report.track_hover_only, out_dir / FIG_TRACKING)]
+    flights += [(v, res, base, out_dir / FIG_TRACKING.replace(".png", f"_{v:g}ms.png"))
+                for v, (res, base) in report.by_speed.items()]
+    for speed, res, base, path in flights:
+        paths = {"curriculum": (res.positions[:, 0], res.rmse_m[0])}
+        if base is not None:
+            paths["hover only"] = (base.positions[:, 0], base.rmse_m[0])
+        files.append(plot_tracking(reference, paths, path, res.window, title=f"Tracking a target at {speed:g} m/s"))
+    if report.pair is not None:
+        files.append(plot_pair(reference, report.pair.positions, report.pair.targets, report.pair.rmse_m,
+                               out_dir / FIG_PAIR))
+    return files
+
+
+def downsample(values: list[float], points: int = 2000) -> list[float]:
+    """At most ``points`` bin means of ``values`` (learning curves stored with a policy)."""
+    if len(values) <= points:
+        return [float(v) for v in values]
+    size = len(values) / points
+    return [float(sum(values[int(i * size):int((i + 1) * size)]) / max(1, int((i + 1) * size) - int(i * size)))
+            for i in range(points)]

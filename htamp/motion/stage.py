@@ -1,0 +1,97 @@
+"""The ``motion`` pipeline stage: train (or load) the motion policy, evaluate it, record it.
+
+Writes into the stage directory (hence the stage run's MLflow artifacts): ``policy.pt``
+(the final policy, carrying every curriculum stage's weights; what ``motion.pretrained``
+loads), ``checkpoints/<stage>.pt`` (learner state: weights and optimisers),
+``motion_metrics.json`` and the figures 4-6 of the paper. Metrics use DESIGN section 8's
+names; tags ``motion.<stage>.promoted_by`` say whether each curriculum stage ended at
+its threshold or at its budget. ``ctx.results["motion"]`` hands later stages the policy.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+from typing import TYPE_CHECKING, Any
+
+from omegaconf import OmegaConf
+
+from htamp.config.store import typed_group
+from htamp.pipeline.context import StageContext, UserError
+
+if TYPE_CHECKING:
+    from htamp.learn.policy import MotionPolicy
+    from htamp.motion.curriculum import StageOutcome
+
+METRICS_FILE = "motion_metrics.json"
+"""Summary written next to the policy."""
+
+
+def _summary(outcomes: list[StageOutcome]) -> list[dict[str, Any]]:
+    return [{"name": o.name, "env": o.env, "metric": o.metric, "threshold": o.threshold,
+             "promoted_by": o.promoted_by, "score": o.score, "passed": o.passed,
+             "episodes": len(o.train.episode_returns), "env_steps": o.train.env_steps,
+             "updates": o.train.updates, "wall_s": o.train.wall_s, "checks": o.checks} for o in outcomes]
+
+
+def _train(ctx: StageContext, motion, curriculum, env, robot, sim) -> tuple[MotionPolicy, dict[str, Any]]:
+    from htamp.motion import report as rep
+    from htamp.motion.train import train_curriculum
+
+    rec = ctx.recorder
+    motion = dataclasses.replace(motion, progress=motion.progress and ctx.progress)
+    outcomes = train_curriculum(
+        motion, curriculum, env, robot, sim, seed=ctx.seed, on_metrics=rec.log_metrics,
+        checkpoint_dir=ctx.out_dir / "checkpoints",
+        on_check=lambda name, episodes, score: rec.log_metrics({f"{name}/train/promotion_score": score},
+                                                               episodes),
+        scalar_sink=lambda tag, value, step: rec.log_metrics({tag: value}, step))
+    wall = env_steps = 0.0
+    for k, o in enumerate(outcomes):
+        wall, env_steps = wall + o.train.wall_s, env_steps + o.train.env_steps
+        rec.log_metrics({rep.TRAIN_WALL: wall, rep.TRAIN_STEPS: env_steps}, k)
+    rec.set_tags({f"motion.{o.name}.promoted_by": o.promoted_by for o in outcomes})
+    policy = outcomes[-1].policy.with_stages({o.name: o.policy for o in outcomes})
+    info = {"source": "trained", "stages": _summary(outcomes), "wall_s": wall, "env_steps": env_steps,
+            "curves": {o.name: {"episodes": len(o.train.episode_returns),
+                                "returns": rep.downsample(o.train.episode_returns)} for o in outcomes}}
+    return policy, info
+
+
+def run_motion(ctx: StageContext) -> None:
+    """Train the curriculum (or load ``motion.pretrained``), evaluate in PyBullet, record."""
+    # torch, PyBullet and matplotlib load only when the stage runs, not with the CLI.
+    from htamp.motion import report as rep
+    from htamp.motion.pretrained import POLICY_ARTIFACT, resolve_pretrained
+
+    motion = typed_group(ctx.cfg, "motion")
+    curriculum = typed_group(ctx.cfg, "curriculum")
+    robot, sim = typed_group(ctx.cfg, "robot"), typed_group(ctx.cfg, "sim")
+    env = dataclasses.replace(motion.env, termination=dataclasses.replace(
+        motion.env.termination, workspace_size=list(ctx.scenario.workspace.size)))
+    if motion.pretrained:
+        try:
+            policy, source = resolve_pretrained(motion.pretrained, ctx.cfg.tracking.get("uri"))
+        except (ValueError, LookupError, OSError) as err:
+            raise UserError(f"motion.pretrained: {err}") from err
+        info = {**policy.meta.get("train", {}), "source": source, "curves": policy.meta.get("curves", {})}
+        ctx.recorder.set_tags({"motion.source": source})
+    else:
+        policy, info = _train(ctx, motion, curriculum, env, robot, sim)
+    hover_stage = next((s for s in ("hover", *policy.stages) if s in policy.stages), None)
+    hover_only = policy.stage(hover_stage) if hover_stage is not None else None
+    report = rep.evaluate_policy(policy, env, robot, sim, motion.eval, hover_only)
+    metrics = report.metrics
+    ctx.recorder.log_metrics(metrics, 0)
+    figures = rep.write_figures(report, info.get("curves", {}), env, ctx.out_dir)
+    train = {k: v for k, v in info.items() if k != "curves"}
+    meta = {**policy.meta, "metrics": metrics, "scenario": ctx.scenario.name}
+    if not motion.pretrained:  # a loaded policy keeps the provenance it came with
+        meta.update(train=train, curves=info["curves"], config={
+            group: OmegaConf.to_container(ctx.cfg[group], resolve=True, enum_to_str=True)
+            for group in ("motion", "curriculum", "robot", "sim")})
+    policy.spec["meta"] = meta
+    path = policy.save(ctx.out_dir / POLICY_ARTIFACT)
+    (ctx.out_dir / METRICS_FILE).write_text(json.dumps({"metrics": metrics, "train": train}, indent=2))
+    ctx.results["motion"] = {"policy": policy, "policy_path": path, "metrics": metrics, "train": train,
+                             "figures": figures}

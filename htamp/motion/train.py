@@ -1,0 +1,107 @@
+"""Training a motion policy through the curriculum: learner, environments, promotion checks.
+
+The learner (DDPG/TD3: :class:`~htamp.learn.off_policy.OffPolicyLearner`; PPO:
+:class:`~htamp.learn.ppo.PPOLearner`) is built once and trained stage after stage, so
+each stage starts from its predecessor's weights. Promotion checks run the evaluation
+of DESIGN section 4 on the torch backend (same equations as PyBullet, ~10x faster);
+the reported evaluation afterwards runs in PyBullet.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from collections.abc import Callable
+from pathlib import Path
+
+import torch
+
+from htamp.config.motion import MotionAlgo, MotionConfig
+from htamp.config.motion_env import MotionEnvConfig
+from htamp.config.robot import RobotConfig
+from htamp.config.schema import CurriculumConfig, CurriculumStage, PromotionMetric
+from htamp.config.sim import SimConfig
+from htamp.learn.actor_critic import ActorCritic
+from htamp.learn.off_policy import MetricsCallback, OffPolicyLearner
+from htamp.learn.policy import MotionPolicy
+from htamp.motion.curriculum import Learner, StageOutcome, run_curriculum, stage_metric
+from htamp.motion.evaluate import evaluate_hover, evaluate_track
+from htamp.motion.training_env import make_training_env, stage_env_config
+
+PROMOTION_PHASES = 8
+"""Robots spread around the circle in a tracking promotion check."""
+
+
+def build_learner(motion: MotionConfig, seed: int = 0,
+                  scalar_sink: Callable[[str, float, int], None] | None = None) -> Learner:
+    """The learner ``motion.algo`` names, with the paper's sizes unless configured otherwise
+    (``scalar_sink`` receives PPO's own rsl-rl scalars)."""
+    torch.manual_seed(seed)
+    if MotionAlgo(motion.algo) is MotionAlgo.ppo:
+        from htamp.learn.ppo import PPOLearner
+
+        return PPOLearner(motion.ppo, motion.actor_hidden, motion.critic_hidden, motion.obs_scale,
+                          motion.obs_clip, scalar_sink)
+    agent = ActorCritic(12, 4, motion.actor_hidden, motion.critic_hidden, motion.off_policy, motion.algo,
+                        motion.obs_scale, motion.obs_clip)
+    return OffPolicyLearner(agent, motion.off_policy, motion.actor_hidden, motion.obs_scale, motion.obs_clip)
+
+
+def promotion_score(stage: CurriculumStage, policy: MotionPolicy, env: MotionEnvConfig, robot: RobotConfig,
+                    sim: SimConfig, motion: MotionConfig, seed: int) -> float:
+    """The quick (torch-backend) score of ``policy`` on ``stage``'s metric."""
+    stage_env = stage_env_config(env, stage.env)
+    if stage_metric(stage) is PromotionMetric.success_rate:
+        cfg = motion.eval
+        payloads = [0.0, cfg.payload_kg] if cfg.promote_with_payload else [0.0]
+        return min(evaluate_hover(policy, stage_env, robot, sim, cfg, backend="torch", payload_kg=kg,
+                                  episodes=cfg.promotion_episodes, seed=seed).success_rate for kg in payloads)
+    if stage.speeds:  # a stage of a speed curriculum is judged at its top speed
+        track = dataclasses.replace(stage_env.track, speed=float(max(stage.speeds)))
+        stage_env = dataclasses.replace(stage_env, track=track)
+    phases = [2.0 * math.pi * k / PROMOTION_PHASES for k in range(PROMOTION_PHASES)]
+    return evaluate_track(policy, stage_env, robot, sim, motion.eval, phases=phases, backend="torch").mean_rmse_m
+
+
+def train_curriculum(motion: MotionConfig, curriculum: CurriculumConfig, env: MotionEnvConfig,
+                     robot: RobotConfig, sim: SimConfig, *, seed: int = 0,
+                     on_metrics: MetricsCallback | None = None, checkpoint_dir: Path | None = None,
+                     on_check: Callable[[str, int, float], None] | None = None,
+                     scalar_sink: Callable[[str, float, int], None] | None = None) -> list[StageOutcome]:
+    """Train a policy from scratch through ``curriculum.stages``.
+
+    Args:
+        motion: algorithm, networks, batch of robots, evaluation settings.
+        curriculum: the stages.
+        env: the motion MDP (workspace already the scenario's).
+        robot, sim: the quadrotor and the time steps.
+        seed: seeds the networks, the environments and the checks.
+        on_metrics: receives ``<stage>/train/episode_return`` per episode.
+        checkpoint_dir: where each stage's learner state is saved (``<stage>.pt``).
+        on_check: ``(stage name, episodes, score)`` after each promotion check.
+        scalar_sink: ``(tag, value, iteration)`` of PPO's own scalars (rsl-rl's logger).
+    """
+    if not curriculum.stages:
+        raise ValueError("curriculum.stages is empty: nothing to train (pick curriculum=hover_track)")
+    learner = build_learner(motion, seed, scalar_sink)
+
+    stages = curriculum.resolved_stages()
+
+    def make_env(stage: CurriculumStage):
+        k = stages.index(stage)
+        previous = stage_env_config(env, stages[k - 1].env) if k > 0 else None
+        return make_training_env(motion, stage_env_config(env, stage.env), robot, sim, seed,
+                                 shaping=stage.shaping, rehearse=previous, rehearsal=stage.rehearsal,
+                                 speeds=stage.speeds)
+
+    def score(stage: CurriculumStage, policy: MotionPolicy) -> float:
+        return promotion_score(stage, policy, env, robot, sim, motion, seed + 1000)
+
+    def saved(outcome: StageOutcome) -> None:
+        if checkpoint_dir is not None:
+            checkpoint_dir.mkdir(parents=True, exist_ok=True)
+            torch.save({"stage": outcome.name, "algo": learner.algo, "learner": learner.state_dict()},
+                       checkpoint_dir / f"{outcome.name}.pt")
+
+    return run_curriculum(stages, learner, make_env, score, on_metrics=on_metrics,
+                          progress=motion.progress, seed=seed, on_stage_end=saved, on_check=on_check)

@@ -1,0 +1,76 @@
+"""Curriculum promotion: threshold vs budget, metric direction, weights carried over."""
+
+from __future__ import annotations
+
+import pytest
+import torch
+
+from htamp.config.motion import OffPolicyConfig
+from htamp.config.schema import CurriculumConfig, CurriculumStage, PromotionMetric
+from htamp.learn.actor_critic import ActorCritic
+from htamp.learn.off_policy import OffPolicyLearner
+from htamp.motion.curriculum import promoted, run_curriculum, stage_metric
+from tests.learn.toy_vec_env import PointMassVecEnv
+
+
+def _learner() -> OffPolicyLearner:
+    cfg = OffPolicyConfig(batch_size=32, learning_starts=256, updates_per_step=1)
+    # The toy env has a 2-D state and one action; the policy file format does not care.
+    return OffPolicyLearner(ActorCritic(2, 1, [8], [8], cfg), cfg, [8], None, 0.0)
+
+
+def _stage(name: str, threshold: float, budget: int, metric: PromotionMetric | None = None) -> CurriculumStage:
+    env = "htamp/QuadHover-v0" if name == "hover" else "htamp/QuadTrack-v0"
+    return CurriculumStage(name, env, threshold, budget, metric, check_every=12)
+
+
+def test_metric_direction_and_defaults() -> None:
+    assert stage_metric(_stage("hover", 0.9, 10)) is PromotionMetric.success_rate
+    assert stage_metric(_stage("track", 0.15, 10)) is PromotionMetric.rmse_m
+    assert stage_metric(_stage("track", 0.9, 10, PromotionMetric.success_rate)) is PromotionMetric.success_rate
+    assert promoted(PromotionMetric.success_rate, 0.95, 0.95) and not promoted(PromotionMetric.success_rate, 0.9, 0.95)
+    assert promoted(PromotionMetric.rmse_m, 0.1, 0.15) and not promoted(PromotionMetric.rmse_m, 0.2, 0.15)
+    assert not promoted(PromotionMetric.rmse_m, float("nan"), 0.15)
+
+
+def test_threshold_then_budget_and_weights_carry_over() -> None:
+    torch.manual_seed(0)
+    learner = _learner()
+    envs, scores, snapshots = [], {"hover": iter([0.5, 0.97]), "track": iter([])}, []
+
+    def make_env(stage):
+        envs.append(stage.name)
+        return PointMassVecEnv(num_envs=16, horizon=10, seed=len(envs))
+
+    def score(stage, policy):
+        # hover passes at its second check; track never passes (RMSE 1 m > 0.15 m)
+        snapshots.append((stage.name, [p.clone() for p in policy.actor.parameters()]))
+        return next(scores[stage.name], 1.0)
+
+    stages = [_stage("hover", 0.95, 10_000), _stage("track", 0.15, 48)]
+    logged: list[tuple[str, int]] = []
+    out = run_curriculum(stages, learner, make_env, score,
+                         on_metrics=lambda m, step: logged.append((next(iter(m)), step)))
+    assert envs == ["hover", "track"]
+    hover, track = out
+    assert (hover.promoted_by, hover.passed, hover.score) == ("threshold", True, 0.97)
+    assert [s for _, s in hover.checks] == [0.5, 0.97] and len(hover.train.episode_returns) < 10_000
+    assert (track.promoted_by, track.passed) == ("budget", False)
+    assert len(track.train.episode_returns) >= 48 and track.score == 1.0  # a final check at the budget
+    # track starts from the weights hover ended with (its first check comes before its first
+    # update: a fresh buffer is still filling), then trains them further
+    hover_end = list(hover.policy.actor.parameters())
+    first_track = next(p for name, p in snapshots if name == "track")
+    assert all(torch.equal(a, b) for a, b in zip(first_track, hover_end, strict=True))
+    assert not all(torch.equal(a, b) for a, b in zip(track.policy.actor.parameters(), hover_end, strict=True))
+    assert learner.agent.updates == hover.train.updates + track.train.updates
+    names = {name for name, _ in logged}
+    assert names == {"hover/train/episode_return", "track/train/episode_return"}
+    assert min(s for n, s in logged if n.startswith("track")) == 0  # each stage counts from 0
+
+
+def test_budgets_replace_stage_budgets_by_name() -> None:
+    cfg = CurriculumConfig([_stage("hover", 0.95, 1000), _stage("track", 0.15, 1100)], {"hover": 5, "other": 9})
+    assert [s.max_episodes for s in cfg.resolved_stages()] == [5, 1100]
+    with pytest.raises(ValueError, match="unique"):
+        CurriculumConfig([_stage("hover", 0.9, 1), _stage("hover", 0.9, 1)])

@@ -1,0 +1,57 @@
+"""Measured uncertainty flown in PyBullet on a small budget: setting A's lanes cross, B's do not."""
+
+from __future__ import annotations
+
+import pytest
+
+from htamp.config.schema import MissionConfig
+from htamp.mission.config import CollisionCombine, EstimateConfig
+from htamp.mission.controllers import PidController
+from htamp.mission.estimate import estimate_uncertainty
+from htamp.mission.rates import Rate, pooled, wilson_interval
+from htamp.sim.warehouse import Warehouse
+from tests.mission.helpers import load_scenario
+
+
+def test_wilson_interval_matches_the_closed_form():
+    assert wilson_interval(0, 10) == pytest.approx((0.0, 0.2775), abs=1e-4)
+    assert wilson_interval(10, 10) == pytest.approx((0.7225, 1.0), abs=1e-4)
+    lo, hi = wilson_interval(5, 10, 0.95)
+    assert lo == pytest.approx(0.2366, abs=1e-4) and hi == pytest.approx(0.7634, abs=1e-4)
+    assert wilson_interval(0, 0) == (0.0, 1.0)
+    assert pooled([Rate(1, 2), Rate(3, 4)]).value == pytest.approx(4 / 6)
+
+
+@pytest.fixture(scope="module")
+def estimates():
+    out = {}
+    for name in ("paper_setting_a", "paper_setting_b"):
+        cfg = MissionConfig(estimate=EstimateConfig(trials=1, collision_combine=CollisionCombine.max))
+        w = Warehouse(load_scenario(name))
+        try:
+            out[name] = estimate_uncertainty(w, PidController(w.params, cfg.pid, 2), cfg, seed=0)
+        finally:
+            w.close()
+    return out
+
+
+def test_pid_flights_pick_move_and_drop_reliably(estimates):
+    for probs, report in estimates.values():
+        assert probs.p_pick == probs.p_move == probs.p_drop == 1.0
+        assert report["p_pick"]["trials"] == 6 and len(report["p_pick"]["per_slot"]) == 6
+        assert report["p_drop"]["trials"] == 6 and set(report["p_move"]["per_direction"]) == {
+            "table_1->table_2", "table_2->table_1"}
+
+
+def test_crossing_paths_collide_and_parallel_lanes_do_not(estimates):
+    probs_a, report_a = estimates["paper_setting_a"]
+    probs_b, report_b = estimates["paper_setting_b"]
+    moves_a, moves_b = report_a["p_collision"]["opposite_moves"], report_b["p_collision"]["opposite_moves"]
+    assert moves_a["trials"] == moves_b["trials"] == 3  # three pairs of delivery lanes
+    assert moves_a["value"] == 1.0 and moves_b["value"] == 0.0
+    # A's red objects go from table_1's slot 0 to table_2's first empty slot 3: a diagonal.
+    assert "r1 table_1/0->table_2/3 vs y1 table_2/0->table_1/3" in moves_a["per_lane_pair"]
+    assert "r1 table_1/3->table_2/3 vs y1 table_2/0->table_1/0" in moves_b["per_lane_pair"]
+    assert probs_a.p_collision == 1.0 and probs_b.p_collision == 0.0
+    ci = moves_b["ci"]
+    assert ci[0] == 0.0 and 0.0 < ci[1] < 1.0

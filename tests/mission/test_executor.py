@@ -1,0 +1,137 @@
+"""The hierarchical executor on real PyBullet warehouses, flown by the PID baseline."""
+
+from __future__ import annotations
+
+import numpy as np
+import pybullet as p
+
+from htamp.mission.config import FlightConfig
+from htamp.mission.world import place_robots
+from tests.mission.helpers import actions, load_scenario, vi_policy
+
+PICKED, DROPPED, COLLISION = 1, 2, 0
+
+
+def test_pick_catches_the_next_misplaced_object(make_executor):
+    ex = make_executor("paper_setting_a")
+    step = ex.joint_step(actions(ex, "pick", "wait"))
+    assert ex.w.suction.held(0) == "r1"  # lowest colour, lowest slot on table_1
+    assert step.flags[0].tolist() == [False, True, False, False] and not step.flags[1].any()
+    assert step.pick_failures == [] and step.collisions == [] and step.timed_out == []
+    assert step.state.hold == (0, -1)
+    assert abs(ex.w.state().pos[0, 2] - ex.cfg.cruise_height) < ex.cfg.flight.waypoint_tolerance
+
+
+def test_drop_leaves_the_object_in_a_free_slot_of_the_goal_table(make_executor):
+    ex = make_executor("paper_setting_a")
+    # quad_2 picks too, so that it leaves its start over table_2's middle slots.
+    for names in (("pick", "pick"), ("move", "wait")):
+        ex.joint_step(actions(ex, *names))
+    step = ex.joint_step(actions(ex, "drop", "wait"))
+    assert ex.w.suction.held(0) is None and step.flags[0, DROPPED]
+    table_2 = ex.w.scenario.tables[1]
+    slot = np.array(table_2.slot_position(3))  # the first slot empty at the start
+    pos = ex.w.object_position("r1")
+    assert np.linalg.norm(pos[:2] - slot[:2]) < 0.01
+    assert abs(pos[2] - (table_2.height + 0.015)) < 0.002  # resting on the top
+    assert step.state.counts == ((2, 0), (1, 2))
+
+
+def test_move_ends_over_the_destination_table(make_executor):
+    ex = make_executor("paper_setting_a")
+    step = ex.joint_step(actions(ex, "move", "wait"))
+    assert step.state.loc == (1, 1) and step.timed_out == []
+    target = [0.9, -0.5, ex.cfg.cruise_height]  # over y1, the object it would pick next
+    assert np.linalg.norm(ex.w.state().pos[0] - target) < ex.cfg.flight.waypoint_tolerance
+    assert np.linalg.norm(ex.w.state().vel[0]) < ex.cfg.flight.settle_speed
+    assert step.t_end - step.t_start < 6.0  # 1.8 m at 0.8 m/s plus a climb
+
+
+def test_head_on_moves_in_one_lane_collide_and_retreat(make_executor):
+    ex = make_executor("paper_setting_a")
+    lane = np.array([[-0.9, -0.5, ex.cfg.cruise_height], [0.9, -0.5, ex.cfg.cruise_height]])
+    place_robots(ex.w, np.arange(2), lane)
+    ex.refs = lane.copy()
+    step = ex.joint_step(actions(ex, "move", "move"))
+    assert step.collisions == [(0, 1)]
+    assert step.flags[:, COLLISION].all()
+    assert step.state.loc == (0, 1)  # both flew back: the action had no effect
+    assert np.linalg.norm(ex.w.state().pos - lane, axis=1).max() < ex.cfg.flight.waypoint_tolerance
+
+
+def test_a_pick_out_of_suction_reach_is_a_pick_failure(make_executor):
+    ex = make_executor("paper_setting_a", flight=FlightConfig(engage_gap=0.03, engage_timeout_s=0.3))
+    step = ex.joint_step(actions(ex, "pick", "wait"))
+    assert step.pick_failures == [0] and not step.flags[0, PICKED]
+    assert ex.w.suction.held(0) is None and step.state.counts == ((3, 0), (0, 3))
+
+
+class _Dead:
+    """A controller that cuts the rotors to their slowest."""
+
+    def reset(self, robots=None) -> None:
+        pass
+
+    def act(self, state, target_pos, target_vel):
+        return -np.ones((len(state.pos), 4))
+
+
+def test_a_crash_ends_the_mission_as_failed_with_a_reason(make_executor):
+    ex = make_executor("paper_setting_b")
+    ex.controller = _Dead()
+    policy, table = vi_policy(ex.w.scenario)
+    result = ex.run(policy, table)
+    assert not result.success and "crashed" in result.reason
+    assert "quad_" in result.reason and result.steps == 0
+
+
+def test_optimal_plan_delivers_everything_on_parallel_lanes(make_executor, rng):
+    ex = make_executor("paper_setting_b")
+    policy, table = vi_policy(load_scenario("paper_setting_b"))
+    result = ex.run(policy, table, rng)
+    assert result.success and result.reason == "all objects home", result.reason
+    assert result.steps == 9 and result.collisions == 0 and result.pick_failures == 0
+    assert result.timeline[-1].flags[:, 3].all()  # isFinished
+
+
+def test_collision_aware_plan_succeeds_where_paths_cross(make_executor, rng):
+    # Setting A's delivery paths cross mid-aisle: the plan that fears collisions staggers
+    # the moves and gets through without one.
+    ex = make_executor("paper_setting_a")
+    policy, table = vi_policy(load_scenario("paper_setting_a"), p_collision=1.0)
+    result = ex.run(policy, table, rng)
+    assert result.success, result.reason
+    assert result.collisions == 0 and result.steps == 10
+
+
+def test_without_uncertainty_crossing_paths_keep_colliding(make_executor, rng):
+    # The optimum of uncertainty=none moves both robots at once; on setting A they meet
+    # mid-aisle, retreat, and the same plan meets again: the reason for measured uncertainty.
+    ex = make_executor("paper_setting_a", time_limit_s=20.0)
+    policy, table = vi_policy(load_scenario("paper_setting_a"))
+    result = ex.run(policy, table, rng)
+    assert not result.success and result.reason == "time limit"
+    assert result.collisions >= 3
+    assert all(s.flags[:, COLLISION].all() for s in result.timeline[1:] if s.collisions)
+
+
+def test_keep_right_traffic_rule_lets_the_plain_optimum_through(make_executor, rng):
+    ex = make_executor("paper_setting_a", flight=FlightConfig(lane_offset=0.15))
+    policy, table = vi_policy(load_scenario("paper_setting_a"))
+    result = ex.run(policy, table, rng)
+    assert result.success, result.reason
+    assert result.steps == 9 and result.collisions == 0
+
+
+def test_an_object_knocked_off_the_tables_fails_the_mission(make_executor):
+    ex = make_executor("paper_setting_b")
+    _, table = vi_policy(ex.w.scenario)
+    wait = table.mmdp.joint_index(actions(ex, "wait", "wait"))
+
+    def knock_then_wait(state, flags):
+        p.resetBasePositionAndOrientation(ex.w.object_ids["r1"], [0.0, 0.0, 0.015], [0, 0, 0, 1],
+                                          physicsClientId=ex.w.client)
+        return np.array([wait])
+
+    result = ex.run(knock_then_wait, table)
+    assert not result.success and "r1 is off the tables" in result.reason

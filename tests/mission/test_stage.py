@@ -1,0 +1,91 @@
+"""The mission stage on a StageContext: metrics, video, snapshots, timeline, clear errors."""
+
+from __future__ import annotations
+
+import json
+from types import SimpleNamespace
+
+import imageio.v3 as iio
+import pytest
+import torch
+from torch import nn
+
+from htamp.config.task import TaskConfig
+from htamp.envs.task_env import TaskObservation
+from htamp.learn.dqn import QNetwork
+from htamp.mission.policies import task_table
+from htamp.mission.stage import run_mission_stage
+from htamp.pipeline.context import StageContext, UserError
+from htamp.plan.task_stage import plain
+from tests.mission.helpers import load_scenario
+
+METRICS = {"mission/success_rate", "mission/steps", "mission/collisions", "mission/pick_failures"}
+
+
+class _Recorder:
+    def __init__(self) -> None:
+        self.metrics: list[tuple[dict, int]] = []
+
+    def log_metrics(self, metrics: dict, step: int) -> None:
+        self.metrics.append((dict(metrics), step))
+
+
+def _task_result(scenario, path) -> dict:
+    """A task-stage result whose DQN has untrained weights, saved as the task stage saves it."""
+    table = task_table(scenario)
+    dim = TaskObservation(table).dim
+    torch.manual_seed(0)
+    q = QNetwork(dim, table.n_actions, TaskConfig().dqn.hidden_sizes)
+    torch.save({"state_dict": q.state_dict(), "obs_dim": dim, "num_actions": table.n_actions,
+                "task": plain(TaskConfig()), "seed": 0}, path)
+    return {"metrics": {}, "artifacts": {"weights": path}, "info": {}}
+
+
+def _context(compose_cfg, tmp_path, *overrides, results=None) -> StageContext:
+    cfg = compose_cfg("scenario=paper_setting_b", *overrides)
+    return StageContext("mission", cfg, load_scenario("paper_setting_b"), tmp_path / "mission", _Recorder(),
+                        results if results is not None else {}, seed=0)
+
+
+def test_stage_logs_metrics_and_writes_video_snapshots_timeline(compose_cfg, tmp_path):
+    results = {"task": _task_result(load_scenario("paper_setting_b"), tmp_path / "task_dqn.pt")}
+    ctx = _context(compose_cfg, tmp_path, "mission.controller=pid", "mission.missions=2",
+                   "mission.time_limit_s=6", "mission.recording.fps=4", results=results)
+    run_mission_stage(ctx)
+    (logged, step), = ctx.recorder.metrics
+    assert set(logged) == METRICS and step == 0
+    assert 0.0 <= logged["mission/success_rate"] <= 1.0 and logged["mission/steps"] >= 1
+    art = ctx.results["mission"]["artifacts"]
+    assert {"video", "snapshots", "timeline", "summary"} <= set(art)
+    assert all(p.parent == ctx.out_dir for p in art.values())
+    assert art["snapshots"].read_bytes()[:4] == art["timeline"].read_bytes()[:4] == b"\x89PNG"
+    assert iio.improps(art["video"]).shape[0] >= 6 * 4 - 1  # 6 s at 4 frames/s
+    summary = json.loads(art["summary"].read_text())
+    assert len(summary["missions"]) == 2 and summary["timelines"][0][0]["actions"].keys() == {"quad_1", "quad_2"}
+
+
+def test_policy_controller_without_a_motion_policy_says_what_to_do(compose_cfg, tmp_path):
+    results = {"task": _task_result(load_scenario("paper_setting_b"), tmp_path / "task_dqn.pt")}
+    ctx = _context(compose_cfg, tmp_path, "mission.controller=policy", results=results)
+    with pytest.raises(UserError, match=r"run the motion stage.*mission\.controller=pid"):
+        run_mission_stage(ctx)
+
+
+def test_mission_without_the_task_stage_says_what_to_do(compose_cfg, tmp_path):
+    with pytest.raises(UserError, match=r"stages=\[task,mission\]"):
+        run_mission_stage(_context(compose_cfg, tmp_path, "mission.controller=pid"))
+
+
+def test_policy_controller_flies_the_motion_stage_actor(compose_cfg, tmp_path):
+    # An untrained actor (as the motion stage leaves a policy: an object with .actor) flies
+    # the mission through the policy controller; it crashes, and the mission reports why.
+    torch.manual_seed(0)
+    motion = {"policy": SimpleNamespace(actor=nn.Sequential(nn.Linear(12, 4), nn.Tanh()))}
+    results = {"task": _task_result(load_scenario("paper_setting_b"), tmp_path / "task_dqn.pt"), "motion": motion}
+    ctx = _context(compose_cfg, tmp_path, "mission.controller=policy", "mission.missions=1",
+                   "mission.time_limit_s=3", "mission.video=false", "mission.snapshots=false", results=results)
+    run_mission_stage(ctx)
+    (row,) = ctx.results["mission"]["info"]["missions"]
+    assert not row["success"] and ("crashed" in row["reason"] or row["reason"] == "time limit")
+    assert ctx.recorder.metrics[0][0]["mission/success_rate"] == 0.0
+    assert set(ctx.results["mission"]["artifacts"]) == {"timeline", "summary"}

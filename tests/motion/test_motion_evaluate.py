@@ -1,0 +1,71 @@
+"""The evaluation protocol of DESIGN section 4, checked with policies whose outcome is known."""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+
+import numpy as np
+import pytest
+
+from htamp.config.motion import MotionEvalConfig
+from htamp.config.motion_env import HoverConfig, MotionEnvConfig
+from htamp.config.robot import RobotConfig
+from htamp.config.sim import SimConfig
+from htamp.envs.motion_task import ArrayKit, MotionTaskRunner
+from htamp.motion.evaluate import evaluate_hover, evaluate_track, track_steps
+from htamp.sim.bullet import connect_direct, disconnect
+from htamp.sim.params import QuadParams
+from htamp.sim.pybullet_quad import PyBulletQuads
+
+
+def _zero(obs):
+    return obs[:, :4] * 0.0  # hover speed on every rotor: a level robot at rest stays put
+
+
+def _tight_hover(margin: float = 1.45) -> MotionEnvConfig:
+    # starts and targets in a 10 cm box in the middle of the 3 m workspace
+    return MotionEnvConfig(hover=HoverConfig(start_margin=margin, target_margin=margin))
+
+
+@pytest.mark.parametrize("backend", ["pybullet", "torch"])
+def test_hover_success_is_the_fraction_that_holds_within_the_radius(backend: str) -> None:
+    env, cfg = _tight_hover(), MotionEvalConfig(hover_episodes=64, seed=3)
+    res = evaluate_hover(_zero, env, RobotConfig(), SimConfig(), cfg, backend=backend)
+    # the same draws as the evaluation makes (PyBullet: numpy generator of the eval seed)
+    if backend == "pybullet":
+        client = connect_direct(SimConfig())
+        try:
+            quads = PyBulletQuads(QuadParams.from_config(RobotConfig(), SimConfig()), RobotConfig(), client, 64)
+            task = MotionTaskRunner(env, quads, ArrayKit(np.random.default_rng(3)))
+            task.reset(np.arange(64))
+            start_error = np.linalg.norm(task.target_pos - quads.state().pos, axis=-1)
+        finally:
+            disconnect(client)
+        assert res.success_rate == pytest.approx(np.mean(start_error <= 0.10))
+        assert res.final_error_m == pytest.approx(np.mean(start_error), abs=1e-4)
+    assert 0.2 < res.success_rate < 1.0 and res.crash_rate == 0.0 and res.episodes == 64
+
+
+def test_a_payload_pulls_a_hover_speed_robot_down_and_out_of_the_radius() -> None:
+    env, cfg = _tight_hover(), MotionEvalConfig(hover_episodes=16)
+    res = evaluate_hover(_zero, env, RobotConfig(), SimConfig(), cfg, payload_kg=0.005)
+    # 5 g on 27 g at hover thrust: a = -0.16 g, 0.5 a t^2 ~ 20 m in 5 s: out of the workspace
+    assert res.success_rate == 0.0 and res.crash_rate == 1.0 and res.payload_kg == 0.005
+
+
+def test_track_rmse_of_a_robot_left_behind_is_the_chord_length() -> None:
+    env, cfg = MotionEnvConfig(), MotionEvalConfig()
+    res = evaluate_track(_zero, env, RobotConfig(), SimConfig(), cfg, phases=[0.0, math.pi])
+    dt = QuadParams.from_config(RobotConfig(), SimConfig()).control_dt
+    first, length = track_steps(env, cfg, dt)
+    assert (first, length) == (48, 75) and res.window == (49, 124)
+    # the robot hovers where the target started; the target is omega t further on the circle
+    omega, r = env.track.speed / env.track.radius, env.track.radius
+    t = np.arange(res.window[0], res.window[1]) * dt
+    expected = math.sqrt(np.mean((2 * r * np.sin(omega * t / 2)) ** 2))
+    assert res.rmse_m == pytest.approx([expected, expected], rel=1e-4)
+    assert res.crashed == [False, False] and res.positions.shape == (124, 2, 3)
+    assert np.allclose(res.positions[:, 1, :2], [-1.0, 0.0], atol=1e-4)  # robot 2 half a lap on
+    slow = dataclasses.replace(env, track=dataclasses.replace(env.track, speed=2.0))
+    assert track_steps(slow, cfg, dt)[1] == 151  # a lap of pi/2 s at 48 Hz is 75.4 steps, at 2 m/s 150.8

@@ -1,0 +1,75 @@
+"""DDPG on the real hover environment (torch backend): a real improvement in seconds."""
+
+from __future__ import annotations
+
+import dataclasses
+
+import pytest
+import torch
+
+from htamp.config.motion import MotionConfig
+from htamp.config.motion_env import HoverConfig
+from htamp.config.robot import RobotConfig
+from htamp.config.sim import SimConfig
+from htamp.envs.vec_env import MotionVecEnv
+from htamp.learn.actor_critic import ActorCritic
+from htamp.learn.off_policy import train_off_policy
+from htamp.motion.evaluate import evaluate_hover
+from htamp.motion.training_env import make_training_env, stage_env_config
+
+
+def _survival(agent: ActorCritic, env_cfg) -> float:
+    """Mean fraction of a 5 s episode the deterministic policy flies before a crash."""
+    env = MotionVecEnv(256, env_cfg, backend="torch", seed=9)
+    obs = env.get_observations()["policy"]
+    alive, life = torch.ones(256, dtype=torch.bool), torch.zeros(256)
+    for _ in range(env.max_episode_length):
+        out, _, _, extras = env.step(agent.act(obs))
+        alive &= ~extras["terminated"]
+        life += alive
+        obs = out["policy"]
+    return float(life.mean()) / env.max_episode_length
+
+
+def _setup(num_envs: int, **hover) -> tuple[MotionConfig, object, ActorCritic]:
+    torch.manual_seed(0)
+    motion = MotionConfig(num_envs=num_envs)
+    motion.off_policy = dataclasses.replace(motion.off_policy, n_step=3, learning_starts=5000)
+    env_cfg = stage_env_config(motion.env, "htamp/QuadHover-v0")
+    env_cfg = dataclasses.replace(env_cfg, hover=HoverConfig(**hover))
+    agent = ActorCritic(12, 4, motion.actor_hidden, motion.critic_hidden, motion.off_policy, motion.algo,
+                        motion.obs_scale, motion.obs_clip)
+    return motion, env_cfg, agent
+
+
+def test_ddpg_learns_to_stay_airborne_from_tilted_starts() -> None:
+    # Starts tilted up to 30 deg: the untrained (near-hover) actor slides out of the
+    # workspace within a second; ~2000 updates (~5 s) teach it to level off first.
+    motion, env_cfg, agent = _setup(256, start_margin=1.2, target_margin=1.2, start_tilt_deg=30.0)
+    before = _survival(agent, env_cfg)
+    env = make_training_env(motion, env_cfg, RobotConfig(), SimConfig(), seed=0)
+    result = train_off_policy(env, agent, motion.off_policy, max_episodes=4000, seed=0)
+    after = _survival(agent, env_cfg)
+    print(f"survival {before:.2f} -> {after:.2f} in {result.wall_s:.1f} s, {result.updates} updates")
+    assert before < 0.3 and after > before + 0.3, (before, after)
+
+
+@pytest.mark.slow
+def test_ddpg_hovers_anywhere_in_the_workspace() -> None:
+    # The time-to-hover benchmark as a test: >= 95 % success (torch check, then PyBullet).
+    motion, env_cfg, agent = _setup(1024, start_tilt_deg=30.0)
+    env = make_training_env(motion, env_cfg, RobotConfig(), SimConfig(), seed=0)
+    score = {}
+
+    def passed(_episodes: int) -> bool:
+        res = evaluate_hover(agent.act, env_cfg, RobotConfig(), SimConfig(), motion.eval, backend="torch",
+                             episodes=256, seed=1000)
+        score["torch"] = res.success_rate
+        return res.success_rate >= 0.95
+
+    train_off_policy(env, agent, motion.off_policy, max_episodes=300_000, should_stop=passed, check_every=500)
+    from htamp.learn.policy import MotionPolicy
+
+    policy = MotionPolicy.from_actor(agent.actor, "ddpg", motion.actor_hidden, motion.obs_scale, motion.obs_clip)
+    assert score["torch"] >= 0.95
+    assert evaluate_hover(policy, env_cfg, RobotConfig(), SimConfig(), motion.eval).success_rate >= 0.9

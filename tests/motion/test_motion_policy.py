@@ -1,0 +1,55 @@
+"""Policy files: round trip, input scaling inside, stages, clear errors."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+import torch
+
+from htamp.config.motion import MotionConfig
+from htamp.learn.actor_critic import ActorCritic
+from htamp.learn.policy import MotionPolicy, load_policy
+from htamp.motion.pretrained import resolve_pretrained
+
+
+def _policy(seed: int = 0) -> tuple[MotionPolicy, ActorCritic]:
+    torch.manual_seed(seed)
+    m = MotionConfig()
+    agent = ActorCritic(12, 4, m.actor_hidden, m.critic_hidden, m.off_policy, m.algo, m.obs_scale, m.obs_clip)
+    for p in agent.actor.parameters():  # make the last layer matter
+        p.data.normal_()
+    return MotionPolicy.from_actor(agent.actor, "ddpg", m.actor_hidden, m.obs_scale, m.obs_clip,
+                                   meta={"note": "test"}), agent
+
+
+def test_round_trip_keeps_actions_scaling_and_stages(tmp_path: Path) -> None:
+    policy, agent = _policy()
+    other, _ = _policy(1)
+    policy = policy.with_stages({"hover": other})
+    path = policy.save(tmp_path / "p.pt")
+    loaded = load_policy(path)
+    obs = torch.randn(6, 12) * 3
+    assert torch.equal(loaded(obs), agent.act(obs)) and torch.equal(loaded(obs), policy(obs))
+    assert np.allclose(loaded(obs.double().numpy()), agent.act(obs).numpy(), atol=1e-6)
+    assert torch.equal(loaded.stage("hover")(obs), other(obs))
+    assert loaded.meta["note"] == "test" and loaded.spec["obs_clip"] == 1.0
+    # the input scaling is part of the file: clipping makes far targets look 1 m away
+    far, near = torch.zeros(1, 12), torch.zeros(1, 12)
+    far[0, 0], near[0, 0] = 30.0, 1.0
+    assert torch.equal(loaded(far), loaded(near))
+    with pytest.raises(KeyError, match="no curriculum stage 'track'"):
+        loaded.stage("track")
+    assert resolve_pretrained(str(path))[0](obs).equal(loaded(obs))
+
+
+def test_errors_name_the_problem(tmp_path: Path) -> None:
+    with pytest.raises(FileNotFoundError, match="does not exist"):
+        load_policy(tmp_path / "missing.pt")
+    (tmp_path / "junk.pt").write_text("not a checkpoint")
+    with pytest.raises(ValueError, match="not a readable motion policy"):
+        load_policy(tmp_path / "junk.pt")
+    torch.save({"weights": 1}, tmp_path / "other.pt")
+    with pytest.raises(ValueError, match="not an htamp motion policy"):
+        load_policy(tmp_path / "other.pt")

@@ -1,0 +1,72 @@
+"""The training environment: reward shaping, payload randomisation, rehearsal and speed mixes."""
+
+from __future__ import annotations
+
+import pytest
+import torch
+
+from htamp.config.motion import MotionConfig, ShapingConfig
+from htamp.config.robot import RobotConfig
+from htamp.config.sim import SimConfig
+from htamp.envs.vec_env import MotionVecEnv
+from htamp.motion.concat_env import ConcatEnv
+from htamp.motion.training_env import (
+    TrainingEnv,
+    make_training_env,
+    shaping_penalty,
+    stage_env_config,
+)
+
+
+def test_shaping_penalty_formula_and_caps() -> None:
+    cfg = ShapingConfig(angle_weight=1.0, rate_weight=0.1, rate_cap=2.0, velocity_weight=0.01,
+                        velocity_cap=3.0, action_weight=0.5)
+    obs = torch.zeros(2, 12)
+    obs[0, 3:6] = torch.tensor([0.1, 0.2, 0.3])  # angles: 0.14 rad^2
+    obs[0, 9:12] = 1.0  # rates: 3 (rad/s)^2, under the cap of 4
+    obs[1, 6:9] = 10.0  # velocity: 300 (m/s)^2, capped at 9
+    obs[1, 9] = 5.0  # rates: 25, capped at 4
+    action = torch.tensor([[0.0] * 4, [1.0] * 4])
+    expected = torch.tensor([0.14 + 0.3, 0.4 + 0.09 + 2.0])
+    assert torch.allclose(shaping_penalty(cfg, obs, action), expected)
+
+
+def test_training_env_shapes_rewards_but_not_crashes_and_redraws_payloads() -> None:
+    torch.manual_seed(0)
+    base = MotionVecEnv(64, stage_env_config(MotionConfig().env, "htamp/QuadHover-v0"), seed=1)
+    env = TrainingEnv(base, ShapingConfig(), [0.001, 0.004], seed=0)
+    first = base.quads.payload.clone()
+    assert ((first >= 0.001) & (first <= 0.004)).all() and first.std() > 0
+    actions = torch.rand(64, 4) * 2 - 1
+    _, reward, done, extras = env.step(actions)
+    # a level robot at rest with a random action: the env's reward of this first step is
+    # 1 / (1 + d / 0.3) for the distance d reached; shaping took the penalty off it
+    penalty = shaping_penalty(env.shaping, extras["final_observation"], actions)
+    distance = extras["final_observation"][:, :3].norm(dim=-1)
+    unshaped = base.cfg.reward.distance_weight / (1 + distance / base.cfg.reward.distance_scale)
+    crashed = extras["terminated"]
+    assert torch.allclose(reward[~crashed], (unshaped - penalty)[~crashed], atol=1e-5)
+    assert torch.all(reward[crashed] == base.cfg.reward.crash_reward) and (penalty > 0).all()
+    for _ in range(40):  # violent random actions crash robots; each crash redraws a payload
+        _, _, done, _ = env.step(torch.rand(64, 4) * 2 - 1)
+    assert not torch.equal(base.quads.payload, first)
+    with pytest.raises(ValueError, match="torch backend"):
+        TrainingEnv(MotionVecEnv(2, backend="pybullet"), ShapingConfig(), [0.0, 0.005])
+
+
+def test_rehearsal_and_speed_mix_split_the_robots() -> None:
+    motion = MotionConfig(num_envs=40)
+    hover = stage_env_config(motion.env, "htamp/QuadHover-v0")
+    track = stage_env_config(motion.env, "htamp/QuadTrack-v0")
+    env = make_training_env(motion, track, RobotConfig(), SimConfig(), rehearse=hover, rehearsal=0.25,
+                            speeds=[1.0, 2.0, 3.0])
+    assert isinstance(env, ConcatEnv) and env.sizes == [10, 10, 10, 10] and env.num_envs == 40
+    speeds = [part.env.cfg.track.speed for part in env.envs[:3]]
+    assert speeds == [1.0, 2.0, 3.0] and env.envs[3].env.cfg.task.value == "hover"
+    obs, reward, done, extras = env.step(torch.zeros(40, 4))
+    assert obs["policy"].shape == (40, 12) and reward.shape == done.shape == (40,)
+    assert extras["final_observation"].shape == (40, 12)
+    env.episode_length_buf = torch.full((40,), 10_000)
+    assert (env.episode_length_buf < env.max_episode_length).all()
+    single = make_training_env(motion, hover, RobotConfig(), SimConfig())
+    assert isinstance(single, TrainingEnv) and single.num_envs == 40
