@@ -41,11 +41,22 @@ def _configs(ctx: StageContext) -> tuple[MissionConfig, RobotConfig, SimConfig]:
     return typed_group(ctx.cfg, "mission"), typed_group(ctx.cfg, "robot"), typed_group(ctx.cfg, "sim")
 
 
+def _motion_policy(ctx: StageContext) -> Any:
+    """The motion stage's policy from this invocation, else ``motion.pretrained``, else None."""
+    motion = ctx.results.get("motion")
+    spec = ctx.cfg.motion.get("pretrained")
+    if motion is None and spec:
+        from htamp.motion.pretrained import resolve_pretrained
+
+        motion, _ = resolve_pretrained(str(spec), ctx.cfg.tracking.uri)
+    return motion
+
+
 def _warehouse_and_controller(ctx: StageContext, cfg: MissionConfig, robot: RobotConfig,
                               sim: SimConfig) -> tuple[Warehouse, Any]:
     w = Warehouse(ctx.scenario, robot, sim, WorldConfig(render=cfg.recording.camera))
     try:
-        return w, make_controller(cfg, w.params, len(ctx.scenario.robots), ctx.results.get("motion"))
+        return w, make_controller(cfg, w.params, len(ctx.scenario.robots), _motion_policy(ctx))
     except MissingPolicyError as err:
         w.close()
         raise UserError(str(err)) from err
