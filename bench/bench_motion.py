@@ -1,8 +1,9 @@
 """Motion learning: time to hover from scratch, then the PyBullet evaluation, as a table.
 
 Trains the hover stage (``motion`` config defaults, as ``htamp stages=[motion]`` would)
-with a quick torch-backend success check every few seconds, stops at the first check
-with success >= ``--threshold`` (or at ``--seconds``), and evaluates that policy exactly
+with a quick torch-backend success check every few seconds (the stage's promotion check:
+the lower success rate of flights without and with the 5 g payload), stops at the first
+check >= ``--threshold`` (or at ``--seconds``), and evaluates that policy exactly
 as DESIGN section 4 says, in PyBullet: 100 hover episodes without and with a 5 g payload
 held by suction. Fixed seeds; one row per seed.
 
@@ -32,6 +33,7 @@ from htamp.learn.actor_critic import ActorCritic
 from htamp.learn.off_policy import train_off_policy
 from htamp.learn.policy import MotionPolicy
 from htamp.motion.evaluate import evaluate_hover
+from htamp.motion.train import hover_score
 from htamp.motion.training_env import make_training_env, stage_env_config
 
 
@@ -45,7 +47,7 @@ def run(seed: int, motion: MotionConfig, threshold: float, seconds: float, every
     agent = ActorCritic(12, 4, motion.actor_hidden, motion.critic_hidden, motion.off_policy, motion.algo,
                         motion.obs_scale, motion.obs_clip)
     start = time.perf_counter()
-    state = {"checks_s": 0.0, "next": every_s, "score": 0.0, "time": float("nan"), "checks": []}
+    state = {"checks_s": 0.0, "next": every_s, "score": 0.0, "time": float("nan")}
 
     def should_stop(episodes: int) -> bool:
         now = time.perf_counter() - start - state["checks_s"]
@@ -53,14 +55,11 @@ def run(seed: int, motion: MotionConfig, threshold: float, seconds: float, every
             return False
         state["next"] = now + every_s
         t0 = time.perf_counter()
-        res = evaluate_hover(agent.act, env_cfg, robot, sim, motion.eval, backend="torch",
-                             episodes=motion.eval.promotion_episodes, seed=seed + 1000)
+        score = hover_score(agent.act, env_cfg, robot, sim, motion, seed + 1000)
         state["checks_s"] += time.perf_counter() - t0
-        state["score"] = res.success_rate
-        state["checks"].append((round(now, 1), round(res.success_rate, 3), round(res.final_error_m, 3)))
-        print(f"  seed {seed}  t={now:6.1f}s  success={res.success_rate:.3f}  "
-              f"final={res.final_error_m:.3f} m  crash={res.crash_rate:.3f}", flush=True)
-        if res.success_rate >= threshold:
+        state["score"] = score
+        print(f"  seed {seed}  t={now:6.1f}s  success={score:.3f}", flush=True)
+        if score >= threshold:
             state["time"] = now
             return True
         return now >= seconds

@@ -26,6 +26,8 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("source", help="policy.pt of a motion stage run, or an MLflow run id")
     parser.add_argument("--tracking-uri", default=None, help="store of a run id (default outputs/mlflow.db)")
+    parser.add_argument("--command", default="htamp stages=[motion] seed=0",
+                        help="the htamp command that produced the source, recorded with it")
     args = parser.parse_args()
     policy, origin = resolve_pretrained(args.source, args.tracking_uri)
     missing = [k for k in ("config", "metrics", "train") if k not in policy.meta]
@@ -33,11 +35,11 @@ def main() -> None:
         raise SystemExit(f"make_pretrained: {args.source} lacks {', '.join(missing)}: ship a policy "
                          "written by the motion stage (htamp stages=[motion])")
     ASSETS.mkdir(parents=True, exist_ok=True)
-    policy.spec["meta"] = {**policy.meta, "shipped_from": origin}
+    policy.spec["meta"] = {**policy.meta, "produced_by": args.command}
     policy.save(PACKAGED_POLICY)
-    info = {"source": origin, "algo": policy.spec["algo"], "stages": list(policy.stages),
+    info = {"produced_by": args.command, "algo": policy.spec["algo"], "stages": list(policy.stages),
             "metrics": policy.meta["metrics"], "train": policy.meta["train"], "config": policy.meta["config"],
-            "regenerate": ["htamp stages=[motion] seed=0",
+            "regenerate": [args.command,
                            ".venv/bin/python bench/make_pretrained.py outputs/runs/<day>/<time>/motion/policy.pt"]}
     description = PACKAGED_POLICY.with_suffix(".json")
     description.write_text(json.dumps(info, indent=2) + "\n")

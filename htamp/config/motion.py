@@ -146,11 +146,18 @@ class MotionEvalConfig:
     """Laps of the circle inside the RMSE window."""
     pair: bool = True
     """Also fly two robots on the circle, half a lap apart, with the same policy (figure 6)."""
+    pair_speed: float | None = 2.0
+    """Target speed of the two-robot flight (m/s; null: ``env.track.speed``). 2 m/s by
+    default: at 4 m/s the learned policies crash (see conf/curriculum/hover_track.yaml)."""
     extra_track_speeds: list[float] = field(default_factory=lambda: [2.0])
     """Further target speeds (m/s) the curriculum policy is tracked at, reported as
     ``track/eval/rmse_at_<v>ms_m`` (the contract's RMSE is at ``env.track.speed``)."""
     promotion_episodes: int = 256
     """Episodes of the quick torch-backend evaluation that decides curriculum promotion."""
+    track_hover_floor: float = 0.95
+    """A tracking check only counts while the policy still hovers: below this hover success
+    rate (quick check; the lower of without and with the payload when
+    ``promote_with_payload``) it scores an RMSE of +inf (one policy flies both)."""
     promote_with_payload: bool = True
     """A hover promotion check scores the lower success rate of flights without and with
     the payload (a mission needs both)."""
@@ -228,8 +235,9 @@ class MotionConfig:
     """Scaled inputs are clipped to +-this (0 = no clip): a far target reads as 1 m away."""
     backend: SimBackend = SimBackend.torch
     """Physics backend used for training; evaluation always runs in PyBullet."""
-    num_envs: int = 256
-    """Robots simulated in parallel while training."""
+    num_envs: int = 1024
+    """Robots simulated in parallel while training (1024: one batched step costs about the
+    same as 256, and the wider spread of data reached 95 % hover success sooner)."""
     env: MotionEnvConfig = field(default_factory=_tuned_env)
     """The motion MDP (reward, termination, hover and track settings); its workspace is
     replaced by the scenario's."""

@@ -4,7 +4,10 @@ Each stage trains one learner (the same object for every stage, so the weights c
 over) on its own environment until a promotion check passes or its episode budget is
 spent, whichever comes first, and records which. The checks are a caller-supplied score
 (a quick evaluation); the comparison direction follows the stage's metric: a success
-rate is promoted at or above the threshold, an RMSE at or below it.
+rate is promoted at or above the threshold, an RMSE at or below it. A stage hands on
+the best policy its checks saw (DDPG's policy keeps moving after it is good: the one at
+the end of a budget can be worse than one a few checks earlier); the learner itself
+carries on from its current weights.
 """
 
 from __future__ import annotations
@@ -45,6 +48,15 @@ def stage_metric(stage: CurriculumStage) -> PromotionMetric:
     return DEFAULT_METRICS[stage.env]
 
 
+def better(metric: PromotionMetric, score: float, than: float | None) -> bool:
+    """Whether ``score`` beats ``than`` (None: anything that is not NaN does)."""
+    if score != score:
+        return False
+    if than is None or than != than:
+        return True
+    return score > than if metric is PromotionMetric.success_rate else score < than
+
+
 def promoted(metric: PromotionMetric, score: float, threshold: float) -> bool:
     """Whether ``score`` passes ``threshold`` (success: >=, RMSE: <=; NaN never passes)."""
     if score != score:  # NaN
@@ -75,7 +87,9 @@ class StageOutcome:
     train: TrainResult
     """Episodes, steps, updates, wall-clock of the stage's training."""
     policy: MotionPolicy
-    """The policy at the end of the stage."""
+    """The best-scoring policy of the stage's checks (the one that passed, if one did)."""
+    best_score: float
+    """Its score."""
     extra: dict[str, Any] = field(default_factory=dict)
     """Anything the caller adds."""
 
@@ -105,10 +119,15 @@ def run_curriculum(stages: list[CurriculumStage], learner: Learner, make_env: Ca
     for k, stage in enumerate(stages):
         metric = stage_metric(stage)
         checks: list[tuple[int, float]] = []
+        best: dict[str, Any] = {"score": None, "policy": None}
 
-        def should_stop(episodes: int, stage: CurriculumStage = stage, metric=metric, checks=checks) -> bool:
-            value = float(score(stage, learner.policy()))
+        def should_stop(episodes: int, stage: CurriculumStage = stage, metric=metric, checks=checks,
+                        best=best) -> bool:
+            policy = learner.policy({"stage": stage.name, "episodes": episodes})
+            value = float(score(stage, policy))
             checks.append((episodes, value))
+            if best["policy"] is None or better(metric, value, best["score"]):
+                best.update(score=value, policy=policy)
             if on_check is not None:
                 on_check(stage.name, episodes, value)
             return promoted(metric, value, stage.promotion_threshold)
@@ -126,7 +145,7 @@ def run_curriculum(stages: list[CurriculumStage], learner: Learner, make_env: Ca
         final = checks[-1][1]
         outcome = StageOutcome(stage.name, stage.env, metric.value, stage.promotion_threshold,
                                result.stopped_by, final, promoted(metric, final, stage.promotion_threshold),
-                               checks, result, learner.policy({"stage": stage.name}))
+                               checks, result, best["policy"], best["score"])
         outcomes.append(outcome)
         if on_stage_end is not None:
             on_stage_end(outcome)

@@ -70,7 +70,9 @@ def evaluate_policy(policy: MotionPolicy, env: MotionEnvConfig, robot: RobotConf
     payload = evaluate_hover(policy, env, robot, sim, cfg, payload_kg=cfg.payload_kg)
     track = evaluate_track(policy, env, robot, sim, cfg)
     baseline = evaluate_track(hover_only, env, robot, sim, cfg) if hover_only is not None else None
-    pair = evaluate_track(policy, env, robot, sim, cfg, phases=[0.0, math.pi]) if cfg.pair else None
+    pair_env = env if cfg.pair_speed is None else dataclasses.replace(
+        env, track=dataclasses.replace(env.track, speed=float(cfg.pair_speed)))
+    pair = evaluate_track(policy, pair_env, robot, sim, cfg, phases=[0.0, math.pi]) if cfg.pair else None
     by_speed = {}
     for speed in cfg.extra_track_speeds:
         at = dataclasses.replace(env, track=dataclasses.replace(env.track, speed=float(speed)))
@@ -80,7 +82,7 @@ def evaluate_policy(policy: MotionPolicy, env: MotionEnvConfig, robot: RobotConf
 
 
 def write_figures(report: MotionReport, curves: dict[str, dict], env: MotionEnvConfig,
-                  out_dir: Path) -> list[Path]:
+                  out_dir: Path, pair_speed: float | None = None) -> list[Path]:
     """Figures 4 (if there are curves), 5 and 6 (if the pair flew) into ``out_dir``."""
     reference = (env.track.center, env.track.radius)
     files = []
@@ -95,8 +97,9 @@ def write_figures(report: MotionReport, curves: dict[str, dict], env: MotionEnvC
             paths["hover only"] = (base.positions[:, 0], base.rmse_m[0])
         files.append(plot_tracking(reference, paths, path, res.window, title=f"Tracking a target at {speed:g} m/s"))
     if report.pair is not None:
+        speed = env.track.speed if pair_speed is None else pair_speed
         files.append(plot_pair(reference, report.pair.positions, report.pair.targets, report.pair.rmse_m,
-                               out_dir / FIG_PAIR))
+                               out_dir / FIG_PAIR, title=f"Two quadrotors, one policy, targets at {speed:g} m/s"))
     return files
 
 

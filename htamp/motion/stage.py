@@ -29,7 +29,7 @@ METRICS_FILE = "motion_metrics.json"
 
 def _summary(outcomes: list[StageOutcome]) -> list[dict[str, Any]]:
     return [{"name": o.name, "env": o.env, "metric": o.metric, "threshold": o.threshold,
-             "promoted_by": o.promoted_by, "score": o.score, "passed": o.passed,
+             "promoted_by": o.promoted_by, "score": o.score, "passed": o.passed, "best_score": o.best_score,
              "episodes": len(o.train.episode_returns), "env_steps": o.train.env_steps,
              "updates": o.train.updates, "wall_s": o.train.wall_s, "checks": o.checks} for o in outcomes]
 
@@ -77,13 +77,16 @@ def run_motion(ctx: StageContext) -> None:
         info = {**policy.meta.get("train", {}), "source": source, "curves": policy.meta.get("curves", {})}
         ctx.recorder.set_tags({"motion.source": source})
     else:
+        if motion.backend.value == "pybullet" and motion.randomize.payload_kg[1] > 0:
+            raise UserError("motion.randomize.payload_kg: payload randomisation needs motion.backend=torch; "
+                            "with the pybullet backend set motion.randomize.payload_kg=[0,0]")
         policy, info = _train(ctx, motion, curriculum, env, robot, sim)
     hover_stage = next((s for s in ("hover", *policy.stages) if s in policy.stages), None)
     hover_only = policy.stage(hover_stage) if hover_stage is not None else None
     report = rep.evaluate_policy(policy, env, robot, sim, motion.eval, hover_only)
     metrics = report.metrics
     ctx.recorder.log_metrics(metrics, 0)
-    figures = rep.write_figures(report, info.get("curves", {}), env, ctx.out_dir)
+    figures = rep.write_figures(report, info.get("curves", {}), env, ctx.out_dir, motion.eval.pair_speed)
     train = {k: v for k, v in info.items() if k != "curves"}
     meta = {**policy.meta, "metrics": metrics, "scenario": ctx.scenario.name}
     if not motion.pretrained:  # a loaded policy keeps the provenance it came with

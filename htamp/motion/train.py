@@ -47,18 +47,29 @@ def build_learner(motion: MotionConfig, seed: int = 0,
     return OffPolicyLearner(agent, motion.off_policy, motion.actor_hidden, motion.obs_scale, motion.obs_clip)
 
 
+def hover_score(policy: MotionPolicy, env: MotionEnvConfig, robot: RobotConfig, sim: SimConfig,
+                motion: MotionConfig, seed: int) -> float:
+    """Quick (torch) hover success; the lower of without and with the payload when
+    ``motion.eval.promote_with_payload``."""
+    cfg = motion.eval
+    payloads = [0.0, cfg.payload_kg] if cfg.promote_with_payload else [0.0]
+    return min(evaluate_hover(policy, env, robot, sim, cfg, backend="torch", payload_kg=kg,
+                              episodes=cfg.promotion_episodes, seed=seed).success_rate for kg in payloads)
+
+
 def promotion_score(stage: CurriculumStage, policy: MotionPolicy, env: MotionEnvConfig, robot: RobotConfig,
                     sim: SimConfig, motion: MotionConfig, seed: int) -> float:
     """The quick (torch-backend) score of ``policy`` on ``stage``'s metric."""
     stage_env = stage_env_config(env, stage.env)
     if stage_metric(stage) is PromotionMetric.success_rate:
-        cfg = motion.eval
-        payloads = [0.0, cfg.payload_kg] if cfg.promote_with_payload else [0.0]
-        return min(evaluate_hover(policy, stage_env, robot, sim, cfg, backend="torch", payload_kg=kg,
-                                  episodes=cfg.promotion_episodes, seed=seed).success_rate for kg in payloads)
+        return hover_score(policy, stage_env, robot, sim, motion, seed)
     if stage.speeds:  # a stage of a speed curriculum is judged at its top speed
         track = dataclasses.replace(stage_env.track, speed=float(max(stage.speeds)))
         stage_env = dataclasses.replace(stage_env, track=track)
+    floor = motion.eval.track_hover_floor
+    if floor > 0 and hover_score(policy, stage_env_config(env, "htamp/QuadHover-v0"), robot, sim, motion,
+                                  seed) < floor:
+        return math.inf
     phases = [2.0 * math.pi * k / PROMOTION_PHASES for k in range(PROMOTION_PHASES)]
     return evaluate_track(policy, stage_env, robot, sim, motion.eval, phases=phases, backend="torch").mean_rmse_m
 

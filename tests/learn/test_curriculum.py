@@ -36,14 +36,14 @@ def test_metric_direction_and_defaults() -> None:
 def test_threshold_then_budget_and_weights_carry_over() -> None:
     torch.manual_seed(0)
     learner = _learner()
-    envs, scores, snapshots = [], {"hover": iter([0.5, 0.97]), "track": iter([])}, []
+    envs, scores, snapshots = [], {"hover": iter([0.5, 0.97]), "track": iter([0.5, 0.3])}, []
 
     def make_env(stage):
         envs.append(stage.name)
         return PointMassVecEnv(num_envs=16, horizon=10, seed=len(envs))
 
     def score(stage, policy):
-        # hover passes at its second check; track never passes (RMSE 1 m > 0.15 m)
+        # hover passes at its second check; track never passes (RMSE 0.5, 0.3, then 1 m > 0.15 m)
         snapshots.append((stage.name, [p.clone() for p in policy.actor.parameters()]))
         return next(scores[stage.name], 1.0)
 
@@ -57,12 +57,14 @@ def test_threshold_then_budget_and_weights_carry_over() -> None:
     assert [s for _, s in hover.checks] == [0.5, 0.97] and len(hover.train.episode_returns) < 10_000
     assert (track.promoted_by, track.passed) == ("budget", False)
     assert len(track.train.episode_returns) >= 48 and track.score == 1.0  # a final check at the budget
+    assert [s for _, s in track.checks][:2] == [0.5, 0.3] and track.best_score == 0.3  # best kept
     # track starts from the weights hover ended with (its first check comes before its first
     # update: a fresh buffer is still filling), then trains them further
     hover_end = list(hover.policy.actor.parameters())
     first_track = next(p for name, p in snapshots if name == "track")
     assert all(torch.equal(a, b) for a, b in zip(first_track, hover_end, strict=True))
-    assert not all(torch.equal(a, b) for a, b in zip(track.policy.actor.parameters(), hover_end, strict=True))
+    assert not all(torch.equal(a, b) for a, b in zip(learner.agent.actor.parameters(), hover_end, strict=True))
+    assert track.policy.meta["episodes"] == track.checks[1][0]  # the snapshot of the best check
     assert learner.agent.updates == hover.train.updates + track.train.updates
     names = {name for name, _ in logged}
     assert names == {"hover/train/episode_return", "track/train/episode_return"}

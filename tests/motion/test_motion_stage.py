@@ -84,3 +84,18 @@ def test_ppo_runs_through_the_same_stage(compose_cfg, store: Path) -> None:
     child = _runs(store)["motion"]
     assert set(child.data.metrics) >= DESIGN_METRICS
     assert any(k.startswith("hover/ppo/") for k in child.data.metrics)  # rsl-rl's own scalars, via its writer
+
+
+def test_packaged_policy_is_evaluated_without_training(compose_cfg, store: Path) -> None:
+    import json
+
+    from htamp.motion.pretrained import PACKAGED_POLICY
+
+    shipped = json.loads(PACKAGED_POLICY.with_suffix(".json").read_text())
+    assert {"metrics", "train", "config", "regenerate"} <= set(shipped)
+    motion = run_invocation(compose_cfg("stages=[motion]", "motion=pretrained", "motion.eval.hover_episodes=8",
+                                        "motion.eval.extra_track_speeds=[]"))["motion"]
+    assert set(motion["policy"].stages) == set(shipped["stages"]) and motion["train"]["source"] == "package:motion_policy.pt"
+    child = _runs(store)["motion"]
+    assert child.data.tags["motion.source"] == "package:motion_policy.pt"
+    assert "hover/train/episode_return" not in child.data.metrics and "track/eval/rmse_hover_only_m" in child.data.metrics
