@@ -3,8 +3,8 @@ VENV    ?= .venv
 PYTHON  ?= python3
 PY      := $(VENV)/bin/python
 STAMP   := $(VENV)/.htamp-installed
-# Stages this version can run; `make run RUN_ARGS="scenario=paper_setting_b"` adds overrides.
-RUN_STAGES ?= [task]
+# The default pipeline; `make run RUN_STAGES=[task]` runs less, RUN_ARGS adds overrides.
+RUN_STAGES ?= [motion,task,mission]
 RUN_ARGS   ?=
 
 .PHONY: run test lint bench clean
