@@ -13,15 +13,7 @@ import numpy as np
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 
-
-def _moving_average(values: np.ndarray, window: int) -> np.ndarray:
-    values = np.asarray(values, dtype=np.float64)
-    if len(values) == 0:
-        return values
-    cum = np.concatenate([[0.0], np.cumsum(values)])
-    idx = np.arange(1, len(values) + 1)
-    lo = np.maximum(0, idx - window)
-    return (cum[idx] - cum[lo]) / (idx - lo)
+from htamp.viz.curves import moving_average
 
 
 def _circle(center: list[float], radius: float) -> tuple[np.ndarray, np.ndarray]:
@@ -50,7 +42,7 @@ def plot_learning_curves(curves: dict[str, dict], path: Path, title: str = "Moti
         episodes = np.linspace(0, curve.get("episodes", len(values)), len(values), endpoint=False)
         ax.plot(episodes, values, color="tab:blue", alpha=0.15, linewidth=0.5, label="episode")
         window = max(1, len(values) // 100)
-        ax.plot(episodes, _moving_average(values, window), color="tab:blue", linewidth=1.6,
+        ax.plot(episodes, moving_average(values, window), color="tab:blue", linewidth=1.6,
                 label=f"mean of {window}")
         ax.set_title(f"{name}")
         ax.set_xlabel("episode (all robots)")
