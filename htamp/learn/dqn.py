@@ -10,7 +10,6 @@ from __future__ import annotations
 import copy
 import math
 import time
-from collections.abc import Callable
 from dataclasses import dataclass, field
 from typing import NamedTuple, Protocol
 
@@ -21,11 +20,9 @@ from torch import nn
 from tqdm.auto import tqdm
 
 from htamp.config.task import DQNConfig, LossKind
+from htamp.learn.callbacks import MetricsCallback
 from htamp.learn.networks import mlp
 from htamp.learn.replay import ReplayBuffer
-
-#: Callback receiving ``(metrics, env_step)``.
-MetricsCallback = Callable[[dict[str, float], int], None]
 
 
 class VecStep(NamedTuple):

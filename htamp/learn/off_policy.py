@@ -18,12 +18,11 @@ from tqdm import tqdm
 
 from htamp.config.motion import NoiseKind, OffPolicyConfig, WarmupKind
 from htamp.learn.actor_critic import ActorCritic
+from htamp.learn.callbacks import MetricsCallback
 from htamp.learn.noise import GaussianNoise, OUNoise
 from htamp.learn.nstep import NStepAccumulator
 from htamp.learn.policy import MotionPolicy
 from htamp.learn.replay import ReplayBuffer
-
-MetricsCallback = Callable[[dict[str, float], int], None]
 
 
 @dataclass
