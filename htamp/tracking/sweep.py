@@ -15,6 +15,7 @@ from hydra.core.override_parser.overrides_parser import OverridesParser
 from hydra.experimental.callback import Callback
 from omegaconf import DictConfig
 
+from htamp.tracking.comparison import sweep_rows, write_comparison
 from htamp.tracking.provenance import git_tags
 from htamp.tracking.runs import open_tracking
 
@@ -66,6 +67,9 @@ class SweepRunCallback(Callback):
         multirun_yaml = sweep_dir / "multirun.yaml"
         if multirun_yaml.is_file():
             self.run.log_artifact(multirun_yaml, ".hydra")
+        rows = sweep_rows(self.tracking.client, self.run.run_id)
+        for path in write_comparison(rows, sweep_dir / "comparison"):
+            self.run.log_artifact(path)
         status = self.tracking.status(self.run.run_id)
         self.run.end("FINISHED" if status == "RUNNING" else status)
 

@@ -33,6 +33,11 @@ def test_multirun_over_two_scenarios(htamp, tmp_path: Path, mlflow_runs) -> None
         assert {".hydra/config.yaml", ".hydra/overrides.yaml", ".hydra/hydra.yaml"} <= artifacts
         # artifacts live under outputs/ of the directory the command started from
         assert client.get_run(job.info.run_id).info.artifact_uri.startswith((tmp_path / "outputs").as_uri())
+    sweep_files = {a.path for a in client.list_artifacts(sweep.info.run_id)}
+    assert "sweep_comparison.md" in sweep_files
+    table = client.download_artifacts(sweep.info.run_id, "sweep_comparison.md", str(tmp_path))
+    rows = [line for line in Path(table).read_text().splitlines() if "FINISHED" in line]
+    assert len(rows) == 2 and any("paper_setting_b" in r for r in rows)
     assert not (tmp_path / "mlruns").exists()
     assert not list((tmp_path / "outputs" / "multirun").rglob("mlflow.db"))
 
