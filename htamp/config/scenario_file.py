@@ -125,7 +125,7 @@ def validate_overrides(overrides: Mapping[str, Any], source: str) -> None:
     for group, section in overrides.items():
         if not isinstance(section, Mapping):
             raise ScenarioError(source, group, f"expected a mapping of {group} settings")
-        base = OmegaConf.structured(group_schema(group, section))
+        base = OmegaConf.structured(group_schema(group))
         OmegaConf.set_struct(base, True)
         try:
             OmegaConf.merge(base, section)

@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-from collections.abc import Mapping
 from typing import Any
 
 from hydra.core.config_store import ConfigStore
@@ -28,7 +27,7 @@ _GROUP_SCHEMAS: dict[str, type] = {
 }
 
 
-def group_schema(group: str, section: Mapping[str, Any] | None = None) -> type:
+def group_schema(group: str) -> type:
     """The dataclass that types config group ``group``."""
     try:
         return _GROUP_SCHEMAS[group]

@@ -29,6 +29,7 @@ from tensordict import TensorDict
 from torch import nn
 
 from htamp.config.motion import PPOConfig
+from htamp.envs.wrapper import VecEnvWrapper
 from htamp.learn.networks import InputScaling
 from htamp.learn.off_policy import MetricsCallback, TrainResult
 from htamp.learn.policy import MotionPolicy, build_actor
@@ -57,23 +58,14 @@ class _Stop(Exception):
     """Raised inside rsl-rl's loop to end a stage (promotion check passed or budget spent)."""
 
 
-class _EpisodeEnv(VecEnv):
+class _EpisodeEnv(VecEnvWrapper):
     """The stage env as rsl-rl sees it: scaled observations, and episode bookkeeping."""
 
     def __init__(self, env: VecEnv, scaling: InputScaling | None, on_episode: Callable[[torch.Tensor], None],
                  on_step: Callable[[], None]) -> None:
-        self.env, self.scaling, self.on_episode, self.on_step = env, scaling, on_episode, on_step
-        self.num_envs, self.num_actions = env.num_envs, env.num_actions
-        self.max_episode_length, self.device, self.cfg = env.max_episode_length, env.device, env.cfg
+        super().__init__(env)
+        self.scaling, self.on_episode, self.on_step = scaling, on_episode, on_step
         self._returns = torch.zeros(env.num_envs)
-
-    @property
-    def episode_length_buf(self) -> torch.Tensor:
-        return self.env.episode_length_buf
-
-    @episode_length_buf.setter
-    def episode_length_buf(self, value: torch.Tensor) -> None:
-        self.env.episode_length_buf = value
 
     def _scaled(self, obs: TensorDict) -> TensorDict:
         if self.scaling is None:

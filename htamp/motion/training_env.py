@@ -20,6 +20,7 @@ from htamp.config.motion_env import MotionEnvConfig, MotionTask
 from htamp.config.robot import RobotConfig
 from htamp.config.sim import SimConfig
 from htamp.envs.vec_env import MotionVecEnv
+from htamp.envs.wrapper import VecEnvWrapper
 from htamp.motion.concat_env import ConcatEnv
 
 #: Gymnasium ids of the motion environments and the task each trains.
@@ -52,7 +53,7 @@ def shaping_penalty(cfg: ShapingConfig, obs: torch.Tensor, action: torch.Tensor)
             + cfg.action_weight * (action * action).sum(-1))
 
 
-class TrainingEnv(VecEnv):
+class TrainingEnv(VecEnvWrapper):
     """A MotionVecEnv as training sees it: the :class:`~htamp.config.motion.ShapingConfig`
     penalties subtracted from the reward (not on crash steps), and, on the torch backend,
     every robot carrying a payload mass drawn uniformly in ``payload_kg`` and redrawn
@@ -65,23 +66,11 @@ class TrainingEnv(VecEnv):
         if self.high > 0 and env.backend != "torch":
             raise ValueError("payload randomisation needs the torch backend (motion.backend=torch), "
                              "or set motion.randomize.payload_kg=[0,0]")
-        self.env = env
-        """The wrapped environment."""
+        super().__init__(env)
         self.shaping = shaping
         """The training-only penalties."""
-        self.num_envs, self.num_actions = env.num_envs, env.num_actions
-        self.max_episode_length, self.device, self.cfg = env.max_episode_length, env.device, env.cfg
         self._gen = torch.Generator(env.device).manual_seed(seed + 7919)
         self._draw(torch.arange(self.num_envs, device=env.device))
-
-    @property
-    def episode_length_buf(self) -> torch.Tensor:
-        """(N,) control steps since each robot's reset (the wrapped env's)."""
-        return self.env.episode_length_buf
-
-    @episode_length_buf.setter
-    def episode_length_buf(self, value: torch.Tensor) -> None:
-        self.env.episode_length_buf = value
 
     def _draw(self, ids: torch.Tensor) -> None:
         if self.high > 0:

@@ -11,7 +11,7 @@ from mlflow.exceptions import MlflowException
 from mlflow.tracking import MlflowClient
 from mlflow.utils.mlflow_tags import MLFLOW_PARENT_RUN_ID, MLFLOW_RUN_NAME
 
-from htamp.tracking.recorder import NullRecorder, Recorder
+from htamp.tracking.recorder import Recorder
 
 #: Store used when neither ``tracking.uri`` nor ``MLFLOW_TRACKING_URI`` is set.
 DEFAULT_DB = Path("outputs") / "mlflow.db"
@@ -74,10 +74,6 @@ class Tracking:
         run = self.client.create_run(self.experiment_id(experiment), tags=all_tags, run_name=run_name)
         return Recorder(self.client, run.info.run_id, self.flush_every)
 
-    def recorder(self, run_id: str) -> Recorder:
-        """A handle on an existing run."""
-        return Recorder(self.client, run_id, self.flush_every)
-
     def status(self, run_id: str) -> str:
         """Current status of a run (``RUNNING``, ``FINISHED``, ``FAILED``, ``KILLED``)."""
         return self.client.get_run(run_id).info.status
@@ -87,8 +83,3 @@ def open_tracking(enabled: bool, uri: str | None = None, artifact_root: str | No
                   flush_every: int = 1000) -> Tracking | None:
     """The store of a run's ``tracking`` config, or None when tracking is off."""
     return Tracking(uri, artifact_root, flush_every) if enabled else None
-
-
-def null_recorder() -> NullRecorder:
-    """A recorder that records nothing."""
-    return NullRecorder()
