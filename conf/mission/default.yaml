@@ -40,6 +40,10 @@ estimate:
   collision_combine: max    # max or pooled
   confidence: 0.95
   seed: 0
+trim:                       # controller=policy: slow integral shift of the reference (htamp/mission/config.py TrimConfig)
+  gain: 1.0
+  limit: 0.3
+  max_ref_speed: 0.2
 pid:                        # the mission.controller=pid baseline (htamp/mission/controllers.py)
   kp_pos: [12.0, 12.0, 27.0]
   kd_pos: [6.0, 6.0, 9.0]

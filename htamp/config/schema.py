@@ -23,6 +23,7 @@ from htamp.mission.config import (
     PidConfig,
     RecordingConfig,
     SafetyConfig,
+    TrimConfig,
 )
 
 
@@ -142,6 +143,8 @@ class MissionConfig:
     """Waypoints of the primitives and their tolerances."""
     safety: SafetyConfig = field(default_factory=SafetyConfig)
     """Collision and crash detection, per-step time limit."""
+    trim: TrimConfig = field(default_factory=TrimConfig)
+    """Reference trim of the learned policy (``controller=policy``)."""
     pid: PidConfig = field(default_factory=PidConfig)
     """Gains of the PID baseline controller."""
     recording: RecordingConfig = field(default_factory=RecordingConfig)

@@ -90,6 +90,34 @@ class PidConfig:
 
 
 @dataclass
+class TrimConfig:
+    """Slow reference trim around the learned motion policy (``mission.controller=policy``).
+
+    A deterministic policy over the error state settles at a fixed offset from its target
+    (6 cm for the shipped one, up to 25 cm with an off-centre payload: nothing in a 12-D error state tells
+    it about a steady disturbance). Suction reaches only millimetres, so the mission shifts
+    each robot's reference by an integrated error, ``offset += gain * (target - position) * dt``,
+    clipped to ``limit``, while the reference is slow (``max_ref_speed``); the policy still
+    flies, it is only given a corrected point to chase. ``gain = 0`` flies the raw policy.
+    """
+
+    gain: float = 1.0
+    """Integral gain (1/s): the offset converges with time constant about 1/gain. The
+    shipped policy's position loop is slow (about 1 s): 2/s sets up a limit cycle, 0.5/s settles too late for a 20 s step."""
+    limit: float = 0.3
+    """Largest offset norm (m)."""
+    max_ref_speed: float = 0.2
+    """The offset integrates only while the reference moves slower than this (m/s), so
+    lag on fast legs does not wind it up."""
+
+    def __post_init__(self) -> None:
+        """Non-negative gain and bounds."""
+        for name in ("gain", "limit", "max_ref_speed"):
+            if getattr(self, name) < 0:
+                raise ValueError(f"mission.trim.{name} must be >= 0, got {getattr(self, name)}")
+
+
+@dataclass
 class FlightConfig:
     """How primitives become waypoints and when a waypoint counts as reached."""
 

@@ -17,7 +17,7 @@ from torch import nn
 
 from htamp.config.motion_env import ObservationConfig
 from htamp.envs.motion_terms import error_state
-from htamp.mission.config import PidConfig
+from htamp.mission.config import PidConfig, TrimConfig
 from htamp.sim.backend import QuadState
 from htamp.sim.params import QuadParams
 from htamp.sim.rotations import quat_rotate, quat_rotate_inverse
@@ -34,9 +34,11 @@ class Controller(Protocol):
 
 
 class PolicyController:
-    """A torch actor over the 12-D error state (target minus robot, world frame)."""
+    """A torch actor over the 12-D error state (target minus robot, world frame), chasing a
+    trimmed reference (:class:`htamp.mission.config.TrimConfig`)."""
 
-    def __init__(self, actor: nn.Module, observation: ObservationConfig | None = None) -> None:
+    def __init__(self, actor: nn.Module, observation: ObservationConfig | None = None,
+                 trim: TrimConfig | None = None, control_dt: float = 1.0 / 48.0, num_robots: int = 1) -> None:
         """Wrap ``actor`` ((N, 12) -> (N, 4) in [-1, 1]).
 
         Args:
@@ -44,20 +46,37 @@ class PolicyController:
                 is part of it (:class:`htamp.learn.networks.InputScaling`).
             observation: how the error state is built before the actor sees it; the default
                 (scale 1, no clip) is the raw state the motion environments observe.
+            trim: the reference trim; ``None`` or a gain of 0 flies the raw policy.
+            control_dt: control period (s), the trim's integration step.
+            num_robots: N.
         """
         self.actor = actor.eval()
         """The network."""
         self.observation = observation or ObservationConfig()
         """Error-state construction."""
+        self.trim = trim or TrimConfig(gain=0.0)
+        """Reference trim settings."""
+        self.control_dt = control_dt
+        """Control period (s)."""
+        self.offset = np.zeros((num_robots, 3))
+        """(N, 3) current reference offsets (m)."""
         self._scale = np.asarray(self.observation.scale, dtype=np.float64)
 
     def reset(self, robots: np.ndarray | None = None) -> None:
-        """Stateless: nothing to forget."""
+        """Zero the reference offsets of ``robots`` (all when None)."""
+        self.offset[slice(None) if robots is None else np.asarray(robots)] = 0.0
 
     def act(self, state: QuadState, target_pos: np.ndarray, target_vel: np.ndarray) -> np.ndarray:
-        """Run the actor on the error state; returns float64 actions, clipped to [-1, 1]."""
-        obs = error_state(state, np.asarray(target_pos, float), np.asarray(target_vel, float),
-                          self.observation, self._scale)
+        """Run the actor on the error state to the trimmed reference; float64 actions in [-1, 1]."""
+        target_pos, target_vel = np.asarray(target_pos, float), np.asarray(target_vel, float)
+        trim = self.trim
+        if trim.gain > 0:
+            slow = np.linalg.norm(target_vel, axis=1, keepdims=True) <= trim.max_ref_speed
+            err = target_pos - np.asarray(state.pos, float)
+            offset = self.offset + np.where(slow, trim.gain * err * self.control_dt, 0.0)
+            norm = np.linalg.norm(offset, axis=1, keepdims=True)
+            self.offset = offset * np.minimum(1.0, trim.limit / np.maximum(norm, 1e-12))
+        obs = error_state(state, target_pos + self.offset, target_vel, self.observation, self._scale)
         with torch.no_grad():
             out = self.actor(torch.as_tensor(obs, dtype=torch.float32))
         return np.clip(out.double().numpy(), -1.0, 1.0)

@@ -124,23 +124,30 @@ class MissionExecutor:
 
     # ------------------------------------------------------------------ one step
     def plan(self, actions: Sequence[int]) -> list[Primitive]:
-        """Primitives of a joint action's robot actions, robots in index order."""
+        """Primitives of a joint action's robot actions, one per robot in index order.
+
+        Picks, drops and waits are planned first, in robot index order (the task model's
+        rule for who gets which object or slot), then moves, so that a robot flying to a
+        table arrives over an object or slot nobody is working on this step.
+        """
         names = self.mmdp.robot_action_names()
         view = StepView(read_placements(self.w, self.cfg.rest_tolerance), self.refs.copy())
-        out = []
-        for i, a in enumerate(actions):
+        out: dict[int, Primitive] = {}
+        order = sorted(range(len(actions)), key=lambda i: (names[actions[i]].startswith("move"), i))
+        for i in order:
+            a = actions[i]
             name, ref = names[a], self.refs[i]
             if name == "pick":
-                out.append(self.planner.pick(i, ref, view))
+                out[i] = self.planner.pick(i, ref, view)
             elif name == "drop":
-                out.append(self.planner.drop(i, ref, view))
+                out[i] = self.planner.drop(i, ref, view)
             elif name == "wait":
-                out.append(self.planner.hold("wait"))
+                out[i] = self.planner.hold("wait")
             else:  # "move" with two tables, "move_<table>" with more (DESIGN section 5)
                 here = self.planner.robot_table(i)
                 dest = (1 - here) if self.mmdp.n_moves == 1 else int(a)
-                out.append(self.planner.move(i, ref, dest, view))
-        return out
+                out[i] = self.planner.move(i, ref, dest, view)
+        return [out[i] for i in range(len(actions))]
 
     def fly(self, primitives: Sequence[Primitive], deadline_s: float
             ) -> tuple[list[PrimitiveRunner], list[tuple[int, int]], list[float], list[int]]:

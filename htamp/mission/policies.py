@@ -96,4 +96,5 @@ def make_controller(cfg: MissionConfig, params: QuadParams, num_robots: int, mot
     """The controller ``cfg.controller`` names: the motion policy (from ``motion``) or the PID."""
     if ControllerKind(cfg.controller) is ControllerKind.pid:
         return PidController(params, cfg.pid, num_robots)
-    return PolicyController(resolve_actor(motion))
+    return PolicyController(resolve_actor(motion), trim=cfg.trim, control_dt=params.control_dt,
+                            num_robots=num_robots)

@@ -1,4 +1,4 @@
-"""Fixtures for the mission tests: the paper's warehouses flown by the PID baseline."""
+"""Fixtures for the mission tests: the paper's warehouses flown by the PID baseline or the shipped policy."""
 
 from __future__ import annotations
 
@@ -7,10 +7,11 @@ from collections.abc import Callable, Iterator
 import numpy as np
 import pytest
 
-from htamp.config.schema import MissionConfig
+from htamp.config.schema import Controller, MissionConfig
 from htamp.config.task import TransitionProbabilities
-from htamp.mission.controllers import PidController
 from htamp.mission.executor import MissionExecutor
+from htamp.mission.policies import make_controller
+from htamp.motion.pretrained import PACKAGED_POLICY
 from htamp.plan.mmdp import TaskMMDP
 from htamp.sim.warehouse import Warehouse
 from tests.mission.helpers import load_scenario
@@ -18,16 +19,18 @@ from tests.mission.helpers import load_scenario
 
 @pytest.fixture
 def make_executor() -> Iterator[Callable[..., MissionExecutor]]:
-    """``make_executor(name, **mission_fields)``: a fresh warehouse and a PID-flown executor."""
+    """``make_executor(name, controller="pid", **mission_fields)``: a fresh warehouse and an
+    executor flown by the PID baseline or (``controller="policy"``) the shipped motion policy."""
     made: list[Warehouse] = []
 
-    def _make(name: str = "paper_setting_a", **fields) -> MissionExecutor:
+    def _make(name: str = "paper_setting_a", controller: str = "pid", **fields) -> MissionExecutor:
         scenario = load_scenario(name)
-        cfg = MissionConfig(**fields)
+        cfg = MissionConfig(controller=Controller(controller), **fields)
         w = Warehouse(scenario)
         made.append(w)
         mmdp = TaskMMDP(scenario, TransitionProbabilities(1.0, 1.0, 1.0, 0.0))
-        ex = MissionExecutor(w, PidController(w.params, cfg.pid, len(scenario.robots)), cfg, mmdp)
+        ctrl = make_controller(cfg, w.params, len(scenario.robots), PACKAGED_POLICY)
+        ex = MissionExecutor(w, ctrl, cfg, mmdp)
         ex.reset()
         return ex
 

@@ -9,7 +9,7 @@ import yaml
 from omegaconf import OmegaConf
 
 from htamp.config.schema import MissionConfig
-from htamp.mission.config import EstimateConfig, PidConfig
+from htamp.mission.config import EstimateConfig, PidConfig, TrimConfig
 
 CONF = Path(__file__).resolve().parents[2] / "conf" / "mission" / "default.yaml"
 
@@ -30,6 +30,7 @@ def test_composed_config_types_the_mission_group(compose_cfg):
     (lambda: MissionConfig(missions=0), "mission.missions"),
     (lambda: PidConfig(kp_pos=[1.0, 2.0]), "mission.pid.kp_pos"),
     (lambda: EstimateConfig(trials=0), "mission.estimate.trials"),
+    (lambda: TrimConfig(gain=-1.0), "mission.trim.gain"),
 ])
 def test_bad_values_name_their_key(make, key):
     with pytest.raises(ValueError, match=key.replace(".", r"\.")):
