@@ -12,7 +12,8 @@ from htamp.plan.mmdp import FLAG_NAMES, TaskMMDP
 
 
 def mission_metrics(results: Sequence[MissionResult]) -> dict[str, float]:
-    """``mission/success_rate`` and the per-mission means of steps, collisions and pick failures."""
+    """``mission/success_rate`` and the per-mission means of steps, collisions, pick failures
+    and wall-clock seconds (``mission/wall_s``)."""
     if not results:
         raise ValueError("mission_metrics needs at least one mission result")
     return {
@@ -20,6 +21,7 @@ def mission_metrics(results: Sequence[MissionResult]) -> dict[str, float]:
         "mission/steps": float(np.mean([r.steps for r in results])),
         "mission/collisions": float(np.mean([r.collisions for r in results])),
         "mission/pick_failures": float(np.mean([r.pick_failures for r in results])),
+        "mission/wall_s": float(np.mean([r.wall_s for r in results])),
     }
 
 

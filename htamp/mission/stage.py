@@ -23,7 +23,7 @@ from htamp.config.store import typed_group
 from htamp.config.task import TransitionProbabilities
 from htamp.mission.estimate import estimate_uncertainty
 from htamp.mission.executor import MissionExecutor, MissionResult
-from htamp.mission.metrics import mission_summary
+from htamp.mission.metrics import mission_metrics, mission_summary
 from htamp.mission.policies import MissingPolicyError, dqn_policy, make_controller, task_table
 from htamp.mission.recording import MissionRecorder, video_suffix
 from htamp.pipeline.context import StageContext, UserError
@@ -93,6 +93,7 @@ def run_mission_stage(ctx: StageContext) -> None:
         for k in tqdm(range(cfg.missions), desc="missions", disable=not ctx.progress):
             ex.on_frame = recorder if k == 0 else None  # only the first mission is filmed
             results.append(ex.run(policy, table, np.random.default_rng([ctx.seed, k])))
+            ctx.recorder.log_metrics(mission_metrics(results), k)  # running means: a history per mission
     finally:
         video = recorder.close() if recorder is not None else None
         w.close()
@@ -104,7 +105,6 @@ def run_mission_stage(ctx: StageContext) -> None:
     if recorder is not None and cfg.snapshots and recorder.snapshots():
         artifacts["snapshots"] = plot_snapshots(recorder.snapshots(), out_dir / SNAPSHOTS_FILE, title)
     summary = mission_summary(table.mmdp, results)
-    ctx.recorder.log_metrics(summary["metrics"], 0)
     summary_path = out_dir / SUMMARY_FILE
     summary_path.write_text(json.dumps(summary, indent=2))
     artifacts["summary"] = summary_path

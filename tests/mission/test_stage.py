@@ -19,7 +19,7 @@ from htamp.pipeline.context import StageContext, UserError
 from htamp.plan.task_stage import plain
 from tests.mission.helpers import load_scenario
 
-METRICS = {"mission/success_rate", "mission/steps", "mission/collisions", "mission/pick_failures"}
+METRICS = {"mission/success_rate", "mission/steps", "mission/collisions", "mission/pick_failures", "mission/wall_s"}
 
 
 class _Recorder:
@@ -52,8 +52,8 @@ def test_stage_logs_metrics_and_writes_video_snapshots_timeline(compose_cfg, tmp
     ctx = _context(compose_cfg, tmp_path, "mission.controller=pid", "mission.missions=2",
                    "mission.time_limit_s=6", "mission.recording.fps=4", results=results)
     run_mission_stage(ctx)
-    (logged, step), = ctx.recorder.metrics
-    assert set(logged) == METRICS and step == 0
+    (first, step0), (logged, step1) = ctx.recorder.metrics  # one point per mission: running means
+    assert set(logged) == set(first) == METRICS and (step0, step1) == (0, 1)
     assert 0.0 <= logged["mission/success_rate"] <= 1.0 and logged["mission/steps"] >= 1
     art = ctx.results["mission"]["artifacts"]
     assert {"video", "snapshots", "timeline", "summary"} <= set(art)
@@ -61,6 +61,10 @@ def test_stage_logs_metrics_and_writes_video_snapshots_timeline(compose_cfg, tmp
     assert art["snapshots"].read_bytes()[:4] == art["timeline"].read_bytes()[:4] == b"\x89PNG"
     assert iio.improps(art["video"]).shape[0] >= 6 * 4 - 1  # 6 s at 4 frames/s
     summary = json.loads(art["summary"].read_text())
+    assert summary["metrics"] == logged == ctx.results["mission"]["metrics"]
+    rows = summary["missions"]
+    assert first["mission/steps"] == rows[0]["steps"]
+    assert logged["mission/steps"] == (rows[0]["steps"] + rows[1]["steps"]) / 2
     assert len(summary["missions"]) == 2 and summary["timelines"][0][0]["actions"].keys() == {"quad_1", "quad_2"}
 
 

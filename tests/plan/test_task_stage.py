@@ -86,3 +86,15 @@ def test_dictconfigs_are_refused_with_the_fix(scenario, tmp_path):
 
     with pytest.raises(TypeError, match=r"OmegaConf.to_object\(cfg.task\)"):
         run_task_planning(scenario, OmegaConf.structured(TaskConfig), UncertaintyConfig(), 0, tmp_path)
+
+
+def test_an_optimum_that_never_finishes_logs_no_expected_steps(scenario, tmp_path):
+    # p_pick = 0: nothing can ever be delivered, the expected number of steps is infinite.
+    calls: list[dict] = []
+    never = UncertaintyConfig(kind=UncertaintyKind.fixed, p_pick=0.0)
+    out = run_task_planning(scenario, tiny_task(), never, 0, tmp_path, on_metrics=lambda m, s: calls.append(m))
+    assert "task/vi/expected_steps" not in out["metrics"]
+    assert all("task/vi/expected_steps" not in m for m in calls)
+    assert out["info"]["optimal_expected_steps"] == float("inf")
+    summary = (tmp_path / "task_summary.json").read_text()
+    assert '"optimal_expected_steps": null' in summary
