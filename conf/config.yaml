@@ -7,7 +7,7 @@ defaults:
   - motion: ddpg
   - curriculum: hover_track
   - task: dqn
-  - uncertainty: none
+  - uncertainty: measured   # estimated by flying the motion policy in PyBullet (none, fixed: the model without it)
   - mission: default
   - tracking: mlflow
   - preset: quick

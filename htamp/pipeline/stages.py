@@ -33,8 +33,10 @@ def check_inputs(cfg) -> None:
     flies = "mission" in names or ("task" in names and kind == "measured")
     controller = str(getattr(cfg.mission.controller, "value", cfg.mission.controller))
     if flies and controller == "policy" and "motion" not in names and not cfg.motion.get("pretrained"):
+        why = "the mission" if "mission" in names else "uncertainty=measured"
+        plain = "" if "mission" in names else "; or plan without flights: uncertainty=none or uncertainty=fixed"
         raise UserError(
-            "mission.controller: 'policy' flies the learned motion policy, but none is available: "
+            f"mission.controller: 'policy' flies the learned motion policy for {why}, but none is available: "
             "add the motion stage (stages=[motion,...]), set motion.pretrained=<run id or path> "
-            "(or motion=pretrained), or fly the PID baseline with mission.controller=pid"
+            f"(or motion=pretrained), or fly the PID baseline with mission.controller=pid{plain}"
         )

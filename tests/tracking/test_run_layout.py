@@ -68,3 +68,12 @@ def test_missing_motion_policy_fails_before_any_run(htamp, tmp_path: Path) -> No
     lines = [line for line in proc.stderr.splitlines() if line.strip()]
     assert len(lines) == 1 and "mission.controller" in lines[0] and "Traceback" not in proc.stderr
     assert not (tmp_path / "outputs" / "mlflow.db").exists()
+
+
+def test_measured_uncertainty_without_a_motion_policy_names_the_ways_out(htamp, tmp_path: Path) -> None:
+    # The default uncertainty is measured: planning alone needs a policy to fly, or none.
+    proc = htamp("stages=[task]")
+    assert proc.returncode == 2
+    (line,) = [line for line in proc.stderr.splitlines() if line.strip()]
+    assert "uncertainty=measured" in line and "motion=pretrained" in line and "uncertainty=none" in line
+    assert not (tmp_path / "outputs" / "mlflow.db").exists()

@@ -36,7 +36,7 @@ def failing_stage(ctx) -> None:
 
 def test_stage_child_runs_metrics_and_artifacts(compose_cfg, store, monkeypatch, mlflow_runs) -> None:
     monkeypatch.setitem(registry.STAGES, "task", f"{__name__}:ok_stage")
-    results = run_invocation(compose_cfg("stages=[task]"))
+    results = run_invocation(compose_cfg("stages=[task]", "uncertainty=none"))
     assert results == {"task": "done"}
     runs = {r.data.tags["htamp.stage"]: r for r in mlflow_runs(store)}
     parent, child = runs["pipeline"], runs["task"]
@@ -54,6 +54,6 @@ def test_stage_child_runs_metrics_and_artifacts(compose_cfg, store, monkeypatch,
 def test_failed_stage_marks_runs_failed(compose_cfg, store, monkeypatch, mlflow_runs) -> None:
     monkeypatch.setitem(registry.STAGES, "task", f"{__name__}:failing_stage")
     with pytest.raises(RuntimeError, match="the stage broke"):
-        run_invocation(compose_cfg("stages=[task]"))
+        run_invocation(compose_cfg("stages=[task]", "uncertainty=none"))
     statuses = {r.data.tags["htamp.stage"]: r.info.status for r in mlflow_runs(store)}
     assert statuses == {"pipeline": "FAILED", "task": "FAILED"}
