@@ -17,6 +17,7 @@ from pathlib import Path
 
 import torch
 import yaml
+from table import print_table
 
 from htamp.config.scenario import parse_scenario
 from htamp.config.task import TaskConfig, UncertaintyConfig, UncertaintyKind
@@ -36,19 +37,9 @@ def run(path: Path, kind: str, seed: int, out: Path) -> tuple:
                             out / f"{scenario.name}_{kind}_{seed}")
     m, info = res["metrics"], res["info"]
     return (scenario.name, kind, seed, info["states"], info["joint_actions"], f"{info['build_s']:.2f}",
-            f"{info['vi_s']:.4f}", f"{m['task/vi/optimal_return']:.3f}", f"{m['task/vi/expected_steps']:.2f}",
+            f"{info['vi_s']:.4f}", f"{m['task/vi/optimal_return']:.3f}", f"{info['optimal_expected_steps']:.2f}",
             f"{info['dqn_wall_s']:.1f}", f"{m['task/dqn/greedy_return']:.3f}",
             f"{100 * m['task/dqn/optimality_gap']:.3f}", f"{m['task/dqn/success_rate']:.3f}")
-
-
-def print_table(rows: list[tuple]) -> None:
-    """Aligned plain-text table."""
-    cells = [COLUMNS, *[tuple(map(str, r)) for r in rows]]
-    widths = [max(len(row[i]) for row in cells) for i in range(len(COLUMNS))]
-    for k, row in enumerate(cells):
-        print("  ".join(c.rjust(w) for c, w in zip(row, widths, strict=True)), flush=True)
-        if k == 0:
-            print("  ".join("-" * w for w in widths))
 
 
 def main() -> None:
@@ -67,7 +58,7 @@ def main() -> None:
                     rows.append(run(path, kind, seed, out))
                     print(f"done: {rows[-1][0]} {kind} seed {seed}", flush=True)
         print()
-        print_table(rows)
+        print_table(COLUMNS, rows)
 
 
 if __name__ == "__main__":

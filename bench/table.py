@@ -1,0 +1,15 @@
+"""Aligned plain-text tables for the benchmarks' output."""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+
+def print_table(columns: Sequence[str], rows: Sequence[Sequence[object]]) -> None:
+    """Print ``rows`` under ``columns``, right-aligned, with a rule under the header."""
+    cells = [tuple(columns), *[tuple(map(str, r)) for r in rows]]
+    widths = [max(len(row[i]) for row in cells) for i in range(len(columns))]
+    for k, row in enumerate(cells):
+        print("  ".join(c.rjust(w) for c, w in zip(row, widths, strict=True)), flush=True)
+        if k == 0:
+            print("  ".join("-" * w for w in widths))
