@@ -55,3 +55,21 @@ def test_crossing_paths_collide_and_parallel_lanes_do_not(estimates):
     assert probs_a.p_collision == 1.0 and probs_b.p_collision == 0.0
     ci = moves_b["ci"]
     assert ci[0] == 0.0 and 0.0 < ci[1] < 1.0
+
+
+def test_the_shipped_policy_measures_the_same_geometry():
+    # The default controller: the learned motion policy (trimmed) flies the trials.
+    from htamp.mission.policies import make_controller
+    from htamp.motion.pretrained import PACKAGED_POLICY
+
+    rates = {}
+    for name in ("paper_setting_a", "paper_setting_b"):
+        cfg = MissionConfig(estimate=EstimateConfig(trials=1))
+        w = Warehouse(load_scenario(name))
+        try:
+            probs, report = estimate_uncertainty(w, make_controller(cfg, w.params, 2, PACKAGED_POLICY), cfg, seed=0)
+        finally:
+            w.close()
+        assert probs.p_pick == probs.p_move == probs.p_drop == 1.0, name
+        rates[name] = report["p_collision"]["opposite_moves"]["value"]
+    assert rates["paper_setting_a"] >= 0.5 and rates["paper_setting_b"] == 0.0
