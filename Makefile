@@ -12,10 +12,10 @@ RUN_ARGS   ?=
 $(STAMP): pyproject.toml
 	$(PYTHON) -m venv $(VENV)
 	$(PY) -m pip install --quiet --upgrade pip
-	@# A CPU build of torch from the local wheelhouse when the machine has one (pip's
-	@# configured find-links); elsewhere the ordinary torch from the package index.
-	$(PY) -m pip install --quiet --no-index "torch==2.13.0" 2>/dev/null \
-		|| echo "no local torch 2.13.0 wheel: torch comes from the package index"
+	@# torch first, pinned: pip takes it from the machine's wheelhouse where its
+	@# find-links has one (a CPU build of a few hundred MB), else from the package index.
+	@# Installed by the project's dependencies alone, a newer CUDA build (GBs) would come.
+	$(PY) -m pip install --quiet "torch==2.13.0"
 	$(PY) -m pip install --quiet -e ".[dev]"
 	touch $(STAMP)
 
