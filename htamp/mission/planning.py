@@ -8,7 +8,8 @@ model's rules: a pick takes the misplaced colour of lowest index (then the lowes
 robots plan in index order and a lower-index robot's pick or drop reserves its object or
 slot for the step. A loaded robot's move ends over the slot it will drop into, an empty
 one's over the object it will pick next, so the paths between tables are the scenario's
-delivery lanes.
+delivery lanes; moves are planned after the step's picks and drops
+(:meth:`htamp.mission.executor.MissionExecutor.plan`), so they avoid what those reserve.
 """
 
 from __future__ import annotations
