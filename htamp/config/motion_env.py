@@ -38,12 +38,19 @@ class ObservationConfig:
 
 @dataclass
 class RewardConfig:
-    """Per-step reward ``distance_weight / (1 + d / distance_scale)`` minus penalties."""
+    """Per-step reward ``distance_weight / (1 + d / distance_scale)`` (plus the optional
+    precision term) minus penalties."""
 
     distance_weight: float = 1.0
     """Reward at zero distance to the target."""
     distance_scale: float = 0.1
     """Distance at which the distance reward has halved (m)."""
+    precision_weight: float = 0.0
+    """Weight of a second, sharper distance term ``precision_weight / (1 + d / precision_scale)``
+    (positive, growing as the distance shrinks): it pays for the last centimetres, which the
+    broad term above barely sees (tracking a fast circle needs a small error). 0 = off."""
+    precision_scale: float = 0.05
+    """Distance at which the precision term has halved (m)."""
     tilt_weight: float = 0.0
     """Penalty per rad^2 of tilt (angle between body z and world z)."""
     spin_weight: float = 0.0

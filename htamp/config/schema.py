@@ -63,6 +63,11 @@ class CurriculumStage:
     rehearsal: float = 0.0
     """Fraction of the robots that keep flying the previous stage's environment while this
     stage trains (so that tracking does not erase hovering); 0 = none."""
+    rehearse_env: str | None = None
+    """Gymnasium id of the environment the rehearsal robots fly; null: the previous
+    stage's. A speed ramp of several track stages sets ``htamp/QuadHover-v0`` here, so that
+    every one of them keeps hovering (the previous track stage's env would fly
+    ``motion.env.track.speed``, not that stage's speeds)."""
     shaping: ShapingConfig | None = None
     """This stage's training-only reward penalties; null: ``motion.shaping``."""
     speeds: list[float] = field(default_factory=list)

@@ -12,13 +12,14 @@ Observation (paper eq. 5), world frame, target minus robot::
 Reward per control step, with d = |p* - p| (m), tilt the angle between body z and world z
 (rad), omega the angular velocity (rad/s) and a the action::
 
-    r = distance_weight / (1 + d / distance_scale)
+    r = distance_weight / (1 + d / distance_scale) + precision_weight / (1 + d / precision_scale)
         - tilt_weight * tilt^2 - spin_weight * |omega|^2 - action_weight * |a|^2
     r = crash_reward                                 on a crash (replaces the above)
 
 A crash ends the episode (``terminated``): a flip, ``tilt > max_tilt_deg``, or leaving the
 workspace, the body centre outside ``[-sx/2, sx/2] x [-sy/2, sy/2] x [0, sz]``.
-With the default weights (penalties 0) the reward lies in (0, distance_weight] and
+With the default weights (penalties 0, precision term off) the reward lies in
+(0, distance_weight + precision_weight] and
 grows as the distance shrinks, as in the paper.
 """
 
@@ -81,6 +82,8 @@ def outcome(state: QuadState, target_pos: Array, action: Array, reward_cfg: Rewa
     flipped = cos_t < math.cos(math.radians(term_cfg.max_tilt_deg))
     out = ((state.pos < low) | (state.pos > high)).any(-1)
     reward = reward_cfg.distance_weight / (1.0 + distance / reward_cfg.distance_scale)
+    if reward_cfg.precision_weight:
+        reward = reward + reward_cfg.precision_weight / (1.0 + distance / reward_cfg.precision_scale)
     if reward_cfg.tilt_weight:
         reward = reward - reward_cfg.tilt_weight * xp.arccos(cos_t.clip(-1.0, 1.0)) ** 2
     if reward_cfg.spin_weight:

@@ -100,7 +100,8 @@ def train_curriculum(motion: MotionConfig, curriculum: CurriculumConfig, env: Mo
 
     def make_env(stage: CurriculumStage):
         k = stages.index(stage)
-        previous = stage_env_config(env, stages[k - 1].env) if k > 0 else None
+        rehearse = stage.rehearse_env or (stages[k - 1].env if k > 0 else None)
+        previous = stage_env_config(env, rehearse) if rehearse is not None else None
         return make_training_env(motion, stage_env_config(env, stage.env), robot, sim, seed,
                                  shaping=stage.shaping, rehearse=previous, rehearsal=stage.rehearsal,
                                  speeds=stage.speeds)

@@ -101,3 +101,16 @@ def test_mesh_paths_resolve_next_to_the_scenario(compose_cfg, tmp_path: Path) ->
 
     with pytest.raises(ScenarioError, match=r"objects\.0\.mesh: mesh file not found"):
         load_scenario_file(tmp_path / "crates.yaml")
+
+
+def test_speed_ramp_curriculum_rehearses_hovering(compose_cfg) -> None:
+    from htamp.config.store import typed_group
+
+    cfg = compose_cfg("curriculum=hover_track_ramp")
+    stages = typed_group(cfg, "curriculum").resolved_stages()
+    assert [s.name for s in stages][0] == "hover" and stages[-1].name == "track"
+    assert all(s.rehearse_env == "htamp/QuadHover-v0" and s.rehearsal > 0 for s in stages[1:])
+    assert stages[-1].max_episodes == 15000  # the quick preset's track budget
+    # The file also sets the motion settings it was measured with; the command line still wins.
+    assert cfg.motion.env.track.radius == 1.25 and cfg.motion.env.reward.precision_weight == 1.0
+    assert compose_cfg("curriculum=hover_track_ramp", "motion.env.track.radius=1.1").motion.env.track.radius == 1.1

@@ -71,6 +71,22 @@ def test_reward_grows_as_distance_shrinks(hover):
     assert math.isclose(rewards[0], 1.0 / (1.0 + 1.0 / 0.1), rel_tol=1e-4)
 
 
+def test_precision_term_adds_a_sharper_distance_reward():
+    cfg = MotionEnvConfig(reward=RewardConfig(distance_scale=0.3, precision_weight=2.0, precision_scale=0.05))
+    env = QuadHover(cfg)
+    try:
+        rewards = []
+        for d in (1.0, 0.1, 0.0):
+            env.reset(options={"position": [0.0, 0.0, 1.5], "target": [d, 0.0, 1.5]})
+            _, r, _, _, info = env.step(np.zeros(4))
+            d = info["distance"]
+            assert math.isclose(r, 1.0 / (1.0 + d / 0.3) + 2.0 / (1.0 + d / 0.05), rel_tol=1e-4, abs_tol=1e-6)
+            rewards.append(r)
+        assert all(r > 0 for r in rewards) and rewards == sorted(rewards)
+    finally:
+        env.close()
+
+
 def test_flip_ends_the_episode_with_the_crash_reward(hover):
     hover.reset(options={"position": [0.0, 0.0, 1.5], "target": [0.0, 0.0, 1.5]})
     for _ in range(48):
