@@ -89,6 +89,11 @@ class MotionTaskRunner:
         """(N, 3) current target position (m)."""
         self.target_vel = kit.zeros(n, 3)
         """(N, 3) current target velocity (m/s)."""
+        reference = cfg.task is MotionTask.TRACK and cfg.track.attitude_reference
+        self.target_att: Array | None = kit.zeros(n, 3) if reference else None
+        """(N, 3) track with ``attitude_reference``: the target's roll, pitch, yaw (rad); else None (level)."""
+        self.target_att_rate: Array | None = kit.zeros(n, 3) if reference else None
+        """(N, 3) their rates (rad/s)."""
         track = cfg.track
         self._omega = (-1.0 if track.clockwise else 1.0) * track.speed / track.radius
 
@@ -106,6 +111,23 @@ class MotionTaskRunner:
         self.target_pos[:, 2] = self.anchor[:, 2]
         self.target_vel[:, 0] = -r * self._omega * s
         self.target_vel[:, 1] = r * self._omega * c
+        if self.target_att is not None:
+            self._update_attitude_reference(c, s)
+
+    def _update_attitude_reference(self, c: Array, s: Array) -> None:
+        """Roll and pitch pointing body z along ``a* + g z`` (yaw 0, Z-Y-X Euler angles),
+        with their exact rates, for the target at angle cos = ``c``, sin = ``s``."""
+        xp = torch if self.kit.torch else np
+        w, g = self._omega, self.params.gravity
+        acc = self.cfg.track.radius * w * w
+        fx, fy = -acc * c, -acc * s                 # thrust direction (fx, fy, g), unnormalised
+        dfx, dfy = acc * w * s, -acc * w * c
+        h2 = fx * fx + g * g
+        h = h2 ** 0.5
+        self.target_att[:, 0] = xp.arctan2(-fy, h)  # roll
+        self.target_att[:, 1] = xp.arctan2(fx, fx * 0.0 + g)  # pitch
+        self.target_att_rate[:, 1] = g * dfx / h2
+        self.target_att_rate[:, 0] = (h * -dfy - (-fy) * (fx * dfx / h)) / (fy * fy + h2)
 
     # ------------------------------------------------------------------ reset
     def reset(self, ids: Array, options: dict[str, Any] | None = None) -> None:
@@ -179,10 +201,12 @@ class MotionTaskRunner:
         state = self.backend.state()
         if ids is None:
             return error_state(state, self.target_pos, self.target_vel, self.cfg.observation,
-                               self._scale)
+                               self._scale, self.target_att, self.target_att_rate)
         state = QuadState(*(x[ids] for x in state))
+        att = None if self.target_att is None else self.target_att[ids]
+        rate = None if self.target_att_rate is None else self.target_att_rate[ids]
         return error_state(state, self.target_pos[ids], self.target_vel[ids],
-                           self.cfg.observation, self._scale)
+                           self.cfg.observation, self._scale, att, rate)
 
     def step(self, action: Array) -> tuple[Array, Outcome, Array]:
         """Apply (N, R) actions in [-1, 1] for one control step.
@@ -196,7 +220,8 @@ class MotionTaskRunner:
         self.steps += 1
         self._update_targets()
         state = self.backend.state()
-        obs = error_state(state, self.target_pos, self.target_vel, self.cfg.observation, self._scale)
+        obs = error_state(state, self.target_pos, self.target_vel, self.cfg.observation, self._scale,
+                          self.target_att, self.target_att_rate)
         result = outcome(state, self.target_pos, action, self.cfg.reward, self.cfg.termination,
                          self.low, self.high)
         truncated = (self.steps >= self.max_steps) & ~result.terminated

@@ -5,8 +5,9 @@ shared by the gymnasium envs and the rsl-rl VecEnv so there is one definition of
 
 Observation (paper eq. 5), world frame, target minus robot::
 
-    e     = (p* - p,  wrap(rpy* - rpy))             rpy* = 0 (level, yaw 0)
-    e_dot = (v* - v,  -d(rpy)/dt)                    d(rpy)/dt from the angular velocity
+    e     = (p* - p,  wrap(rpy* - rpy))             rpy* = 0 (level, yaw 0), or on a circle
+    e_dot = (v* - v,  d(rpy*)/dt - d(rpy)/dt)        the tilt its acceleration needs
+                                                     d(rpy)/dt from the angular velocity
     obs   = clip(scale * (e, e_dot), -clip, clip)    (no clipping when clip = 0)
 
 Reward per control step, with d = |p* - p| (m), tilt the angle between body z and world z
@@ -62,13 +63,17 @@ def workspace_bounds(cfg: TerminationConfig) -> tuple[list[float], list[float]]:
 
 
 def error_state(state: QuadState, target_pos: Array, target_vel: Array,
-                cfg: ObservationConfig, scale: Array) -> Array:
-    """(N, 12) observation of paper eq. (5); ``scale`` is ``cfg.scale`` as an array."""
+                cfg: ObservationConfig, scale: Array, target_att: Array | None = None,
+                target_att_rate: Array | None = None) -> Array:
+    """(N, 12) observation of paper eq. (5); ``scale`` is ``cfg.scale`` as an array;
+    ``target_att`` / ``target_att_rate``: the target's (N, 3) roll, pitch, yaw and their
+    rates (None: level and still)."""
     xp = array_module(state.pos)
     rpy = quat_to_euler(state.quat)
     rates = euler_rates(rpy, state.angvel, cfg.min_cos_pitch)
-    obs = xp.concatenate([target_pos - state.pos, wrap_angle(-rpy),
-                          target_vel - state.vel, -rates], -1) * scale
+    att_err = wrap_angle(-rpy) if target_att is None else wrap_angle(target_att - rpy)
+    rate_err = -rates if target_att_rate is None else target_att_rate - rates
+    obs = xp.concatenate([target_pos - state.pos, att_err, target_vel - state.vel, rate_err], -1) * scale
     return obs.clip(-cfg.clip, cfg.clip) if cfg.clip > 0 else obs
 
 

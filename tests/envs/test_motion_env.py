@@ -46,7 +46,10 @@ def test_reset_options_place_robot_and_target_exactly(cls):
         np.testing.assert_array_equal(info["position"], [0.1, -0.2, 1.1])
         np.testing.assert_allclose(info["target"], [0.5, 0.4, 2.0], atol=1e-12)
         np.testing.assert_allclose(obs[:3], [0.4, 0.6, 0.9], atol=1e-6)
-        np.testing.assert_allclose(obs[3:6], 0.0, atol=1e-7)
+        # A level robot: the angle error is the target's attitude (level, or the circle's tilt).
+        reference = env._task.target_att
+        np.testing.assert_allclose(obs[3:6], 0.0 if reference is None else reference[0], atol=1e-6)
+        assert (reference is None) == (cls is QuadHover)
     finally:
         env.close()
 
@@ -154,3 +157,34 @@ def test_render_rgb_array():
         assert frame.shape == (240, 320, 3) and frame.dtype == np.uint8
     finally:
         env.close()
+
+
+def test_attitude_reference_tilts_the_target_by_its_acceleration():
+    import dataclasses
+
+    import torch
+
+    from htamp.config.motion_env import MotionTask
+    from htamp.config.robot import RobotConfig
+    from htamp.config.sim import SimConfig
+    from htamp.envs.motion_task import ArrayKit, MotionTaskRunner
+    from htamp.sim.dynamics import TorchQuads
+    from htamp.sim.params import QuadParams
+
+    track = TrackConfig(radius=1.25, speed=4.0, random_phase=False, attitude_reference=True)
+    cfg = dataclasses.replace(MotionEnvConfig(), task=MotionTask.TRACK, track=track)
+    params = QuadParams.from_config(RobotConfig(), SimConfig())
+    quads = TorchQuads(params, 3, "cpu", torch.float64)
+    task = MotionTaskRunner(cfg, quads, ArrayKit(torch.Generator().manual_seed(0), "cpu", torch.float64))
+    task.reset(torch.arange(3), {"phase": [0.0, math.pi / 2, 1.0]})
+    att0, rate0 = task.target_att.clone(), task.target_att_rate.clone()
+    tilt = math.atan(4.0**2 / 1.25 / params.gravity)  # 52 deg: the thrust must bend towards the centre
+    # At phase 0 the centre lies along -x: pitch back by the tilt; at 90 deg along -y: roll.
+    assert att0[0].tolist() == pytest.approx([0.0, -tilt, 0.0], abs=1e-9)
+    assert att0[1].tolist() == pytest.approx([tilt, 0.0, 0.0], abs=1e-9)
+    obs = task.observe()  # a level robot sees the reference tilt as its attitude error
+    assert obs[0, 3:6].tolist() == pytest.approx(att0[0].tolist(), abs=1e-6)
+    task.step(torch.zeros(3, 4, dtype=torch.float64))
+    finite = (task.target_att - att0) / params.control_dt
+    assert torch.allclose(0.5 * (rate0 + task.target_att_rate), finite, atol=0.02)  # trapezoid vs exact
+    assert rate0.abs().max() > 1.0  # the tilt direction turns with the target
