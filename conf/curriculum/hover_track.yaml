@@ -9,6 +9,8 @@
 # (rehearsal): in our measurements, training straight at 4 m/s on the 1 m circle (1.9 g
 # of the cf2x's 2.25 g) wrecked hovering within seconds and never tracked
 # (curriculum=hover_track_4ms reproduces it). Evaluation still reports 4 m/s (and 2 m/s).
+# Seed 0, quick preset: 1 min 37 s; RMSE at 2 m/s 0.061 m (hover-only 0.109 m); 4 m/s
+# crashes. hover_track_ramp4ms is the curriculum that tracks 4 m/s (0.26 m).
 stages:
   - {name: hover, env: htamp/QuadHover-v0, promotion_threshold: 0.95, max_episodes: 1000}
   - {name: track, env: htamp/QuadTrack-v0, promotion_threshold: 0.15, max_episodes: 1100,

@@ -7,9 +7,10 @@
 # circle (4 m/s needs 1.64 g instead of 1.91 g), angle and velocity inputs scaled 0.5 and
 # 0.2 (at 1.0 and 0.5 they stop growing at 57 deg and 2 m/s, short of what fast circles
 # need) and a precision reward term.
-# Measured (`htamp stages=[motion] curriculum=hover_track_ramp`, seed 0, quick preset):
-# 2 min 24-47 s; PyBullet hover success 1.00, 0.99 with 5 g; RMSE at 2 m/s 0.30 m (two
-# robots 0.29 m) vs 0.40 m for hover_track; 4 m/s still crashes. With 75 % hovering,
+# Measured against a level target (`htamp stages=[motion] curriculum=hover_track_ramp
+# motion.env.track.attitude_reference=false`, seed 0, quick preset): 2 min 24-47 s;
+# PyBullet hover success 1.00, 0.99 with 5 g; RMSE at 2 m/s 0.30 m (two robots 0.29 m) vs
+# 0.40 m for hover_track; 4 m/s crashes. With 75 % hovering,
 # policies lost hovering above about 2.5 m/s, so this ramp stops at 2 m/s;
 # hover_track_ramp4ms goes on to 4 m/s with 90 %.
 curriculum:

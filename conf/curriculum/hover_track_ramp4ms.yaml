@@ -3,9 +3,10 @@
 # stage each, 90 % of the robots hovering all along: rehearse_env), then a long stage at
 # 3.5-4 m/s judged at 4 m/s; with the motion settings of hover_track_ramp and 128x128
 # networks. Measured (`htamp stages=[motion] curriculum=hover_track_ramp4ms
-# curriculum.budgets.track=40000`, seed 0): 4 min 49 s; hovering survives (PyBullet 0.99,
-# 0.99 with 5 g) but 4 m/s tracking stays at 1.36 m RMSE with a crash during the lap
-# (hover-only 19.9 m), far from 0.15 m.
+# curriculum.budgets.track=40000`, seed 0): 4 min 56 s; PyBullet hover 1.00, 1.00 with
+# 5 g; 4 m/s RMSE 0.257 m, no crash (hover-only 22.1 m); 0.091 m at 2 m/s. Against a
+# level target (motion.env.track.attitude_reference=false) the same run reached only
+# 1.36 m at 4 m/s, with a crash in the lap.
 curriculum:
   stages:
     - {name: hover, env: htamp/QuadHover-v0, promotion_threshold: 0.95, max_episodes: 1000}
