@@ -50,19 +50,14 @@ def write_comparison(rows: list[dict[str, object]], out_dir: Path) -> list[Path]
     table.write_text("\n".join(lines) + "\n")
     written = [table]
     if columns:
-        from matplotlib.backends.backend_agg import FigureCanvasAgg
-        from matplotlib.figure import Figure
+        from htamp.viz.figure import new_figure, save_figure
 
-        fig = Figure(figsize=(3.2 * len(columns), 3.4))
-        FigureCanvasAgg(fig)
+        fig = new_figure((3.2 * len(columns), 3.4), dpi=110)
         for i, metric in enumerate(columns):
             ax = fig.add_subplot(1, len(columns), i + 1)
             labels = _short_labels(rows)
             ax.barh(range(len(rows)), [float(r.get(metric, float("nan"))) for r in rows])
             ax.set_yticks(range(len(rows)), labels if i == 0 else [""] * len(rows), fontsize=7)
             ax.set_title(metric, fontsize=8)
-        fig.tight_layout()
-        plot = out_dir / "sweep_comparison.png"
-        fig.savefig(plot, dpi=110)
-        written.append(plot)
+        written.append(save_figure(fig, out_dir / "sweep_comparison.png"))
     return written

@@ -6,11 +6,10 @@ from collections.abc import Sequence
 from pathlib import Path
 
 import numpy as np
-from matplotlib.backends.backend_agg import FigureCanvasAgg
-from matplotlib.figure import Figure
 from matplotlib.patches import Patch
 
 from htamp.mission.executor import MissionResult
+from htamp.viz.figure import new_figure, save_figure
 
 #: Bar colour of each primitive kind; ``move_<table>`` actions use ``move``'s.
 ACTION_COLORS = {"move": "tab:blue", "pick": "tab:green", "drop": "tab:orange", "wait": "0.75"}
@@ -28,8 +27,7 @@ def plot_timeline(result: MissionResult, robot_names: Sequence[str], path: Path,
     ticks pick failures.
     """
     n = len(robot_names)
-    fig = Figure(figsize=(9.0, 1.2 + 0.7 * n), dpi=120)
-    FigureCanvasAgg(fig)
+    fig = new_figure((9.0, 1.2 + 0.7 * n))
     ax = fig.add_subplot()
     for step in result.timeline:
         for i, action in enumerate(step.actions):
@@ -51,24 +49,17 @@ def plot_timeline(result: MissionResult, robot_names: Sequence[str], path: Path,
     handles += [ax.plot([], [], "x", color="red", label="collision")[0],
                 ax.plot([], [], "|", color="black", mew=2, label="pick failure")[0]]
     ax.legend(handles=handles, loc="upper center", bbox_to_anchor=(0.5, -0.25), ncol=6, fontsize=8, frameon=False)
-    fig.tight_layout()
-    path = Path(path)
-    fig.savefig(path)
-    return path
+    return save_figure(fig, path)
 
 
 def plot_snapshots(frames: Sequence[tuple[float, np.ndarray]], path: Path, title: str = "Mission") -> Path:
     """Save frames (time, RGB image) side by side, labelled start / middle / end, as a PNG."""
     labels = ["start", "middle", "end"] if len(frames) == 3 else [f"frame {k}" for k in range(len(frames))]
-    fig = Figure(figsize=(3.2 * max(1, len(frames)), 2.9), dpi=120)
-    FigureCanvasAgg(fig)
+    fig = new_figure((3.2 * max(1, len(frames)), 2.9))
     for k, ((t, image), label) in enumerate(zip(frames, labels, strict=True)):
         ax = fig.add_subplot(1, len(frames), k + 1)
         ax.imshow(image)
         ax.set_title(f"{label}, t = {t:.1f} s", fontsize=9)
         ax.axis("off")
     fig.suptitle(title, fontsize=10)
-    fig.tight_layout()
-    path = Path(path)
-    fig.savefig(path)
-    return path
+    return save_figure(fig, path)

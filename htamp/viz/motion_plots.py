@@ -10,10 +10,9 @@ import math
 from pathlib import Path
 
 import numpy as np
-from matplotlib.backends.backend_agg import FigureCanvasAgg
-from matplotlib.figure import Figure
 
 from htamp.viz.curves import moving_average
+from htamp.viz.figure import new_figure, save_figure
 
 
 def _circle(center: list[float], radius: float) -> tuple[np.ndarray, np.ndarray]:
@@ -33,8 +32,7 @@ def plot_learning_curves(curves: dict[str, dict], path: Path, title: str = "Moti
     smoothed over 1 % of the points. ``curves``: stage -> ``{"episodes": total episodes,
     "returns": [...]}`` (the returns may be bin means of consecutive episodes). Episodes are
     counted over all parallel robots."""
-    fig = Figure(figsize=(5.0 * max(1, len(curves)), 3.8), dpi=120)
-    FigureCanvasAgg(fig)
+    fig = new_figure((5.0 * max(1, len(curves)), 3.8))
     for k, (name, curve) in enumerate(curves.items()):
         curve = curve if isinstance(curve, dict) else {"returns": curve}  # a bare list: one point per episode
         ax = fig.add_subplot(1, max(1, len(curves)), k + 1)
@@ -50,9 +48,7 @@ def plot_learning_curves(curves: dict[str, dict], path: Path, title: str = "Moti
         ax.grid(alpha=0.3)
         ax.legend(loc="lower right", fontsize=8)
     fig.suptitle(title)
-    fig.tight_layout()
-    fig.savefig(path)
-    return path
+    return save_figure(fig, path)
 
 
 def plot_tracking(reference: tuple[list[float], float], paths: dict[str, tuple[np.ndarray, float]], path: Path,
@@ -60,8 +56,7 @@ def plot_tracking(reference: tuple[list[float], float], paths: dict[str, tuple[n
     """Figure 5: top view of the reference circle and each policy's path (label -> (T, 3)
     positions and its RMSE); the RMSE window is drawn solid, the transient dotted."""
     center, radius = reference
-    fig = Figure(figsize=(5.6, 5.2), dpi=120)
-    FigureCanvasAgg(fig)
+    fig = new_figure((5.6, 5.2))
     ax = fig.add_subplot(1, 1, 1)
     ax.plot(*_circle(center, radius), color="tab:blue", linewidth=2.0, label="reference")
     colors = ["tab:orange", "tab:green", "tab:red", "tab:purple"]
@@ -75,9 +70,7 @@ def plot_tracking(reference: tuple[list[float], float], paths: dict[str, tuple[n
     ax.set_title(title)
     ax.grid(alpha=0.3)
     ax.legend(loc="upper right", fontsize=8)
-    fig.tight_layout()
-    fig.savefig(path)
-    return path
+    return save_figure(fig, path)
 
 
 def plot_pair(reference: tuple[list[float], float], positions: np.ndarray, targets: np.ndarray,
@@ -85,8 +78,7 @@ def plot_pair(reference: tuple[list[float], float], positions: np.ndarray, targe
     """Figure 6: top view and height over time of several robots chasing their own
     targets on the circle. ``positions``/``targets``: (T, N, 3)."""
     center, radius = reference
-    fig = Figure(figsize=(10.0, 4.4), dpi=120)
-    FigureCanvasAgg(fig)
+    fig = new_figure((10.0, 4.4))
     top, side = fig.add_subplot(1, 2, 1), fig.add_subplot(1, 2, 2)
     top.plot(*_circle(center, radius), color="tab:blue", linewidth=1.0, alpha=0.5, label="reference")
     colors = ["tab:orange", "tab:green", "tab:red", "tab:purple"]
@@ -108,6 +100,4 @@ def plot_pair(reference: tuple[list[float], float], positions: np.ndarray, targe
     side.set_ylabel("z (m), target dashed")
     side.grid(alpha=0.3)
     fig.suptitle(title)
-    fig.tight_layout()
-    fig.savefig(path)
-    return path
+    return save_figure(fig, path)

@@ -5,10 +5,9 @@ from __future__ import annotations
 from pathlib import Path
 
 import numpy as np
-from matplotlib.backends.backend_agg import FigureCanvasAgg
-from matplotlib.figure import Figure
 
 from htamp.viz.curves import moving_average
+from htamp.viz.figure import new_figure, save_figure
 
 
 def plot_learning_curve(episode_steps: np.ndarray, episode_returns: np.ndarray, optimal_return: float,
@@ -17,8 +16,7 @@ def plot_learning_curve(episode_steps: np.ndarray, episode_returns: np.ndarray, 
 
     Uses matplotlib's Agg canvas directly, so no display or pyplot state is involved.
     """
-    fig = Figure(figsize=(7.0, 4.0), dpi=120)
-    FigureCanvasAgg(fig)
+    fig = new_figure((7.0, 4.0))
     ax = fig.add_subplot()
     steps = np.asarray(episode_steps)
     if len(steps):
@@ -34,8 +32,4 @@ def plot_learning_curve(episode_steps: np.ndarray, episode_returns: np.ndarray, 
     ax.set_title(title)
     ax.grid(alpha=0.3)
     ax.legend(loc="lower right", fontsize=8)
-    fig.tight_layout()
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(path)
-    return path
+    return save_figure(fig, path)

@@ -1,0 +1,24 @@
+"""A headless matplotlib figure and how every plot is written: Agg canvas, no pyplot state."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from matplotlib.backends.backend_agg import FigureCanvasAgg
+from matplotlib.figure import Figure
+
+
+def new_figure(figsize: tuple[float, float], dpi: int = 120) -> Figure:
+    """A figure drawn on matplotlib's Agg canvas (no display needed)."""
+    fig = Figure(figsize=figsize, dpi=dpi)
+    FigureCanvasAgg(fig)
+    return fig
+
+
+def save_figure(fig: Figure, path: Path | str) -> Path:
+    """Lay ``fig`` out tightly and write it as ``path`` (parent directories made); returns the path."""
+    fig.tight_layout()
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(path)
+    return path
