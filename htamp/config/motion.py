@@ -9,6 +9,7 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 from enum import Enum
 
+from htamp.config.checks import require
 from htamp.config.motion_env import HoverConfig, MotionEnvConfig, RewardConfig
 
 
@@ -89,13 +90,10 @@ class OffPolicyConfig:
 
     def __post_init__(self) -> None:
         """Reject values the loop cannot use, naming the key."""
-        for name in ("batch_size", "buffer_size", "updates_per_step", "policy_delay", "n_step"):
-            if getattr(self, name) < 1:
-                raise ValueError(f"motion.off_policy.{name} must be >= 1, got {getattr(self, name)}")
-        if not 0.0 < self.tau <= 1.0:
-            raise ValueError(f"motion.off_policy.tau must be in (0, 1], got {self.tau}")
-        if not 0.0 <= self.gamma < 1.0:
-            raise ValueError(f"motion.off_policy.gamma must be in [0, 1), got {self.gamma}")
+        require("motion.off_policy", self, ">= 1", "batch_size", "buffer_size", "updates_per_step",
+                "policy_delay", "n_step")
+        require("motion.off_policy", self, "in (0, 1]", "tau")
+        require("motion.off_policy", self, "in [0, 1)", "gamma")
 
 
 @dataclass
@@ -262,5 +260,4 @@ class MotionConfig:
         """Check sizes, naming the key."""
         if len(self.obs_scale) != 12:
             raise ValueError(f"motion.obs_scale needs 12 numbers, got {len(self.obs_scale)}")
-        if self.num_envs < 1:
-            raise ValueError(f"motion.num_envs must be >= 1, got {self.num_envs}")
+        require("motion", self, ">= 1", "num_envs")

@@ -8,6 +8,8 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 from enum import Enum
 
+from htamp.config.checks import require
+
 
 class MotionTask(Enum):
     """Which motion behaviour an environment trains."""
@@ -120,8 +122,7 @@ class TrackConfig:
 
     def __post_init__(self) -> None:
         """A circle needs a positive radius."""
-        if not self.radius > 0:
-            raise ValueError(f"track.radius must be positive, got {self.radius}")
+        require("track", self, "positive", "radius")
 
 
 @dataclass

@@ -15,6 +15,8 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 from enum import Enum
 
+from htamp.config.checks import require
+
 
 class CollisionShape(Enum):
     """What PyBullet collides the robot with (the visual is always the airframe)."""
@@ -108,10 +110,8 @@ class RobotConfig:
 
     def __post_init__(self) -> None:
         """Reject values no quadrotor can have, naming the field."""
-        for name in ("mass", "arm_length", "kf", "km", "thrust_to_weight", "collision_radius",
-                     "collision_height"):
-            if not getattr(self, name) > 0:
-                raise ValueError(f"robot.{name} must be positive, got {getattr(self, name)}")
+        require("robot", self, "positive", "mass", "arm_length", "kf", "km", "thrust_to_weight",
+                "collision_radius", "collision_height")
         if not self.rotor_spin or len(self.rotor_angles_deg) != len(self.rotor_spin):
             raise ValueError("robot.rotor_angles_deg and robot.rotor_spin must list the same rotors, "
                              f"got {len(self.rotor_angles_deg)} and {len(self.rotor_spin)}")
@@ -121,5 +121,4 @@ class RobotConfig:
             raise ValueError(f"robot.inertia must be 3 positive numbers or null, got {self.inertia}")
         if self.action_range is not None and not 0 < self.action_range <= 1:
             raise ValueError(f"robot.action_range must be in (0, 1] or null, got {self.action_range}")
-        if self.motor_time_constant < 0:
-            raise ValueError(f"robot.motor_time_constant must be >= 0, got {self.motor_time_constant}")
+        require("robot", self, ">= 0", "motor_time_constant")

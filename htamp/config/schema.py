@@ -13,6 +13,7 @@ from typing import Any
 
 from omegaconf import MISSING
 
+from htamp.config.checks import require
 from htamp.config.motion import MotionConfig, ShapingConfig
 from htamp.config.robot import RobotConfig
 from htamp.config.sim import SimConfig
@@ -159,11 +160,8 @@ class MissionConfig:
 
     def __post_init__(self) -> None:
         """Counts and limits must be positive, naming the key."""
-        if self.missions < 1:
-            raise ValueError(f"mission.missions must be >= 1, got {self.missions}")
-        for name in ("time_limit_s", "cruise_height"):
-            if not getattr(self, name) > 0:
-                raise ValueError(f"mission.{name} must be positive, got {getattr(self, name)}")
+        require("mission", self, ">= 1", "missions")
+        require("mission", self, "positive", "time_limit_s", "cruise_height")
 
 
 @dataclass

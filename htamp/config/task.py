@@ -11,6 +11,8 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 from enum import Enum
 
+from htamp.config.checks import require
+
 
 class LossKind(str, Enum):
     """TD loss of the DQN."""
@@ -73,16 +75,12 @@ class DQNConfig:
     """Torch device of the networks and the replay buffer."""
 
     def __post_init__(self) -> None:
-        for name in ("batch_size", "buffer_size", "target_update_period", "total_env_steps",
-                     "num_envs", "train_frequency", "log_interval"):
-            if getattr(self, name) < 1:
-                raise ValueError(f"task.dqn.{name} must be >= 1, got {getattr(self, name)}")
+        require("task.dqn", self, ">= 1", "batch_size", "buffer_size", "target_update_period",
+                "total_env_steps", "num_envs", "train_frequency", "log_interval")
         if not self.hidden_sizes or min(self.hidden_sizes) < 1:
             raise ValueError(f"task.dqn.hidden_sizes must be a non-empty list of positive widths, got {self.hidden_sizes}")
-        if not 0.0 < self.tau <= 1.0:
-            raise ValueError(f"task.dqn.tau must be in (0, 1], got {self.tau}")
-        if not 0.0 <= self.gamma < 1.0:
-            raise ValueError(f"task.dqn.gamma must be in [0, 1), got {self.gamma}")
+        require("task.dqn", self, "in (0, 1]", "tau")
+        require("task.dqn", self, "in [0, 1)", "gamma")
         for name in ("epsilon_start", "epsilon_end"):
             _check_probability(f"task.dqn.{name}", getattr(self, name))
 
@@ -125,14 +123,9 @@ class TaskConfig:
     """Value iteration gives up (with an error) after this many sweeps."""
 
     def __post_init__(self) -> None:
-        if self.horizon < 1:
-            raise ValueError(f"task.horizon must be >= 1, got {self.horizon}")
-        if not 0.0 <= self.gamma < 1.0:
-            raise ValueError(f"task.gamma must be in [0, 1), got {self.gamma}")
-        if self.eval_episodes < 1:
-            raise ValueError(f"task.eval_episodes must be >= 1, got {self.eval_episodes}")
-        if self.vi_tolerance <= 0:
-            raise ValueError(f"task.vi_tolerance must be positive, got {self.vi_tolerance}")
+        require("task", self, ">= 1", "horizon", "eval_episodes")
+        require("task", self, "in [0, 1)", "gamma")
+        require("task", self, "positive", "vi_tolerance")
 
 
 class UncertaintyKind(str, Enum):

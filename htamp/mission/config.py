@@ -8,6 +8,7 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 from enum import Enum
 
+from htamp.config.checks import require
 from htamp.config.sim import RenderConfig
 
 
@@ -112,9 +113,7 @@ class TrimConfig:
 
     def __post_init__(self) -> None:
         """Non-negative gain and bounds."""
-        for name in ("gain", "limit", "max_ref_speed"):
-            if getattr(self, name) < 0:
-                raise ValueError(f"mission.trim.{name} must be >= 0, got {getattr(self, name)}")
+        require("mission.trim", self, ">= 0", "gain", "limit", "max_ref_speed")
 
 
 @dataclass
@@ -188,8 +187,7 @@ class RecordingConfig:
 
     def __post_init__(self) -> None:
         """A video needs a positive frame rate."""
-        if not self.fps > 0:
-            raise ValueError(f"mission.recording.fps must be positive, got {self.fps}")
+        require("mission.recording", self, "positive", "fps")
 
 
 @dataclass
@@ -212,7 +210,5 @@ class EstimateConfig:
 
     def __post_init__(self) -> None:
         """A budget needs at least one trial."""
-        if self.trials < 1:
-            raise ValueError(f"mission.estimate.trials must be >= 1, got {self.trials}")
-        if not 0 < self.confidence < 1:
-            raise ValueError(f"mission.estimate.confidence must be in (0, 1), got {self.confidence}")
+        require("mission.estimate", self, ">= 1", "trials")
+        require("mission.estimate", self, "in (0, 1)", "confidence")
