@@ -29,11 +29,8 @@ from omegaconf import OmegaConf
 from htamp.config.motion import MotionConfig
 from htamp.config.robot import RobotConfig
 from htamp.config.sim import SimConfig
-from htamp.learn.actor_critic import ActorCritic
-from htamp.learn.off_policy import train_off_policy
-from htamp.learn.policy import MotionPolicy
 from htamp.motion.evaluate import evaluate_hover
-from htamp.motion.train import hover_score
+from htamp.motion.train import build_learner, hover_score
 from htamp.motion.training_env import make_training_env, stage_env_config
 
 
@@ -44,8 +41,7 @@ def run(seed: int, motion: MotionConfig, threshold: float, seconds: float, every
     robot, sim = RobotConfig(), SimConfig()
     env_cfg = stage_env_config(motion.env, "htamp/QuadHover-v0")
     env = make_training_env(motion, env_cfg, robot, sim, seed)
-    agent = ActorCritic(12, 4, motion.actor_hidden, motion.critic_hidden, motion.off_policy, motion.algo,
-                        motion.obs_scale, motion.obs_clip)
+    learner = build_learner(motion, seed)
     start = time.perf_counter()
     state = {"checks_s": 0.0, "next": every_s, "score": 0.0, "time": float("nan")}
 
@@ -55,7 +51,7 @@ def run(seed: int, motion: MotionConfig, threshold: float, seconds: float, every
             return False
         state["next"] = now + every_s
         t0 = time.perf_counter()
-        score = hover_score(agent.act, env_cfg, robot, sim, motion, seed + 1000)
+        score = hover_score(learner.agent.act, env_cfg, robot, sim, motion, seed + 1000)
         state["checks_s"] += time.perf_counter() - t0
         state["score"] = score
         print(f"  seed {seed}  t={now:6.1f}s  success={score:.3f}", flush=True)
@@ -64,10 +60,8 @@ def run(seed: int, motion: MotionConfig, threshold: float, seconds: float, every
             return True
         return now >= seconds
 
-    result = train_off_policy(env, agent, motion.off_policy, max_episodes=10**9, should_stop=should_stop,
-                              check_every=25, seed=seed)
-    policy = MotionPolicy.from_actor(agent.actor, motion.algo.value, motion.actor_hidden, motion.obs_scale,
-                                     motion.obs_clip, meta={"bench": "bench_motion", "seed": seed})
+    result = learner.train(env, max_episodes=10**9, should_stop=should_stop, check_every=25, seed=seed)
+    policy = learner.policy(meta={"bench": "bench_motion", "seed": seed})
     row = {"seed": seed, "time s": state["time"], "checks s": state["checks_s"], "updates": result.updates,
            "env steps M": result.env_steps / 1e6, "episodes": len(result.episode_returns),
            "torch success": state["score"]}

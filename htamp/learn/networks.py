@@ -31,7 +31,9 @@ class InputScaling(nn.Module):
     def __init__(self, scale: list[float], clip: float = 0.0) -> None:
         """``scale``: one factor per input; ``clip`` <= 0 disables clipping."""
         super().__init__()
-        self.register_buffer("scale", torch.as_tensor(scale, dtype=torch.float32))
+        self.factors = [float(v) for v in scale]
+        """The scale as given (the buffer holds it in float32), for policy files."""
+        self.register_buffer("scale", torch.as_tensor(self.factors, dtype=torch.float32))
         self.clip = float(clip)
         """Bound on every scaled input; 0 = none."""
 

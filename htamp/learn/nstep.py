@@ -53,7 +53,7 @@ class NStepAccumulator:
         ret = torch.zeros_like(reward)
         for age in range(n):  # age 0 = this step; its return grows backwards in time
             s = (slot - age) % n
-            ret = self._reward[s] + self.gamma * ret if age else reward.clone()
+            ret = self._reward[s] + self.gamma * ret  # age 0: s is this step's slot, ret = reward
             due = (age < self._count) & (done | (age == n - 1))
             if not due.any():
                 continue

@@ -62,14 +62,14 @@ def train_off_policy(env, agent: ActorCritic, cfg: OffPolicyConfig, *, max_episo
                      metric_prefix: str = "motion", on_metrics: MetricsCallback | None = None,
                      should_stop: Callable[[int], bool] | None = None, check_every: int = 100,
                      progress: bool = False, seed: int = 0,
-                     buffer: ReplayBuffer | None = None, first_episode: int = 0) -> TrainResult:
+                     buffer: ReplayBuffer | None = None) -> TrainResult:
     """Train ``agent`` on ``env`` until ``max_episodes`` episodes have finished (over all
     robots) or ``should_stop(episodes)``, asked every ``check_every`` steps of the batched
     env, is true. (Counting steps, not episodes, keeps the checks evenly spaced in time:
     early on, robots crash within a second and episodes pour in.)
 
     Reports ``<metric_prefix>/train/episode_return`` for every finished episode (step =
-    ``first_episode`` + episode index) through ``on_metrics``. ``buffer`` may carry
+    episode index) through ``on_metrics``. ``buffer`` may carry
     experience over from an earlier call (it must match ``cfg.n_step``).
     """
     gen = torch.Generator().manual_seed(seed)
@@ -103,7 +103,7 @@ def train_off_policy(env, agent: ActorCritic, cfg: OffPolicyConfig, *, max_episo
         running += reward
         if done.any():
             finished = running[done].tolist()
-            first = first_episode + len(result.episode_returns)
+            first = len(result.episode_returns)
             result.episode_returns.extend(finished)
             if on_metrics is not None:
                 for i, ret in enumerate(finished):
@@ -130,25 +130,20 @@ class OffPolicyLearner:
     """DDPG / TD3 as a curriculum learner: one agent trained stage after stage (each stage
     starts from the weights the previous one left; each gets a fresh replay buffer)."""
 
-    def __init__(self, agent: ActorCritic, cfg: OffPolicyConfig, actor_hidden: list[int],
-                 obs_scale: list[float] | None, obs_clip: float) -> None:
-        """Wrap ``agent``; the other arguments describe its actor for policy files."""
+    def __init__(self, agent: ActorCritic) -> None:
+        """Wrap ``agent``."""
         self.agent = agent
-        """The learner."""
-        self.cfg = cfg
-        """Its hyperparameters."""
+        """The learner (its ``cfg`` holds the hyperparameters)."""
         self.algo = agent.algo.value
         """``ddpg`` or ``td3``."""
-        self._spec = (list(actor_hidden), obs_scale, obs_clip)
 
     def train(self, env, **kwargs) -> TrainResult:
         """:func:`train_off_policy` on ``env`` (keyword arguments as there)."""
-        return train_off_policy(env, self.agent, self.cfg, **kwargs)
+        return train_off_policy(env, self.agent, self.agent.cfg, **kwargs)
 
     def policy(self, meta: dict | None = None) -> MotionPolicy:
         """A frozen copy of the current actor."""
-        hidden, scale, clip = self._spec
-        return MotionPolicy.from_actor(self.agent.actor, self.algo, hidden, scale, clip, "tanh", meta)
+        return MotionPolicy.from_actor(self.agent.actor, self.algo, meta)
 
     def state_dict(self) -> dict:
         """Everything needed to resume (weights and optimiser states)."""

@@ -92,15 +92,19 @@ class MotionPolicy:
             return self.actor(obs.float()).to(obs.dtype)
 
     @classmethod
-    def from_actor(cls, actor: nn.Module, algo: str, hidden: list[int], obs_scale: list[float] | None,
-                   obs_clip: float, output: str = "tanh", meta: dict[str, Any] | None = None) -> MotionPolicy:
-        """A policy around a copy of a live actor (e.g. the learner's, mid-curriculum)."""
-        spec = {"format": FORMAT, "algo": algo, "obs_dim": 12, "action_dim": 4, "hidden": list(hidden),
-                "obs_scale": list(obs_scale) if obs_scale is not None else None,
-                "obs_clip": float(obs_clip), "output": output, "meta": meta or {}}
-        linears = [m for m in actor.modules() if isinstance(m, nn.Linear)]
-        spec["obs_dim"], spec["action_dim"] = linears[0].in_features, linears[-1].out_features
-        copy = build_actor(spec["obs_dim"], spec["action_dim"], hidden, spec["obs_scale"], obs_clip, output)
+    def from_actor(cls, actor: nn.Sequential, algo: str, meta: dict[str, Any] | None = None) -> MotionPolicy:
+        """A policy around a copy of a live actor (e.g. the learner's, mid-curriculum), an
+        ``nn.Sequential`` as :func:`build_actor` makes it: its sizes, input scaling and
+        head are read off the modules."""
+        linears = [m for m in actor if isinstance(m, nn.Linear)]
+        scaling = actor[0] if isinstance(actor[0], InputScaling) else None
+        spec = {"format": FORMAT, "algo": algo, "obs_dim": linears[0].in_features,
+                "action_dim": linears[-1].out_features, "hidden": [m.out_features for m in linears[:-1]],
+                "obs_scale": scaling.factors if scaling is not None else None,
+                "obs_clip": scaling.clip if scaling is not None else 0.0,
+                "output": "clip" if isinstance(actor[-1], Clip) else "tanh", "meta": meta or {}}
+        copy = build_actor(spec["obs_dim"], spec["action_dim"], spec["hidden"], spec["obs_scale"],
+                           spec["obs_clip"], spec["output"])
         copy.load_state_dict(actor.state_dict())
         return cls(copy, spec)
 

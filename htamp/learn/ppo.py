@@ -80,7 +80,7 @@ class _EpisodeEnv(VecEnvWrapper):
         self._returns += reward.float()
         ended = done.bool()
         if ended.any():
-            self.on_episode(self._returns[ended].clone())
+            self.on_episode(self._returns[ended])  # boolean indexing copies
             self._returns[ended] = 0.0
         self.on_step()
         return self._scaled(obs), reward, done, extras
@@ -127,7 +127,7 @@ class PPOLearner:
 
     def train(self, env: VecEnv, *, max_episodes: int, metric_prefix: str = "motion",
               on_metrics: MetricsCallback | None = None, should_stop: Callable[[int], bool] | None = None,
-              check_every: int = 100, progress: bool = False, seed: int = 0, first_episode: int = 0) -> TrainResult:
+              check_every: int = 100, progress: bool = False, seed: int = 0) -> TrainResult:
         """Run rsl-rl's PPO on ``env`` until ``max_episodes`` episodes or ``should_stop``."""
         torch.manual_seed(seed)
         self._dims = (env.get_observations()["policy"].shape[-1], env.num_actions)
@@ -136,7 +136,7 @@ class PPOLearner:
         key = f"{metric_prefix}/train/episode_return"
 
         def on_episode(returns: torch.Tensor) -> None:
-            first = first_episode + len(result.episode_returns)
+            first = len(result.episode_returns)
             result.episode_returns.extend(returns.tolist())
             if on_metrics is not None:
                 for i, ret in enumerate(returns.tolist()):
@@ -145,11 +145,9 @@ class PPOLearner:
         def on_step() -> None:
             state["steps"] += 1
             result.env_steps += env.num_envs
-            if should_stop is not None and state["steps"] % check_every == 0:
-                self._mlp = runner.alg.get_policy().mlp
-                if should_stop(len(result.episode_returns)):
-                    result.stopped_by = "threshold"
-                    raise _Stop
+            if should_stop is not None and state["steps"] % check_every == 0 and should_stop(len(result.episode_returns)):
+                result.stopped_by = "threshold"
+                raise _Stop
             if len(result.episode_returns) >= max_episodes:
                 raise _Stop
 
@@ -170,7 +168,6 @@ class PPOLearner:
         result.wall_s = time.perf_counter() - start
         result.updates = runner.current_learning_iteration
         self._state = runner.alg.save()
-        self._mlp = runner.alg.get_policy().mlp
         return result
 
     def policy(self, meta: dict | None = None) -> MotionPolicy:
@@ -181,7 +178,7 @@ class PPOLearner:
             theirs = [m for m in self._mlp if isinstance(m, nn.Linear)]
             for a, b in zip(ours, theirs, strict=True):
                 a.load_state_dict(b.state_dict())
-        return MotionPolicy.from_actor(actor, "ppo", self.actor_hidden, self.obs_scale, self.obs_clip, "clip", meta)
+        return MotionPolicy.from_actor(actor, "ppo", meta)
 
     def state_dict(self) -> dict:
         """rsl-rl's saved state (actor, critic, optimiser) after the last stage."""

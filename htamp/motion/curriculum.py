@@ -13,7 +13,7 @@ carries on from its current weights.
 from __future__ import annotations
 
 from collections.abc import Callable
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from typing import Any, Protocol
 
 from htamp.config.schema import CurriculumStage, PromotionMetric
@@ -90,8 +90,6 @@ class StageOutcome:
     """The best-scoring policy of the stage's checks (the one that passed, if one did)."""
     best_score: float
     """Its score."""
-    extra: dict[str, Any] = field(default_factory=dict)
-    """Anything the caller adds."""
 
 
 Score = Callable[[CurriculumStage, MotionPolicy], float]

@@ -44,7 +44,7 @@ def build_learner(motion: MotionConfig, seed: int = 0,
                           motion.obs_clip, scalar_sink)
     agent = ActorCritic(12, 4, motion.actor_hidden, motion.critic_hidden, motion.off_policy, motion.algo,
                         motion.obs_scale, motion.obs_clip)
-    return OffPolicyLearner(agent, motion.off_policy, motion.actor_hidden, motion.obs_scale, motion.obs_clip)
+    return OffPolicyLearner(agent)
 
 
 def hover_score(policy: MotionPolicy, env: MotionEnvConfig, robot: RobotConfig, sim: SimConfig,

@@ -16,7 +16,7 @@ from tests.learn.toy_vec_env import PointMassVecEnv
 def _learner() -> OffPolicyLearner:
     cfg = OffPolicyConfig(batch_size=32, learning_starts=256, updates_per_step=1)
     # The toy env has a 2-D state and one action; the policy file format does not care.
-    return OffPolicyLearner(ActorCritic(2, 1, [8], [8], cfg), cfg, [8], None, 0.0)
+    return OffPolicyLearner(ActorCritic(2, 1, [8], [8], cfg))
 
 
 def _stage(name: str, threshold: float, budget: int, metric: PromotionMetric | None = None) -> CurriculumStage:

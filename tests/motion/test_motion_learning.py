@@ -70,6 +70,6 @@ def test_ddpg_hovers_anywhere_in_the_workspace() -> None:
     train_off_policy(env, agent, motion.off_policy, max_episodes=300_000, should_stop=passed, check_every=500)
     from htamp.learn.policy import MotionPolicy
 
-    policy = MotionPolicy.from_actor(agent.actor, "ddpg", motion.actor_hidden, motion.obs_scale, motion.obs_clip)
+    policy = MotionPolicy.from_actor(agent.actor, "ddpg")
     assert score["torch"] >= 0.95
     assert evaluate_hover(policy, env_cfg, RobotConfig(), SimConfig(), motion.eval).success_rate >= 0.9

@@ -20,8 +20,7 @@ def _policy(seed: int = 0) -> tuple[MotionPolicy, ActorCritic]:
     agent = ActorCritic(12, 4, m.actor_hidden, m.critic_hidden, m.off_policy, m.algo, m.obs_scale, m.obs_clip)
     for p in agent.actor.parameters():  # make the last layer matter
         p.data.normal_()
-    return MotionPolicy.from_actor(agent.actor, "ddpg", m.actor_hidden, m.obs_scale, m.obs_clip,
-                                   meta={"note": "test"}), agent
+    return MotionPolicy.from_actor(agent.actor, "ddpg", meta={"note": "test"}), agent
 
 
 def test_round_trip_keeps_actions_scaling_and_stages(tmp_path: Path) -> None:
