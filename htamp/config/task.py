@@ -190,7 +190,7 @@ class UncertaintyConfig:
         """
         kind = UncertaintyKind(self.kind)
         if kind is UncertaintyKind.none:
-            return TransitionProbabilities(1.0, 1.0, 1.0, 0.0)
+            return CERTAIN
         if kind is UncertaintyKind.fixed:
             return TransitionProbabilities(self.p_pick, self.p_drop, self.p_move, self.p_collision)
         if measured is None:
@@ -205,3 +205,7 @@ def _check_probability(name: str, value: float) -> None:
     """Raise a ValueError naming ``name`` unless ``value`` is a probability."""
     if isinstance(value, bool) or not isinstance(value, int | float) or not 0.0 <= value <= 1.0:
         raise ValueError(f"{name} must be a probability in [0, 1], got {value!r}")
+
+
+CERTAIN = TransitionProbabilities(1.0, 1.0, 1.0, 0.0)
+"""Every action succeeds and nothing collides (``uncertainty=none``)."""

@@ -22,7 +22,7 @@ import torch
 from htamp.config.scenario import Scenario, parse_scenario
 from htamp.config.task import TaskConfig, UncertaintyConfig
 from htamp.learn.dqn import VecStep
-from htamp.plan.mmdp import FLAG_NAMES, TaskMMDP
+from htamp.plan.mmdp import FLAG_NAMES, TaskMMDP, unpack_flags
 from htamp.plan.transition_table import TransitionTable, build_table
 
 
@@ -36,14 +36,19 @@ class TaskObservation:
         parts = [eye_loc[s.loc].reshape(table.n_states, -1), eye_hold[s.hold + 1].reshape(table.n_states, -1),
                  (s.counts / np.maximum(m.totals, 1)).reshape(table.n_states, -1)]
         self._state_features = np.concatenate(parts, axis=1).astype(np.float32)
-        self._bits = np.arange(4 * m.n_robots) if observe_flags else np.arange(0)
-        self.dim = self._state_features.shape[1] + len(self._bits)
+        self._n_robots = m.n_robots
+        self.observe_flags = observe_flags
+        """Whether the packed flags are part of the observation."""
+        self.dim = self._state_features.shape[1] + (4 * m.n_robots if observe_flags else 0)
         """Observation length."""
 
     def __call__(self, state: np.ndarray, flags: np.ndarray) -> np.ndarray:
         """(B, dim) observations of (B,) state indices with (B,) packed flags."""
-        bits = (np.asarray(flags)[:, None] >> self._bits) & 1
-        return np.concatenate([self._state_features[state], bits.astype(np.float32)], axis=1)
+        features = self._state_features[state]
+        if not self.observe_flags:
+            return features
+        bits = unpack_flags(flags, self._n_robots).reshape(len(features), -1)
+        return np.concatenate([features, bits.astype(np.float32)], axis=1)
 
 
 def make_table(scenario: Scenario | Mapping[str, Any], task: TaskConfig | None = None,
@@ -178,8 +183,8 @@ class TaskEnv(gym.Env):
         return self.encoder(np.array([self._state]), np.array([self._flags]))[0]
 
     def _info(self) -> dict[str, Any]:
-        bits = [(self._flags >> (4 * i + f)) & 1 for i in range(self.mmdp.n_robots) for f in range(4)]
-        flags = {f"{r.name}.{name}": bool(bits[4 * i + f]) for i, r in enumerate(self.mmdp.scenario.robots)
+        bits = unpack_flags(self._flags, self.mmdp.n_robots)
+        flags = {f"{r.name}.{name}": bool(bits[i, f]) for i, r in enumerate(self.mmdp.scenario.robots)
                  for f, name in enumerate(FLAG_NAMES)}
         return {"state": self.mmdp.state(self.table.states(np.array([self._state]))), "flags": flags}
 

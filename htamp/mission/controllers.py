@@ -106,8 +106,6 @@ class PidController:
         """Airframe constants (mass, inertia, mixer, rpm range, control period)."""
         self.cfg = cfg or PidConfig()
         """Gains and limits."""
-        self.num_robots = num_robots
-        """N."""
         self.integral = np.zeros((num_robots, 3))
         """(N, 3) integrated position error (m s)."""
         self.att_integral = np.zeros((num_robots, 3))

@@ -28,7 +28,7 @@ from typing import Any
 import numpy as np
 
 from htamp.config.schema import MissionConfig
-from htamp.config.task import TransitionProbabilities
+from htamp.config.task import CERTAIN, TransitionProbabilities
 from htamp.mission.config import CollisionCombine
 from htamp.mission.controllers import Controller
 from htamp.mission.executor import MissionExecutor
@@ -39,8 +39,6 @@ from htamp.mission.rates import Rate, pooled
 from htamp.mission.world import attach, nearest_table, place_robots, read_placements
 from htamp.plan.mmdp import TaskMMDP
 from htamp.sim.warehouse import Warehouse
-
-_NONE = TransitionProbabilities(1.0, 1.0, 1.0, 0.0)
 
 
 @dataclass(frozen=True)
@@ -77,7 +75,7 @@ class UncertaintyEstimator:
 
     def __init__(self, w: Warehouse, controller: Controller, cfg: MissionConfig, seed: int = 0) -> None:
         """Estimator over ``w`` flown by ``controller`` with the mission's primitives."""
-        self.ex = MissionExecutor(w, controller, cfg, TaskMMDP(w.scenario, _NONE))
+        self.ex = MissionExecutor(w, controller, cfg, TaskMMDP(w.scenario, CERTAIN))
         self.cfg = cfg
         self.rng = np.random.default_rng([seed, cfg.estimate.seed])
         """Source of the start jitter."""

@@ -23,12 +23,12 @@ import numpy as np
 from htamp.config.schema import MissionConfig
 from htamp.mission.config import CollisionResponse
 from htamp.mission.controllers import Controller
-from htamp.mission.outcome import SafetyMonitor, pack_flags, step_flags
+from htamp.mission.outcome import SafetyMonitor, step_flags
 from htamp.mission.planning import PrimitivePlanner, StepView
 from htamp.mission.primitives import Primitive, PrimitiveRunner
 from htamp.mission.world import abstract_state, read_placements, reset_world
 from htamp.plan.evaluation import FlagPolicy
-from htamp.plan.mmdp import TaskMMDP, TaskState
+from htamp.plan.mmdp import TaskMMDP, TaskState, pack_flags
 from htamp.plan.transition_table import TransitionTable
 from htamp.sim.warehouse import Warehouse, robot_start_positions
 
@@ -185,8 +185,6 @@ class MissionExecutor:
                     for i in pair:
                         aborted = runners[i]
                         runners[i] = PrimitiveRunner(self.planner.retreat(aborted.ref, homes[i]), aborted.ref, fl, self.dt)
-                        # A pick that caught its object before the collision still counts as caught.
-                        runners[i].gripped = aborted.gripped
             if self.on_frame is not None:
                 self.on_frame(self.time)
         self.refs = np.stack([r.ref for r in runners])
@@ -238,7 +236,7 @@ class MissionExecutor:
                 joint = int(np.asarray(policy(np.array([index]), np.array([flags])))[0])
                 step = self.joint_step(self.mmdp.joint_actions[joint], len(timeline), self.cfg.time_limit_s)
                 timeline.append(step)
-                state, flags = step.state, pack_flags(step.flags)
+                state, flags = step.state, int(pack_flags(step.flags))
             else:
                 reason = f"step limit ({max_steps})"
         except Exception as err:  # noqa: BLE001 -- the contract: a mission never raises

@@ -77,8 +77,3 @@ def step_flags(before: TaskState, after: TaskState, collided: set[int], terminal
         flags[i, _FINISHED] = terminal
     return flags
 
-
-def pack_flags(flags: np.ndarray) -> int:
-    """Flags packed as bits ``4 * robot + flag``, the task tables' and the DQN's encoding."""
-    bits = np.asarray(flags, dtype=bool).reshape(-1)
-    return int((bits.astype(np.int64) << np.arange(bits.size)).sum())

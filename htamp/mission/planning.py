@@ -128,7 +128,7 @@ class PrimitivePlanner:
         segs = self._climb(ref) + self._descend(bottom) + [
             Grip(name, bottom, fl.approach_speed, fl.engage_timeout_s),
             Fly(self._cruise(bottom), fl.vertical_speed, settle=True)]
-        return Primitive("pick", segs, target=name, slot=(table, view.placements[name].slot))
+        return Primitive("pick", segs, target=name)
 
     def drop(self, robot: int, ref: np.ndarray, view: StepView, slot: int | None = None) -> Primitive:
         """Carry the held object down onto the preferred free slot (or ``slot``), release it, climb."""
@@ -148,7 +148,7 @@ class PrimitivePlanner:
         segs = self._climb(ref) + self._descend(goal) + [
             Fly(goal, fl.approach_speed, settle=True), Release(fl.release_settle_s),
             Fly(self._cruise(goal), fl.vertical_speed, settle=True)]
-        return Primitive("drop", segs, target=name, slot=(table, slot))
+        return Primitive("drop", segs, target=name)
 
     def arrival(self, robot: int, ref: np.ndarray, table: int, view: StepView) -> np.ndarray:
         """Where a move to ``table`` ends (xy): over the slot a loaded robot will drop into,

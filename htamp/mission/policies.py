@@ -17,14 +17,12 @@ from torch import nn
 from htamp.config.scenario import Scenario
 from htamp.config.schema import Controller as ControllerKind
 from htamp.config.schema import MissionConfig
-from htamp.config.task import TransitionProbabilities
-from htamp.envs.task_env import TaskObservation
+from htamp.envs.task_env import TaskObservation, make_table
 from htamp.learn.dqn import QNetwork
 from htamp.mission.controllers import Controller, PidController, PolicyController
 from htamp.plan.evaluation import FlagPolicy
-from htamp.plan.mmdp import TaskMMDP
 from htamp.plan.task_stage import network_policy
-from htamp.plan.transition_table import TransitionTable, build_table
+from htamp.plan.transition_table import TransitionTable
 from htamp.sim.params import QuadParams
 
 
@@ -38,7 +36,7 @@ def task_table(scenario: Scenario) -> TransitionTable:
     Failures only repeat states that success reaches too, so the table without uncertainty
     holds every state any uncertainty setting can reach.
     """
-    return build_table(TaskMMDP(scenario, TransitionProbabilities(1.0, 1.0, 1.0, 0.0)))
+    return make_table(scenario)
 
 
 def dqn_policy(weights: Path | str, table: TransitionTable) -> FlagPolicy:

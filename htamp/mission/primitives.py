@@ -83,8 +83,6 @@ class Primitive:
     the robot then holds position."""
     target: str | None = None
     """The object a pick means to take or a drop means to put down."""
-    slot: tuple[int, int] | None = None
-    """(table, slot) a pick takes from or a drop puts into."""
 
 
 @dataclass
@@ -105,12 +103,6 @@ class PrimitiveRunner:
     """Current segment."""
     timer: float = 0.0
     """Time spent holding in the current segment (s)."""
-    grip_failed: bool = False
-    """A :class:`Grip` timed out."""
-    gripped: str | None = None
-    """Object a :class:`Grip` caught."""
-    released: str | None = None
-    """Object a :class:`Release` let go."""
 
     def __post_init__(self) -> None:
         """Own a copy of the start reference."""
@@ -156,15 +148,11 @@ class PrimitiveRunner:
             if self._advance(np.asarray(seg.bottom, float), seg.speed):
                 self.timer += self.dt
             hit = suction.nearest(robot)
-            if hit is not None and hit[0] == seg.target and suction.engage(robot) == seg.target:
-                self.gripped = seg.target
-                self._next()
-            elif self.timer >= seg.timeout_s:
-                self.grip_failed = True
+            if hit is not None and hit[0] == seg.target and suction.engage(robot) == seg.target or self.timer >= seg.timeout_s:
                 self._next()
         elif isinstance(seg, Release):
             if self.timer == 0.0:
-                self.released = suction.release(robot)
+                suction.release(robot)
             self.ref_vel[:] = 0.0
             self.timer += self.dt
             if self.timer >= seg.settle_s:

@@ -26,6 +26,20 @@ from htamp.config.task import TaskRewardConfig, TransitionProbabilities
 #: Names of the paper's per-robot flags, in the order of the last axis of ``flags`` arrays.
 FLAG_NAMES = ("isCollision", "isPicked", "isDropped", "isFinished")
 _COLLISION, _PICKED, _DROPPED, _FINISHED = range(4)
+
+
+def pack_flags(flags: np.ndarray) -> np.ndarray:
+    """(..., n_robots, 4) bool flags -> (...,) int64 with bit ``4 * robot + flag`` set: the
+    task tables', the DQN's and the mission's encoding."""
+    flags = np.asarray(flags, dtype=bool)
+    bits = flags.reshape(*flags.shape[:-2], -1).astype(np.int64)
+    return (bits << np.arange(bits.shape[-1])).sum(-1)
+
+
+def unpack_flags(packed: np.ndarray | int, n_robots: int) -> np.ndarray:
+    """Inverse of :func:`pack_flags`: (...,) packed -> (..., n_robots, 4) bool."""
+    bits = (np.asarray(packed)[..., None] >> np.arange(4 * n_robots)) & 1
+    return bits.reshape(*bits.shape[:-1], n_robots, 4).astype(bool)
 # Kinds of robot action; the index layout per robot is [moves..., pick, drop, wait].
 _MOVE, _PICK, _DROP, _WAIT = range(4)
 

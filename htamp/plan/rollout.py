@@ -7,7 +7,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from htamp.plan.evaluation import FlagPolicy
-from htamp.plan.mmdp import FLAG_NAMES, TaskMMDP, TaskState
+from htamp.plan.mmdp import FLAG_NAMES, TaskMMDP, TaskState, unpack_flags
 from htamp.plan.transition_table import TransitionTable
 
 
@@ -68,9 +68,10 @@ def describe_state(mmdp: TaskMMDP, state: TaskState) -> str:
 
 def describe_flags(mmdp: TaskMMDP, flags: int) -> str:
     """Set flags by robot, e.g. ``quad_1 isPicked``; ``-`` when none is set."""
+    bits = unpack_flags(flags, mmdp.n_robots)
     out = [f"{r.name} {name}" for i, r in enumerate(mmdp.scenario.robots) for f, name in enumerate(FLAG_NAMES)
-           if (flags >> (4 * i + f)) & 1 and name != "isFinished"]
-    if flags and (flags >> 3) & 1:
+           if bits[i, f] and name != "isFinished"]
+    if bits[0, 3]:
         out.append("all isFinished")
     return ", ".join(out) or "-"
 

@@ -15,7 +15,7 @@ from dataclasses import dataclass, field
 import numpy as np
 import scipy.sparse as sp
 
-from htamp.plan.mmdp import StateBatch, TaskMMDP
+from htamp.plan.mmdp import StateBatch, TaskMMDP, pack_flags
 
 #: Rows (state, joint action) resolved per numpy batch while building; bounds memory.
 _CHUNK_ROWS = 4096
@@ -131,7 +131,7 @@ def build_table(mmdp: TaskMMDP, max_states: int = 5_000_000) -> TransitionTable:
             rows = mmdp.decode(src)
             row, collide, success, prob = mmdp.realizations(rows, act)
             res = mmdp.resolve(StateBatch(*(a[row] for a in rows)), act[row], collide, success)
-            packed = (res.flags.reshape(len(row), -1) << np.arange(4 * mmdp.n_robots)).sum(1)
+            packed = pack_flags(res.flags)
             parts.append((src[row], pairs[row] % n_act, mmdp.encode(res.states), prob,
                           res.reward, packed, res.terminal))
         reached = [p[2] for p in parts[layer_start:]]
