@@ -16,10 +16,9 @@ import tempfile
 from pathlib import Path
 
 import torch
-import yaml
 from table import print_table
 
-from htamp.config.scenario import parse_scenario
+from htamp.config.scenario_file import load_scenario_file
 from htamp.config.task import TaskConfig, UncertaintyConfig, UncertaintyKind
 from htamp.plan.task_stage import run_task_planning
 
@@ -32,7 +31,7 @@ COLUMNS = ("scenario", "uncert.", "seed", "states", "joint a.", "build s", "VI s
 
 def run(path: Path, kind: str, seed: int, out: Path) -> tuple:
     """One task stage; returns the table row."""
-    scenario = parse_scenario(yaml.safe_load(path.read_text()), str(path))
+    scenario = load_scenario_file(path).scenario
     res = run_task_planning(scenario, TaskConfig(), UncertaintyConfig(kind=UncertaintyKind(kind)), seed,
                             out / f"{scenario.name}_{kind}_{seed}")
     m, info = res["metrics"], res["info"]

@@ -143,10 +143,10 @@ class _Returns:
 
 
 def train_dqn(env: DiscreteVecEnv, cfg: DQNConfig, seed: int = 0, on_metrics: MetricsCallback | None = None,
-              progress: bool = False, metric_prefix: str = "task/dqn") -> DQNResult:
+              progress: bool = False) -> DQNResult:
     """Train a DQN on ``env`` for ``cfg.total_env_steps`` transitions.
 
-    Reports ``{metric_prefix}/episode_return`` (mean discounted return of the training
+    Reports ``task/dqn/episode_return`` (mean discounted return of the training
     episodes that ended in the last ``cfg.log_interval`` env steps) through
     ``on_metrics(metrics, env_step)``. Torch's thread count is the caller's (the pipeline
     sets the top-level ``torch_threads``; one thread is fastest for networks this small).
@@ -200,7 +200,7 @@ def train_dqn(env: DiscreteVecEnv, cfg: DQNConfig, seed: int = 0, on_metrics: Me
             next_log += cfg.log_interval
             mean = stats.take_mean()
             if mean is not None and on_metrics is not None:
-                on_metrics({f"{metric_prefix}/episode_return": mean}, env_step)
+                on_metrics({"task/dqn/episode_return": mean}, env_step)
             bar.set_postfix(eps=f"{epsilon_at(cfg, env_step):.2f}", ret="-" if mean is None else f"{mean:.1f}")
         bar.update(n)
     bar.close()

@@ -27,8 +27,8 @@ from htamp.motion.concat_env import ConcatEnv
 ENV_TASKS = {"htamp/QuadHover-v0": MotionTask.HOVER, "htamp/QuadTrack-v0": MotionTask.TRACK}
 
 
-def stage_env_config(base: MotionEnvConfig, env_id: str, workspace: list[float] | None = None) -> MotionEnvConfig:
-    """``base`` with the task of gymnasium id ``env_id`` and, when given, the scenario's workspace.
+def stage_env_config(base: MotionEnvConfig, env_id: str) -> MotionEnvConfig:
+    """``base`` with the task of gymnasium id ``env_id``.
 
     Raises:
         ValueError: for an id that is not a motion environment.
@@ -36,11 +36,7 @@ def stage_env_config(base: MotionEnvConfig, env_id: str, workspace: list[float] 
     if env_id not in ENV_TASKS:
         raise ValueError(f"curriculum stage env {env_id!r} is not a motion environment "
                          f"(known: {', '.join(ENV_TASKS)})")
-    cfg = dataclasses.replace(base, task=ENV_TASKS[env_id])
-    if workspace is not None:
-        cfg = dataclasses.replace(cfg, termination=dataclasses.replace(cfg.termination,
-                                                                       workspace_size=list(workspace)))
-    return cfg
+    return dataclasses.replace(base, task=ENV_TASKS[env_id])
 
 
 def shaping_penalty(cfg: ShapingConfig, obs: torch.Tensor, action: torch.Tensor) -> torch.Tensor:

@@ -22,7 +22,7 @@ from htamp.config.scenario import Scenario
 from htamp.config.task import TaskConfig, TransitionProbabilities, UncertaintyConfig
 from htamp.envs.task_env import TaskObservation, TaskVecEnv, simulate
 from htamp.learn.dqn import MetricsCallback, QNetwork, greedy_actions, train_dqn
-from htamp.plan.evaluation import FlagPolicy, evaluate_flag_policy, evaluate_markov_policy
+from htamp.plan.evaluation import FlagPolicy, evaluate_flag_policy, expected_steps
 from htamp.plan.mmdp import TaskMMDP
 from htamp.plan.rollout import rollout, rollout_markdown
 from htamp.plan.transition_table import TransitionTable, build_table
@@ -106,11 +106,11 @@ def run_task_planning(scenario: Scenario, task_cfg: TaskConfig, uncertainty_cfg:
     table = build_table(TaskMMDP(scenario, probs, task_cfg.rewards))
     build_s = time.perf_counter() - t0
     vi = value_iteration(table, task_cfg.gamma, task_cfg.vi_tolerance, task_cfg.vi_max_iterations)
-    optimum = evaluate_markov_policy(table, vi.policy, task_cfg.gamma)
+    optimal_steps = float(expected_steps(table, vi.policy)[table.initial])  # V* itself comes from VI
     metrics: dict[str, float] = {"uncertainty/p_pick": probs.p_pick, "uncertainty/p_collision": probs.p_collision,
                                  "task/vi/optimal_return": vi.start_value(table)}
-    if np.isfinite(optimum.expected_steps):  # infinite when the optimum may never finish (p_pick = 0):
-        metrics["task/vi/expected_steps"] = optimum.expected_steps  # not logged (MLflow would store 1.8e308)
+    if np.isfinite(optimal_steps):  # infinite when the optimum may never finish (p_pick = 0):
+        metrics["task/vi/expected_steps"] = optimal_steps  # not logged (MLflow would store 1.8e308)
     emit(dict(metrics), 0)
 
     dqn_cfg = task_cfg.dqn
@@ -127,7 +127,7 @@ def run_task_planning(scenario: Scenario, task_cfg: TaskConfig, uncertainty_cfg:
     metrics.update(final)
     emit(final, int(result.episode_steps[-1]) if len(result.episode_steps) else dqn_cfg.total_env_steps)
 
-    info = {"states": table.n_states, "optimal_expected_steps": optimum.expected_steps, "joint_actions": table.n_actions, "outcomes": len(table.prob),
+    info = {"states": table.n_states, "optimal_expected_steps": optimal_steps, "joint_actions": table.n_actions, "outcomes": len(table.prob),
             "build_s": build_s, "vi_s": vi.seconds, "vi_iterations": vi.iterations, "dqn_wall_s": result.wall_s,
             "dqn_gradient_steps": result.gradient_steps, "greedy_expected_steps": greedy.expected_steps,
             "greedy_success_probability": greedy.success_probability, "sim_mean_steps": sim.mean_steps,

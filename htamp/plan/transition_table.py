@@ -103,11 +103,6 @@ class TransitionTable:
         rec = np.searchsorted(self._cum, pair + uniform, side="right")
         return np.clip(rec, self.pair_start[pair], self.pair_start[pair + 1] - 1)
 
-    def outcomes(self, state: int, action: int) -> slice:
-        """The record slice of one (state, action) pair."""
-        pair = state * self.n_actions + action
-        return slice(int(self.pair_start[pair]), int(self.pair_start[pair + 1]))
-
 
 def build_table(mmdp: TaskMMDP, max_states: int = 5_000_000) -> TransitionTable:
     """Enumerate the states reachable from the start state and all their outcomes.
