@@ -175,8 +175,7 @@ class MissionExecutor:
             vels = np.stack([r.ref_vel for r in runners])
             w.step(self.controller.act(state, refs, vels))
             self.time += self.dt
-            self.monitor.crash(self.time)
-            for pair in self.monitor.colliding_pairs():
+            for pair in self.monitor.check(self.time):
                 if pair in collided:
                     continue
                 collided.append(pair)

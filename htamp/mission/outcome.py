@@ -41,16 +41,11 @@ class SafetyMonitor:
         self._high = np.array(w.scenario.workspace.high)
         self._solid = {"floor", *(t.name for t in w.scenario.tables)}
 
-    def colliding_pairs(self) -> list[tuple[int, int]]:
-        """Pairs closer than the safety distance or in contact right now."""
-        pos = self.w.state().pos
-        touching = set(self.w.contacts().robot_robot)
-        return [(i, j) for i, j in self.pairs
-                if (i, j) in touching or np.linalg.norm(pos[i] - pos[j]) < self.cfg.safety_distance]
-
-    def crash(self, time_s: float) -> None:
-        """Raise :class:`RobotCrash` when a robot flipped, left the workspace or hit something solid."""
-        sc, state = self.w.scenario, self.w.state()
+    def check(self, time_s: float) -> list[tuple[int, int]]:
+        """The pairs closer than the safety distance or in contact right now, after raising
+        :class:`RobotCrash` when a robot flipped, left the workspace or hit something solid
+        (the world's state and contacts are read once)."""
+        sc, state, contacts = self.w.scenario, self.w.state(), self.w.contacts()
         cos_t = cos_tilt(np.asarray(state.quat))
         for i, robot in enumerate(sc.robots):
             where = f"robot {robot.name} crashed at t = {time_s:.2f} s"
@@ -61,9 +56,13 @@ class SafetyMonitor:
                 raise RobotCrash(f"{where}: tilted {tilt:.0f} deg (limit {self.cfg.crash_tilt_deg:g})")
             if (state.pos[i] < self._low).any() or (state.pos[i] > self._high).any():
                 raise RobotCrash(f"{where}: left the workspace at {np.round(state.pos[i], 2).tolist()} m")
-        for i, name in self.w.contacts().robot_world:
+        for i, name in contacts.robot_world:
             if name in self._solid:
                 raise RobotCrash(f"robot {sc.robots[i].name} crashed at t = {time_s:.2f} s: hit the {name}")
+        touching = set(contacts.robot_robot)
+        pos = state.pos
+        return [(i, j) for i, j in self.pairs
+                if (i, j) in touching or np.linalg.norm(pos[i] - pos[j]) < self.cfg.safety_distance]
 
 
 def step_flags(before: TaskState, after: TaskState, collided: set[int], terminal: bool) -> np.ndarray:

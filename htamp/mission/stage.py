@@ -102,8 +102,9 @@ def run_mission_stage(ctx: StageContext) -> None:
     artifacts = {"timeline": plot_timeline(results[0], names, out_dir / TIMELINE_FILE, title)}
     if video is not None:
         artifacts["video"] = video
-    if recorder is not None and cfg.snapshots and recorder.snapshots():
-        artifacts["snapshots"] = plot_snapshots(recorder.snapshots(), out_dir / SNAPSHOTS_FILE, title)
+    frames = recorder.snapshots() if recorder is not None and cfg.snapshots else []
+    if frames:
+        artifacts["snapshots"] = plot_snapshots(frames, out_dir / SNAPSHOTS_FILE, title)
     summary = mission_summary(table.mmdp, results)
     summary_path = out_dir / SUMMARY_FILE
     summary_path.write_text(json.dumps(summary, indent=2))
