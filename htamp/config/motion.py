@@ -142,6 +142,10 @@ class MotionEvalConfig:
     """Start of the RMSE window on the circle (s)."""
     track_laps: float = 1.0
     """Laps of the circle inside the RMSE window."""
+    track_phases: int = 8
+    """Robots started evenly around the circle in a tracking evaluation (the first at
+    angle 0 gives ``track/eval/rmse_m``; all together ``track/eval/rmse_phases_m``,
+    since a quadrotor tracks some directions better than others) and in a promotion check."""
     pair: bool = True
     """Also fly two robots on the circle, half a lap apart, with the same policy (figure 6)."""
     pair_speed: float | None = 2.0
@@ -161,6 +165,10 @@ class MotionEvalConfig:
     the payload (a mission needs both)."""
     seed: int = 12345
     """Seed of evaluation starts and targets (the same for every policy compared)."""
+
+    def __post_init__(self) -> None:
+        """Counts are positive, naming the key."""
+        require("motion.eval", self, ">= 1", "hover_episodes", "track_phases", "promotion_episodes")
 
 
 @dataclass

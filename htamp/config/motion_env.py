@@ -111,6 +111,12 @@ class TrackConfig:
     start_jitter: float = 0.0
     """The robot starts at the target's first position plus a uniform offset in +-this
     per axis (m)."""
+    thrust_feedforward: bool = False
+    """Add to every rotor command the constant action that gives the thrust the circle
+    needs, ``|a* + g z| / g`` times the weight (action 0 then holds the target's motion,
+    as it holds a hover): the error state cannot tell a robot that it is tilted on a
+    circle rather than level, so without this the policy must keep an error to find
+    the extra thrust."""
     attitude_reference: bool = True
     """Give the target the attitude its motion needs: roll and pitch that point the thrust
     along ``a* + g z`` (a* the centripetal acceleration), yaw 0, with their rates, so the

@@ -96,6 +96,12 @@ class MotionTaskRunner:
         """(N, 3) their rates (rad/s)."""
         track = cfg.track
         self._omega = (-1.0 if track.clockwise else 1.0) * track.speed / track.radius
+        self.action_offset = 0.0
+        """Track with ``thrust_feedforward``: the action added to every rotor command (else 0)."""
+        if cfg.task is MotionTask.TRACK and track.thrust_feedforward:
+            g = self.params.gravity
+            ratio = math.hypot(track.speed**2 / track.radius, g) / g  # thrust / weight on the circle
+            self.action_offset = (math.sqrt(ratio) - 1.0) / self.params.action_range
 
     # ------------------------------------------------------------------ targets
     def _update_targets(self) -> None:
@@ -216,7 +222,7 @@ class MotionTaskRunner:
             reward/termination, and (N,) bool time-outs (episode length reached and
             not terminated).
         """
-        self.backend.step(self.params.action_to_rpm(action))
+        self.backend.step(self.params.action_to_rpm(action + self.action_offset))
         self.steps += 1
         self._update_targets()
         state = self.backend.state()

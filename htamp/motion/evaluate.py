@@ -134,6 +134,11 @@ def evaluate_hover(policy: Policy, env: MotionEnvConfig, robot: RobotConfig, sim
                        payload_kg)
 
 
+def circle_phases(n: int) -> list[float]:
+    """``n`` start angles evenly around the circle, the first 0 (rad)."""
+    return [2.0 * math.pi * k / n for k in range(n)]
+
+
 def track_steps(env: MotionEnvConfig, cfg: MotionEvalConfig, control_dt: float) -> tuple[int, int]:
     """First step and length of the RMSE window (control steps)."""
     lap_s = 2.0 * math.pi * env.track.radius / env.track.speed

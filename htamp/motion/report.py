@@ -12,7 +12,13 @@ from htamp.config.motion_env import MotionEnvConfig
 from htamp.config.robot import RobotConfig
 from htamp.config.sim import SimConfig
 from htamp.learn.policy import MotionPolicy
-from htamp.motion.evaluate import HoverResult, TrackResult, evaluate_hover, evaluate_track
+from htamp.motion.evaluate import (
+    HoverResult,
+    TrackResult,
+    circle_phases,
+    evaluate_hover,
+    evaluate_track,
+)
 from htamp.viz.motion_plots import plot_learning_curves, plot_pair, plot_tracking
 
 HOVER_SUCCESS = "hover/eval/success_rate"
@@ -22,6 +28,8 @@ HOVER_PAYLOAD_ERROR = "hover/eval/payload_final_error_m"
 TRACK_RMSE = "track/eval/rmse_m"
 TRACK_RMSE_HOVER_ONLY = "track/eval/rmse_hover_only_m"
 TRACK_PAIR_RMSE = "track/eval/pair_rmse_m"
+TRACK_RMSE_PHASES = "track/eval/rmse_phases_m"
+TRACK_RMSE_HOVER_ONLY_PHASES = "track/eval/rmse_hover_only_phases_m"
 TRAIN_WALL = "motion/train/wall_s"
 TRAIN_STEPS = "motion/train/env_steps"
 
@@ -38,7 +46,8 @@ class MotionReport:
     hover_payload: HoverResult
     """Hover carrying ``payload_kg`` held by suction."""
     track: TrackResult
-    """One robot, one lap after the transient."""
+    """``track_phases`` robots around the circle, one lap after the transient (the first
+    starts at angle 0: the contract's RMSE)."""
     track_hover_only: TrackResult | None
     """The same flight with the hover-only policy (None when there is none)."""
     pair: TrackResult | None
@@ -51,9 +60,11 @@ class MotionReport:
         """Metric name -> value."""
         out = {HOVER_SUCCESS: self.hover.success_rate, HOVER_ERROR: self.hover.final_error_m,
                HOVER_PAYLOAD_SUCCESS: self.hover_payload.success_rate,
-               HOVER_PAYLOAD_ERROR: self.hover_payload.final_error_m, TRACK_RMSE: self.track.rmse_m[0]}
+               HOVER_PAYLOAD_ERROR: self.hover_payload.final_error_m, TRACK_RMSE: self.track.rmse_m[0],
+               TRACK_RMSE_PHASES: self.track.mean_rmse_m}
         if self.track_hover_only is not None:
             out[TRACK_RMSE_HOVER_ONLY] = self.track_hover_only.rmse_m[0]
+            out[TRACK_RMSE_HOVER_ONLY_PHASES] = self.track_hover_only.mean_rmse_m
         if self.pair is not None:
             out[TRACK_PAIR_RMSE] = self.pair.mean_rmse_m
         for speed, (res, base) in self.by_speed.items():
@@ -68,8 +79,9 @@ def evaluate_policy(policy: MotionPolicy, env: MotionEnvConfig, robot: RobotConf
     """Hover (with and without payload), tracking (and the hover-only policy's), the pair."""
     hover = evaluate_hover(policy, env, robot, sim, cfg)
     payload = evaluate_hover(policy, env, robot, sim, cfg, payload_kg=cfg.payload_kg)
-    track = evaluate_track(policy, env, robot, sim, cfg)
-    baseline = evaluate_track(hover_only, env, robot, sim, cfg) if hover_only is not None else None
+    phases = circle_phases(cfg.track_phases)
+    track = evaluate_track(policy, env, robot, sim, cfg, phases=phases)
+    baseline = evaluate_track(hover_only, env, robot, sim, cfg, phases=phases) if hover_only is not None else None
     pair_env = env if cfg.pair_speed is None else dataclasses.replace(
         env, track=dataclasses.replace(env.track, speed=float(cfg.pair_speed)))
     pair = evaluate_track(policy, pair_env, robot, sim, cfg, phases=[0.0, math.pi]) if cfg.pair else None

@@ -25,11 +25,8 @@ from htamp.learn.actor_critic import ActorCritic
 from htamp.learn.off_policy import MetricsCallback, OffPolicyLearner
 from htamp.learn.policy import MotionPolicy
 from htamp.motion.curriculum import Learner, StageOutcome, run_curriculum, stage_metric
-from htamp.motion.evaluate import evaluate_hover, evaluate_track
+from htamp.motion.evaluate import circle_phases, evaluate_hover, evaluate_track
 from htamp.motion.training_env import make_training_env, stage_env_config
-
-PROMOTION_PHASES = 8
-"""Robots spread around the circle in a tracking promotion check."""
 
 
 def build_learner(motion: MotionConfig, seed: int = 0,
@@ -70,8 +67,8 @@ def promotion_score(stage: CurriculumStage, policy: MotionPolicy, env: MotionEnv
     if floor > 0 and hover_score(policy, stage_env_config(env, "htamp/QuadHover-v0"), robot, sim, motion,
                                   seed) < floor:
         return math.inf
-    phases = [2.0 * math.pi * k / PROMOTION_PHASES for k in range(PROMOTION_PHASES)]
-    return evaluate_track(policy, stage_env, robot, sim, motion.eval, phases=phases, backend="torch").mean_rmse_m
+    return evaluate_track(policy, stage_env, robot, sim, motion.eval, phases=circle_phases(motion.eval.track_phases),
+                          backend="torch").mean_rmse_m
 
 
 def train_curriculum(motion: MotionConfig, curriculum: CurriculumConfig, env: MotionEnvConfig,

@@ -188,3 +188,40 @@ def test_attitude_reference_tilts_the_target_by_its_acceleration():
     finite = (task.target_att - att0) / params.control_dt
     assert torch.allclose(0.5 * (rate0 + task.target_att_rate), finite, atol=0.02)  # trapezoid vs exact
     assert rate0.abs().max() > 1.0  # the tilt direction turns with the target
+
+
+@pytest.mark.parametrize("feedforward", [False, True])
+def test_thrust_feedforward_holds_the_circle_with_zero_action(feedforward):
+    import dataclasses
+
+    import torch
+
+    from htamp.config.motion_env import MotionTask
+    from htamp.config.robot import RobotConfig
+    from htamp.config.sim import SimConfig
+    from htamp.envs.motion_task import ArrayKit, MotionTaskRunner
+    from htamp.sim.dynamics import TorchQuads
+    from htamp.sim.params import QuadParams
+    from htamp.sim.rotations import euler_to_quat
+
+    track = TrackConfig(radius=1.25, speed=4.0, random_phase=False, thrust_feedforward=feedforward)
+    cfg = dataclasses.replace(MotionEnvConfig(), task=MotionTask.TRACK, track=track)
+    params = QuadParams.from_config(RobotConfig(), SimConfig())
+    quads = TorchQuads(params, 1, "cpu", torch.float64)
+    task = MotionTaskRunner(cfg, quads, ArrayKit(torch.Generator().manual_seed(0), "cpu", torch.float64))
+    task.reset(torch.arange(1), {"phase": [0.0]})
+    # Put the robot exactly on the target's state: its position, velocity and tilt.
+    quads.reset(torch.arange(1), task.target_pos.clone(), euler_to_quat(task.target_att), task.target_vel.clone(),
+                torch.zeros(1, 3, dtype=torch.float64))
+    before = quads.state().vel.clone()
+    task.step(torch.zeros(1, 4, dtype=torch.float64))
+    acc = ((quads.state().vel - before) / params.control_dt)[0]
+    centripetal = 4.0**2 / 1.25  # 12.8 m/s^2 towards the centre, along -x at phase 0
+    if feedforward:
+        ratio = math.hypot(centripetal, params.gravity) / params.gravity  # thrust / weight: 1.64
+        assert task.action_offset == pytest.approx((ratio**0.5 - 1) / params.action_range)
+        assert acc[0].item() == pytest.approx(-centripetal, rel=0.01)
+        assert abs(acc[2].item()) < 0.05
+    else:  # hover thrust along the tilted axis: too little to hold height or bend the path
+        assert task.action_offset == 0.0
+        assert acc[2].item() < -3.0 and -acc[0].item() < 0.7 * centripetal
