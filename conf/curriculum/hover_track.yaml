@@ -1,17 +1,47 @@
-# The paper's curriculum: hover anywhere in the workspace, then track a target on the
-# circle. Each stage starts from its predecessor's weights and ends at its promotion
-# threshold (a quick evaluation every `check_every` batched steps: hover success rate
-# >= 0.95 without and with the 5 g payload; tracking RMSE <= 0.15 m at the stage's top
-# speed) or at its episode budget, whichever comes first. Budgets count episodes over all
-# parallel robots; the preset replaces them (curriculum.budgets).
+# @package _global_
+# The default curriculum (paper section IV-B): hover anywhere in the workspace, then
+# track a target on the circle up to 4 m/s. Each stage starts from its predecessor's
+# weights and ends at its promotion threshold (a quick evaluation every `check_every`
+# batched steps: hover success rate >= 0.95 without and with the 5 g payload; tracking
+# RMSE <= 0.15 m at the stage's top speed, while hovering still passes) or at its episode
+# budget, whichever comes first. Budgets count episodes over all parallel robots; the
+# preset replaces them (curriculum.budgets).
 #
-# The track stage flies targets at 1-2 m/s, a quarter of its robots still hovering
-# (rehearsal): in our measurements, training straight at 4 m/s on the 1 m circle (1.9 g
-# of the cf2x's 2.25 g) wrecked hovering within seconds and never tracked
-# (curriculum=hover_track_4ms reproduces it). Evaluation still reports 4 m/s (and 2 m/s).
-# Seed 0, quick preset: 1 min 37 s; RMSE at 2 m/s 0.061 m (hover-only 0.109 m); 4 m/s
-# crashes. hover_track_ramp4ms is the curriculum that tracks 4 m/s (0.26 m).
-stages:
-  - {name: hover, env: htamp/QuadHover-v0, promotion_threshold: 0.95, max_episodes: 1000}
-  - {name: track, env: htamp/QuadTrack-v0, promotion_threshold: 0.15, max_episodes: 1100,
-     speeds: [1.0, 1.5, 2.0], rehearsal: 0.25}
+# The target speed is ramped 0.5 -> 4 m/s in half-m/s steps (one short stage each), then
+# a long stage at 3.5-4 m/s is judged at 4 m/s (named `track`: what the presets' budgets
+# and the reports address). 90 % of the robots keep hovering all along (rehearse_env):
+# with 50 % or 75 % hovering was lost within the first checks at 4 m/s. Straight to
+# 4 m/s (curriculum=hover_track_4ms) wrecks hovering and never tracks.
+#
+# The file also sets the motion settings the curriculum was measured with: a 1.25 m
+# circle (4 m/s needs 1.64 g of the cf2x's 2.25 g, against 1.91 g on a 1 m circle);
+# the circle's thrust fed forward to the rotors (without it the error state cannot tell
+# a robot that is tilted on the circle from one that is level, and the policy has to
+# keep an error to find the extra thrust); angle and velocity inputs scaled 0.5 and 0.2
+# (at 1.0 and 0.5 they stop growing at 57 deg and 2 m/s); a precision reward term; and
+# actor and critic of two 128-unit layers (the paper's 64: 0.41 m instead of 0.26 m at
+# 4 m/s without the feedforward, README "Measured").
+curriculum:
+  stages:
+    - {name: hover, env: htamp/QuadHover-v0, promotion_threshold: 0.95, max_episodes: 1000}
+    - {name: track_1ms, env: htamp/QuadTrack-v0, promotion_threshold: 0.0, max_episodes: 2000,
+       speeds: [0.5, 1.0], rehearsal: 0.9, rehearse_env: htamp/QuadHover-v0}
+    - {name: track_15ms, env: htamp/QuadTrack-v0, promotion_threshold: 0.0, max_episodes: 2000,
+       speeds: [1.0, 1.5], rehearsal: 0.9, rehearse_env: htamp/QuadHover-v0}
+    - {name: track_2ms, env: htamp/QuadTrack-v0, promotion_threshold: 0.0, max_episodes: 2000,
+       speeds: [1.5, 2.0], rehearsal: 0.9, rehearse_env: htamp/QuadHover-v0}
+    - {name: track_25ms, env: htamp/QuadTrack-v0, promotion_threshold: 0.0, max_episodes: 2000,
+       speeds: [2.0, 2.5], rehearsal: 0.9, rehearse_env: htamp/QuadHover-v0}
+    - {name: track_3ms, env: htamp/QuadTrack-v0, promotion_threshold: 0.0, max_episodes: 2000,
+       speeds: [2.5, 3.0], rehearsal: 0.9, rehearse_env: htamp/QuadHover-v0}
+    - {name: track_35ms, env: htamp/QuadTrack-v0, promotion_threshold: 0.0, max_episodes: 2000,
+       speeds: [3.0, 3.5], rehearsal: 0.9, rehearse_env: htamp/QuadHover-v0}
+    - {name: track, env: htamp/QuadTrack-v0, promotion_threshold: 0.15, max_episodes: 30000,
+       speeds: [3.5, 4.0], rehearsal: 0.9, rehearse_env: htamp/QuadHover-v0, check_every: 300}
+motion:
+  actor_hidden: [128, 128]
+  critic_hidden: [128, 128]
+  obs_scale: [1, 1, 1, 0.5, 0.5, 0.5, 0.2, 0.2, 0.2, 0.2, 0.2, 0.2]
+  env:
+    track: {radius: 1.25, thrust_feedforward: true}
+    reward: {precision_weight: 1.0}

@@ -7,4 +7,4 @@
 preset:
   name: quick
 curriculum:
-  budgets: {hover: 80000, track: 15000}
+  budgets: {hover: 80000, track: 30000}

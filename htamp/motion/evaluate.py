@@ -134,9 +134,10 @@ def evaluate_hover(policy: Policy, env: MotionEnvConfig, robot: RobotConfig, sim
                        payload_kg)
 
 
-def circle_phases(n: int) -> list[float]:
-    """``n`` start angles evenly around the circle, the first 0 (rad)."""
-    return [2.0 * math.pi * k / n for k in range(n)]
+def circle_phases(n: int, offset: float = 0.0) -> list[float]:
+    """``n`` start angles evenly around the circle, the first at ``offset`` steps of
+    ``2 pi / n`` (rad)."""
+    return [2.0 * math.pi * (k + offset) / n for k in range(n)]
 
 
 def track_steps(env: MotionEnvConfig, cfg: MotionEvalConfig, control_dt: float) -> tuple[int, int]:

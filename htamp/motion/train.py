@@ -56,7 +56,8 @@ def hover_score(policy: MotionPolicy, env: MotionEnvConfig, robot: RobotConfig, 
 
 def promotion_score(stage: CurriculumStage, policy: MotionPolicy, env: MotionEnvConfig, robot: RobotConfig,
                     sim: SimConfig, motion: MotionConfig, seed: int) -> float:
-    """The quick (torch-backend) score of ``policy`` on ``stage``'s metric."""
+    """The quick (torch-backend) score of ``policy`` on ``stage``'s metric (hover: other
+    random starts than the reported evaluation's; track: other start angles)."""
     stage_env = stage_env_config(env, stage.env)
     if stage_metric(stage) is PromotionMetric.success_rate:
         return hover_score(policy, stage_env, robot, sim, motion, seed)
@@ -67,8 +68,10 @@ def promotion_score(stage: CurriculumStage, policy: MotionPolicy, env: MotionEnv
     if floor > 0 and hover_score(policy, stage_env_config(env, "htamp/QuadHover-v0"), robot, sim, motion,
                                   seed) < floor:
         return math.inf
-    return evaluate_track(policy, stage_env, robot, sim, motion.eval, phases=circle_phases(motion.eval.track_phases),
-                          backend="torch").mean_rmse_m
+    # Starts half-way between the reported evaluation's, so that the policy a stage hands
+    # on is not picked on the very flights it is then reported on.
+    phases = circle_phases(motion.eval.track_phases, offset=0.5)
+    return evaluate_track(policy, stage_env, robot, sim, motion.eval, phases=phases, backend="torch").mean_rmse_m
 
 
 def train_curriculum(motion: MotionConfig, curriculum: CurriculumConfig, env: MotionEnvConfig,

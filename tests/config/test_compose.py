@@ -103,14 +103,16 @@ def test_mesh_paths_resolve_next_to_the_scenario(compose_cfg, tmp_path: Path) ->
         load_scenario_file(tmp_path / "crates.yaml")
 
 
-def test_speed_ramp_curriculum_rehearses_hovering(compose_cfg) -> None:
+@pytest.mark.parametrize("overrides", [(), ("curriculum=hover_track_ramp",)])
+def test_speed_ramp_curricula_rehearse_hovering(compose_cfg, overrides) -> None:
     from htamp.config.store import typed_group
 
-    cfg = compose_cfg("curriculum=hover_track_ramp")
+    cfg = compose_cfg(*overrides)
     stages = typed_group(cfg, "curriculum").resolved_stages()
     assert [s.name for s in stages][0] == "hover" and stages[-1].name == "track"
     assert all(s.rehearse_env == "htamp/QuadHover-v0" and s.rehearsal > 0 for s in stages[1:])
-    assert stages[-1].max_episodes == 15000  # the quick preset's track budget
+    assert stages[-1].max_episodes == 30000  # the quick preset's track budget
+    assert max(stages[-1].speeds) == (4.0 if not overrides else 2.0)
     # The file also sets the motion settings it was measured with; the command line still wins.
     assert cfg.motion.env.track.radius == 1.25 and cfg.motion.env.reward.precision_weight == 1.0
-    assert compose_cfg("curriculum=hover_track_ramp", "motion.env.track.radius=1.1").motion.env.track.radius == 1.1
+    assert compose_cfg(*overrides, "motion.env.track.radius=1.1").motion.env.track.radius == 1.1

@@ -12,7 +12,9 @@ from htamp.learn.policy import load_policy
 from htamp.motion.pretrained import resolve_pretrained
 from htamp.pipeline.runner import run_invocation
 
+RAMP = ["track_1ms", "track_15ms", "track_2ms", "track_25ms", "track_3ms", "track_35ms"]  # the default's
 TINY = ["stages=[motion]", "motion.num_envs=32", "curriculum.budgets.hover=40", "curriculum.budgets.track=40",
+        *[f"+curriculum.budgets.{name}=8" for name in RAMP],
         "motion.off_policy.learning_starts=256", "motion.off_policy.batch_size=64",
         "motion.off_policy.updates_per_step=1", "motion.eval.hover_episodes=8",
         "motion.eval.promotion_episodes=8"]
@@ -50,10 +52,10 @@ def test_motion_stage_records_and_reloads(compose_cfg, store: Path) -> None:
     assert {"policy.pt", "motion_metrics.json", "fig4_learning_curves.png", "fig5_tracking.png",
             "fig6_two_quadrotors.png", "checkpoints"} <= artifacts
     assert {a.path for a in client.list_artifacts(child.info.run_id, "checkpoints")} == {
-        "checkpoints/hover.pt", "checkpoints/track.pt"}
+        f"checkpoints/{name}.pt" for name in ("hover", *RAMP, "track")}
     # the policy comes back from the file, from the stage run and from the invocation run
     saved = load_policy(motion["policy_path"])
-    assert set(saved.stages) == {"hover", "track"} and saved.meta["metrics"] == motion["metrics"]
+    assert set(saved.stages) == {"hover", *RAMP, "track"} and saved.meta["metrics"] == motion["metrics"]
     obs = torch.randn(5, 12)
     for run_id in (child.info.run_id, parent.info.run_id):
         loaded, source = resolve_pretrained(run_id, f"sqlite:///{store}")

@@ -27,7 +27,7 @@ def test_multirun_over_two_scenarios(htamp, tmp_path: Path, mlflow_runs) -> None
         assert job.data.tags["git.commit"] and job.data.tags["git.commit"] != ""
         assert job.data.params["seed"] == "7"
         assert job.data.params["scenario.tables.0.name"] == "table_1"
-        assert job.data.params["motion.actor_hidden"] == "[64, 64]"
+        assert job.data.params["motion.actor_hidden"] == "[128, 128]"  # the default curriculum sets it
         assert job.data.params["scenario.name"] == job.data.tags["htamp.scenario"]
         artifacts = {a.path for a in client.list_artifacts(job.info.run_id, ".hydra")}
         assert {".hydra/config.yaml", ".hydra/overrides.yaml", ".hydra/hydra.yaml"} <= artifacts
