@@ -145,7 +145,8 @@ class MotionEvalConfig:
     track_phases: int = 8
     """Robots started evenly around the circle in a tracking evaluation (the first at
     angle 0 gives ``track/eval/rmse_m``; all together ``track/eval/rmse_phases_m``,
-    since a quadrotor tracks some directions better than others) and in a promotion check."""
+    since a quadrotor tracks some directions better than others). A tracking promotion
+    check flies three times as many, started between these."""
     pair: bool = True
     """Also fly two robots on the circle, half a lap apart, with the same policy (figure 6)."""
     pair_speed: float | None = 2.0

@@ -112,11 +112,12 @@ class TrackConfig:
     """The robot starts at the target's first position plus a uniform offset in +-this
     per axis (m)."""
     thrust_feedforward: bool = False
-    """Add to every rotor command the constant action that gives the thrust the circle
-    needs, ``|a* + g z| / g`` times the weight (action 0 then holds the target's motion,
-    as it holds a hover): the error state cannot tell a robot that it is tilted on a
-    circle rather than level, so without this the policy must keep an error to find
-    the extra thrust."""
+    """Feed the thrust the circle needs, ``|a* + g z|`` (1.64 times the weight at 4 m/s on
+    a 1.25 m circle), forward to the rotors: every rotor command gets the action that
+    adds its part along the robot's body z axis, never less than the weight. On the
+    reference tilt, action 0 then holds the target's motion as it holds a hover; a level
+    robot gets about its weight. The error state cannot tell a robot tilted on the circle
+    from a level one, so without this the policy must keep an error to find the thrust."""
     attitude_reference: bool = True
     """Give the target the attitude its motion needs: roll and pitch that point the thrust
     along ``a* + g z`` (a* the centripetal acceleration), yaw 0, with their rates, so the

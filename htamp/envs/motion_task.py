@@ -96,12 +96,11 @@ class MotionTaskRunner:
         """(N, 3) their rates (rad/s)."""
         track = cfg.track
         self._omega = (-1.0 if track.clockwise else 1.0) * track.speed / track.radius
-        self.action_offset = 0.0
-        """Track with ``thrust_feedforward``: the action added to every rotor command (else 0)."""
+        self._thrust_ratio = 0.0  # track with thrust_feedforward: thrust / weight on the circle
         if cfg.task is MotionTask.TRACK and track.thrust_feedforward:
             g = self.params.gravity
-            ratio = math.hypot(track.speed**2 / track.radius, g) / g  # thrust / weight on the circle
-            self.action_offset = (math.sqrt(ratio) - 1.0) / self.params.action_range
+            self._thrust_ratio = math.hypot(track.speed**2 / track.radius, g) / g
+        self._thrust_dir = kit.zeros(n, 3)  # unit direction of a* + g z, the thrust the circle needs
 
     # ------------------------------------------------------------------ targets
     def _update_targets(self) -> None:
@@ -117,6 +116,10 @@ class MotionTaskRunner:
         self.target_pos[:, 2] = self.anchor[:, 2]
         self.target_vel[:, 0] = -r * self._omega * s
         self.target_vel[:, 1] = r * self._omega * c
+        if self._thrust_ratio:
+            acc, g = r * self._omega**2, self.params.gravity
+            norm = math.hypot(acc, g)
+            self._thrust_dir[:, 0], self._thrust_dir[:, 1], self._thrust_dir[:, 2] = -acc * c / norm, -acc * s / norm, g / norm
         if self.target_att is not None:
             self._update_attitude_reference(c, s)
 
@@ -214,6 +217,19 @@ class MotionTaskRunner:
         return error_state(state, self.target_pos[ids], self.target_vel[ids],
                            self.cfg.observation, self._scale, att, rate)
 
+    def action_offset(self) -> Array | float:
+        """Track with ``thrust_feedforward``: (N, 1) actions added to every rotor command,
+        giving the part of the circle's thrust ``|a* + g z|`` that lies along the robot's
+        body z axis, never less than its weight (a robot on the reference tilt gets all
+        of it; a level one about its weight, so it is not thrown upwards); else 0."""
+        if not self._thrust_ratio:
+            return 0.0
+        x, y, z, w = (self.backend.state().quat[:, k] for k in range(4))
+        body_z = (2 * (x * z + w * y), 2 * (y * z - w * x), 1 - 2 * (x * x + y * y))
+        along = sum(b * self._thrust_dir[:, k] for k, b in enumerate(body_z))
+        ratio = (self._thrust_ratio * along).clip(1.0, None)
+        return ((ratio**0.5 - 1.0) / self.params.action_range)[:, None]
+
     def step(self, action: Array) -> tuple[Array, Outcome, Array]:
         """Apply (N, R) actions in [-1, 1] for one control step.
 
@@ -222,7 +238,7 @@ class MotionTaskRunner:
             reward/termination, and (N,) bool time-outs (episode length reached and
             not terminated).
         """
-        self.backend.step(self.params.action_to_rpm(action + self.action_offset))
+        self.backend.step(self.params.action_to_rpm(action + self.action_offset()))
         self.steps += 1
         self._update_targets()
         state = self.backend.state()

@@ -68,9 +68,10 @@ def promotion_score(stage: CurriculumStage, policy: MotionPolicy, env: MotionEnv
     if floor > 0 and hover_score(policy, stage_env_config(env, "htamp/QuadHover-v0"), robot, sim, motion,
                                   seed) < floor:
         return math.inf
-    # Starts half-way between the reported evaluation's, so that the policy a stage hands
-    # on is not picked on the very flights it is then reported on.
-    phases = circle_phases(motion.eval.track_phases, offset=0.5)
+    # Three starts between each two of the reported evaluation's, so that the policy a stage
+    # hands on is not picked on the very flights it is then reported on, and a policy that
+    # crashes from a narrow range of start angles is seen.
+    phases = [a for offset in (0.25, 0.5, 0.75) for a in circle_phases(motion.eval.track_phases, offset)]
     return evaluate_track(policy, stage_env, robot, sim, motion.eval, phases=phases, backend="torch").mean_rmse_m
 
 

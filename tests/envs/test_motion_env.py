@@ -218,10 +218,14 @@ def test_thrust_feedforward_holds_the_circle_with_zero_action(feedforward):
     acc = ((quads.state().vel - before) / params.control_dt)[0]
     centripetal = 4.0**2 / 1.25  # 12.8 m/s^2 towards the centre, along -x at phase 0
     if feedforward:
-        ratio = math.hypot(centripetal, params.gravity) / params.gravity  # thrust / weight: 1.64
-        assert task.action_offset == pytest.approx((ratio**0.5 - 1) / params.action_range)
         assert acc[0].item() == pytest.approx(-centripetal, rel=0.01)
         assert abs(acc[2].item()) < 0.05
+        # Only the thrust along the body axis is fed forward: a level robot gets its weight.
+        quads.reset(torch.arange(1), task.target_pos.clone(), euler_to_quat(task.target_att * 0.0),
+                    torch.zeros(1, 3, dtype=torch.float64), torch.zeros(1, 3, dtype=torch.float64))
+        ratio = math.hypot(centripetal, params.gravity) / params.gravity  # thrust / weight on the circle: 1.64
+        level = (max(1.0, ratio * math.cos(math.atan(centripetal / params.gravity))) ** 0.5 - 1) / params.action_range
+        assert task.action_offset()[0, 0].item() == pytest.approx(level) and level < 0.01
     else:  # hover thrust along the tilted axis: too little to hold height or bend the path
-        assert task.action_offset == 0.0
+        assert task.action_offset() == 0.0
         assert acc[2].item() < -3.0 and -acc[0].item() < 0.7 * centripetal
