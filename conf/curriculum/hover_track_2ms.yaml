@@ -1,10 +1,10 @@
 # Hover anywhere in the workspace, then track a target on the 1 m circle at 1-2 m/s (the
-# curriculum the shipped policy was trained with; the default, hover_track, goes on to
-# 4 m/s). Each stage starts from its predecessor's weights and ends at its promotion
-# threshold (a quick evaluation every `check_every` batched steps: hover success rate
-# >= 0.95 without and with the 5 g payload; tracking RMSE <= 0.15 m at the stage's top
-# speed) or at its episode budget, whichever comes first. Budgets count episodes over all
-# parallel robots; the preset replaces them (curriculum.budgets).
+# earlier default; the default, hover_track, goes on to 4 m/s). Each stage starts from
+# its predecessor's weights and ends at its promotion threshold (a quick evaluation every
+# `check_every` batched steps: hover success rate >= 0.95 without and with the 5 g
+# payload; tracking RMSE <= 0.15 m at the stage's top speed) or at its episode budget,
+# whichever comes first. Budgets count episodes over all parallel robots; the preset
+# replaces them (curriculum.budgets).
 #
 # The track stage flies targets at 1-2 m/s, a quarter of its robots still hovering
 # (rehearsal): in our measurements, training straight at 4 m/s on the 1 m circle (1.9 g

@@ -10,9 +10,9 @@
 # Measured against a level target (`htamp stages=[motion] curriculum=hover_track_ramp
 # motion.env.track.attitude_reference=false`, seed 0, quick preset): 2 min 24-47 s;
 # PyBullet hover success 1.00, 0.99 with 5 g; RMSE at 2 m/s 0.30 m (two robots 0.29 m) vs
-# 0.40 m for hover_track; 4 m/s crashes. With 75 % hovering,
+# 0.40 m for hover_track_2ms; 4 m/s crashes. With 75 % hovering,
 # policies lost hovering above about 2.5 m/s, so this ramp stops at 2 m/s;
-# hover_track_ramp4ms goes on to 4 m/s with 90 %.
+# hover_track (the default) goes on to 4 m/s with 90 %.
 curriculum:
   stages:
     - {name: hover, env: htamp/QuadHover-v0, promotion_threshold: 0.95, max_episodes: 1000}

@@ -151,9 +151,9 @@ class MotionEvalConfig:
     """Also fly two robots on the circle, half a lap apart, with the same policy (figure 6)."""
     pair_speed: float | None = 2.0
     """Target speed of the two-robot flight (m/s; null: ``env.track.speed``). 2 m/s by
-    default, which every shipped curriculum's policy flies (the shipped policy, trained
-    to 2 m/s, crashes at 4 m/s); the 4 m/s pair is robots 0 and ``track_phases / 2`` of
-    the tracking evaluation."""
+    default, which every shipped curriculum's policy flies (those of hover_track_2ms and
+    hover_track_ramp crash at 4 m/s); the 4 m/s pair is robots 0 and ``track_phases / 2``
+    of the tracking evaluation."""
     extra_track_speeds: list[float] = field(default_factory=lambda: [2.0])
     """Further target speeds (m/s) the curriculum policy is tracked at, reported as
     ``track/eval/rmse_at_<v>ms_m`` (the contract's RMSE is at ``env.track.speed``)."""

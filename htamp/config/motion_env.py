@@ -124,8 +124,8 @@ class TrackConfig:
     Euler-angle error and its rate are measured against it (false: a level target). With
     a level target the tilt the robot must hold on the circle looks like an error that a
     hovering robot would level off, and the policy must carry a position error to keep it:
-    the shipped policy tracks 2 m/s at 0.40 m RMSE against a level target, 0.10 m against
-    this one."""
+    the earlier shipped policy tracks 2 m/s at 0.40 m RMSE against a level target, 0.10 m
+    against this one."""
 
     def __post_init__(self) -> None:
         """A circle needs a positive radius."""
