@@ -10,8 +10,8 @@
 # (rehearsal): in our measurements, training straight at 4 m/s on the 1 m circle (1.9 g
 # of the cf2x's 2.25 g) wrecked hovering within seconds and never tracked
 # (curriculum=hover_track_4ms reproduces it). Evaluation still reports 4 m/s (and 2 m/s).
-# Seed 0, `curriculum.budgets.track=15000` (checks then flew the reported start angles):
-# 1 min 37 s; RMSE at 2 m/s 0.061 m (hover-only 0.109 m); 4 m/s crashes.
+# Seed 0, quick preset: 1 min 37 s (track promoted at its threshold after 15 s); RMSE at
+# 2 m/s 0.061 m (hover-only 0.109 m); 4 m/s crashes (12.1 m; 11.3 m over 8 starts).
 stages:
   - {name: hover, env: htamp/QuadHover-v0, promotion_threshold: 0.95, max_episodes: 1000}
   - {name: track, env: htamp/QuadTrack-v0, promotion_threshold: 0.15, max_episodes: 1100,
