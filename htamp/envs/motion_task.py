@@ -18,7 +18,7 @@ import torch
 from htamp.config.motion_env import MotionEnvConfig, MotionTask
 from htamp.envs.motion_terms import Outcome, error_state, outcome, workspace_bounds
 from htamp.sim.backend import QuadBackend, QuadState
-from htamp.sim.rotations import Array, euler_to_quat
+from htamp.sim.rotations import Array, body_z, euler_to_quat
 
 
 class ArrayKit:
@@ -96,11 +96,11 @@ class MotionTaskRunner:
         """(N, 3) their rates (rad/s)."""
         track = cfg.track
         self._omega = (-1.0 if track.clockwise else 1.0) * track.speed / track.radius
-        self._thrust_ratio = 0.0  # track with thrust_feedforward: thrust / weight on the circle
-        if cfg.task is MotionTask.TRACK and track.thrust_feedforward:
-            g = self.params.gravity
-            self._thrust_ratio = math.hypot(track.speed**2 / track.radius, g) / g
-        self._thrust_dir = kit.zeros(n, 3)  # unit direction of a* + g z, the thrust the circle needs
+        self._acc = track.radius * self._omega * self._omega  # centripetal acceleration (m/s^2)
+        feedforward = cfg.task is MotionTask.TRACK and track.thrust_feedforward
+        g = self.params.gravity
+        self._thrust_ratio = math.hypot(self._acc, g) / g if feedforward else 0.0  # thrust / weight
+        self._thrust_dir = kit.zeros(n, 3) if feedforward else None  # unit a* + g z
 
     # ------------------------------------------------------------------ targets
     def _update_targets(self) -> None:
@@ -116,20 +116,21 @@ class MotionTaskRunner:
         self.target_pos[:, 2] = self.anchor[:, 2]
         self.target_vel[:, 0] = -r * self._omega * s
         self.target_vel[:, 1] = r * self._omega * c
-        if self._thrust_ratio:
-            acc, g = r * self._omega**2, self.params.gravity
-            norm = math.hypot(acc, g)
-            self._thrust_dir[:, 0], self._thrust_dir[:, 1], self._thrust_dir[:, 2] = -acc * c / norm, -acc * s / norm, g / norm
+        if self._thrust_dir is None and self.target_att is None:
+            return
+        g = self.params.gravity
+        fx, fy = -self._acc * c, -self._acc * s  # the thrust the circle needs: (fx, fy, g) per kg
+        if self._thrust_dir is not None:
+            norm = math.hypot(self._acc, g)
+            self._thrust_dir[:, 0], self._thrust_dir[:, 1], self._thrust_dir[:, 2] = fx / norm, fy / norm, g / norm
         if self.target_att is not None:
-            self._update_attitude_reference(c, s)
+            self._update_attitude_reference(fx, fy, c, s)
 
-    def _update_attitude_reference(self, c: Array, s: Array) -> None:
-        """Roll and pitch pointing body z along ``a* + g z`` (yaw 0, Z-Y-X Euler angles),
+    def _update_attitude_reference(self, fx: Array, fy: Array, c: Array, s: Array) -> None:
+        """Roll and pitch pointing body z along ``(fx, fy, g)`` (yaw 0, Z-Y-X Euler angles),
         with their exact rates, for the target at angle cos = ``c``, sin = ``s``."""
         xp = torch if self.kit.torch else np
-        w, g = self._omega, self.params.gravity
-        acc = self.cfg.track.radius * w * w
-        fx, fy = -acc * c, -acc * s                 # thrust direction (fx, fy, g), unnormalised
+        w, g, acc = self._omega, self.params.gravity, self._acc
         dfx, dfy = acc * w * s, -acc * w * c
         h2 = fx * fx + g * g
         h = h2 ** 0.5
@@ -222,11 +223,10 @@ class MotionTaskRunner:
         giving the part of the circle's thrust ``|a* + g z|`` that lies along the robot's
         body z axis, never less than its weight (a robot on the reference tilt gets all
         of it; a level one about its weight, so it is not thrown upwards); else 0."""
-        if not self._thrust_ratio:
+        if self._thrust_dir is None:
             return 0.0
-        x, y, z, w = (self.backend.state().quat[:, k] for k in range(4))
-        body_z = (2 * (x * z + w * y), 2 * (y * z - w * x), 1 - 2 * (x * x + y * y))
-        along = sum(b * self._thrust_dir[:, k] for k, b in enumerate(body_z))
+        axis, want = body_z(self.backend.state().quat), self._thrust_dir
+        along = axis[:, 0] * want[:, 0] + axis[:, 1] * want[:, 1] + axis[:, 2] * want[:, 2]
         ratio = (self._thrust_ratio * along).clip(1.0, None)
         return ((ratio**0.5 - 1.0) / self.params.action_range)[:, None]
 

@@ -159,7 +159,8 @@ def test_render_rgb_array():
         env.close()
 
 
-def test_attitude_reference_tilts_the_target_by_its_acceleration():
+def _track_task(track: TrackConfig, n: int):
+    """A float64 torch-backend track runner of ``n`` robots: (task, quads, params)."""
     import dataclasses
 
     import torch
@@ -171,11 +172,17 @@ def test_attitude_reference_tilts_the_target_by_its_acceleration():
     from htamp.sim.dynamics import TorchQuads
     from htamp.sim.params import QuadParams
 
-    track = TrackConfig(radius=1.25, speed=4.0, random_phase=False, attitude_reference=True)
     cfg = dataclasses.replace(MotionEnvConfig(), task=MotionTask.TRACK, track=track)
     params = QuadParams.from_config(RobotConfig(), SimConfig())
-    quads = TorchQuads(params, 3, "cpu", torch.float64)
-    task = MotionTaskRunner(cfg, quads, ArrayKit(torch.Generator().manual_seed(0), "cpu", torch.float64))
+    quads = TorchQuads(params, n, "cpu", torch.float64)
+    return MotionTaskRunner(cfg, quads, ArrayKit(torch.Generator().manual_seed(0), "cpu", torch.float64)), quads, params
+
+
+def test_attitude_reference_tilts_the_target_by_its_acceleration():
+    import torch
+
+    task, quads, params = _track_task(TrackConfig(radius=1.25, speed=4.0, random_phase=False,
+                                                  attitude_reference=True), 3)
     task.reset(torch.arange(3), {"phase": [0.0, math.pi / 2, 1.0]})
     att0, rate0 = task.target_att.clone(), task.target_att_rate.clone()
     tilt = math.atan(4.0**2 / 1.25 / params.gravity)  # 52 deg: the thrust must bend towards the centre
@@ -192,23 +199,12 @@ def test_attitude_reference_tilts_the_target_by_its_acceleration():
 
 @pytest.mark.parametrize("feedforward", [False, True])
 def test_thrust_feedforward_holds_the_circle_with_zero_action(feedforward):
-    import dataclasses
-
     import torch
 
-    from htamp.config.motion_env import MotionTask
-    from htamp.config.robot import RobotConfig
-    from htamp.config.sim import SimConfig
-    from htamp.envs.motion_task import ArrayKit, MotionTaskRunner
-    from htamp.sim.dynamics import TorchQuads
-    from htamp.sim.params import QuadParams
     from htamp.sim.rotations import euler_to_quat
 
-    track = TrackConfig(radius=1.25, speed=4.0, random_phase=False, thrust_feedforward=feedforward)
-    cfg = dataclasses.replace(MotionEnvConfig(), task=MotionTask.TRACK, track=track)
-    params = QuadParams.from_config(RobotConfig(), SimConfig())
-    quads = TorchQuads(params, 1, "cpu", torch.float64)
-    task = MotionTaskRunner(cfg, quads, ArrayKit(torch.Generator().manual_seed(0), "cpu", torch.float64))
+    task, quads, params = _track_task(TrackConfig(radius=1.25, speed=4.0, random_phase=False,
+                                                  thrust_feedforward=feedforward), 1)
     task.reset(torch.arange(1), {"phase": [0.0]})
     # Put the robot exactly on the target's state: its position, velocity and tilt.
     quads.reset(torch.arange(1), task.target_pos.clone(), euler_to_quat(task.target_att), task.target_vel.clone(),

@@ -6,13 +6,17 @@ from pathlib import Path
 
 import pytest
 import torch
+import yaml
 from mlflow.tracking import MlflowClient
 
+from htamp.cli import CONF_DIR
 from htamp.learn.policy import load_policy
 from htamp.motion.pretrained import resolve_pretrained
 from htamp.pipeline.runner import run_invocation
 
-RAMP = ["track_1ms", "track_15ms", "track_2ms", "track_25ms", "track_3ms", "track_35ms"]  # the default's
+# The default curriculum's stages between hover and track (its speed ramp), each given a toy budget.
+RAMP = [s["name"] for s in yaml.safe_load((CONF_DIR / "curriculum" / "hover_track.yaml").read_text())
+        ["curriculum"]["stages"]][1:-1]
 TINY = ["stages=[motion]", "motion.num_envs=32", "curriculum.budgets.hover=40", "curriculum.budgets.track=40",
         *[f"+curriculum.budgets.{name}=8" for name in RAMP],
         "motion.off_policy.learning_starts=256", "motion.off_policy.batch_size=64",
