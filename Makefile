@@ -1,22 +1,36 @@
 # Two commands on a fresh machine:  make run  (the default pipeline)  and  make test.
+# Both install exactly the tested versions of requirements.lock into .venv first.
 VENV    ?= .venv
 PYTHON  ?= python3
 PY      := $(VENV)/bin/python
 STAMP   := $(VENV)/.htamp-installed
+LOCK    := requirements.lock
 # The default pipeline; `make run RUN_STAGES=[task]` runs less, RUN_ARGS adds overrides.
 RUN_STAGES ?= [motion,task,mission]
 RUN_ARGS   ?=
+# `make mlflow-server`: a tracking server for sweeps whose jobs run in parallel or on other
+# hosts. The backend is SQLite on one machine; on a cluster point MLFLOW_BACKEND at
+# PostgreSQL (postgresql://USER:PASSWORD@HOST:5432/mlflow) and MLFLOW_HOST at 0.0.0.0.
+MLFLOW_HOST      ?= 127.0.0.1
+MLFLOW_PORT      ?= 5000
+MLFLOW_BACKEND   ?= sqlite:///$(CURDIR)/outputs/mlflow-server.db
+MLFLOW_ARTIFACTS ?= $(CURDIR)/outputs/mlflow-server-artifacts
+MLFLOW_WORKERS   ?= 2
+# `make test-latest`: the test suite against the newest releases pyproject.toml admits.
+LATEST  ?= .venv-latest
+EXTRAS  := dev,cluster,search
 
-.PHONY: run test lint bench clean
+.PHONY: run test test-latest lint bench lock lock-upgrade mlflow-server clean
 
-$(STAMP): pyproject.toml
+# The lock pins pip and setuptools too; htamp itself is installed without dependencies and
+# without build isolation, so nothing outside the lock is fetched. torch==2.13.0 is taken
+# from the machine's wheelhouse where pip's find-links has its CPU build (a few hundred MB),
+# else from the package index.
+$(STAMP): pyproject.toml $(LOCK)
 	$(PYTHON) -m venv $(VENV)
-	$(PY) -m pip install --quiet --upgrade pip
-	@# torch first, pinned: pip takes it from the machine's wheelhouse where its
-	@# find-links has one (a CPU build of a few hundred MB), else from the package index.
-	@# Installed by the project's dependencies alone, a newer CUDA build (GBs) would come.
-	$(PY) -m pip install --quiet "torch==2.13.0"
-	$(PY) -m pip install --quiet -e ".[dev]"
+	$(PY) -m pip install --quiet "$$(grep '^pip==' $(LOCK))"
+	$(PY) -m pip install --quiet -r $(LOCK)
+	$(PY) -m pip install --quiet --no-deps --no-build-isolation -e .
 	touch $(STAMP)
 
 run: $(STAMP)
@@ -25,6 +39,36 @@ run: $(STAMP)
 test: $(STAMP)
 	$(PY) -m pytest
 
+# No lock: a fresh venv gets the newest release of everything in pyproject.toml's ranges
+# (torch stays at 2.13.0, installed first, since it satisfies them).
+test-latest:
+	rm -rf $(LATEST)
+	$(PYTHON) -m venv $(LATEST)
+	$(LATEST)/bin/python -m pip install --quiet --upgrade pip
+	$(LATEST)/bin/python -m pip install --quiet "torch==2.13.0"
+	$(LATEST)/bin/python -m pip install --quiet -e ".[$(EXTRAS)]"
+	$(LATEST)/bin/python -m pip freeze --exclude-editable > $(LATEST)/versions.txt
+	$(LATEST)/bin/python -m pytest
+
+# Re-resolve the lock after pyproject.toml changed (keeping the pins it can keep);
+# lock-upgrade moves every pin to the newest release the ranges admit.
+LOCK_CMD = $(VENV)/bin/pip-compile --quiet --extra dev --extra cluster --extra search \
+	--strip-extras --allow-unsafe --no-emit-index-url --no-emit-find-links \
+	-c requirements/pins.txt -o $(LOCK) pyproject.toml
+lock: $(STAMP)
+	$(LOCK_CMD)
+	sed -i 's/^torch==\([0-9.]*\)+cpu$$/torch==\1/' $(LOCK)
+
+lock-upgrade: $(STAMP)
+	$(LOCK_CMD) --upgrade
+	sed -i 's/^torch==\([0-9.]*\)+cpu$$/torch==\1/' $(LOCK)
+
+mlflow-server: $(STAMP)
+	mkdir -p outputs
+	$(VENV)/bin/mlflow server --backend-store-uri "$(MLFLOW_BACKEND)" \
+		--artifacts-destination "$(MLFLOW_ARTIFACTS)" --serve-artifacts \
+		--host $(MLFLOW_HOST) --port $(MLFLOW_PORT) --workers $(MLFLOW_WORKERS)
+
 lint: $(STAMP)
 	$(VENV)/bin/ruff check htamp tests bench
 
@@ -32,4 +76,4 @@ bench: $(STAMP)
 	@for b in bench/bench_*.py; do echo "== $$b"; $(PY) $$b || exit 1; done
 
 clean:
-	rm -rf $(VENV) outputs/runs outputs/multirun outputs/mlflow.db outputs/artifacts
+	rm -rf $(VENV) $(LATEST) outputs/runs outputs/multirun outputs/mlflow.db outputs/artifacts

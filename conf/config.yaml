@@ -13,6 +13,7 @@ defaults:
   - preset: quick
   - scenario: paper_setting_a   # a name under scenarios/ or a path to a .yaml file
   - _self_
+  - search: null          # a hyperparameter search (search=hover_ddpg, search=task_dqn; with -m)
   - override hydra/help: htamp
 
 stages: [motion, task, mission]
@@ -23,10 +24,14 @@ dry_run: false
 hydra:
   searchpath:
     - htamp-scenario://
+  # One directory per invocation, also for invocations started in the same second:
+  # microseconds plus the process (and scheduler job) id; a sweep's jobs get subdirectories.
+  # Absolute, under the directory the command started from, also for jobs that a launcher
+  # runs elsewhere (a Ray worker's working directory is Ray's own).
   run:
-    dir: outputs/runs/${now:%Y-%m-%d}/${now:%H-%M-%S}
+    dir: ${htamp_cwd:}/outputs/runs/${now:%Y-%m-%d}/${now:%H-%M-%S.%f}-${htamp_job_id:}
   sweep:
-    dir: outputs/multirun/${now:%Y-%m-%d}/${now:%H-%M-%S}
+    dir: ${htamp_cwd:}/outputs/multirun/${now:%Y-%m-%d}/${now:%H-%M-%S.%f}-${htamp_job_id:}
     subdir: ${hydra.job.num}
   job:
     name: htamp

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import os
 import sys
+import warnings
 from pathlib import Path
 
 import hydra
@@ -18,10 +19,26 @@ from htamp.pipeline.context import UserError
 
 CONF_DIR = Path(__file__).resolve().parents[1] / "conf"
 
+# htamp's launcher configs (conf/hydra/launcher/) keep the plugins' names, and Hydra checks
+# them against the plugins' schemas of the same name: as intended, not worth a warning.
+warnings.filterwarnings("ignore", message=r"(?s).*is validated against ConfigStore schema with the same name")
+
 register()
 register_configs()
 # `htamp --help` lists the shipped scenarios through this resolver (conf/hydra/help/htamp.yaml).
 OmegaConf.register_new_resolver("htamp_scenarios", lambda: ", ".join(shipped_scenarios()), replace=True)
+
+
+def job_id() -> str:
+    """This process in run-directory names: ``p<pid>``, after the scheduler's job id where
+    there is one (SLURM), so that invocations started in the same instant never share one."""
+    scheduler = os.environ.get("SLURM_JOB_ID")
+    return f"{scheduler}-p{os.getpid()}" if scheduler else f"p{os.getpid()}"
+
+
+# Cached: a sweep's jobs receive the launching process's values with the config.
+OmegaConf.register_new_resolver("htamp_job_id", job_id, use_cache=True, replace=True)
+OmegaConf.register_new_resolver("htamp_cwd", os.getcwd, use_cache=True, replace=True)
 
 
 def _scenario_values(args: list[str]) -> list[str]:
@@ -75,13 +92,14 @@ def _explain(err: ScenarioError, cfg: DictConfig) -> str:
 
 
 @hydra.main(version_base="1.3", config_path=str(CONF_DIR), config_name="config")
-def app(cfg: DictConfig) -> None:
-    """Hydra task function: one invocation of the pipeline."""
+def app(cfg: DictConfig) -> float | None:
+    """Hydra task function: one invocation of the pipeline. Returns the value of
+    ``objective.metric`` (for a sweeper such as Optuna's), or None when none is set."""
     from htamp.pipeline.runner import run_invocation
     from htamp.tracking.sweep import fail_sweep
 
     try:
-        run_invocation(cfg)
+        return run_invocation(cfg).objective(cfg.objective.metric)
     except ScenarioError as err:
         fail_sweep(cfg)
         _fail(_explain(err, cfg))

@@ -179,6 +179,24 @@ class TrackingConfig:
     """Buffered metric values sent to the store in one batch."""
 
 
+class Direction(str, Enum):
+    """Whether a search wants the objective small or large."""
+
+    minimize = "minimize"
+    maximize = "maximize"
+
+
+@dataclass
+class ObjectiveConfig:
+    """The number an invocation returns to a sweeper (Hydra's Optuna sweeper minimises or
+    maximises it) and that the sweep run ranks its jobs by."""
+
+    metric: str | None = None
+    """A metric the stages log (last value), e.g. ``track/eval/rmse_m``; ``null``: none."""
+    direction: Direction = Direction.minimize
+    """``minimize`` or ``maximize``; a sweeper's own ``direction`` should match it."""
+
+
 @dataclass
 class PresetConfig:
     """Budget presets; a preset file also sets values in other groups."""
@@ -209,6 +227,8 @@ class HtampConfig:
     """MLflow tracking (``tracking`` group)."""
     preset: PresetConfig = field(default_factory=PresetConfig)
     """Budget preset (``preset`` group)."""
+    objective: ObjectiveConfig = field(default_factory=ObjectiveConfig)
+    """What a hyperparameter search optimises (``search`` group sets it)."""
     scenario: Any = MISSING
     """The warehouse scenario (``scenario=NAME`` or ``scenario=PATH.yaml``), validated by
     :func:`htamp.config.scenario.parse_scenario`."""

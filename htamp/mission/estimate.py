@@ -35,10 +35,10 @@ from htamp.mission.executor import MissionExecutor
 from htamp.mission.outcome import RobotCrash
 from htamp.mission.planning import StepView
 from htamp.mission.primitives import Primitive
-from htamp.mission.rates import Rate, pooled
 from htamp.mission.world import attach, nearest_table, place_robots, read_placements
 from htamp.plan.mmdp import TaskMMDP
 from htamp.sim.warehouse import Warehouse
+from htamp.stats.rates import Rate, pooled
 
 
 @dataclass(frozen=True)

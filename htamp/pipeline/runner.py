@@ -2,9 +2,14 @@
 
 from __future__ import annotations
 
+import json
+import os
 import random
+import socket
 import sys
+from dataclasses import dataclass, field
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 from hydra.core.hydra_config import HydraConfig
@@ -37,12 +42,29 @@ def _run_name(scenario: Scenario, hc: HydraConfig | None) -> str:
     return f"{scenario.name} {overrides}".strip() if overrides else scenario.name
 
 
-def run_invocation(cfg: DictConfig) -> dict:
+@dataclass
+class Invocation:
+    """What one invocation leaves behind."""
+
+    results: dict[str, Any] = field(default_factory=dict)
+    """The stages' results, keyed by stage name."""
+    metrics: dict[str, float] = field(default_factory=dict)
+    """The last value of every metric the stages logged."""
+    run_id: str | None = None
+    """The invocation's MLflow run (None without tracking)."""
+
+    def objective(self, metric: str | None) -> float | None:
+        """The value of ``metric`` (None when no metric is asked for; NaN when none was logged)."""
+        if not metric:
+            return None
+        return self.metrics.get(metric, float("nan"))
+
+
+def run_invocation(cfg: DictConfig) -> Invocation:
     """Validate ``cfg``, then run its stages, recording into MLflow.
 
-    Returns the stages' results keyed by stage name. Raises ScenarioError or UserError
-    for bad input before any run is created; a failing stage marks its run, the
-    invocation run and any sweep run FAILED and re-raises.
+    Raises ScenarioError or UserError for bad input before any run is created; a failing
+    stage marks its run, the invocation run and any sweep run FAILED and re-raises.
     """
     scenario = scenario_from_config(cfg.scenario)
     validate_groups(cfg)
@@ -52,18 +74,22 @@ def run_invocation(cfg: DictConfig) -> dict:
     out_dir = Path(hc.runtime.output_dir) if hc else Path.cwd() / "outputs" / "runs" / "adhoc"
     if cfg.dry_run:
         print(describe_plan(cfg, scenario, stages, out_dir))
-        return {}
+        return Invocation()
 
     seed_everything(cfg.seed, cfg.torch_threads)
     resolved = OmegaConf.to_container(cfg, resolve=True, enum_to_str=True)
     tr = cfg.tracking
-    tracking = open_tracking(tr.enabled, tr.uri, tr.artifact_root, tr.metric_flush_every)
+    # The default store lies where the command started, also for a job a launcher runs elsewhere.
+    base = Path(hc.runtime.cwd) if hc else None
+    tracking = open_tracking(tr.enabled, tr.uri, tr.artifact_root, tr.metric_flush_every, base)
     sweep_id = None
     if hc is not None and hc.mode == RunMode.MULTIRUN:
         sweep_id = read_sweep_run_id(hc.sweep.dir)
+    overrides = list(hc.overrides.task) if hc else []
     tags = {"htamp.scenario": scenario.name, "htamp.seed": cfg.seed,
-            "htamp.overrides": " ".join(hc.overrides.task) if hc else "",
-            "htamp.output_dir": str(out_dir), **git_tags()}
+            "htamp.overrides": " ".join(overrides), "htamp.overrides_json": json.dumps(overrides),
+            "htamp.output_dir": str(out_dir), "htamp.host": socket.gethostname(),
+            "htamp.pid": os.getpid(), **git_tags()}
 
     def start(name: str, stage: str, parent: str | None):
         if tracking is None:
@@ -74,7 +100,8 @@ def run_invocation(cfg: DictConfig) -> dict:
 
     parent = start(_run_name(scenario, hc), "pipeline", sweep_id)
     parent.log_artifacts(out_dir / ".hydra", ".hydra")
-    results: dict = {}
+    outcome = Invocation(run_id=parent.run_id)
+    results = outcome.results
     status = "FAILED"
     try:
         for name in stages:
@@ -88,6 +115,7 @@ def run_invocation(cfg: DictConfig) -> dict:
                 stage_function(name)(ctx)
                 child.log_artifacts(stage_dir)
                 child_status = "FINISHED"
+                outcome.metrics.update(child.latest)
             except KeyboardInterrupt:
                 child_status = "KILLED"
                 raise
@@ -101,4 +129,4 @@ def run_invocation(cfg: DictConfig) -> dict:
         parent.end(status)
         if tracking is not None and sweep_id and status != "FINISHED":
             tracking.client.set_terminated(sweep_id, "FAILED")
-    return results
+    return outcome

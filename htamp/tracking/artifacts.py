@@ -8,7 +8,7 @@ from pathlib import Path
 from mlflow.exceptions import MlflowException
 from mlflow.tracking import MlflowClient
 
-from htamp.tracking.runs import resolve_uri
+from htamp.tracking.runs import open_client, resolve_uri
 
 
 class ArtifactNotFound(LookupError):
@@ -38,7 +38,7 @@ def download_run_artifact(run_id: str, artifact: str, *, stage: str | None = Non
     Raises:
         ArtifactNotFound: no such run in the store, or no such artifact in it.
     """
-    client = MlflowClient(tracking_uri=resolve_uri(uri))
+    client = open_client(resolve_uri(uri))
     try:
         run = client.get_run(run_id)
     except MlflowException as err:

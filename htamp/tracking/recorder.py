@@ -24,10 +24,13 @@ class Recorder:
         self.flush_every = min(flush_every, 1000)
         """Buffered metric values per batch (MLflow accepts at most 1000)."""
         self._metrics: list[Metric] = []
+        self.latest: dict[str, float] = {}
+        """The last value logged of every metric (the run's result: summaries, objectives)."""
 
     def log_metrics(self, metrics: Mapping[str, float], step: int = 0) -> None:
         """Buffer metric values at ``step``; sent in batches."""
         now = int(time.time() * 1000)
+        self.latest.update({k: float(v) for k, v in metrics.items()})
         self._metrics.extend(Metric(k, float(v), now, int(step)) for k, v in metrics.items())
         if len(self._metrics) >= self.flush_every:
             self.flush()
@@ -71,8 +74,13 @@ class NullRecorder:
 
     run_id: str | None = None
 
+    def __init__(self) -> None:
+        self.latest: dict[str, float] = {}
+        """The last value logged of every metric, as :attr:`Recorder.latest`."""
+
     def log_metrics(self, metrics: Mapping[str, float], step: int = 0) -> None:
-        """Discard."""
+        """Keep only the last values."""
+        self.latest.update({k: float(v) for k, v in metrics.items()})
 
     def flush(self) -> None:
         """Nothing buffered."""

@@ -2,11 +2,17 @@
 
 from __future__ import annotations
 
+import functools
 import logging
 import os
-from collections.abc import Mapping
+import random
+import time
+from collections.abc import Callable, Mapping
 from pathlib import Path
+from typing import Any
+from urllib.parse import urlparse
 
+from filelock import FileLock
 from mlflow.exceptions import MlflowException
 from mlflow.tracking import MlflowClient
 from mlflow.utils.mlflow_tags import MLFLOW_PARENT_RUN_ID, MLFLOW_RUN_NAME
@@ -34,6 +40,74 @@ def resolve_uri(uri: str | None, base: Path | None = None) -> str:
     return f"sqlite:///{db}"
 
 
+def sqlite_path(uri: str) -> Path | None:
+    """The database file of a ``sqlite:///`` URI (None for any other store)."""
+    if not uri.startswith("sqlite:"):
+        return None
+    path = urlparse(uri).path
+    return Path(path) if path and path != "/:memory:" else None
+
+
+#: Tries of one store call while SQLite answers "database is locked" (a writer held the file
+#: past MLflow's 20 s busy timeout), with jittered exponential waits from 0.2 s.
+LOCKED_TRIES = 8
+
+
+def _locked(err: Exception) -> bool:
+    return "database is locked" in str(err)
+
+
+class RetryingClient:
+    """An MlflowClient whose calls are retried while SQLite says "database is locked".
+
+    A store call is one transaction, so a call that failed on the lock changed nothing
+    and can be repeated as it is.
+    """
+
+    def __init__(self, client: MlflowClient, tries: int = LOCKED_TRIES, first_wait_s: float = 0.2) -> None:
+        self._client, self._tries, self._wait = client, tries, first_wait_s
+
+    def __getattr__(self, name: str) -> Any:
+        if name.startswith("__") or name in ("_client", "_tries", "_wait"):
+            raise AttributeError(name)  # while unpickling, before __init__'s attributes exist
+        attr = getattr(self._client, name)
+        if not callable(attr):
+            return attr
+
+        @functools.wraps(attr)
+        def call(*args: Any, **kwargs: Any) -> Any:
+            return retry_locked(lambda: attr(*args, **kwargs), self._tries, self._wait)
+
+        return call
+
+
+def retry_locked(fn: Callable[[], Any], tries: int = LOCKED_TRIES, first_wait_s: float = 0.2) -> Any:
+    """``fn()``, repeated while it fails with SQLite's "database is locked"."""
+    for attempt in range(tries):
+        try:
+            return fn()
+        except Exception as err:  # noqa: BLE001 - MLflow wraps the driver's error in several types
+            if not _locked(err) or attempt == tries - 1:
+                raise
+            time.sleep(first_wait_s * 2**attempt * (0.5 + random.random()))
+    raise AssertionError("unreachable")
+
+
+def open_client(uri: str) -> MlflowClient:
+    """An MlflowClient of ``uri``. A SQLite store's schema is created or migrated (which
+    MLflow does when the client is made) under a file lock beside the database, so that any
+    number of processes may open a new or old store at once: MLflow's migration is not safe
+    against a second process doing the same."""
+    path = sqlite_path(uri)
+    if path is None:
+        return MlflowClient(tracking_uri=uri)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    with FileLock(f"{path}.lock", timeout=600):
+        client = retry_locked(lambda: MlflowClient(tracking_uri=uri))
+        retry_locked(lambda: client.search_experiments(max_results=1))
+    return client
+
+
 class Tracking:
     """An MLflow store and the runs htamp creates in it."""
 
@@ -48,8 +122,8 @@ class Tracking:
         """Artifact location given to new experiments (None: the store's default)."""
         self.flush_every = flush_every
         """Metric values per batch."""
-        self.client = MlflowClient(tracking_uri=self.uri)
-        """The MLflow client."""
+        self.client = RetryingClient(open_client(self.uri))
+        """The MLflow client (calls retried while SQLite is locked)."""
 
     def experiment_id(self, name: str) -> str:
         """Get or create the experiment ``name``; safe when parallel jobs race to create it."""
@@ -80,6 +154,7 @@ class Tracking:
 
 
 def open_tracking(enabled: bool, uri: str | None = None, artifact_root: str | None = None,
-                  flush_every: int = 1000) -> Tracking | None:
-    """The store of a run's ``tracking`` config, or None when tracking is off."""
-    return Tracking(uri, artifact_root, flush_every) if enabled else None
+                  flush_every: int = 1000, base: Path | None = None) -> Tracking | None:
+    """The store of a run's ``tracking`` config, or None when tracking is off; the default
+    store lies under ``base`` (default: the working directory)."""
+    return Tracking(uri, artifact_root, flush_every, base) if enabled else None

@@ -3,11 +3,14 @@
 The run is created once in the launching process before any job starts (which also
 creates the store, so parallel jobs do not race on a schema migration), and its id is
 written into the sweep directory, where every job, in whatever process or host,
-finds it. Jobs mark it FAILED when they fail; the end of the multirun finishes it.
+finds it. Jobs mark it FAILED when they fail; the end of the multirun finishes it, with
+the comparison of its jobs, the statistics over seeds of every group of jobs that differ
+only in ``seed``, and the best job by ``objective.metric`` when one is set.
 """
 
 from __future__ import annotations
 
+import math
 from pathlib import Path
 from typing import Any
 
@@ -15,7 +18,13 @@ from hydra.core.override_parser.overrides_parser import OverridesParser
 from hydra.experimental.callback import Callback
 from omegaconf import DictConfig
 
-from htamp.tracking.comparison import sweep_rows, write_comparison
+from htamp.tracking.comparison import (
+    JobRow,
+    seed_statistics,
+    statistics_metrics,
+    sweep_rows,
+    write_comparison,
+)
 from htamp.tracking.provenance import git_tags
 from htamp.tracking.runs import open_tracking
 
@@ -67,11 +76,34 @@ class SweepRunCallback(Callback):
         multirun_yaml = sweep_dir / "multirun.yaml"
         if multirun_yaml.is_file():
             self.run.log_artifact(multirun_yaml, ".hydra")
-        rows = sweep_rows(self.tracking.client, self.run.run_id)
-        for path in write_comparison(rows, sweep_dir / "comparison"):
+        for extra in ("optimization_results.yaml",):  # Optuna's record of the best trial
+            if (sweep_dir / extra).is_file():
+                self.run.log_artifact(sweep_dir / extra)
+        objective = config.get("objective", {}) or {}
+        wanted = [objective["metric"]] if objective.get("metric") else []
+        rows = sweep_rows(self.tracking.client, self.run.run_id, wanted)
+        stats = seed_statistics(rows)
+        self.run.log_metrics(statistics_metrics(stats))
+        best = best_job(rows, objective.get("metric"), str(objective.get("direction", "minimize")))
+        if best is not None:
+            self.run.set_tags({"htamp.best_job": best.label, "htamp.best_run_id": best.run_id})
+            self.run.log_metrics({"objective/best_value": best.metrics[objective["metric"]]})
+        for path in write_comparison(rows, stats, sweep_dir / "comparison"):
             self.run.log_artifact(path)
         status = self.tracking.status(self.run.run_id)
         self.run.end("FINISHED" if status == "RUNNING" else status)
+
+
+def best_job(rows: list[JobRow], metric: str | None, direction: str) -> JobRow | None:
+    """The finished job with the best value of ``metric`` (None without one)."""
+    if not metric:
+        return None
+    have = [r for r in rows if r.status == "FINISHED" and metric in r.metrics
+            and not math.isnan(r.metrics[metric])]
+    if not have:
+        return None
+    sign = -1.0 if str(direction).endswith("maximize") else 1.0
+    return min(have, key=lambda r: sign * r.metrics[metric])
 
 
 def fail_sweep(config: DictConfig) -> None:
@@ -84,5 +116,5 @@ def fail_sweep(config: DictConfig) -> None:
     hc = HydraConfig.get()
     run_id = read_sweep_run_id(hc.sweep.dir) if hc.mode == RunMode.MULTIRUN else None
     if run_id:
-        tracking = open_tracking(True, config.tracking.uri, config.tracking.artifact_root)
+        tracking = open_tracking(True, config.tracking.uri, config.tracking.artifact_root, base=Path(hc.runtime.cwd))
         tracking.client.set_terminated(run_id, "FAILED")

@@ -116,3 +116,57 @@ def test_speed_ramp_curricula_rehearse_hovering(compose_cfg, overrides) -> None:
     # The file also sets the motion settings it was measured with; the command line still wins.
     assert cfg.motion.env.track.radius == 1.25 and cfg.motion.env.reward.precision_weight == 1.0
     assert compose_cfg(*overrides, "motion.env.track.radius=1.1").motion.env.track.radius == 1.1
+
+
+def _with_hydra(*overrides: str):
+    from hydra import compose, initialize_config_dir
+
+    from htamp.cli import CONF_DIR
+
+    with initialize_config_dir(config_dir=str(CONF_DIR), version_base="1.3"):
+        return compose(config_name="config", overrides=list(overrides), return_hydra_config=True)
+
+
+@pytest.mark.parametrize(("launcher", "schema"), [
+    ("joblib", "hydra_plugins.hydra_joblib_launcher.config.JobLibLauncherConf"),
+    ("submitit_local", "hydra_plugins.hydra_submitit_launcher.config.LocalQueueConf"),
+    ("submitit_slurm", "hydra_plugins.hydra_submitit_launcher.config.SlurmQueueConf"),
+    ("ray", "hydra_plugins.hydra_ray_launcher._config.RayLauncherConf"),
+])
+def test_launcher_configs_are_valid_for_their_plugins(launcher: str, schema: str) -> None:
+    from hydra.utils import get_class
+
+    cfg = _with_hydra(f"hydra/launcher={launcher}")
+    ours = OmegaConf.to_container(cfg.hydra.launcher, resolve=False)
+    # every key is one the plugin knows, with a value of its type (a typo or stale key fails here)
+    merged = OmegaConf.merge(OmegaConf.structured(get_class(schema)), ours)
+    assert merged._target_ == ours["_target_"]
+    get_class(ours["_target_"])  # the launcher class imports
+    if launcher.startswith("submitit"):
+        assert ours["cpus_per_task"] >= 1 and ours["submitit_folder"].startswith("${hydra.sweep.dir}")
+
+
+def test_run_and_sweep_directories_are_unique_per_process(compose_cfg) -> None:
+    import os
+
+    from htamp.cli import job_id
+
+    cfg = _with_hydra()
+    run_dir = cfg.hydra.run.dir
+    assert run_dir.startswith(os.getcwd()) and run_dir.endswith(f"-p{os.getpid()}")
+    assert cfg.hydra.sweep.dir.endswith(job_id())
+    stamp = Path(run_dir).name.split("-p")[0]
+    assert "." in stamp and len(stamp.split(".")[1]) == 6  # microseconds
+
+
+@pytest.mark.parametrize("search", ["hover_ddpg", "task_dqn"])
+def test_search_configs_name_real_keys(search: str) -> None:
+    cfg = _with_hydra(f"search={search}")
+    sweeper = cfg.hydra.sweeper
+    assert sweeper._target_.endswith("OptunaSweeper")
+    # the sweeper reads an enum's name: it follows objective.direction
+    assert sweeper.direction.name == cfg.objective.direction.name == "minimize"
+    assert _with_hydra(f"search={search}", "objective.direction=maximize").hydra.sweeper.direction.name == "maximize"
+    assert cfg.objective.metric
+    for key in sweeper.params:
+        assert OmegaConf.select(cfg, key, default="missing") != "missing", key

@@ -27,7 +27,9 @@ def test_ppo_learns_the_toy_task_and_carries_weights_over() -> None:
     print(f"ppo: greedy return {after:.1f} after {len(result.episode_returns)} episodes, {result.wall_s:.1f} s")
     assert after > 25.0 and len(result.episode_returns) >= 2500 and returns[:3] == [0, 1, 2]
     tags = {t for t, _, _ in scalars}
-    assert "hover/ppo/Loss/surrogate" in tags and "hover/ppo/Train/mean_reward" in tags
+    # rsl-rl-lib 5 logs the mean episode reward as Train/..., 6 as Training/...
+    assert "hover/ppo/Loss/surrogate" in tags
+    assert tags & {"hover/ppo/Train/mean_reward", "hover/ppo/Training/mean_reward"}
     # a second stage starts from the first one's weights: its policy is as good before training more
     stop = learner.train(PointMassVecEnv(64, 50, seed=2), max_episodes=10**6, metric_prefix="track",
                          should_stop=lambda episodes: True, check_every=1)

@@ -8,8 +8,8 @@ from htamp.config.schema import MissionConfig
 from htamp.mission.config import CollisionCombine, EstimateConfig
 from htamp.mission.controllers import PidController
 from htamp.mission.estimate import estimate_uncertainty
-from htamp.mission.rates import Rate, pooled, wilson_interval
 from htamp.sim.warehouse import Warehouse
+from htamp.stats.rates import Rate, pooled, wilson_interval
 from tests.mission.helpers import load_scenario
 
 

@@ -40,7 +40,7 @@ def _runs(store: Path) -> dict[str, object]:
 
 
 def test_motion_stage_records_and_reloads(compose_cfg, store: Path) -> None:
-    results = run_invocation(compose_cfg(*TINY))
+    results = run_invocation(compose_cfg(*TINY)).results
     motion = results["motion"]
     client = MlflowClient(f"sqlite:///{store}")
     runs = _runs(store)
@@ -66,7 +66,7 @@ def test_motion_stage_records_and_reloads(compose_cfg, store: Path) -> None:
         assert source == f"mlflow-run:{run_id}" and torch.equal(loaded(obs), saved(obs))
         assert torch.equal(loaded.stage("hover")(obs), saved.stage("hover")(obs))
     # a pretrained run trains nothing but evaluates, logs and plots the same policy
-    again = run_invocation(compose_cfg(*TINY, f"motion.pretrained={child.info.run_id}"))["motion"]
+    again = run_invocation(compose_cfg(*TINY, f"motion.pretrained={child.info.run_id}")).results["motion"]
     assert again["metrics"] == motion["metrics"]  # same policy, same seeded evaluation
     newest = max((r for r in client.search_runs([child.info.experiment_id]) if r.data.tags["htamp.stage"] == "motion"),
                  key=lambda r: r.info.start_time)
@@ -85,7 +85,7 @@ def test_bad_pretrained_value_is_one_line(compose_cfg, store: Path) -> None:
 
 
 def test_ppo_runs_through_the_same_stage(compose_cfg, store: Path) -> None:
-    motion = run_invocation(compose_cfg(*TINY, "motion=ppo", "motion.ppo.num_steps_per_env=8"))["motion"]
+    motion = run_invocation(compose_cfg(*TINY, "motion=ppo", "motion.ppo.num_steps_per_env=8")).results["motion"]
     assert motion["policy"].spec["algo"] == "ppo" and motion["policy"].spec["output"] == "clip"
     child = _runs(store)["motion"]
     assert set(child.data.metrics) >= DESIGN_METRICS
@@ -100,7 +100,7 @@ def test_packaged_policy_is_evaluated_without_training(compose_cfg, store: Path)
     shipped = json.loads(PACKAGED_POLICY.with_suffix(".json").read_text())
     assert {"metrics", "train", "config", "regenerate"} <= set(shipped)
     motion = run_invocation(compose_cfg("stages=[motion]", "motion=pretrained", "motion.eval.hover_episodes=8",
-                                        "motion.eval.extra_track_speeds=[]"))["motion"]
+                                        "motion.eval.extra_track_speeds=[]")).results["motion"]
     assert set(motion["policy"].stages) == set(shipped["stages"]) and motion["train"]["source"] == "package:motion_policy.pt"
     child = _runs(store)["motion"]
     assert child.data.tags["motion.source"] == "package:motion_policy.pt"

@@ -36,7 +36,7 @@ def failing_stage(ctx) -> None:
 
 def test_stage_child_runs_metrics_and_artifacts(compose_cfg, store, monkeypatch, mlflow_runs) -> None:
     monkeypatch.setitem(registry.STAGES, "task", f"{__name__}:ok_stage")
-    results = run_invocation(compose_cfg("stages=[task]", "uncertainty=none"))
+    results = run_invocation(compose_cfg("stages=[task]", "uncertainty=none")).results
     assert results == {"task": "done"}
     runs = {r.data.tags["htamp.stage"]: r for r in mlflow_runs(store)}
     parent, child = runs["pipeline"], runs["task"]

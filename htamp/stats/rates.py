@@ -1,4 +1,4 @@
-"""Success counts with Wilson score intervals, for the measured task-level probabilities."""
+"""Success counts with Wilson score intervals (measured task-level probabilities, pooled seed rates)."""
 
 from __future__ import annotations
 

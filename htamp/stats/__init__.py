@@ -1,0 +1,1 @@
+"""Statistics shared by the layers: binomial rates with Wilson intervals, seed summaries."""

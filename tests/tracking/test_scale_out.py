@@ -1,0 +1,127 @@
+"""Beyond one process: concurrent starts on one SQLite store, a submitit sweep into a real
+``mlflow server``, an Optuna search, and (slow) a Ray sweep on a local head."""
+
+from __future__ import annotations
+
+import os
+import shutil
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+import yaml
+from mlflow.tracking import MlflowClient
+
+from tests.tracking.servers import free_port, mlflow_server
+
+#: A task stage of a few seconds (the DQN far from converged: these tests are about runs).
+TINY_TASK = ("stages=[task]", "uncertainty=none", "task.dqn.total_env_steps=3000", "task.dqn.learning_starts=500")
+
+
+def _env() -> dict[str, str]:
+    return {k: v for k, v in os.environ.items() if k not in ("MLFLOW_TRACKING_URI", "HYDRA_FULL_ERROR")}
+
+
+def _all_runs(client: MlflowClient) -> list:
+    runs = []
+    for exp in client.search_experiments():
+        runs.extend(client.search_runs([exp.experiment_id]))
+    return runs
+
+
+def test_concurrent_starts_on_a_new_sqlite_store_are_all_recorded(tmp_path: Path) -> None:
+    procs = [subprocess.Popen([sys.executable, "-m", "htamp.cli", "stages=[]", f"seed={i}"], cwd=tmp_path,
+                              env=_env(), stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+             for i in range(5)]
+    outs = [p.communicate(timeout=300) for p in procs]
+    assert [p.returncode for p in procs] == [0] * 5, [err[-800:] for _, err in outs]
+    runs = _all_runs(MlflowClient(f"sqlite:///{tmp_path / 'outputs' / 'mlflow.db'}"))
+    assert sorted(r.data.params["seed"] for r in runs) == ["0", "1", "2", "3", "4"]
+    assert {r.info.status for r in runs} == {"FINISHED"}
+    dirs = {r.data.tags["htamp.output_dir"] for r in runs}
+    assert len(dirs) == 5  # each its own run directory, with its own overrides
+    for run in runs:
+        overrides = yaml.safe_load((Path(run.data.tags["htamp.output_dir"]) / ".hydra" / "overrides.yaml").read_text())
+        assert f"seed={run.data.params['seed']}" in overrides
+        assert run.data.tags["htamp.pid"] != "" and run.data.tags["htamp.host"]
+
+
+def test_submitit_sweep_records_into_a_tracking_server(tmp_path: Path) -> None:
+    with mlflow_server(tmp_path / "server") as url:
+        proc = subprocess.run(
+            [sys.executable, "-m", "htamp.cli", "-m", "hydra/launcher=submitit_local", "seed=0,1,2", *TINY_TASK,
+             f"tracking.uri={url}"], cwd=tmp_path, env=_env(), capture_output=True, text=True, timeout=600)
+        assert proc.returncode == 0, proc.stderr[-3000:]
+        client = MlflowClient(url)
+        runs = _all_runs(client)
+        by_stage: dict[str, list] = {}
+        for r in runs:
+            by_stage.setdefault(r.data.tags["htamp.stage"], []).append(r)
+        (sweep,) = by_stage["sweep"]
+        jobs, tasks = by_stage["pipeline"], by_stage["task"]
+        assert len(jobs) == len(tasks) == 3
+        assert {r.info.status for r in [sweep, *jobs, *tasks]} == {"FINISHED"}
+        assert {j.data.tags["mlflow.parentRunId"] for j in jobs} == {sweep.info.run_id}
+        assert sorted(j.data.params["seed"] for j in jobs) == ["0", "1", "2"]
+        # the jobs ran in submitit's own processes, not the launching one
+        assert len({j.data.tags["htamp.pid"] for j in jobs}) == 3
+        metrics = sweep.data.metrics
+        values = [t.data.metrics["task/dqn/greedy_return"] for t in tasks]
+        assert metrics["task/dqn/greedy_return/n"] == 3
+        assert metrics["task/dqn/greedy_return/mean"] == pytest.approx(sum(values) / 3)
+        assert metrics["task/dqn/greedy_return/ci95_low"] <= metrics["task/dqn/greedy_return/mean"]
+        assert metrics["task/dqn/greedy_return/ci95_high"] >= metrics["task/dqn/greedy_return/mean"]
+        # artifacts land through the server as with the local store
+        assert {a.path for a in client.list_artifacts(sweep.info.run_id)} >= {"sweep_comparison.md", "sweep_seeds.png"}
+        assert ".hydra/overrides.yaml" in {a.path for a in client.list_artifacts(jobs[0].info.run_id, ".hydra")}
+        assert "task_summary.json" in {a.path for a in client.list_artifacts(tasks[0].info.run_id)}
+        assert jobs[0].data.params["task.dqn.total_env_steps"] == "3000"
+        assert not (tmp_path / "outputs" / "mlflow.db").exists()
+
+
+def test_optuna_search_ranks_trials_and_records_the_best(tmp_path: Path) -> None:
+    proc = subprocess.run([sys.executable, "-m", "htamp.cli", "-m", "search=task_dqn", "hydra.sweeper.n_trials=3",
+                           *TINY_TASK[1:]], cwd=tmp_path, env=_env(), capture_output=True, text=True, timeout=600)
+    assert proc.returncode == 0, proc.stderr[-3000:]
+    client = MlflowClient(f"sqlite:///{tmp_path / 'outputs' / 'mlflow.db'}")
+    runs = _all_runs(client)
+    (sweep,) = [r for r in runs if r.data.tags["htamp.stage"] == "sweep"]
+    tasks = [r for r in runs if r.data.tags["htamp.stage"] == "task"]
+    assert len(tasks) == 3 and {r.info.status for r in runs} == {"FINISHED"}
+    gaps = [t.data.metrics["task/dqn/optimality_gap"] for t in tasks]
+    assert len({t.data.params["task.dqn.learning_rate"] for t in tasks}) == 3  # the sampler proposed three
+    assert sweep.data.metrics["objective/best_value"] == pytest.approx(min(gaps))
+    best = client.get_run(sweep.data.tags["htamp.best_run_id"])
+    assert best.data.tags["htamp.overrides"] == sweep.data.tags["htamp.best_job"]
+    (results,) = (tmp_path / "outputs" / "multirun").rglob("optimization_results.yaml")
+    assert yaml.safe_load(results.read_text())["best_value"] == pytest.approx(min(gaps))
+    assert "optimization_results.yaml" in {a.path for a in client.list_artifacts(sweep.info.run_id)}
+
+
+@pytest.mark.slow
+@pytest.mark.skipif(shutil.which("ray", path=str(Path(sys.executable).parent)) is None, reason="ray not installed")
+def test_ray_sweep_on_a_local_head(tmp_path: Path) -> None:
+    ray = str(Path(sys.executable).parent / "ray")
+    port = free_port()
+    env = {**_env(), "RAY_USAGE_STATS_ENABLED": "0"}
+    subprocess.run([ray, "start", "--head", "--node-ip-address=127.0.0.1", f"--port={port}", "--num-cpus=2",
+                    "--include-dashboard=false", "--disable-usage-stats"], env=env, check=True,
+                   capture_output=True, timeout=180)
+    try:
+        start = time.perf_counter()
+        proc = subprocess.run([sys.executable, "-m", "htamp.cli", "-m", "hydra/launcher=ray",
+                               f"hydra.launcher.ray.init.address=127.0.0.1:{port}", "seed=0,1,2,3", *TINY_TASK],
+                              cwd=tmp_path, env=env, capture_output=True, text=True, timeout=900)
+        wall = time.perf_counter() - start
+        assert proc.returncode == 0, proc.stderr[-3000:]
+    finally:
+        subprocess.run([ray, "stop", "--force"], env=env, capture_output=True, timeout=120)
+    runs = _all_runs(MlflowClient(f"sqlite:///{tmp_path / 'outputs' / 'mlflow.db'}"))
+    jobs = [r for r in runs if r.data.tags["htamp.stage"] == "pipeline"]
+    (sweep,) = [r for r in runs if r.data.tags["htamp.stage"] == "sweep"]
+    assert len(jobs) == 4 and {r.info.status for r in runs} == {"FINISHED"}
+    assert {j.data.tags["mlflow.parentRunId"] for j in jobs} == {sweep.info.run_id}
+    assert sweep.data.metrics["task/dqn/greedy_return/n"] == 4
+    print(f"ray: 4 jobs in {wall:.1f} s")
