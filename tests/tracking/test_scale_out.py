@@ -100,28 +100,33 @@ def test_optuna_search_ranks_trials_and_records_the_best(tmp_path: Path) -> None
     assert "optimization_results.yaml" in {a.path for a in client.list_artifacts(sweep.info.run_id)}
 
 
+RAY_HEAD = Path(__file__).resolve().parents[2] / "bench" / "ray_local_head.sh"
+
+
+def _netns_ok() -> bool:
+    """Whether this process may make a network namespace (root, unshare present)."""
+    if shutil.which("unshare") is None or shutil.which("ip") is None:
+        return False
+    return subprocess.run(["unshare", "--net", "true"], capture_output=True).returncode == 0
+
+
 @pytest.mark.slow
-@pytest.mark.skipif(shutil.which("ray", path=str(Path(sys.executable).parent)) is None, reason="ray not installed")
+@pytest.mark.skipif(not _netns_ok(), reason="needs unshare --net (root) to keep Ray on loopback")
 def test_ray_sweep_on_a_local_head(tmp_path: Path) -> None:
-    ray = str(Path(sys.executable).parent / "ray")
     port = free_port()
-    env = {**_env(), "RAY_USAGE_STATS_ENABLED": "0"}
-    subprocess.run([ray, "start", "--head", "--node-ip-address=127.0.0.1", f"--port={port}", "--num-cpus=2",
-                    "--include-dashboard=false", "--disable-usage-stats"], env=env, check=True,
-                   capture_output=True, timeout=180)
-    try:
-        start = time.perf_counter()
-        proc = subprocess.run([sys.executable, "-m", "htamp.cli", "-m", "hydra/launcher=ray",
-                               f"hydra.launcher.ray.init.address=127.0.0.1:{port}", "seed=0,1,2,3", *TINY_TASK],
-                              cwd=tmp_path, env=env, capture_output=True, text=True, timeout=900)
-        wall = time.perf_counter() - start
-        assert proc.returncode == 0, proc.stderr[-3000:]
-    finally:
-        subprocess.run([ray, "stop", "--force"], env=env, capture_output=True, timeout=120)
+    env = {**_env(), "RAY": str(Path(sys.executable).parent / "ray")}
+    start = time.perf_counter()
+    proc = subprocess.run(["unshare", "--net", str(RAY_HEAD), str(port), sys.executable, "-m", "htamp.cli", "-m",
+                           "hydra/launcher=ray", f"hydra.launcher.ray.init.address=127.0.0.1:{port}",
+                           "seed=0,1,2,3", *TINY_TASK], cwd=tmp_path, env=env, capture_output=True, text=True,
+                          timeout=900)
+    wall = time.perf_counter() - start
+    assert proc.returncode == 0, proc.stderr[-3000:]
     runs = _all_runs(MlflowClient(f"sqlite:///{tmp_path / 'outputs' / 'mlflow.db'}"))
     jobs = [r for r in runs if r.data.tags["htamp.stage"] == "pipeline"]
     (sweep,) = [r for r in runs if r.data.tags["htamp.stage"] == "sweep"]
     assert len(jobs) == 4 and {r.info.status for r in runs} == {"FINISHED"}
     assert {j.data.tags["mlflow.parentRunId"] for j in jobs} == {sweep.info.run_id}
+    assert len({j.data.tags["htamp.pid"] for j in jobs}) >= 2  # Ray workers, not the launching process
     assert sweep.data.metrics["task/dqn/greedy_return/n"] == 4
-    print(f"ray: 4 jobs in {wall:.1f} s")
+    print(f"ray: 4 jobs in {wall:.1f} s (head start included)")

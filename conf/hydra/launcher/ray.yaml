@@ -8,5 +8,8 @@ _target_: hydra_plugins.hydra_ray_launcher.ray_launcher.RayLauncher
 ray:
   init:
     address: null
+    # hydra-ray-launcher 1.2.2 sets a 75 MB object store unless this key exists, which
+    # Ray 2.6x refuses when connecting to a running cluster; null: Ray's own default.
+    object_store_memory: null
   remote:
     num_cpus: 1           # CPUs Ray reserves per job (htamp trains on one torch thread)
