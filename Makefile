@@ -48,7 +48,7 @@ test-latest:
 	$(LATEST)/bin/python -m pip install --quiet "torch==2.13.0"
 	$(LATEST)/bin/python -m pip install --quiet -e ".[$(EXTRAS)]"
 	$(LATEST)/bin/python -m pip freeze --exclude-editable > $(LATEST)/versions.txt
-	$(LATEST)/bin/python -m pytest
+	HTAMP_UNLOCKED=1 $(LATEST)/bin/python -m pytest
 
 # Re-resolve the lock after pyproject.toml changed (keeping the pins it can keep);
 # lock-upgrade moves every pin to the newest release the ranges admit.
@@ -63,9 +63,10 @@ lock-upgrade: $(STAMP)
 	$(LOCK_CMD) --upgrade
 	sed -i 's/^torch==\([0-9.]*\)+cpu$$/torch==\1/' $(LOCK)
 
+# MLflow's job runner (GenAI evaluation jobs: seven more processes) is not used by htamp.
 mlflow-server: $(STAMP)
 	mkdir -p outputs
-	$(VENV)/bin/mlflow server --backend-store-uri "$(MLFLOW_BACKEND)" \
+	MLFLOW_SERVER_ENABLE_JOB_EXECUTION=false $(VENV)/bin/mlflow server --backend-store-uri "$(MLFLOW_BACKEND)" \
 		--artifacts-destination "$(MLFLOW_ARTIFACTS)" --serve-artifacts \
 		--host $(MLFLOW_HOST) --port $(MLFLOW_PORT) --workers $(MLFLOW_WORKERS)
 

@@ -1,8 +1,10 @@
-"""Real servers for tests, on loopback: an ``mlflow server`` with a SQLite backend store."""
+"""Real servers for tests, on loopback: ``make mlflow-server`` with a SQLite backend store."""
 
 from __future__ import annotations
 
 import contextlib
+import os
+import signal
 import socket
 import subprocess
 import sys
@@ -27,19 +29,24 @@ def _healthy(url: str) -> bool:
         return False
 
 
+REPO = Path(__file__).resolve().parents[2]
+
+
 @contextlib.contextmanager
 def mlflow_server(root: Path, startup_s: float = 120.0) -> Iterator[str]:
-    """Start ``mlflow server`` (SQLite backend and proxied artifacts under ``root``), as
-    ``make mlflow-server`` does; yields its URL and stops it afterwards."""
+    """Start the README's ``make mlflow-server`` (this interpreter's environment as the venv,
+    its SQLite backend and proxied artifacts under ``root``); yields its URL and stops it."""
     port = free_port()
     url = f"http://127.0.0.1:{port}"
     root.mkdir(parents=True, exist_ok=True)
     log = (root / "server.log").open("w")
+    venv = Path(sys.executable).parents[1]
+    stamp = venv / ".htamp-installed"
     proc = subprocess.Popen(
-        [sys.executable, "-m", "mlflow", "server", "--backend-store-uri", f"sqlite:///{root / 'server.db'}",
-         "--artifacts-destination", str(root / "artifacts"), "--serve-artifacts",
-         "--host", "127.0.0.1", "--port", str(port), "--workers", "1"],
-        stdout=log, stderr=subprocess.STDOUT)
+        ["make", "--no-print-directory", "-C", str(REPO), "-o", str(stamp), "mlflow-server", f"VENV={venv}",
+         f"STAMP={stamp}", f"MLFLOW_PORT={port}", f"MLFLOW_BACKEND=sqlite:///{root / 'server.db'}",
+         f"MLFLOW_ARTIFACTS={root / 'artifacts'}", "MLFLOW_WORKERS=1"],
+        stdout=log, stderr=subprocess.STDOUT, start_new_session=True)
     try:
         deadline = time.monotonic() + startup_s
         while not _healthy(url):
@@ -48,9 +55,22 @@ def mlflow_server(root: Path, startup_s: float = 120.0) -> Iterator[str]:
             time.sleep(0.5)
         yield url
     finally:
-        proc.terminate()
-        try:
-            proc.wait(timeout=20)
-        except subprocess.TimeoutExpired:
-            proc.kill()
+        _stop_group(proc)
         log.close()
+
+
+def _stop_group(proc: subprocess.Popen, grace_s: float = 20.0) -> None:
+    """SIGTERM to the process group (make, mlflow and its workers), SIGKILL after ``grace_s``."""
+    with contextlib.suppress(ProcessLookupError):
+        os.killpg(proc.pid, signal.SIGTERM)
+    deadline = time.monotonic() + grace_s
+    while time.monotonic() < deadline:
+        proc.poll()
+        try:
+            os.killpg(proc.pid, 0)
+        except ProcessLookupError:
+            return
+        time.sleep(0.2)
+    with contextlib.suppress(ProcessLookupError):
+        os.killpg(proc.pid, signal.SIGKILL)
+    proc.wait()
