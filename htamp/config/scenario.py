@@ -10,6 +10,7 @@ anywhere in it.
 
 from __future__ import annotations
 
+import math
 from collections.abc import Mapping
 from typing import Any
 
@@ -69,6 +70,8 @@ class _Reader:
     def number(self, value: Any, key: str, positive: bool = False) -> float:
         if isinstance(value, bool) or not isinstance(value, int | float):
             raise self.fail(key, f"expected a number, got {value!r}")
+        if not math.isfinite(value):
+            raise self.fail(key, f"must be a finite number, got {value!r}")
         if positive and not value > 0:
             raise self.fail(key, f"must be positive, got {value!r}")
         return float(value)
@@ -115,6 +118,24 @@ def _unique(reader: _Reader, names: list[str], key: str) -> None:
         if n in seen:
             raise reader.fail(f"{key}.{i}.name", f"duplicate name {n!r} (also {key}.{seen[n]})")
         seen[n] = i
+
+
+def _check_slots_fit(r: _Reader, tables: list, objects: list) -> None:
+    """Every table's slots must hold the largest object side by side (any object may be
+    brought to any table), and the table must be wider than it."""
+    if not objects:
+        return
+    largest = max(o.size for o in objects)
+    for i, table in enumerate(tables):
+        length, width = max(table.size[:2]), min(table.size[:2])
+        spacing = length / table.slots
+        if spacing < largest:
+            raise r.fail(f"tables.{i}.slots", f"{table.slots} slots on {table.name}'s {length:g} m side are "
+                         f"{spacing:.3g} m apart, less than the largest object ({largest:g} m); at most "
+                         f"{int(length // largest)} fit")
+        if width < largest:
+            raise r.fail(f"tables.{i}.size", f"{table.name} is {width:g} m wide, narrower than the largest "
+                         f"object ({largest:g} m)")
 
 
 def parse_scenario(data: Any, source: str = "<config>") -> Scenario:
@@ -197,6 +218,7 @@ def parse_scenario(data: Any, source: str = "<config>") -> Scenario:
             raise r.fail(f"{key}.slot", f"{obj.table} slot {obj.slot} already holds objects.{other}")
         occupied[(obj.table, obj.slot)] = i
         objects.append(obj)
+    _check_slots_fit(r, tables, objects)
     _unique(r, [o.name for o in objects], "objects")
     for color, table in goals.items():
         bound = sum(1 for o in objects if goals[o.color] == table)

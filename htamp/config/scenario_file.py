@@ -31,8 +31,36 @@ SCENARIO_DIR = Path(__file__).resolve().parents[2] / "scenarios"
 SOURCE_KEY = "source"
 
 
+#: Largest scenario file read (bytes): a warehouse of a thousand objects is under 100 kB.
+MAX_SCENARIO_BYTES = 1 << 20
+#: Deepest nesting of mappings and lists in a scenario (the format needs four levels).
+MAX_SCENARIO_DEPTH = 32
+
+
 class _StrictLoader(yaml.SafeLoader):
-    """A safe YAML loader that refuses duplicate keys instead of keeping the last one."""
+    """A safe YAML loader for scenarios: duplicate keys refused instead of the last kept,
+    aliases (``*name``) refused, so that no node is shared and an alias bomb cannot expand,
+    and nesting bounded, so that no walk recurses without end."""
+
+    def __init__(self, stream: Any) -> None:
+        super().__init__(stream)
+        self._depth = 0
+
+    def compose_node(self, parent: Any, index: Any) -> Any:
+        if self.check_event(yaml.AliasEvent):
+            event = self.peek_event()
+            raise yaml.composer.ComposerError(
+                None, None, f"aliases (*{event.anchor}) are not allowed in scenarios: write the value out",
+                event.start_mark)
+        self._depth += 1
+        try:
+            if self._depth > MAX_SCENARIO_DEPTH:
+                event = self.peek_event()
+                raise yaml.composer.ComposerError(
+                    None, None, f"nested deeper than {MAX_SCENARIO_DEPTH} levels", event.start_mark)
+            return super().compose_node(parent, index)
+        finally:
+            self._depth -= 1
 
 
 def _mapping_no_duplicates(loader: _StrictLoader, node: yaml.MappingNode, deep: bool = False) -> dict:
@@ -106,9 +134,22 @@ def read_yaml(path: Path) -> Any:
     """Parse ``path`` with the strict safe loader; errors become one-line ScenarioErrors."""
     shown = display_path(path)
     try:
-        text = path.read_text(encoding="utf-8")
+        size = path.stat().st_size
+        if size > MAX_SCENARIO_BYTES:
+            raise ScenarioError(shown, "", f"file of {size:,} bytes, larger than the {MAX_SCENARIO_BYTES:,} "
+                                           "bytes a scenario may have")
+        with path.open("rb") as f:
+            raw = f.read(MAX_SCENARIO_BYTES + 1)
     except OSError as err:
         raise ScenarioError(shown, "", f"cannot read file ({err.strerror})") from err
+    if len(raw) > MAX_SCENARIO_BYTES:  # grew since stat, or not a regular file
+        raise ScenarioError(shown, "", f"larger than the {MAX_SCENARIO_BYTES:,} bytes a scenario may have")
+    try:
+        text = raw.decode("utf-8")
+    except UnicodeDecodeError as err:
+        raise ScenarioError(shown, "", f"not a UTF-8 text file (byte {err.start}): a scenario is YAML text") from err
+    if "\x00" in text:
+        raise ScenarioError(shown, "", "not a text file (it holds NUL bytes): a scenario is YAML text")
     try:
         return yaml.load(text, Loader=_StrictLoader)  # noqa: S506 - _StrictLoader is a SafeLoader
     except yaml.YAMLError as err:

@@ -9,6 +9,9 @@ from htamp.pipeline.context import StageContext, UserError
 
 StageFn = Callable[[StageContext], None]
 
+#: Largest seed: NumPy's legacy generator takes 0 .. 2^32 - 1.
+MAX_SEED = 2**32 - 1
+
 #: Stages by name, in pipeline order, as ``module:function``; imported only when a stage
 #: runs, so that validation and ``--help`` stay fast and quiet.
 STAGES: dict[str, str] = {
@@ -25,9 +28,11 @@ def stage_function(name: str) -> StageFn:
 
 
 def check_inputs(cfg) -> None:
-    """Raise UserError, before any work, when the stages lack an input they need: a
+    """Raise UserError, before any work, for a seed out of range, or when the stages lack an input they need: a
     learned motion policy for ``mission.controller=policy`` (from the motion stage of this
     invocation, or ``motion.pretrained``) wherever PyBullet flights are needed."""
+    if not 0 <= int(cfg.seed) <= MAX_SEED:
+        raise UserError(f"seed: must be in 0..{MAX_SEED} (what NumPy's and torch's generators take), got {cfg.seed}")
     names = [str(getattr(s, "value", s)) for s in cfg.stages]
     kind = str(getattr(cfg.uncertainty.kind, "value", cfg.uncertainty.kind))
     flies = "mission" in names or ("task" in names and kind == "measured")

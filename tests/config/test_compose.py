@@ -170,3 +170,12 @@ def test_search_configs_name_real_keys(search: str) -> None:
     assert cfg.objective.metric
     for key in sweeper.params:
         assert OmegaConf.select(cfg, key, default="missing") != "missing", key
+
+
+@pytest.mark.parametrize("seed", ["-1", "4294967296", "123456789012345678901"])
+def test_seed_out_of_the_generators_range_is_refused(htamp, tmp_path: Path, seed: str) -> None:
+    proc = htamp(f"seed={seed}", "dry_run=true")
+    assert proc.returncode == 2
+    (line,) = [x for x in proc.stderr.splitlines() if x.strip()]
+    assert line.startswith("htamp: error: seed:") and "Traceback" not in proc.stderr
+    assert not (tmp_path / "outputs" / "mlflow.db").exists()
