@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import os
+import signal
 import sys
 import warnings
 from pathlib import Path
@@ -96,16 +97,38 @@ def app(cfg: DictConfig) -> float | None:
     """Hydra task function: one invocation of the pipeline. Returns the value of
     ``objective.metric`` (for a sweeper such as Optuna's), or None when none is set."""
     from htamp.pipeline.runner import run_invocation
+    from htamp.tracking.runs import StoreError
     from htamp.tracking.sweep import fail_sweep
 
+    _handle_sigterm()  # also in a launcher's job process
     try:
         return run_invocation(cfg).objective(cfg.objective.metric)
     except ScenarioError as err:
         fail_sweep(cfg)
         _fail(_explain(err, cfg))
-    except (UserError, ConfigValueError) as err:
+    except (UserError, ConfigValueError, StoreError) as err:
         fail_sweep(cfg)
         _fail(str(err))
+
+
+class Terminated(KeyboardInterrupt):
+    """SIGTERM (sent by timeout, systemd, docker, SLURM): unwinds like Ctrl-C, so that every
+    run this process owns is marked KILLED."""
+
+
+def _on_sigterm(signum: int, frame: object) -> None:
+    signal.signal(signal.SIGTERM, signal.SIG_DFL)  # a second SIGTERM ends the process at once
+    raise Terminated
+
+
+def _handle_sigterm() -> None:
+    """Turn SIGTERM into :class:`Terminated` where nobody else handles it (submitit and Ray
+    install their own handlers; only the main thread may set one)."""
+    try:
+        if signal.getsignal(signal.SIGTERM) in (signal.SIG_DFL, None):
+            signal.signal(signal.SIGTERM, _on_sigterm)
+    except ValueError:
+        pass
 
 
 def main() -> None:
@@ -116,7 +139,16 @@ def main() -> None:
             load_scenario_file(resolve_scenario(value))
     except ScenarioError as err:
         _fail(str(err))
-    app()
+    _handle_sigterm()
+    try:
+        app()
+    except KeyboardInterrupt as err:
+        from htamp.tracking.sweep import end_active_sweep
+
+        end_active_sweep("KILLED")
+        print(f"htamp: {'terminated' if isinstance(err, Terminated) else 'interrupted'}: its runs are ended (KILLED)",
+              file=sys.stderr)
+        sys.exit(128 + (signal.SIGTERM if isinstance(err, Terminated) else signal.SIGINT))
 
 
 if __name__ == "__main__":

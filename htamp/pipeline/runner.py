@@ -3,9 +3,7 @@
 from __future__ import annotations
 
 import json
-import os
 import random
-import socket
 import sys
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -23,7 +21,7 @@ from htamp.pipeline.context import StageContext
 from htamp.pipeline.plan import describe_plan
 from htamp.pipeline.stages import check_inputs, stage_function
 from htamp.tracking import NullRecorder, open_tracking
-from htamp.tracking.provenance import git_tags
+from htamp.tracking.provenance import git_tags, owner_tags
 from htamp.tracking.sweep import read_sweep_run_id
 
 
@@ -85,38 +83,39 @@ def run_invocation(cfg: DictConfig) -> Invocation:
     sweep_id = None
     if hc is not None and hc.mode == RunMode.MULTIRUN:
         sweep_id = read_sweep_run_id(hc.sweep.dir)
+    if tracking is not None:
+        tracking.reconcile()
     overrides = list(hc.overrides.task) if hc else []
     tags = {"htamp.scenario": scenario.name, "htamp.seed": cfg.seed,
             "htamp.overrides": " ".join(overrides), "htamp.overrides_json": json.dumps(overrides),
-            "htamp.output_dir": str(out_dir), "htamp.host": socket.gethostname(),
-            "htamp.pid": os.getpid(), **git_tags()}
+            "htamp.output_dir": str(out_dir), **owner_tags(), **git_tags()}
 
     def start(name: str, stage: str, parent: str | None):
         if tracking is None:
             return NullRecorder()
-        rec = tracking.start_run(scenario.name, name, {**tags, "htamp.stage": stage}, parent)
-        rec.log_params(resolved)
-        return rec
+        return tracking.start_run(scenario.name, name, {**tags, "htamp.stage": stage}, parent)
 
     parent = start(_run_name(scenario, hc), "pipeline", sweep_id)
-    parent.log_artifacts(out_dir / ".hydra", ".hydra")
     outcome = Invocation(run_id=parent.run_id)
     results = outcome.results
     status = "FAILED"
     try:
+        parent.log_params(resolved)
+        parent.log_artifacts(out_dir / ".hydra", ".hydra")
         for name in stages:
             child = start(name, name, parent.run_id)
             child_status = "FAILED"
-            stage_dir = out_dir / name
-            stage_dir.mkdir(parents=True, exist_ok=True)
-            ctx = StageContext(name, cfg, scenario, stage_dir, child, results, cfg.seed,
-                               progress=sys.stderr.isatty())
             try:
+                child.log_params(resolved)
+                stage_dir = out_dir / name
+                stage_dir.mkdir(parents=True, exist_ok=True)
+                ctx = StageContext(name, cfg, scenario, stage_dir, child, results, cfg.seed,
+                                   progress=sys.stderr.isatty())
                 stage_function(name)(ctx)
                 child.log_artifacts(stage_dir)
                 child_status = "FINISHED"
                 outcome.metrics.update(child.latest)
-            except KeyboardInterrupt:
+            except KeyboardInterrupt:  # Ctrl-C, or SIGTERM (htamp.cli turns it into Terminated)
                 child_status = "KILLED"
                 raise
             finally:
@@ -128,5 +127,5 @@ def run_invocation(cfg: DictConfig) -> Invocation:
     finally:
         parent.end(status)
         if tracking is not None and sweep_id and status != "FINISHED":
-            tracking.client.set_terminated(sweep_id, "FAILED")
+            tracking.client.set_terminated(sweep_id, status)
     return outcome

@@ -33,6 +33,7 @@ def check_inputs(cfg) -> None:
     invocation, or ``motion.pretrained``) wherever PyBullet flights are needed."""
     if not 0 <= int(cfg.seed) <= MAX_SEED:
         raise UserError(f"seed: must be in 0..{MAX_SEED} (what NumPy's and torch's generators take), got {cfg.seed}")
+    _check_pretrained(cfg.motion.get("pretrained"))
     names = [str(getattr(s, "value", s)) for s in cfg.stages]
     kind = str(getattr(cfg.uncertainty.kind, "value", cfg.uncertainty.kind))
     flies = "mission" in names or ("task" in names and kind == "measured")
@@ -45,3 +46,19 @@ def check_inputs(cfg) -> None:
             "add the motion stage (stages=[motion,...]), set motion.pretrained=<run id or path> "
             f"(or motion=pretrained), or fly the PID baseline with mission.controller=pid{plain}"
         )
+
+
+def _check_pretrained(spec: str | None) -> None:
+    """``motion.pretrained`` names the shipped policy, an existing file or a run id."""
+    import re
+    from pathlib import Path
+
+    if not spec or spec == "package":
+        return
+    path = Path(str(spec)).expanduser()
+    if path.suffix == ".pt" or "/" in str(spec):
+        if not path.is_file():
+            raise UserError(f"motion.pretrained: policy file not found: {path}")
+    elif not re.match(r"^[0-9a-f]{32}$", str(spec)):
+        raise UserError(f"motion.pretrained: {spec!r} is neither 'package', a policy file (.pt) nor an "
+                        "MLflow run id (32 hex digits)")

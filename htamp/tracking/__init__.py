@@ -4,6 +4,6 @@ The only package of htamp that imports mlflow.
 """
 
 from htamp.tracking.recorder import NullRecorder, Recorder
-from htamp.tracking.runs import Tracking, open_tracking
+from htamp.tracking.runs import StoreError, Tracking, open_tracking
 
-__all__ = ["NullRecorder", "Recorder", "Tracking", "open_tracking"]
+__all__ = ["NullRecorder", "Recorder", "StoreError", "Tracking", "open_tracking"]

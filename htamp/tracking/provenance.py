@@ -1,7 +1,9 @@
-"""Where a run's code came from: the git commit of the htamp checkout."""
+"""Where a run came from: the git commit of the htamp checkout, and the process that owns it."""
 
 from __future__ import annotations
 
+import os
+import socket
 import subprocess
 from functools import lru_cache
 from pathlib import Path
@@ -24,3 +26,29 @@ def git_tags() -> dict[str, str]:
     commit = _git("rev-parse", "HEAD") or "unknown"
     status = _git("status", "--porcelain", "--untracked-files=no")
     return {"git.commit": commit, "git.dirty": str(bool(status)).lower()}
+
+
+def process_start(pid: int) -> str | None:
+    """When process ``pid`` started, in clock ticks since boot (Linux ``/proc``), or None
+    when no such process exists; with the pid it names one process even after pid reuse."""
+    try:
+        stat = open(f"/proc/{pid}/stat").read()  # noqa: SIM115 - one read
+    except OSError:
+        return None
+    return stat.rsplit(")", 1)[1].split()[19]
+
+
+def owner_tags() -> dict[str, str]:
+    """``htamp.host``, ``htamp.pid`` and ``htamp.pid_start`` of this process: who owns a run
+    while it is RUNNING (see :func:`htamp.tracking.runs.Tracking.reconcile`)."""
+    pid = os.getpid()
+    return {"htamp.host": socket.gethostname(), "htamp.pid": str(pid), "htamp.pid_start": process_start(pid) or ""}
+
+
+def owner_alive(tags: dict[str, str]) -> bool | None:
+    """Whether the process a run's owner tags name still runs: None when it is on another
+    host (or the tags are missing), so that only this host's dead owners are judged."""
+    if tags.get("htamp.host") != socket.gethostname() or not tags.get("htamp.pid", "").isdigit():
+        return None
+    started = process_start(int(tags["htamp.pid"]))
+    return started is not None and started == tags.get("htamp.pid_start", started)

@@ -17,7 +17,10 @@ from mlflow.exceptions import MlflowException
 from mlflow.tracking import MlflowClient
 from mlflow.utils.mlflow_tags import MLFLOW_PARENT_RUN_ID, MLFLOW_RUN_NAME
 
+from htamp.tracking.provenance import owner_alive
 from htamp.tracking.recorder import Recorder
+
+log = logging.getLogger(__name__)
 
 #: Store used when neither ``tracking.uri`` nor ``MLFLOW_TRACKING_URI`` is set.
 DEFAULT_DB = Path("outputs") / "mlflow.db"
@@ -93,6 +96,10 @@ def retry_locked(fn: Callable[[], Any], tries: int = LOCKED_TRIES, first_wait_s:
     raise AssertionError("unreachable")
 
 
+class StoreError(RuntimeError):
+    """The tracking store cannot be used (e.g. a corrupt SQLite file); the message says what to do."""
+
+
 def open_client(uri: str) -> MlflowClient:
     """An MlflowClient of ``uri``. A SQLite store's schema is created or migrated (which
     MLflow does when the client is made) under a file lock beside the database, so that any
@@ -103,8 +110,14 @@ def open_client(uri: str) -> MlflowClient:
         return MlflowClient(tracking_uri=uri)
     path.parent.mkdir(parents=True, exist_ok=True)
     with FileLock(f"{path}.lock", timeout=600):
-        client = retry_locked(lambda: MlflowClient(tracking_uri=uri))
-        retry_locked(lambda: client.search_experiments(max_results=1))
+        try:
+            client = retry_locked(lambda: MlflowClient(tracking_uri=uri))
+            retry_locked(lambda: client.search_experiments(max_results=1))
+        except Exception as err:  # noqa: BLE001 - SQLAlchemy, alembic and MLflow each raise their own
+            cause = str(getattr(err, "orig", None) or err).strip().splitlines()
+            raise StoreError(f"tracking store {path}: cannot be opened as an MLflow store "
+                             f"({cause[0] if cause else type(err).__name__}); move the file away to start a "
+                             "new store, or choose another with tracking.uri=...") from err
     return client
 
 
@@ -147,6 +160,24 @@ class Tracking:
             all_tags[MLFLOW_PARENT_RUN_ID] = parent_run_id
         run = self.client.create_run(self.experiment_id(experiment), tags=all_tags, run_name=run_name)
         return Recorder(self.client, run.info.run_id, self.flush_every)
+
+    def reconcile(self) -> list[str]:
+        """Mark FAILED every RUNNING run whose owning process on this host is gone (SIGKILL,
+        power loss), with the tag ``htamp.end_reason``; returns their ids."""
+        experiments = [e.experiment_id for e in self.client.search_experiments()]
+        if not experiments:
+            return []
+        ended = []
+        for run in self.client.search_runs(experiments, "attributes.status = 'RUNNING'", max_results=5000):
+            if owner_alive(run.data.tags) is False:
+                tags = run.data.tags
+                reason = f"owner process {tags['htamp.pid']} on {tags['htamp.host']} ended without ending the run"
+                self.client.set_tag(run.info.run_id, "htamp.end_reason", reason)
+                self.client.set_terminated(run.info.run_id, "FAILED")
+                ended.append(run.info.run_id)
+        if ended:
+            log.warning("marked %d run(s) FAILED whose process had died: %s", len(ended), ", ".join(ended))
+        return ended
 
     def status(self, run_id: str) -> str:
         """Current status of a run (``RUNNING``, ``FINISHED``, ``FAILED``, ``KILLED``)."""

@@ -25,7 +25,7 @@ from htamp.tracking.comparison import (
     sweep_rows,
     write_comparison,
 )
-from htamp.tracking.provenance import git_tags
+from htamp.tracking.provenance import git_tags, owner_tags
 from htamp.tracking.runs import open_tracking
 
 SWEEP_ID_FILE = "mlflow_sweep_run_id"
@@ -47,6 +47,23 @@ def read_sweep_run_id(sweep_dir: str | Path) -> str | None:
     return path.read_text().strip() if path.is_file() else None
 
 
+#: The sweep run this process leads, while its multirun runs: (tracking, recorder).
+_ACTIVE: list = []
+
+
+def end_active_sweep(status: str = "KILLED", grace_s: float = 3.0) -> None:
+    """End the sweep run this process leads (the multirun was interrupted): mark it
+    ``status``; after ``grace_s`` for jobs that end themselves, runs whose process died
+    with the sweep are reconciled (FAILED, with the reason)."""
+    import time
+
+    while _ACTIVE:
+        tracking, run = _ACTIVE.pop()
+        tracking.client.set_terminated(run.run_id, status)
+        time.sleep(grace_s)
+        tracking.reconcile()
+
+
 class SweepRunCallback(Callback):
     """Creates and ends the sweep run of a multirun."""
 
@@ -58,13 +75,15 @@ class SweepRunCallback(Callback):
         if not config.tracking.enabled or config.get("dry_run"):
             return
         self.tracking = open_tracking(True, config.tracking.uri, config.tracking.artifact_root)
+        self.tracking.reconcile()
         sweep_dir = Path(config.hydra.sweep.dir)
         overrides = list(config.hydra.overrides.task)
         self.run = self.tracking.start_run(
             sweep_experiment(config), f"sweep {sweep_dir.name}",
             tags={"htamp.stage": "sweep", "htamp.scenario": config.scenario.name,
-                  "htamp.sweep": " ".join(overrides), **git_tags()},
+                  "htamp.sweep": " ".join(overrides), **owner_tags(), **git_tags()},
         )
+        _ACTIVE.append((self.tracking, self.run))
         self.run.log_params({"sweep.overrides": " ".join(overrides), "sweep.dir": str(sweep_dir)})
         sweep_dir.mkdir(parents=True, exist_ok=True)
         (sweep_dir / SWEEP_ID_FILE).write_text(self.run.run_id)
@@ -72,6 +91,17 @@ class SweepRunCallback(Callback):
     def on_multirun_end(self, config: DictConfig, **kwargs: Any) -> None:
         if self.run is None:
             return
+        final = "FAILED"  # unless the summary below is recorded in full
+        try:
+            self._summarise(config)
+            status = self.tracking.status(self.run.run_id)
+            final = "FINISHED" if status == "RUNNING" else status
+        finally:
+            self.run.end(final)
+            _ACTIVE.clear()
+
+    def _summarise(self, config: DictConfig) -> None:
+        """Log the sweep's files, its statistics over seeds and its best job."""
         sweep_dir = Path(config.hydra.sweep.dir)
         multirun_yaml = sweep_dir / "multirun.yaml"
         if multirun_yaml.is_file():
@@ -90,8 +120,6 @@ class SweepRunCallback(Callback):
             self.run.log_metrics({"objective/best_value": best.metrics[objective["metric"]]})
         for path in write_comparison(rows, stats, sweep_dir / "comparison"):
             self.run.log_artifact(path)
-        status = self.tracking.status(self.run.run_id)
-        self.run.end("FINISHED" if status == "RUNNING" else status)
 
 
 def best_job(rows: list[JobRow], metric: str | None, direction: str) -> JobRow | None:

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import os
 from pathlib import Path
 
 from matplotlib.backends.backend_agg import FigureCanvasAgg
@@ -16,9 +17,16 @@ def new_figure(figsize: tuple[float, float], dpi: int = 120) -> Figure:
 
 
 def save_figure(fig: Figure, path: Path | str) -> Path:
-    """Lay ``fig`` out tightly and write it as ``path`` (parent directories made); returns the path."""
+    """Lay ``fig`` out tightly and write it as ``path`` (parent directories made); returns the
+    path. Written to a temporary file beside it and renamed, so that a full disk or a kill
+    never leaves a truncated image to be logged as an artifact."""
     fig.tight_layout()
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(path)
+    tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
+    try:
+        fig.savefig(tmp, format=path.suffix.lstrip(".") or "png")
+        os.replace(tmp, path)
+    finally:
+        tmp.unlink(missing_ok=True)
     return path

@@ -77,3 +77,10 @@ def test_measured_uncertainty_without_a_motion_policy_names_the_ways_out(htamp, 
     (line,) = [line for line in proc.stderr.splitlines() if line.strip()]
     assert "uncertainty=measured" in line and "motion=pretrained" in line and "uncertainty=none" in line
     assert not (tmp_path / "outputs" / "mlflow.db").exists()
+
+
+def test_dry_run_refuses_a_policy_file_that_does_not_exist(htamp, tmp_path: Path) -> None:
+    proc = htamp("stages=[task,mission]", "motion.pretrained=missing/policy.pt", "dry_run=true")
+    assert proc.returncode == 2
+    (line,) = [x for x in proc.stderr.splitlines() if x.strip()]
+    assert "motion.pretrained" in line and "missing/policy.pt" in line and "Traceback" not in proc.stderr

@@ -1,0 +1,102 @@
+"""Every run ends in a final state: SIGTERM, Ctrl-C and SIGKILL of single runs and of a
+joblib sweep, and a corrupt store, with the real ``htamp`` command and a real store."""
+
+from __future__ import annotations
+
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+
+from htamp.tracking.runs import open_client
+
+#: A task stage of about 20 s: long enough to be interrupted in the middle.
+TASK = ("stages=[task]", "uncertainty=none")
+
+
+def _start(tmp_path: Path, *args: str) -> subprocess.Popen:
+    env = {k: v for k, v in os.environ.items() if k not in ("MLFLOW_TRACKING_URI", "HYDRA_FULL_ERROR")}
+    return subprocess.Popen([sys.executable, "-m", "htamp.cli", *args], cwd=tmp_path, env=env,
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, start_new_session=True)
+
+
+def _runs(tmp_path: Path) -> list:
+    db = tmp_path / "outputs" / "mlflow.db"
+    if not db.exists():
+        return []
+    client = open_client(f"sqlite:///{db}")
+    return [r for e in client.search_experiments() for r in client.search_runs([e.experiment_id])]
+
+
+def _wait_for_running(tmp_path: Path, stage: str, count: int = 1, timeout_s: float = 120) -> None:
+    deadline = time.monotonic() + timeout_s
+    while time.monotonic() < deadline:
+        running = [r for r in _runs(tmp_path)
+                   if r.data.tags.get("htamp.stage") == stage and r.info.status == "RUNNING"]
+        if len(running) >= count:
+            time.sleep(2.0)  # into the stage's work
+            return
+        time.sleep(0.5)
+    raise AssertionError(f"no {count} RUNNING {stage} run(s) within {timeout_s} s")
+
+
+def _statuses(tmp_path: Path) -> list[tuple[str, str]]:
+    return sorted((r.data.tags["htamp.stage"], r.info.status) for r in _runs(tmp_path))
+
+
+def test_sigterm_marks_a_single_run_killed(tmp_path: Path) -> None:
+    proc = _start(tmp_path, *TASK)
+    _wait_for_running(tmp_path, "task")
+    proc.send_signal(signal.SIGTERM)
+    _, err = proc.communicate(timeout=120)
+    assert proc.returncode == 128 + signal.SIGTERM
+    assert "terminated" in err and "Traceback" not in err
+    assert _statuses(tmp_path) == [("pipeline", "KILLED"), ("task", "KILLED")]
+
+
+def test_a_sigkilled_run_is_reconciled_by_the_next_invocation(tmp_path: Path) -> None:
+    proc = _start(tmp_path, *TASK)
+    _wait_for_running(tmp_path, "task")
+    proc.kill()
+    proc.wait(timeout=60)
+    assert ("task", "RUNNING") in _statuses(tmp_path)
+    after = _start(tmp_path, "stages=[]")
+    after.communicate(timeout=180)
+    assert after.returncode == 0
+    runs = _runs(tmp_path)
+    dead = [r for r in runs if r.data.tags["htamp.pid"] == str(proc.pid)]
+    assert len(dead) == 2 and {r.info.status for r in dead} == {"FAILED"}
+    assert all(f"owner process {proc.pid}" in r.data.tags["htamp.end_reason"] for r in dead)
+    assert not [r for r in runs if r.info.status == "RUNNING"]
+
+
+@pytest.mark.parametrize("how", ["sigint_group", "sigterm_launcher"])
+def test_an_interrupted_joblib_sweep_leaves_nothing_running(tmp_path: Path, how: str) -> None:
+    proc = _start(tmp_path, "-m", "hydra/launcher=joblib", "hydra.launcher.n_jobs=2", "seed=0,1,2", *TASK)
+    _wait_for_running(tmp_path, "task", count=2)
+    if how == "sigint_group":  # Ctrl-C in a terminal: every process of the group
+        os.killpg(proc.pid, signal.SIGINT)
+    else:  # timeout, systemd, a scheduler: the launching process only
+        proc.send_signal(signal.SIGTERM)
+    proc.communicate(timeout=180)
+    assert proc.returncode != 0
+    time.sleep(3.0)
+    statuses = _statuses(tmp_path)
+    assert ("sweep", "KILLED") in statuses
+    assert not [s for s in statuses if s[1] == "RUNNING"], statuses
+    assert {s for _, s in statuses} <= {"KILLED", "FAILED", "FINISHED"}
+
+
+def test_a_corrupt_store_is_one_line(tmp_path: Path) -> None:
+    db = tmp_path / "outputs" / "mlflow.db"
+    db.parent.mkdir()
+    db.write_bytes(b"SQLite format 3\x00" + os.urandom(4096))
+    proc = _start(tmp_path, "stages=[]")
+    _, err = proc.communicate(timeout=180)
+    assert proc.returncode == 2
+    (line,) = [x for x in err.splitlines() if x.strip()]
+    assert "mlflow.db" in line and "tracking.uri" in line and "Traceback" not in err
