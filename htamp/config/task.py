@@ -121,9 +121,13 @@ class TaskConfig:
     """Value iteration stops when no state value changes by more than this."""
     vi_max_iterations: int = 100_000
     """Value iteration gives up (with an error) after this many sweeps."""
+    max_states: int = 5_000_000
+    """Largest task model enumerated: the scenario's bound on reachable states
+    (:func:`htamp.plan.size.model_size`) is checked against it before any work, and the
+    enumeration stops when more states than this are reached."""
 
     def __post_init__(self) -> None:
-        require("task", self, ">= 1", "horizon", "eval_episodes")
+        require("task", self, ">= 1", "horizon", "eval_episodes", "max_states")
         require("task", self, "in [0, 1)", "gamma")
         require("task", self, "positive", "vi_tolerance")
 

@@ -58,7 +58,7 @@ def make_table(scenario: Scenario | Mapping[str, Any], task: TaskConfig | None =
         scenario = parse_scenario(scenario)
     task = task or TaskConfig()
     probs = (uncertainty or UncertaintyConfig()).effective()
-    return build_table(TaskMMDP(scenario, probs, task.rewards))
+    return build_table(TaskMMDP(scenario, probs, task.rewards), task.max_states)
 
 
 class TaskVecEnv:

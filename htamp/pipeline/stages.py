@@ -27,6 +27,22 @@ def stage_function(name: str) -> StageFn:
     return getattr(import_module(module), attr)
 
 
+def check_task_size(cfg, scenario) -> None:
+    """Raise UserError when a stage would enumerate a task model larger than ``task.max_states``."""
+    from htamp.plan.size import model_size
+
+    names = [str(getattr(s, "value", s)) for s in cfg.stages]
+    if not {"task", "mission"} & set(names):
+        return
+    size = model_size(scenario)
+    if size.states_bound > cfg.task.max_states:
+        raise UserError(
+            f"task.max_states: the task model of scenario '{scenario.name}' may reach up to "
+            f"{size.states_bound:,} states ({len(scenario.robots)} robots, {len(scenario.tables)} tables, "
+            f"{len(scenario.objects)} objects; {size.joint_actions:,} joint actions), more than "
+            f"task.max_states={cfg.task.max_states:,}: use fewer robots, tables or objects, or raise task.max_states")
+
+
 def check_inputs(cfg) -> None:
     """Raise UserError, before any work, for a seed out of range, or when the stages lack an input they need: a
     learned motion policy for ``mission.controller=policy`` (from the motion stage of this

@@ -103,7 +103,7 @@ def run_task_planning(scenario: Scenario, task_cfg: TaskConfig, uncertainty_cfg:
     emit: Callable[[dict[str, float], int], None] = on_metrics or (lambda m, s: None)
     probs = uncertainty_cfg.effective(measured)
     t0 = time.perf_counter()
-    table = build_table(TaskMMDP(scenario, probs, task_cfg.rewards))
+    table = build_table(TaskMMDP(scenario, probs, task_cfg.rewards), task_cfg.max_states)
     build_s = time.perf_counter() - t0
     vi = value_iteration(table, task_cfg.gamma, task_cfg.vi_tolerance, task_cfg.vi_max_iterations)
     optimal_steps = float(expected_steps(table, vi.policy)[table.initial])  # V* itself comes from VI

@@ -133,7 +133,8 @@ def build_table(mmdp: TaskMMDP, max_states: int = 5_000_000) -> TransitionTable:
         new = np.setdiff1d(np.concatenate(reached), seen) if reached else seen[:0]
         seen = np.union1d(seen, new)
         if len(seen) > max_states:
-            raise ValueError(f"more than {max_states} task states are reachable; shrink the scenario")
+            raise ValueError(f"more than {max_states:,} task states are reachable (task.max_states); "
+                             "shrink the scenario or raise task.max_states")
         frontier = new
     codes = np.sort(seen)
     terminal = mmdp.is_terminal(mmdp.decode(codes))
