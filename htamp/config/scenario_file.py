@@ -184,7 +184,31 @@ def _resolve_mesh(obj: dict, index: int, path: Path, shown: str) -> dict:
     mesh = mesh if mesh.is_absolute() else path.parent / mesh
     if not mesh.is_file():
         raise ScenarioError(shown, f"objects.{index}.mesh", f"mesh file not found: {mesh}")
+    _check_mesh(mesh, shown, f"objects.{index}.mesh")
     return {**obj, "mesh": str(mesh.resolve())}
+
+
+#: Largest mesh file and face count an object may have (a 3 cm object needs a few thousand).
+MAX_MESH_BYTES, MAX_MESH_FACES = 16 << 20, 200_000
+
+
+def _check_mesh(mesh: Path, shown: str, key: str) -> None:
+    """The file must be a mesh trimesh reads, with faces, within the caps."""
+    size = mesh.stat().st_size
+    if size > MAX_MESH_BYTES:
+        raise ScenarioError(shown, key, f"mesh file {mesh} has {size:,} bytes, more than {MAX_MESH_BYTES:,}")
+    import trimesh
+
+    try:
+        loaded = trimesh.load(str(mesh), force="mesh")
+    except Exception as err:  # noqa: BLE001 - trimesh raises many types for a file it cannot read
+        raise ScenarioError(shown, key, f"{mesh} is not a mesh file trimesh can read "
+                                        f"({type(err).__name__}: {str(err).splitlines()[0] if str(err) else ''})") from err
+    faces = len(getattr(loaded, "faces", ()))
+    if faces == 0:
+        raise ScenarioError(shown, key, f"{mesh} holds no mesh faces")
+    if faces > MAX_MESH_FACES:
+        raise ScenarioError(shown, key, f"{mesh} has {faces:,} faces, more than {MAX_MESH_FACES:,}")
 
 
 def load_scenario_file(path: Path) -> ScenarioFile:

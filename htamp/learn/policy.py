@@ -116,6 +116,27 @@ class MotionPolicy:
         return path
 
 
+#: Widest hidden layer and deepest network a policy file may declare (the shipped one: 2 x 128).
+MAX_UNITS, MAX_LAYERS = 4096, 8
+
+
+def _check_architecture(path: Path, spec: dict[str, Any], weights: list[dict]) -> None:
+    """Refuse a declared architecture beyond the caps, or tensors that do not match it,
+    before anything is allocated for it."""
+    dims = [spec.get("obs_dim"), *(spec.get("hidden") or []), spec.get("action_dim")]
+    if (not all(isinstance(d, int) and not isinstance(d, bool) and 1 <= d <= MAX_UNITS for d in dims)
+            or not 1 <= len(dims) - 2 <= MAX_LAYERS):
+        raise ValueError(f"{path}: declares layers {dims}; a motion policy has 1..{MAX_LAYERS} hidden layers "
+                         f"of 1..{MAX_UNITS} units")
+    want = [shape for a, b in zip(dims[:-1], dims[1:], strict=True) for shape in ((b, a), (b,))]
+    for state in weights:
+        got = ([tuple(t.shape) for k, t in state.items() if k.endswith((".weight", ".bias"))]
+               if isinstance(state, dict) else None)
+        if got != want:
+            raise ValueError(f"{path}: its weights do not match the architecture it declares "
+                             f"(layers {dims}): the file is damaged or was edited")
+
+
 def load_policy(path: Path | str) -> MotionPolicy:
     """Read a policy file written by :meth:`MotionPolicy.save`.
 
@@ -133,6 +154,7 @@ def load_policy(path: Path | str) -> MotionPolicy:
     if not isinstance(data, dict) or data.get("format") != FORMAT:
         raise ValueError(f"{path} is not an htamp motion policy (expected format {FORMAT!r})")
     spec = {k: v for k, v in data.items() if k not in ("actor", "stages")}
+    _check_architecture(path, spec, [data.get("actor"), *(data.get("stages") or {}).values()])
     actor = build_actor(spec["obs_dim"], spec["action_dim"], spec["hidden"], spec["obs_scale"],
                         spec["obs_clip"], spec.get("output", "tanh"))
     actor.load_state_dict(data["actor"])

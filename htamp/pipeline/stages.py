@@ -75,6 +75,12 @@ def _check_pretrained(spec: str | None) -> None:
     if path.suffix == ".pt" or "/" in str(spec):
         if not path.is_file():
             raise UserError(f"motion.pretrained: policy file not found: {path}")
+        from htamp.learn.policy import load_policy
+
+        try:  # checked (architecture against caps and tensors) before anything is built
+            load_policy(path)
+        except ValueError as err:
+            raise UserError(f"motion.pretrained: {err}") from err
     elif not re.match(r"^[0-9a-f]{32}$", str(spec)):
         raise UserError(f"motion.pretrained: {spec!r} is neither 'package', a policy file (.pt) nor an "
                         "MLflow run id (32 hex digits)")

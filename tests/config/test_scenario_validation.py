@@ -115,3 +115,16 @@ def test_hostile_files_are_refused_quickly_in_one_line(case: str, htamp, tmp_pat
     lines = [line for line in proc.stderr.splitlines() if line.strip()]
     assert len(lines) == 1 and path.name in lines[0] and "Traceback" not in proc.stderr, proc.stderr
     assert took < 10.0
+
+
+@pytest.mark.parametrize("content", [b"root:x:0:0:root:/root:/bin/bash\n", b"solid empty\nendsolid empty\n"])
+def test_a_mesh_that_is_not_a_mesh_is_refused_at_validation(tmp_path: Path, content: bytes) -> None:
+    (tmp_path / "passwd.stl").write_bytes(content)
+    text = (Path(__file__).parent.parent.parent / "scenarios" / "paper_setting_a.yaml").read_text()
+    text = text.replace("{name: r1, color: red, table: table_1, slot: 0}",
+                        "{name: r1, color: red, table: table_1, slot: 0, mesh: passwd.stl}")
+    assert "passwd.stl" in text
+    (tmp_path / "s.yaml").write_text(text)
+    with pytest.raises(ScenarioError) as err:
+        load_scenario_file(tmp_path / "s.yaml")
+    assert err.value.key == "objects.0.mesh" and "\n" not in str(err.value)

@@ -52,3 +52,28 @@ def test_errors_name_the_problem(tmp_path: Path) -> None:
     torch.save({"weights": 1}, tmp_path / "other.pt")
     with pytest.raises(ValueError, match="not an htamp motion policy"):
         load_policy(tmp_path / "other.pt")
+
+
+def _tampered(tmp_path: Path, edit) -> Path:
+    from htamp.motion.pretrained import PACKAGED_POLICY
+
+    data = torch.load(PACKAGED_POLICY, weights_only=True)
+    edit(data)
+    path = tmp_path / "tampered.pt"
+    torch.save(data, path)
+    return path
+
+
+def test_oversized_or_mismatched_policy_files_are_refused_before_building(tmp_path: Path, htamp) -> None:
+    from htamp.learn.policy import load_policy
+
+    huge = _tampered(tmp_path, lambda d: d.update(hidden=[60000, 60000]))
+    with pytest.raises(ValueError, match="hidden layers of 1..4096 units"):
+        load_policy(huge)
+    wrong = _tampered(tmp_path, lambda d: d.update(hidden=[64, 64]))
+    with pytest.raises(ValueError, match="do not match the architecture"):
+        load_policy(wrong)
+    proc = htamp("stages=[task,mission]", f"motion.pretrained={wrong}", "dry_run=true")
+    assert proc.returncode == 2
+    (line,) = [x for x in proc.stderr.splitlines() if x.strip()]
+    assert "motion.pretrained" in line and "tampered.pt" in line and "Traceback" not in proc.stderr
