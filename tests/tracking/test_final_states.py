@@ -20,8 +20,10 @@ TASK = ("stages=[task]", "uncertainty=none")
 
 def _start(tmp_path: Path, *args: str) -> subprocess.Popen:
     env = {k: v for k, v in os.environ.items() if k not in ("MLFLOW_TRACKING_URI", "HYDRA_FULL_ERROR")}
+    # As from a terminal: a shell's background jobs (CI, nohup) inherit SIGINT ignored.
     return subprocess.Popen([sys.executable, "-m", "htamp.cli", *args], cwd=tmp_path, env=env,
-                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, start_new_session=True)
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, start_new_session=True,
+                            preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
 
 
 def _runs(tmp_path: Path) -> list:
