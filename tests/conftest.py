@@ -2,9 +2,7 @@
 
 from __future__ import annotations
 
-import os
 import subprocess
-import sys
 from pathlib import Path
 
 import pytest
@@ -12,6 +10,7 @@ import torch
 from hydra import compose, initialize_config_dir
 
 from htamp.cli import CONF_DIR
+from tests.helpers import all_runs, htamp_cmd, htamp_env
 
 REPO = Path(__file__).resolve().parents[1]
 
@@ -36,24 +35,13 @@ def htamp(tmp_path):
     """Run the ``htamp`` command in a fresh directory; returns CompletedProcess."""
 
     def _run(*args: str, cwd: Path | None = None, env: dict | None = None, timeout: int = 180):
-        full_env = {k: v for k, v in os.environ.items() if k not in ("MLFLOW_TRACKING_URI", "HYDRA_FULL_ERROR")}
-        full_env.update(env or {})
-        return subprocess.run([sys.executable, "-m", "htamp.cli", *args], cwd=cwd or tmp_path,
-                              env=full_env, capture_output=True, text=True, timeout=timeout)
+        return subprocess.run(htamp_cmd(*args), cwd=cwd or tmp_path, env=htamp_env(**(env or {})),
+                              capture_output=True, text=True, timeout=timeout)
 
     return _run
 
 
 @pytest.fixture
 def mlflow_runs():
-    """All runs of every experiment in a SQLite store: ``mlflow_runs(db_path)``."""
-    from mlflow.tracking import MlflowClient
-
-    def _runs(db: Path) -> list:
-        client = MlflowClient(f"sqlite:///{db}")
-        runs = []
-        for exp in client.search_experiments():
-            runs.extend(client.search_runs([exp.experiment_id]))
-        return runs
-
-    return _runs
+    """All runs of every experiment in a store: ``mlflow_runs(db_path or uri)``."""
+    return all_runs

@@ -134,15 +134,11 @@ def read_yaml(path: Path) -> Any:
     """Parse ``path`` with the strict safe loader; errors become one-line ScenarioErrors."""
     shown = display_path(path)
     try:
-        size = path.stat().st_size
-        if size > MAX_SCENARIO_BYTES:
-            raise ScenarioError(shown, "", f"file of {size:,} bytes, larger than the {MAX_SCENARIO_BYTES:,} "
-                                           "bytes a scenario may have")
         with path.open("rb") as f:
-            raw = f.read(MAX_SCENARIO_BYTES + 1)
+            raw = f.read(MAX_SCENARIO_BYTES + 1)  # never more than the cap, whatever the file
     except OSError as err:
         raise ScenarioError(shown, "", f"cannot read file ({err.strerror})") from err
-    if len(raw) > MAX_SCENARIO_BYTES:  # grew since stat, or not a regular file
+    if len(raw) > MAX_SCENARIO_BYTES:
         raise ScenarioError(shown, "", f"larger than the {MAX_SCENARIO_BYTES:,} bytes a scenario may have")
     try:
         text = raw.decode("utf-8")

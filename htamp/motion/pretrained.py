@@ -16,6 +16,35 @@ POLICY_ARTIFACT = "policy.pt"
 _RUN_ID = re.compile(r"^[0-9a-f]{32}$")
 
 
+def pretrained_kind(spec: str) -> str:
+    """What ``spec`` names: ``package``, ``file`` (a path) or ``run`` (an MLflow run id).
+
+    Raises:
+        ValueError: ``spec`` is none of these.
+    """
+    if spec == "package":
+        return "package"
+    path = Path(spec).expanduser()
+    if path.suffix == ".pt" or "/" in spec or path.exists():
+        return "file"
+    if _RUN_ID.match(spec):
+        return "run"
+    raise ValueError(f"motion.pretrained={spec!r} is neither 'package', a policy file (.pt) nor an "
+                     "MLflow run id (32 hex digits)")
+
+
+def check_pretrained(spec: str) -> None:
+    """Validate ``spec`` without the store: a policy file is read and its architecture
+    checked (nothing is built); a run id is checked when it is fetched.
+
+    Raises:
+        ValueError: a bad spec, or a file that is not a valid motion policy.
+        FileNotFoundError: a path that does not exist.
+    """
+    if pretrained_kind(spec) == "file":
+        load_policy(Path(spec).expanduser())
+
+
 def resolve_pretrained(spec: str, tracking_uri: str | None = None) -> tuple[MotionPolicy, str]:
     """Load the policy ``spec`` names; returns it and a description of where it came from.
 
@@ -27,18 +56,16 @@ def resolve_pretrained(spec: str, tracking_uri: str | None = None) -> tuple[Moti
         FileNotFoundError: a path that does not exist.
         LookupError: a run id with no policy in the store.
     """
-    if spec == "package":
+    kind = pretrained_kind(spec)
+    if kind == "package":
         if not PACKAGED_POLICY.is_file():
             raise FileNotFoundError(f"the shipped motion policy {PACKAGED_POLICY} is missing from this "
                                     "installation (regenerate it: bench/make_pretrained.py)")
         return load_policy(PACKAGED_POLICY), f"package:{PACKAGED_POLICY.name}"
-    path = Path(spec).expanduser()
-    if path.suffix == ".pt" or path.exists():
+    if kind == "file":
+        path = Path(spec).expanduser()
         return load_policy(path), str(path)
-    if _RUN_ID.match(spec):
-        from htamp.tracking.artifacts import download_run_artifact
+    from htamp.tracking.artifacts import download_run_artifact
 
-        local = download_run_artifact(spec, POLICY_ARTIFACT, stage="motion", uri=tracking_uri)
-        return load_policy(local), f"mlflow-run:{spec}"
-    raise ValueError(f"motion.pretrained={spec!r} is neither 'package', a policy file (.pt) nor an "
-                     "MLflow run id (32 hex digits)")
+    local = download_run_artifact(spec, POLICY_ARTIFACT, stage="motion", uri=tracking_uri)
+    return load_policy(local), f"mlflow-run:{spec}"

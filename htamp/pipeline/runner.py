@@ -19,7 +19,7 @@ from htamp.config.scenario_file import scenario_from_config
 from htamp.config.store import validate_groups
 from htamp.pipeline.context import StageContext
 from htamp.pipeline.plan import describe_plan
-from htamp.pipeline.stages import check_inputs, check_task_size, stage_function
+from htamp.pipeline.stages import check_inputs, check_task_size, stage_function, stage_names
 from htamp.tracking import NullRecorder, open_tracking
 from htamp.tracking.provenance import git_tags, owner_tags
 from htamp.tracking.sweep import read_sweep_run_id
@@ -66,7 +66,7 @@ def run_invocation(cfg: DictConfig) -> Invocation:
     """
     scenario = scenario_from_config(cfg.scenario)
     validate_groups(cfg)
-    stages = [str(getattr(s, "value", s)) for s in cfg.stages]
+    stages = stage_names(cfg)
     check_inputs(cfg)
     check_task_size(cfg, scenario)
     hc = HydraConfig.get() if HydraConfig.initialized() else None

@@ -27,12 +27,16 @@ def stage_function(name: str) -> StageFn:
     return getattr(import_module(module), attr)
 
 
+def stage_names(cfg) -> list[str]:
+    """The invocation's stages, in order, as plain names."""
+    return [str(getattr(s, "value", s)) for s in cfg.stages]
+
+
 def check_task_size(cfg, scenario) -> None:
     """Raise UserError when a stage would enumerate a task model larger than ``task.max_states``."""
     from htamp.plan.size import model_size
 
-    names = [str(getattr(s, "value", s)) for s in cfg.stages]
-    if not {"task", "mission"} & set(names):
+    if not {"task", "mission"} & set(stage_names(cfg)):
         return
     size = model_size(scenario)
     if size.states_bound > cfg.task.max_states:
@@ -49,8 +53,16 @@ def check_inputs(cfg) -> None:
     invocation, or ``motion.pretrained``) wherever PyBullet flights are needed."""
     if not 0 <= int(cfg.seed) <= MAX_SEED:
         raise UserError(f"seed: must be in 0..{MAX_SEED} (what NumPy's and torch's generators take), got {cfg.seed}")
-    _check_pretrained(cfg.motion.get("pretrained"))
-    names = [str(getattr(s, "value", s)) for s in cfg.stages]
+    spec = cfg.motion.get("pretrained")
+    if spec:
+        from htamp.motion.pretrained import check_pretrained
+
+        try:  # a policy file is read and checked here, before anything is built
+            check_pretrained(str(spec))
+        except (ValueError, OSError) as err:
+            message = str(err)
+            raise UserError(message if message.startswith("motion.pretrained") else f"motion.pretrained: {message}") from err
+    names = stage_names(cfg)
     kind = str(getattr(cfg.uncertainty.kind, "value", cfg.uncertainty.kind))
     flies = "mission" in names or ("task" in names and kind == "measured")
     controller = str(getattr(cfg.mission.controller, "value", cfg.mission.controller))
@@ -62,25 +74,3 @@ def check_inputs(cfg) -> None:
             "add the motion stage (stages=[motion,...]), set motion.pretrained=<run id or path> "
             f"(or motion=pretrained), or fly the PID baseline with mission.controller=pid{plain}"
         )
-
-
-def _check_pretrained(spec: str | None) -> None:
-    """``motion.pretrained`` names the shipped policy, an existing file or a run id."""
-    import re
-    from pathlib import Path
-
-    if not spec or spec == "package":
-        return
-    path = Path(str(spec)).expanduser()
-    if path.suffix == ".pt" or "/" in str(spec):
-        if not path.is_file():
-            raise UserError(f"motion.pretrained: policy file not found: {path}")
-        from htamp.learn.policy import load_policy
-
-        try:  # checked (architecture against caps and tensors) before anything is built
-            load_policy(path)
-        except ValueError as err:
-            raise UserError(f"motion.pretrained: {err}") from err
-    elif not re.match(r"^[0-9a-f]{32}$", str(spec)):
-        raise UserError(f"motion.pretrained: {spec!r} is neither 'package', a policy file (.pt) nor an "
-                        "MLflow run id (32 hex digits)")

@@ -3,8 +3,7 @@
 The bound counts every combination of robot locations, what each robot holds, and the
 ways each colour's objects can lie on the tables or in hands; the states reachable from
 the start are a subset (the paper's setting A: bound 2,916, reachable 392; the
-three-table test scenario: 144,000 and 11,204). Table
-capacities, which only shrink the set, are left out, so the bound never undercounts.
+three-table test scenario: 144,000 and 11,204). Table capacities, which only shrink the set, are left out, so the bound never undercounts.
 """
 
 from __future__ import annotations
@@ -23,11 +22,6 @@ class ModelSize:
     """Upper bound on the reachable task states."""
     joint_actions: int
     """Joint actions (the DQN's outputs); enumeration visits states x joint actions."""
-
-    @property
-    def pairs_bound(self) -> int:
-        """Upper bound on the (state, joint action) pairs enumeration expands."""
-        return self.states_bound * self.joint_actions
 
 
 def model_size(scenario: Scenario) -> ModelSize:

@@ -30,8 +30,9 @@ class Recorder:
     def log_metrics(self, metrics: Mapping[str, float], step: int = 0) -> None:
         """Buffer metric values at ``step``; sent in batches."""
         now = int(time.time() * 1000)
-        self.latest.update({k: float(v) for k, v in metrics.items()})
-        self._metrics.extend(Metric(k, float(v), now, int(step)) for k, v in metrics.items())
+        values = {k: float(v) for k, v in metrics.items()}
+        self.latest.update(values)
+        self._metrics.extend(Metric(k, v, now, int(step)) for k, v in values.items())
         if len(self._metrics) >= self.flush_every:
             self.flush()
 

@@ -56,10 +56,6 @@ def sqlite_path(uri: str) -> Path | None:
 LOCKED_TRIES = 8
 
 
-def _locked(err: Exception) -> bool:
-    return "database is locked" in str(err)
-
-
 class RetryingClient:
     """An MlflowClient whose calls are retried while SQLite says "database is locked".
 
@@ -90,7 +86,7 @@ def retry_locked(fn: Callable[[], Any], tries: int = LOCKED_TRIES, first_wait_s:
         try:
             return fn()
         except Exception as err:  # noqa: BLE001 - MLflow wraps the driver's error in several types
-            if not _locked(err) or attempt == tries - 1:
+            if "database is locked" not in str(err) or attempt == tries - 1:
                 raise
             time.sleep(first_wait_s * 2**attempt * (0.5 + random.random()))
     raise AssertionError("unreachable")

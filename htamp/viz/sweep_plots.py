@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 import textwrap
 from collections.abc import Mapping, Sequence
 from pathlib import Path
@@ -45,9 +46,8 @@ def plot_seed_statistics(stats: Sequence[tuple[str, str, Any]], jobs: Sequence[t
             y = groups.index(group)
             dots = [v[metric] for g, v in jobs if g == group and metric in v]
             ax.plot(dots, [y] * len(dots), "o", color="0.6", markersize=3)
-            low, high = m.ci95_low, m.ci95_high
-            if low == low and high == high:  # not NaN
-                ax.errorbar([m.mean], [y], xerr=[[m.mean - low], [high - m.mean]], fmt="s", color="C0",
+            if not (math.isnan(m.ci95_low) or math.isnan(m.ci95_high)):
+                ax.errorbar([m.mean], [y], xerr=[[m.mean - m.ci95_low], [m.ci95_high - m.mean]], fmt="s", color="C0",
                             capsize=4, markersize=5)
             else:
                 ax.plot([m.mean], [y], "s", color="C0", markersize=5)

@@ -6,32 +6,27 @@ from __future__ import annotations
 import os
 import signal
 import subprocess
-import sys
 import time
 from pathlib import Path
 
 import pytest
 
-from htamp.tracking.runs import open_client
+from tests.helpers import all_runs, htamp_cmd, htamp_env
 
 #: A task stage of about 20 s: long enough to be interrupted in the middle.
 TASK = ("stages=[task]", "uncertainty=none")
 
 
 def _start(tmp_path: Path, *args: str) -> subprocess.Popen:
-    env = {k: v for k, v in os.environ.items() if k not in ("MLFLOW_TRACKING_URI", "HYDRA_FULL_ERROR")}
     # As from a terminal: a shell's background jobs (CI, nohup) inherit SIGINT ignored.
-    return subprocess.Popen([sys.executable, "-m", "htamp.cli", *args], cwd=tmp_path, env=env,
+    return subprocess.Popen(htamp_cmd(*args), cwd=tmp_path, env=htamp_env(),
                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, start_new_session=True,
                             preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
 
 
 def _runs(tmp_path: Path) -> list:
     db = tmp_path / "outputs" / "mlflow.db"
-    if not db.exists():
-        return []
-    client = open_client(f"sqlite:///{db}")
-    return [r for e in client.search_experiments() for r in client.search_runs([e.experiment_id])]
+    return all_runs(db) if db.exists() else []
 
 
 def _wait_for_running(tmp_path: Path, stage: str, count: int = 1, timeout_s: float = 120) -> None:

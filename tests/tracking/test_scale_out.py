@@ -3,7 +3,6 @@
 
 from __future__ import annotations
 
-import os
 import shutil
 import subprocess
 import sys
@@ -14,30 +13,20 @@ import pytest
 import yaml
 from mlflow.tracking import MlflowClient
 
+from tests.helpers import all_runs, htamp_cmd, htamp_env
 from tests.tracking.servers import free_port, mlflow_server
 
 #: A task stage of a few seconds (the DQN far from converged: these tests are about runs).
 TINY_TASK = ("stages=[task]", "uncertainty=none", "task.dqn.total_env_steps=3000", "task.dqn.learning_starts=500")
 
 
-def _env() -> dict[str, str]:
-    return {k: v for k, v in os.environ.items() if k not in ("MLFLOW_TRACKING_URI", "HYDRA_FULL_ERROR")}
-
-
-def _all_runs(client: MlflowClient) -> list:
-    runs = []
-    for exp in client.search_experiments():
-        runs.extend(client.search_runs([exp.experiment_id]))
-    return runs
-
-
 def test_concurrent_starts_on_a_new_sqlite_store_are_all_recorded(tmp_path: Path) -> None:
-    procs = [subprocess.Popen([sys.executable, "-m", "htamp.cli", "stages=[]", f"seed={i}"], cwd=tmp_path,
-                              env=_env(), stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    procs = [subprocess.Popen(htamp_cmd("stages=[]", f"seed={i}"), cwd=tmp_path, env=htamp_env(),
+                              stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
              for i in range(5)]
     outs = [p.communicate(timeout=300) for p in procs]
     assert [p.returncode for p in procs] == [0] * 5, [err[-800:] for _, err in outs]
-    runs = _all_runs(MlflowClient(f"sqlite:///{tmp_path / 'outputs' / 'mlflow.db'}"))
+    runs = all_runs(tmp_path / "outputs" / "mlflow.db")
     assert sorted(r.data.params["seed"] for r in runs) == ["0", "1", "2", "3", "4"]
     assert {r.info.status for r in runs} == {"FINISHED"}
     dirs = {r.data.tags["htamp.output_dir"] for r in runs}
@@ -50,12 +39,12 @@ def test_concurrent_starts_on_a_new_sqlite_store_are_all_recorded(tmp_path: Path
 
 def test_submitit_sweep_records_into_a_tracking_server(tmp_path: Path) -> None:
     with mlflow_server(tmp_path / "server") as url:
-        proc = subprocess.run(
-            [sys.executable, "-m", "htamp.cli", "-m", "hydra/launcher=submitit_local", "seed=0,1,2", *TINY_TASK,
-             f"tracking.uri={url}"], cwd=tmp_path, env=_env(), capture_output=True, text=True, timeout=600)
+        proc = subprocess.run(htamp_cmd("-m", "hydra/launcher=submitit_local", "seed=0,1,2", *TINY_TASK,
+                                        f"tracking.uri={url}"),
+                              cwd=tmp_path, env=htamp_env(), capture_output=True, text=True, timeout=600)
         assert proc.returncode == 0, proc.stderr[-3000:]
         client = MlflowClient(url)
-        runs = _all_runs(client)
+        runs = all_runs(url)
         by_stage: dict[str, list] = {}
         for r in runs:
             by_stage.setdefault(r.data.tags["htamp.stage"], []).append(r)
@@ -82,11 +71,11 @@ def test_submitit_sweep_records_into_a_tracking_server(tmp_path: Path) -> None:
 
 
 def test_optuna_search_ranks_trials_and_records_the_best(tmp_path: Path) -> None:
-    proc = subprocess.run([sys.executable, "-m", "htamp.cli", "-m", "search=task_dqn", "hydra.sweeper.n_trials=3",
-                           *TINY_TASK[1:]], cwd=tmp_path, env=_env(), capture_output=True, text=True, timeout=600)
+    proc = subprocess.run(htamp_cmd("-m", "search=task_dqn", "hydra.sweeper.n_trials=3", *TINY_TASK[1:]),
+                          cwd=tmp_path, env=htamp_env(), capture_output=True, text=True, timeout=600)
     assert proc.returncode == 0, proc.stderr[-3000:]
     client = MlflowClient(f"sqlite:///{tmp_path / 'outputs' / 'mlflow.db'}")
-    runs = _all_runs(client)
+    runs = all_runs(tmp_path / "outputs" / "mlflow.db")
     (sweep,) = [r for r in runs if r.data.tags["htamp.stage"] == "sweep"]
     tasks = [r for r in runs if r.data.tags["htamp.stage"] == "task"]
     assert len(tasks) == 3 and {r.info.status for r in runs} == {"FINISHED"}
@@ -114,15 +103,15 @@ def _netns_ok() -> bool:
 @pytest.mark.skipif(not _netns_ok(), reason="needs unshare --net (root) to keep Ray on loopback")
 def test_ray_sweep_on_a_local_head(tmp_path: Path) -> None:
     port = free_port()
-    env = {**_env(), "RAY": str(Path(sys.executable).parent / "ray")}
+    env = htamp_env(RAY=str(Path(sys.executable).parent / "ray"))
     start = time.perf_counter()
-    proc = subprocess.run(["unshare", "--net", str(RAY_HEAD), str(port), sys.executable, "-m", "htamp.cli", "-m",
-                           "hydra/launcher=ray", f"hydra.launcher.ray.init.address=127.0.0.1:{port}",
-                           "seed=0,1,2,3", *TINY_TASK], cwd=tmp_path, env=env, capture_output=True, text=True,
-                          timeout=900)
+    proc = subprocess.run(["unshare", "--net", str(RAY_HEAD), str(port),
+                           *htamp_cmd("-m", "hydra/launcher=ray", f"hydra.launcher.ray.init.address=127.0.0.1:{port}",
+                                      "seed=0,1,2,3", *TINY_TASK)],
+                          cwd=tmp_path, env=env, capture_output=True, text=True, timeout=900)
     wall = time.perf_counter() - start
     assert proc.returncode == 0, proc.stderr[-3000:]
-    runs = _all_runs(MlflowClient(f"sqlite:///{tmp_path / 'outputs' / 'mlflow.db'}"))
+    runs = all_runs(tmp_path / "outputs" / "mlflow.db")
     jobs = [r for r in runs if r.data.tags["htamp.stage"] == "pipeline"]
     (sweep,) = [r for r in runs if r.data.tags["htamp.stage"] == "sweep"]
     assert len(jobs) == 4 and {r.info.status for r in runs} == {"FINISHED"}
