@@ -20,7 +20,7 @@ MLFLOW_WORKERS   ?= 2
 LATEST  ?= .venv-latest
 EXTRAS  := dev,cluster,search
 
-.PHONY: run test test-latest lint bench lock lock-upgrade mlflow-server clean
+.PHONY: run test test-latest lint format bench lock lock-upgrade mlflow-server clean
 
 # The lock pins pip and setuptools too; htamp itself is installed without dependencies and
 # without build isolation, so nothing outside the lock is fetched. torch==2.13.0 is taken
@@ -72,6 +72,11 @@ mlflow-server: $(STAMP)
 
 lint: $(STAMP)
 	$(VENV)/bin/ruff check htamp tests bench
+	$(VENV)/bin/ruff format --check htamp tests bench
+
+format: $(STAMP)
+	$(VENV)/bin/ruff format htamp tests bench
+	$(VENV)/bin/ruff check --fix htamp tests bench
 
 bench: $(STAMP)
 	@for b in bench/bench_*.py; do echo "== $$b"; $(PY) $$b || exit 1; done

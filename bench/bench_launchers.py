@@ -48,8 +48,14 @@ def run(launcher: str, job: list[str], seeds: str, root: Path) -> tuple:
     env = {k: v for k, v in os.environ.items() if k != "MLFLOW_TRACKING_URI"}
     if launcher == "ray":
         port = _port()
-        cmd = ["unshare", "--net", str(HERE / "ray_local_head.sh"), str(port), *cmd,
-               f"hydra.launcher.ray.init.address=127.0.0.1:{port}"]
+        cmd = [
+            "unshare",
+            "--net",
+            str(HERE / "ray_local_head.sh"),
+            str(port),
+            *cmd,
+            f"hydra.launcher.ray.init.address=127.0.0.1:{port}",
+        ]
         env["RAY"] = str(Path(sys.executable).parent / "ray")
     t0 = time.perf_counter()
     proc = subprocess.run(cmd, cwd=cwd, env=env, capture_output=True, text=True)
@@ -64,14 +70,27 @@ def run(launcher: str, job: list[str], seeds: str, root: Path) -> tuple:
     done = sum(r.info.status == "FINISHED" for r in jobs)
     m = sweep.data.metrics
     key = "task/dqn/greedy_return"
-    stat = (f"{m[key + '/mean']:.2f} [{m[key + '/ci95_low']:.2f}, {m[key + '/ci95_high']:.2f}]"
-            if key + "/mean" in m else "-")
-    return (launcher, f"{wall:.1f}", f"{done}/{len(jobs)}", len({r.data.tags['htamp.pid'] for r in jobs}), stat)
+    stat = (
+        f"{m[key + '/mean']:.2f} [{m[key + '/ci95_low']:.2f}, {m[key + '/ci95_high']:.2f}]"
+        if key + "/mean" in m
+        else "-"
+    )
+    return (
+        launcher,
+        f"{wall:.1f}",
+        f"{done}/{len(jobs)}",
+        len({r.data.tags["htamp.pid"] for r in jobs}),
+        stat,
+    )
 
 
 def main() -> None:
-    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    parser.add_argument("--job", default="stages=[task] uncertainty=none", help="overrides of every job")
+    parser = argparse.ArgumentParser(
+        description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter
+    )
+    parser.add_argument(
+        "--job", default="stages=[task] uncertainty=none", help="overrides of every job"
+    )
     parser.add_argument("--seeds", default="0,1,2,3")
     parser.add_argument("--launchers", default=",".join(LAUNCHERS))
     args = parser.parse_args()
@@ -81,7 +100,10 @@ def main() -> None:
             rows.append(run(launcher, shlex.split(args.job), args.seeds, Path(tmp)))
             print(f"{launcher}: {rows[-1][1]} s", file=sys.stderr, flush=True)
     print(f"\n4-job sweep `htamp -m seed={args.seeds} {args.job}`, {os.cpu_count()} CPUs\n")
-    print_table(("launcher", "wall s", "jobs finished", "job processes", "greedy return mean [95 % CI]"), rows)
+    print_table(
+        ("launcher", "wall s", "jobs finished", "job processes", "greedy return mean [95 % CI]"),
+        rows,
+    )
 
 
 if __name__ == "__main__":

@@ -23,18 +23,44 @@ from pathlib import Path
 
 from table import print_table
 
-COLUMNS = ("scenario", "controller", "p_pick", "p_drop", "p_move", "p_coll (opposite / one table)",
-           "estimate s", "V*", "DQN gap %", "missions", "success", "steps", "collisions", "pick fail.",
-           "mission s", "wall s")
+COLUMNS = (
+    "scenario",
+    "controller",
+    "p_pick",
+    "p_drop",
+    "p_move",
+    "p_coll (opposite / one table)",
+    "estimate s",
+    "V*",
+    "DQN gap %",
+    "missions",
+    "success",
+    "steps",
+    "collisions",
+    "pick fail.",
+    "mission s",
+    "wall s",
+)
 
 
 def run(scenario: str, controller: str, policy: str, missions: int, seed: int, out: Path) -> tuple:
     """One ``htamp`` invocation; returns the table row."""
     run_dir = out / scenario
-    cmd = [sys.executable, "-m", "htamp.cli", "stages=[task,mission]", "uncertainty=measured",
-           f"scenario={scenario}", f"mission.controller={controller}", f"motion.pretrained={policy}",
-           f"mission.missions={missions}", f"seed={seed}", "tracking=none", "mission.video=false",
-           f"hydra.run.dir={run_dir}"]
+    cmd = [
+        sys.executable,
+        "-m",
+        "htamp.cli",
+        "stages=[task,mission]",
+        "uncertainty=measured",
+        f"scenario={scenario}",
+        f"mission.controller={controller}",
+        f"motion.pretrained={policy}",
+        f"mission.missions={missions}",
+        f"seed={seed}",
+        "tracking=none",
+        "mission.video=false",
+        f"hydra.run.dir={run_dir}",
+    ]
     t0 = time.perf_counter()
     proc = subprocess.run(cmd, capture_output=True, text=True)
     wall = time.perf_counter() - t0
@@ -45,26 +71,43 @@ def run(scenario: str, controller: str, policy: str, missions: int, seed: int, o
     mission = json.loads((run_dir / "mission" / "mission_summary.json").read_text())
     p, m, tm = est["probabilities"], mission["metrics"], task["metrics"]
     coll = est["p_collision"]
-    return (scenario, controller, f"{p['p_pick']:.3f}", f"{p['p_drop']:.3f}", f"{p['p_move']:.3f}",
-            f"{p['p_collision']:.3f} ({coll['opposite_moves']['value']:.3f} / {coll['one_table']['value']:.3f})",
-            f"{est['wall_s']:.0f}", f"{tm['task/vi/optimal_return']:.3f}", f"{100 * tm['task/dqn/optimality_gap']:.2f}",
-            missions, f"{m['mission/success_rate']:.2f}", f"{m['mission/steps']:.1f}",
-            f"{m['mission/collisions']:.2f}", f"{m['mission/pick_failures']:.2f}",
-            f"{m['mission/wall_s']:.1f}", f"{wall:.0f}")
+    return (
+        scenario,
+        controller,
+        f"{p['p_pick']:.3f}",
+        f"{p['p_drop']:.3f}",
+        f"{p['p_move']:.3f}",
+        f"{p['p_collision']:.3f} ({coll['opposite_moves']['value']:.3f} / {coll['one_table']['value']:.3f})",
+        f"{est['wall_s']:.0f}",
+        f"{tm['task/vi/optimal_return']:.3f}",
+        f"{100 * tm['task/dqn/optimality_gap']:.2f}",
+        missions,
+        f"{m['mission/success_rate']:.2f}",
+        f"{m['mission/steps']:.1f}",
+        f"{m['mission/collisions']:.2f}",
+        f"{m['mission/pick_failures']:.2f}",
+        f"{m['mission/wall_s']:.1f}",
+        f"{wall:.0f}",
+    )
 
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--scenarios", nargs="+", default=["paper_setting_a", "paper_setting_b"])
     parser.add_argument("--controller", choices=["policy", "pid"], default="policy")
-    parser.add_argument("--policy", default="package", help="motion.pretrained: package, a policy file or a run id")
+    parser.add_argument(
+        "--policy", default="package", help="motion.pretrained: package, a policy file or a run id"
+    )
     parser.add_argument("--missions", type=int, default=20)
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--out", type=Path, default=None, help="keep the run directories here")
     args = parser.parse_args()
     with tempfile.TemporaryDirectory() as tmp:
         out = args.out or Path(tmp)
-        rows = [run(s, args.controller, args.policy, args.missions, args.seed, out) for s in args.scenarios]
+        rows = [
+            run(s, args.controller, args.policy, args.missions, args.seed, out)
+            for s in args.scenarios
+        ]
     print_table(COLUMNS, rows)
 
 

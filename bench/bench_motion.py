@@ -34,8 +34,14 @@ from htamp.motion.train import build_learner, hover_score
 from htamp.motion.training_env import make_training_env, stage_env_config
 
 
-def run(seed: int, motion: MotionConfig, threshold: float, seconds: float, every_s: float,
-        save: str | None) -> dict:
+def run(
+    seed: int,
+    motion: MotionConfig,
+    threshold: float,
+    seconds: float,
+    every_s: float,
+    save: str | None,
+) -> dict:
     """Train from scratch until the quick check passes; evaluate in PyBullet."""
     torch.manual_seed(seed)
     robot, sim = RobotConfig(), SimConfig()
@@ -60,11 +66,19 @@ def run(seed: int, motion: MotionConfig, threshold: float, seconds: float, every
             return True
         return now >= seconds
 
-    result = learner.train(env, max_episodes=10**9, should_stop=should_stop, check_every=25, seed=seed)
+    result = learner.train(
+        env, max_episodes=10**9, should_stop=should_stop, check_every=25, seed=seed
+    )
     policy = learner.policy(meta={"bench": "bench_motion", "seed": seed})
-    row = {"seed": seed, "time s": state["time"], "checks s": state["checks_s"], "updates": result.updates,
-           "env steps M": result.env_steps / 1e6, "episodes": len(result.episode_returns),
-           "torch success": state["score"]}
+    row = {
+        "seed": seed,
+        "time s": state["time"],
+        "checks s": state["checks_s"],
+        "updates": result.updates,
+        "env steps M": result.env_steps / 1e6,
+        "episodes": len(result.episode_returns),
+        "torch success": state["score"],
+    }
     for label, payload in (("", 0.0), (" 5 g", motion.eval.payload_kg)):
         res = evaluate_hover(policy, env_cfg, robot, sim, motion.eval, payload_kg=payload)
         row[f"PyBullet success{label}"] = res.success_rate
@@ -79,23 +93,37 @@ def main() -> None:
     """Parse arguments, run every seed, print the table."""
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--seeds", type=int, nargs="+", default=[0, 1, 2])
-    parser.add_argument("--threshold", type=float, default=0.95, help="torch-check success to stop at")
+    parser.add_argument(
+        "--threshold", type=float, default=0.95, help="torch-check success to stop at"
+    )
     parser.add_argument("--seconds", type=float, default=180.0, help="training time limit per seed")
-    parser.add_argument("--every", type=float, default=5.0, help="seconds of training between checks")
+    parser.add_argument(
+        "--every", type=float, default=5.0, help="seconds of training between checks"
+    )
     parser.add_argument("--threads", type=int, default=1)
     parser.add_argument("--save", default=None, help="write each policy to SAVE_seed<k>.pt")
-    parser.add_argument("overrides", nargs="*", help="MotionConfig dot-list, e.g. off_policy.n_step=3")
+    parser.add_argument(
+        "overrides", nargs="*", help="MotionConfig dot-list, e.g. off_policy.n_step=3"
+    )
     args = parser.parse_args()
     torch.set_num_threads(args.threads)
-    base = OmegaConf.merge(OmegaConf.structured(MotionConfig), OmegaConf.from_dotlist(args.overrides))
+    base = OmegaConf.merge(
+        OmegaConf.structured(MotionConfig), OmegaConf.from_dotlist(args.overrides)
+    )
     motion: MotionConfig = OmegaConf.to_object(base)  # type: ignore[assignment]
     rows = [run(s, motion, args.threshold, args.seconds, args.every, args.save) for s in args.seeds]
     keys = list(rows[0])
     print("\n| " + " | ".join(keys) + " |\n|" + "---|" * len(keys))
     for r in rows:
-        print("| " + " | ".join(f"{v:.3g}" if isinstance(v, float) else str(v) for v in r.values()) + " |")
-    print(f"\npeak RSS {resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024:.0f} MB; "
-          f"overrides: {' '.join(args.overrides) or 'none'}")
+        print(
+            "| "
+            + " | ".join(f"{v:.3g}" if isinstance(v, float) else str(v) for v in r.values())
+            + " |"
+        )
+    print(
+        f"\npeak RSS {resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024:.0f} MB; "
+        f"overrides: {' '.join(args.overrides) or 'none'}"
+    )
 
 
 if __name__ == "__main__":

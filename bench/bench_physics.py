@@ -65,11 +65,17 @@ def _row(kind: str, n: int, seconds: float, threads: int) -> dict:
 
         def step() -> None:
             env.step(action)
+
     calls, elapsed = _timed(step, seconds)
     env.close()
-    return {"kind": kind, "n": n, "steps_per_s": calls / elapsed,
-            "robot_steps_per_s": calls * n / elapsed, "mem_mb": _rss_mb() - base,
-            "calls": calls}
+    return {
+        "kind": kind,
+        "n": n,
+        "steps_per_s": calls / elapsed,
+        "robot_steps_per_s": calls * n / elapsed,
+        "mem_mb": _rss_mb() - base,
+        "calls": calls,
+    }
 
 
 def _run_isolated(kind: str, n: int, seconds: float, threads: int) -> dict:
@@ -83,8 +89,9 @@ def main() -> None:
     ap.add_argument("--seconds", type=float, default=2.0, help="timed duration per row")
     ap.add_argument("--threads", type=int, default=1, help="torch intra-op threads")
     ap.add_argument("--sizes", type=int, nargs="+", default=[1, 64, 1024, 4096])
-    ap.add_argument("--pybullet-max", type=int, default=4096,
-                    help="skip pybullet-backend rows above this N")
+    ap.add_argument(
+        "--pybullet-max", type=int, default=4096, help="skip pybullet-backend rows above this N"
+    )
     args = ap.parse_args()
     rows = [("gymnasium (raw)", 1), ("gymnasium (gym.make)", 1)]
     rows += [("torch", n) for n in args.sizes]
@@ -92,8 +99,11 @@ def main() -> None:
     print(f"{'env / backend':<22}{'N':>6}{'env steps/s':>14}{'robot steps/s':>16}{'mem MB':>9}")
     for kind, n in rows:
         r = _run_isolated(kind, n, args.seconds, args.threads)
-        print(f"{r['kind']:<22}{r['n']:>6}{r['steps_per_s']:>14,.0f}"
-              f"{r['robot_steps_per_s']:>16,.0f}{r['mem_mb']:>9.1f}", flush=True)
+        print(
+            f"{r['kind']:<22}{r['n']:>6}{r['steps_per_s']:>14,.0f}"
+            f"{r['robot_steps_per_s']:>16,.0f}{r['mem_mb']:>9.1f}",
+            flush=True,
+        )
     skipped = [n for n in args.sizes if n > args.pybullet_max]
     if skipped:
         print(f"pybullet backend skipped at N = {skipped} (--pybullet-max {args.pybullet_max})")

@@ -25,27 +25,58 @@ from htamp.plan.task_stage import run_task_planning
 REPO = Path(__file__).resolve().parents[1]
 PAPER = [REPO / "scenarios/paper_setting_a.yaml", REPO / "scenarios/paper_setting_b.yaml"]
 EXTRA = [REPO / "tests/data/three_robots.yaml", REPO / "tests/data/three_tables.yaml"]
-COLUMNS = ("scenario", "uncert.", "seed", "states", "joint a.", "build s", "VI s", "V*", "E[steps]",
-           "DQN s", "greedy", "gap %", "success")
+COLUMNS = (
+    "scenario",
+    "uncert.",
+    "seed",
+    "states",
+    "joint a.",
+    "build s",
+    "VI s",
+    "V*",
+    "E[steps]",
+    "DQN s",
+    "greedy",
+    "gap %",
+    "success",
+)
 
 
 def run(path: Path, kind: str, seed: int, out: Path) -> tuple:
     """One task stage; returns the table row."""
     scenario = load_scenario_file(path).scenario
-    res = run_task_planning(scenario, TaskConfig(), UncertaintyConfig(kind=UncertaintyKind(kind)), seed,
-                            out / f"{scenario.name}_{kind}_{seed}")
+    res = run_task_planning(
+        scenario,
+        TaskConfig(),
+        UncertaintyConfig(kind=UncertaintyKind(kind)),
+        seed,
+        out / f"{scenario.name}_{kind}_{seed}",
+    )
     m, info = res["metrics"], res["info"]
-    return (scenario.name, kind, seed, info["states"], info["joint_actions"], f"{info['build_s']:.2f}",
-            f"{info['vi_s']:.4f}", f"{m['task/vi/optimal_return']:.3f}", f"{info['optimal_expected_steps']:.2f}",
-            f"{info['dqn_wall_s']:.1f}", f"{m['task/dqn/greedy_return']:.3f}",
-            f"{100 * m['task/dqn/optimality_gap']:.3f}", f"{m['task/dqn/success_rate']:.3f}")
+    return (
+        scenario.name,
+        kind,
+        seed,
+        info["states"],
+        info["joint_actions"],
+        f"{info['build_s']:.2f}",
+        f"{info['vi_s']:.4f}",
+        f"{m['task/vi/optimal_return']:.3f}",
+        f"{info['optimal_expected_steps']:.2f}",
+        f"{info['dqn_wall_s']:.1f}",
+        f"{m['task/dqn/greedy_return']:.3f}",
+        f"{100 * m['task/dqn/optimality_gap']:.3f}",
+        f"{m['task/dqn/success_rate']:.3f}",
+    )
 
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--seeds", type=int, nargs="+", default=[0])
     parser.add_argument("--out", type=Path, default=None, help="keep the artifacts here")
-    parser.add_argument("--paper-only", action="store_true", help="skip the 3-robot and 3-table scenarios")
+    parser.add_argument(
+        "--paper-only", action="store_true", help="skip the 3-robot and 3-table scenarios"
+    )
     args = parser.parse_args()
     torch.set_num_threads(1)
     with tempfile.TemporaryDirectory() as tmp:

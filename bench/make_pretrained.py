@@ -25,25 +25,42 @@ def main() -> None:
     """Copy the policy and write its description."""
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("source", help="policy.pt of a motion stage run, or an MLflow run id")
-    parser.add_argument("--tracking-uri", default=None, help="store of a run id (default outputs/mlflow.db)")
-    parser.add_argument("--command", default="htamp stages=[motion] seed=0",
-                        help="the htamp command that produced the source, recorded with it")
+    parser.add_argument(
+        "--tracking-uri", default=None, help="store of a run id (default outputs/mlflow.db)"
+    )
+    parser.add_argument(
+        "--command",
+        default="htamp stages=[motion] seed=0",
+        help="the htamp command that produced the source, recorded with it",
+    )
     args = parser.parse_args()
     policy, origin = resolve_pretrained(args.source, args.tracking_uri)
     missing = [k for k in ("config", "metrics", "train") if k not in policy.meta]
     if missing:
-        raise SystemExit(f"make_pretrained: {args.source} lacks {', '.join(missing)}: ship a policy "
-                         "written by the motion stage (htamp stages=[motion])")
+        raise SystemExit(
+            f"make_pretrained: {args.source} lacks {', '.join(missing)}: ship a policy "
+            "written by the motion stage (htamp stages=[motion])"
+        )
     ASSETS.mkdir(parents=True, exist_ok=True)
     policy.spec["meta"] = {**policy.meta, "produced_by": args.command}
     policy.save(PACKAGED_POLICY)
-    info = {"produced_by": args.command, "algo": policy.spec["algo"], "stages": list(policy.stages),
-            "metrics": policy.meta["metrics"], "train": policy.meta["train"], "config": policy.meta["config"],
-            "regenerate": [args.command,
-                           ".venv/bin/python bench/make_pretrained.py outputs/runs/<day>/<time>/motion/policy.pt"]}
+    info = {
+        "produced_by": args.command,
+        "algo": policy.spec["algo"],
+        "stages": list(policy.stages),
+        "metrics": policy.meta["metrics"],
+        "train": policy.meta["train"],
+        "config": policy.meta["config"],
+        "regenerate": [
+            args.command,
+            ".venv/bin/python bench/make_pretrained.py outputs/runs/<day>/<time>/motion/policy.pt",
+        ],
+    }
     description = PACKAGED_POLICY.with_suffix(".json")
     description.write_text(json.dumps(info, indent=2) + "\n")
-    print(f"wrote {PACKAGED_POLICY} ({PACKAGED_POLICY.stat().st_size / 1024:.0f} KiB) and {description.name}")
+    print(
+        f"wrote {PACKAGED_POLICY} ({PACKAGED_POLICY.stat().st_size / 1024:.0f} KiB) and {description.name}"
+    )
     for name, value in info["metrics"].items():
         print(f"  {name:40s} {value:.4g}")
 

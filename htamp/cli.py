@@ -22,12 +22,16 @@ CONF_DIR = Path(__file__).resolve().parents[1] / "conf"
 
 # htamp's launcher configs (conf/hydra/launcher/) keep the plugins' names, and Hydra checks
 # them against the plugins' schemas of the same name: as intended, not worth a warning.
-warnings.filterwarnings("ignore", message=r"(?s).*is validated against ConfigStore schema with the same name")
+warnings.filterwarnings(
+    "ignore", message=r"(?s).*is validated against ConfigStore schema with the same name"
+)
 
 register()
 register_configs()
 # `htamp --help` lists the shipped scenarios through this resolver (conf/hydra/help/htamp.yaml).
-OmegaConf.register_new_resolver("htamp_scenarios", lambda: ", ".join(shipped_scenarios()), replace=True)
+OmegaConf.register_new_resolver(
+    "htamp_scenarios", lambda: ", ".join(shipped_scenarios()), replace=True
+)
 
 
 def job_id() -> str:
@@ -64,7 +68,7 @@ def _expand_home(arg: str) -> str:
     """``scenario=~/x.yaml`` -> an absolute path (Hydra's grammar has no ``~``)."""
     if not arg.startswith("scenario="):
         return arg
-    parts = arg[len("scenario="):].split(",")
+    parts = arg[len("scenario=") :].split(",")
     return "scenario=" + ",".join(os.path.expanduser(p) if p.startswith("~") else p for p in parts)
 
 
@@ -146,8 +150,10 @@ def main() -> None:
         from htamp.tracking.sweep import end_active_sweep
 
         end_active_sweep("KILLED")
-        print(f"htamp: {'terminated' if isinstance(err, Terminated) else 'interrupted'}: its runs are ended (KILLED)",
-              file=sys.stderr)
+        print(
+            f"htamp: {'terminated' if isinstance(err, Terminated) else 'interrupted'}: its runs are ended (KILLED)",
+            file=sys.stderr,
+        )
         sys.exit(128 + (signal.SIGTERM if isinstance(err, Terminated) else signal.SIGINT))
 
 

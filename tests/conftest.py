@@ -25,7 +25,9 @@ def compose_cfg():
 
     def _compose(*overrides: str):
         with initialize_config_dir(config_dir=str(CONF_DIR), version_base="1.3"):
-            return compose(config_name="config", overrides=list(overrides), return_hydra_config=False)
+            return compose(
+                config_name="config", overrides=list(overrides), return_hydra_config=False
+            )
 
     return _compose
 
@@ -35,8 +37,14 @@ def htamp(tmp_path):
     """Run the ``htamp`` command in a fresh directory; returns CompletedProcess."""
 
     def _run(*args: str, cwd: Path | None = None, env: dict | None = None, timeout: int = 180):
-        return subprocess.run(htamp_cmd(*args), cwd=cwd or tmp_path, env=htamp_env(**(env or {})),
-                              capture_output=True, text=True, timeout=timeout)
+        return subprocess.run(
+            htamp_cmd(*args),
+            cwd=cwd or tmp_path,
+            env=htamp_env(**(env or {})),
+            capture_output=True,
+            text=True,
+            timeout=timeout,
+        )
 
     return _run
 

@@ -10,7 +10,9 @@ from pathlib import Path
 def htamp_env(**extra: str) -> dict[str, str]:
     """The environment ``htamp`` runs in for tests: this one, less a tracking URI or full
     Hydra errors set from outside, plus ``extra``."""
-    env = {k: v for k, v in os.environ.items() if k not in ("MLFLOW_TRACKING_URI", "HYDRA_FULL_ERROR")}
+    env = {
+        k: v for k, v in os.environ.items() if k not in ("MLFLOW_TRACKING_URI", "HYDRA_FULL_ERROR")
+    }
     return {**env, **extra}
 
 
@@ -25,4 +27,6 @@ def all_runs(store: Path | str) -> list:
     from htamp.tracking.runs import open_client
 
     client = open_client(store if isinstance(store, str) else f"sqlite:///{store}")
-    return [r for exp in client.search_experiments() for r in client.search_runs([exp.experiment_id])]
+    return [
+        r for exp in client.search_experiments() for r in client.search_runs([exp.experiment_id])
+    ]

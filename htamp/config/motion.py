@@ -90,8 +90,16 @@ class OffPolicyConfig:
 
     def __post_init__(self) -> None:
         """Reject values the loop cannot use, naming the key."""
-        require("motion.off_policy", self, ">= 1", "batch_size", "buffer_size", "updates_per_step",
-                "policy_delay", "n_step")
+        require(
+            "motion.off_policy",
+            self,
+            ">= 1",
+            "batch_size",
+            "buffer_size",
+            "updates_per_step",
+            "policy_delay",
+            "n_step",
+        )
         require("motion.off_policy", self, "in (0, 1]", "tau")
         require("motion.off_policy", self, "in [0, 1)", "gamma")
 
@@ -186,8 +194,10 @@ class RandomizationConfig:
         """A range is two ordered non-negative masses."""
         lo, hi = self.payload_kg if len(self.payload_kg) == 2 else (-1.0, -1.0)
         if not 0.0 <= lo <= hi:
-            raise ValueError(f"motion.randomize.payload_kg must be [low, high] with 0 <= low <= high, "
-                             f"got {self.payload_kg}")
+            raise ValueError(
+                f"motion.randomize.payload_kg must be [low, high] with 0 <= low <= high, "
+                f"got {self.payload_kg}"
+            )
 
 
 @dataclass
@@ -223,8 +233,10 @@ def _tuned_env() -> MotionEnvConfig:
     # crash; distance_scale 0.3 m still pulls from 2 m away. Attitude terms: `shaping`.
     # Starts tilted up to 30 deg: from the first minute the critic sees states where
     # levelling off matters (the bench reached 95 % success sooner with them).
-    return MotionEnvConfig(reward=RewardConfig(distance_scale=0.3, crash_reward=-10.0),
-                           hover=HoverConfig(start_tilt_deg=30.0))
+    return MotionEnvConfig(
+        reward=RewardConfig(distance_scale=0.3, crash_reward=-10.0),
+        hover=HoverConfig(start_tilt_deg=30.0),
+    )
 
 
 @dataclass

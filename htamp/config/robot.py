@@ -110,15 +110,31 @@ class RobotConfig:
 
     def __post_init__(self) -> None:
         """Reject values no quadrotor can have, naming the field."""
-        require("robot", self, "positive", "mass", "arm_length", "kf", "km", "thrust_to_weight",
-                "collision_radius", "collision_height")
+        require(
+            "robot",
+            self,
+            "positive",
+            "mass",
+            "arm_length",
+            "kf",
+            "km",
+            "thrust_to_weight",
+            "collision_radius",
+            "collision_height",
+        )
         if not self.rotor_spin or len(self.rotor_angles_deg) != len(self.rotor_spin):
-            raise ValueError("robot.rotor_angles_deg and robot.rotor_spin must list the same rotors, "
-                             f"got {len(self.rotor_angles_deg)} and {len(self.rotor_spin)}")
+            raise ValueError(
+                "robot.rotor_angles_deg and robot.rotor_spin must list the same rotors, "
+                f"got {len(self.rotor_angles_deg)} and {len(self.rotor_spin)}"
+            )
         if len(self.drag) != 3:
             raise ValueError(f"robot.drag must be 3 numbers (body x, y, z), got {self.drag}")
         if self.inertia is not None and (len(self.inertia) != 3 or min(self.inertia) <= 0):
-            raise ValueError(f"robot.inertia must be 3 positive numbers or null, got {self.inertia}")
+            raise ValueError(
+                f"robot.inertia must be 3 positive numbers or null, got {self.inertia}"
+            )
         if self.action_range is not None and not 0 < self.action_range <= 1:
-            raise ValueError(f"robot.action_range must be in (0, 1] or null, got {self.action_range}")
+            raise ValueError(
+                f"robot.action_range must be in (0, 1] or null, got {self.action_range}"
+            )
         require("robot", self, ">= 0", "motor_time_constant")

@@ -25,8 +25,18 @@ from htamp.config.scenario_model import (
     Workspace,
 )
 
-__all__ = ["OVERRIDE_KEYS", "WORLD_KEYS", "RobotSpec", "Scenario", "ScenarioError", "SceneObject",
-           "Table", "Workspace", "find_target", "parse_scenario"]
+__all__ = [
+    "OVERRIDE_KEYS",
+    "WORLD_KEYS",
+    "RobotSpec",
+    "Scenario",
+    "ScenarioError",
+    "SceneObject",
+    "Table",
+    "Workspace",
+    "find_target",
+    "parse_scenario",
+]
 
 _ITEM_FIELDS = {
     "tables": ({"name", "position", "size", "slots"}, set()),
@@ -130,12 +140,18 @@ def _check_slots_fit(r: _Reader, tables: list, objects: list) -> None:
         length, width = max(table.size[:2]), min(table.size[:2])
         spacing = length / table.slots
         if spacing < largest:
-            raise r.fail(f"tables.{i}.slots", f"{table.slots} slots on {table.name}'s {length:g} m side are "
-                         f"{spacing:.3g} m apart, less than the largest object ({largest:g} m); at most "
-                         f"{int(length // largest)} fit")
+            raise r.fail(
+                f"tables.{i}.slots",
+                f"{table.slots} slots on {table.name}'s {length:g} m side are "
+                f"{spacing:.3g} m apart, less than the largest object ({largest:g} m); at most "
+                f"{int(length // largest)} fit",
+            )
         if width < largest:
-            raise r.fail(f"tables.{i}.size", f"{table.name} is {width:g} m wide, narrower than the largest "
-                         f"object ({largest:g} m)")
+            raise r.fail(
+                f"tables.{i}.size",
+                f"{table.name} is {width:g} m wide, narrower than the largest "
+                f"object ({largest:g} m)",
+            )
 
 
 def parse_scenario(data: Any, source: str = "<config>") -> Scenario:
@@ -149,7 +165,9 @@ def parse_scenario(data: Any, source: str = "<config>") -> Scenario:
         raise r.fail("", f"a scenario must be a mapping of keys, got {type(data).__name__}")
     target = find_target(data)
     if target:
-        raise r.fail(target, "'_target_' is not allowed in a scenario (scenarios never instantiate code)")
+        raise r.fail(
+            target, "'_target_' is not allowed in a scenario (scenarios never instantiate code)"
+        )
     for k in data:
         if k not in WORLD_KEYS and k not in OVERRIDE_KEYS:
             raise r.fail(str(k), f"unknown key (allowed: {', '.join(WORLD_KEYS + OVERRIDE_KEYS)})")
@@ -177,9 +195,14 @@ def parse_scenario(data: Any, source: str = "<config>") -> Scenario:
         for axis in range(2):
             half = table.size[axis] / 2
             if table.position[axis] - half < lo[axis] or table.position[axis] + half > hi[axis]:
-                raise r.fail(f"{key}.position", f"table {table.name!r} extends outside the workspace {workspace.size}")
+                raise r.fail(
+                    f"{key}.position",
+                    f"table {table.name!r} extends outside the workspace {workspace.size}",
+                )
         if table.height >= hi[2]:
-            raise r.fail(f"{key}.size", f"table {table.name!r} is not lower than the workspace ({hi[2]} m)")
+            raise r.fail(
+                f"{key}.size", f"table {table.name!r} is not lower than the workspace ({hi[2]} m)"
+            )
         tables.append(table)
     _unique(r, [t.name for t in tables], "tables")
     by_name = {t.name: t for t in tables}
@@ -192,7 +215,9 @@ def parse_scenario(data: Any, source: str = "<config>") -> Scenario:
         color = r.string(color, "goals")
         goals[color] = r.string(table, f"goals.{color}")
         if goals[color] not in by_name:
-            raise r.fail(f"goals.{color}", f"unknown table {table!r} (tables: {', '.join(by_name)})")
+            raise r.fail(
+                f"goals.{color}", f"unknown table {table!r} (tables: {', '.join(by_name)})"
+            )
 
     objects = []
     occupied: dict[tuple[str, int], int] = {}
@@ -208,14 +233,21 @@ def parse_scenario(data: Any, source: str = "<config>") -> Scenario:
             mesh=r.string(o["mesh"], f"{key}.mesh") if o.get("mesh") is not None else None,
         )
         if obj.table not in by_name:
-            raise r.fail(f"{key}.table", f"unknown table {obj.table!r} (tables: {', '.join(by_name)})")
+            raise r.fail(
+                f"{key}.table", f"unknown table {obj.table!r} (tables: {', '.join(by_name)})"
+            )
         if obj.slot >= by_name[obj.table].slots:
-            raise r.fail(f"{key}.slot", f"slot {obj.slot} out of range: {obj.table} has slots 0..{by_name[obj.table].slots - 1}")
+            raise r.fail(
+                f"{key}.slot",
+                f"slot {obj.slot} out of range: {obj.table} has slots 0..{by_name[obj.table].slots - 1}",
+            )
         if obj.color not in goals:
             raise r.fail(f"{key}.color", f"colour {obj.color!r} has no goal table under 'goals'")
         if (obj.table, obj.slot) in occupied:
             other = occupied[(obj.table, obj.slot)]
-            raise r.fail(f"{key}.slot", f"{obj.table} slot {obj.slot} already holds objects.{other}")
+            raise r.fail(
+                f"{key}.slot", f"{obj.table} slot {obj.slot} already holds objects.{other}"
+            )
         occupied[(obj.table, obj.slot)] = i
         objects.append(obj)
     _check_slots_fit(r, tables, objects)
@@ -223,16 +255,24 @@ def parse_scenario(data: Any, source: str = "<config>") -> Scenario:
     for color, table in goals.items():
         bound = sum(1 for o in objects if goals[o.color] == table)
         if bound > by_name[table].slots:
-            raise r.fail(f"goals.{color}", f"{bound} objects have goal {table}, which has {by_name[table].slots} slots")
+            raise r.fail(
+                f"goals.{color}",
+                f"{bound} objects have goal {table}, which has {by_name[table].slots} slots",
+            )
     if len(objects) > sum(t.slots for t in tables):
         raise r.fail("objects", "more objects than slots")
 
     robots = []
     for i, rb in enumerate(r.items(data, "robots")):
         key = f"robots.{i}"
-        robot = RobotSpec(r.string(rb["name"], f"{key}.name"), r.string(rb["start_table"], f"{key}.start_table"))
+        robot = RobotSpec(
+            r.string(rb["name"], f"{key}.name"), r.string(rb["start_table"], f"{key}.start_table")
+        )
         if robot.start_table not in by_name:
-            raise r.fail(f"{key}.start_table", f"unknown table {robot.start_table!r} (tables: {', '.join(by_name)})")
+            raise r.fail(
+                f"{key}.start_table",
+                f"unknown table {robot.start_table!r} (tables: {', '.join(by_name)})",
+            )
         robots.append(robot)
     _unique(r, [rb.name for rb in robots], "robots")
 

@@ -50,20 +50,26 @@ class _StrictLoader(yaml.SafeLoader):
         if self.check_event(yaml.AliasEvent):
             event = self.peek_event()
             raise yaml.composer.ComposerError(
-                None, None, f"aliases (*{event.anchor}) are not allowed in scenarios: write the value out",
-                event.start_mark)
+                None,
+                None,
+                f"aliases (*{event.anchor}) are not allowed in scenarios: write the value out",
+                event.start_mark,
+            )
         self._depth += 1
         try:
             if self._depth > MAX_SCENARIO_DEPTH:
                 event = self.peek_event()
                 raise yaml.composer.ComposerError(
-                    None, None, f"nested deeper than {MAX_SCENARIO_DEPTH} levels", event.start_mark)
+                    None, None, f"nested deeper than {MAX_SCENARIO_DEPTH} levels", event.start_mark
+                )
             return super().compose_node(parent, index)
         finally:
             self._depth -= 1
 
 
-def _mapping_no_duplicates(loader: _StrictLoader, node: yaml.MappingNode, deep: bool = False) -> dict:
+def _mapping_no_duplicates(
+    loader: _StrictLoader, node: yaml.MappingNode, deep: bool = False
+) -> dict:
     seen = set()
     for key_node, _ in node.value:
         key = loader.construct_object(key_node, deep=deep)
@@ -76,7 +82,9 @@ def _mapping_no_duplicates(loader: _StrictLoader, node: yaml.MappingNode, deep: 
     return loader.construct_mapping(node, deep=deep)
 
 
-_StrictLoader.add_constructor(yaml.resolver.BaseResolver.DEFAULT_MAPPING_TAG, _mapping_no_duplicates)
+_StrictLoader.add_constructor(
+    yaml.resolver.BaseResolver.DEFAULT_MAPPING_TAG, _mapping_no_duplicates
+)
 
 
 @dataclass(frozen=True)
@@ -120,7 +128,9 @@ def resolve_scenario(name: str) -> Path:
     if not path.is_file():
         shipped = ", ".join(shipped_scenarios()) or "none"
         raise ScenarioError(
-            f"scenario={name}", "", f"no shipped scenario of that name (shipped: {shipped}; or give a path to a .yaml file)"
+            f"scenario={name}",
+            "",
+            f"no shipped scenario of that name (shipped: {shipped}; or give a path to a .yaml file)",
         )
     return path
 
@@ -139,13 +149,19 @@ def read_yaml(path: Path) -> Any:
     except OSError as err:
         raise ScenarioError(shown, "", f"cannot read file ({err.strerror})") from err
     if len(raw) > MAX_SCENARIO_BYTES:
-        raise ScenarioError(shown, "", f"larger than the {MAX_SCENARIO_BYTES:,} bytes a scenario may have")
+        raise ScenarioError(
+            shown, "", f"larger than the {MAX_SCENARIO_BYTES:,} bytes a scenario may have"
+        )
     try:
         text = raw.decode("utf-8")
     except UnicodeDecodeError as err:
-        raise ScenarioError(shown, "", f"not a UTF-8 text file (byte {err.start}): a scenario is YAML text") from err
+        raise ScenarioError(
+            shown, "", f"not a UTF-8 text file (byte {err.start}): a scenario is YAML text"
+        ) from err
     if "\x00" in text:
-        raise ScenarioError(shown, "", "not a text file (it holds NUL bytes): a scenario is YAML text")
+        raise ScenarioError(
+            shown, "", "not a text file (it holds NUL bytes): a scenario is YAML text"
+        )
     try:
         return yaml.load(text, Loader=_StrictLoader)  # noqa: S506 - _StrictLoader is a SafeLoader
     except yaml.YAMLError as err:
@@ -192,14 +208,20 @@ def _check_mesh(mesh: Path, shown: str, key: str) -> None:
     """The file must be a mesh trimesh reads, with faces, within the caps."""
     size = mesh.stat().st_size
     if size > MAX_MESH_BYTES:
-        raise ScenarioError(shown, key, f"mesh file {mesh} has {size:,} bytes, more than {MAX_MESH_BYTES:,}")
+        raise ScenarioError(
+            shown, key, f"mesh file {mesh} has {size:,} bytes, more than {MAX_MESH_BYTES:,}"
+        )
     import trimesh
 
     try:
         loaded = trimesh.load(str(mesh), force="mesh")
     except Exception as err:  # noqa: BLE001 - trimesh raises many types for a file it cannot read
-        raise ScenarioError(shown, key, f"{mesh} is not a mesh file trimesh can read "
-                                        f"({type(err).__name__}: {str(err).splitlines()[0] if str(err) else ''})") from err
+        raise ScenarioError(
+            shown,
+            key,
+            f"{mesh} is not a mesh file trimesh can read "
+            f"({type(err).__name__}: {str(err).splitlines()[0] if str(err) else ''})",
+        ) from err
     faces = len(getattr(loaded, "faces", ()))
     if faces == 0:
         raise ScenarioError(shown, key, f"{mesh} holds no mesh faces")

@@ -39,7 +39,9 @@ class ScenarioConfigSource(ConfigSource):
     def load_config(self, config_path: str) -> ConfigResult:
         option = self._option(config_path)
         if option is None:
-            raise ConfigLoadError(f"htamp-scenario serves only the '{GROUP}' group, not {config_path}")
+            raise ConfigLoadError(
+                f"htamp-scenario serves only the '{GROUP}' group, not {config_path}"
+            )
         try:
             loaded = load_scenario_file(resolve_scenario(option))
         except ScenarioError as err:

@@ -82,11 +82,17 @@ class CurriculumStage:
     def __post_init__(self) -> None:
         """Budgets must be positive."""
         if isinstance(self.max_episodes, int) and self.max_episodes < 1:
-            raise ValueError(f"curriculum stage {self.name}: max_episodes must be >= 1, got {self.max_episodes}")
+            raise ValueError(
+                f"curriculum stage {self.name}: max_episodes must be >= 1, got {self.max_episodes}"
+            )
         if not 0.0 <= self.rehearsal < 1.0:
-            raise ValueError(f"curriculum stage {self.name}: rehearsal must be in [0, 1), got {self.rehearsal}")
+            raise ValueError(
+                f"curriculum stage {self.name}: rehearsal must be in [0, 1), got {self.rehearsal}"
+            )
         if self.check_every < 1:
-            raise ValueError(f"curriculum stage {self.name}: check_every must be >= 1, got {self.check_every}")
+            raise ValueError(
+                f"curriculum stage {self.name}: check_every must be >= 1, got {self.check_every}"
+            )
 
 
 @dataclass
@@ -111,8 +117,10 @@ class CurriculumConfig:
 
     def resolved_stages(self) -> list[CurriculumStage]:
         """The stages with ``budgets`` applied."""
-        return [dataclasses.replace(s, max_episodes=self.budgets.get(s.name, s.max_episodes))
-                for s in self.stages]
+        return [
+            dataclasses.replace(s, max_episodes=self.budgets.get(s.name, s.max_episodes))
+            for s in self.stages
+        ]
 
 
 class Controller(str, Enum):

@@ -22,10 +22,14 @@ class SimConfig:
     def __post_init__(self) -> None:
         """Check the rates fit together, naming the field."""
         if self.physics_hz <= 0 or self.control_hz <= 0 or self.physics_hz % self.control_hz:
-            raise ValueError(f"sim.physics_hz ({self.physics_hz}) must be a positive multiple of "
-                             f"sim.control_hz ({self.control_hz})")
+            raise ValueError(
+                f"sim.physics_hz ({self.physics_hz}) must be a positive multiple of "
+                f"sim.control_hz ({self.control_hz})"
+            )
         if self.torch_dtype not in ("float32", "float64"):
-            raise ValueError(f"sim.torch_dtype must be float32 or float64, got {self.torch_dtype!r}")
+            raise ValueError(
+                f"sim.torch_dtype must be float32 or float64, got {self.torch_dtype!r}"
+            )
 
 
 @dataclass

@@ -52,7 +52,9 @@ def typed_group(cfg: Any, group: str) -> Any:
         return OmegaConf.to_object(node)
     except (ValueError, OmegaConfBaseException) as err:
         message = str(err).splitlines()[0]
-        raise ConfigValueError(message if message.startswith(group) else f"{group}: {message}") from err
+        raise ConfigValueError(
+            message if message.startswith(group) else f"{group}: {message}"
+        ) from err
 
 
 def validate_groups(cfg: Any) -> None:

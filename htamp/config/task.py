@@ -75,10 +75,22 @@ class DQNConfig:
     """Torch device of the networks and the replay buffer."""
 
     def __post_init__(self) -> None:
-        require("task.dqn", self, ">= 1", "batch_size", "buffer_size", "target_update_period",
-                "total_env_steps", "num_envs", "train_frequency", "log_interval")
+        require(
+            "task.dqn",
+            self,
+            ">= 1",
+            "batch_size",
+            "buffer_size",
+            "target_update_period",
+            "total_env_steps",
+            "num_envs",
+            "train_frequency",
+            "log_interval",
+        )
         if not self.hidden_sizes or min(self.hidden_sizes) < 1:
-            raise ValueError(f"task.dqn.hidden_sizes must be a non-empty list of positive widths, got {self.hidden_sizes}")
+            raise ValueError(
+                f"task.dqn.hidden_sizes must be a non-empty list of positive widths, got {self.hidden_sizes}"
+            )
         require("task.dqn", self, "in (0, 1]", "tau")
         require("task.dqn", self, "in [0, 1)", "gamma")
         for name in ("epsilon_start", "epsilon_end"):
@@ -201,7 +213,8 @@ class UncertaintyConfig:
             raise MeasuredUncertaintyUnavailable(
                 "uncertainty=measured needs PyBullet estimates of the pick, drop, move and "
                 "collision probabilities (htamp.mission.stage.measure_uncertainty, which the task "
-                "stage runs first); pass them as `measured=`")
+                "stage runs first); pass them as `measured=`"
+            )
         return measured
 
 

@@ -37,9 +37,14 @@ class QuadMotionEnv(gym.Env):
 
     metadata = {"render_modes": ["rgb_array"], "render_fps": 48}
 
-    def __init__(self, cfg: MotionEnvConfig | None = None, robot: RobotConfig | None = None,
-                 sim: SimConfig | None = None, render_mode: str | None = None,
-                 render: RenderConfig | None = None) -> None:
+    def __init__(
+        self,
+        cfg: MotionEnvConfig | None = None,
+        robot: RobotConfig | None = None,
+        sim: SimConfig | None = None,
+        render_mode: str | None = None,
+        render: RenderConfig | None = None,
+    ) -> None:
         """Build the world.
 
         Args:
@@ -60,12 +65,16 @@ class QuadMotionEnv(gym.Env):
         self.params = QuadParams.from_config(self.robot, self.sim)
         self.metadata = {**self.metadata, "render_fps": self.sim.control_hz}
         self._client = connect_direct(self.sim)
-        self._quads = PyBulletQuads(self.params, self.robot, self._client, 1,
-                                    visual=render_mode is not None)
+        self._quads = PyBulletQuads(
+            self.params, self.robot, self._client, 1, visual=render_mode is not None
+        )
         self._task = MotionTaskRunner(self.cfg, self._quads, ArrayKit(np.random.default_rng()))
         self._ids = np.zeros(1, dtype=np.int64)
-        self._marker = (marker(self._client, self.render_cfg.marker_radius,
-                               self.render_cfg.marker_color) if render_mode else None)
+        self._marker = (
+            marker(self._client, self.render_cfg.marker_radius, self.render_cfg.marker_color)
+            if render_mode
+            else None
+        )
         bound = self.cfg.observation.clip if self.cfg.observation.clip > 0 else np.inf
         self.observation_space = gym.spaces.Box(-bound, bound, (12,), np.float32)
         self.action_space = gym.spaces.Box(-1.0, 1.0, (self.params.num_rotors,), np.float32)
@@ -75,8 +84,9 @@ class QuadMotionEnv(gym.Env):
         """Episode length in control steps (the env truncates there itself)."""
         return self._task.max_steps
 
-    def reset(self, *, seed: int | None = None,
-              options: dict[str, Any] | None = None) -> tuple[np.ndarray, dict]:
+    def reset(
+        self, *, seed: int | None = None, options: dict[str, Any] | None = None
+    ) -> tuple[np.ndarray, dict]:
         """Start an episode; see the module docstring for ``options``."""
         super().reset(seed=seed)
         self._task.kit.rng = self.np_random
@@ -88,24 +98,40 @@ class QuadMotionEnv(gym.Env):
         a = np.asarray(action, dtype=np.float64).reshape(1, -1)
         obs, out, truncated = self._task.step(a)
         info = self._info(out)
-        return (obs[0].astype(np.float32), float(out.reward[0]), bool(out.terminated[0]),
-                bool(truncated[0]), info)
+        return (
+            obs[0].astype(np.float32),
+            float(out.reward[0]),
+            bool(out.terminated[0]),
+            bool(truncated[0]),
+            info,
+        )
 
     def _info(self, out: Any) -> dict[str, Any]:
         state = self._quads.state()
-        info = {"position": state.pos[0].copy(), "target": self._task.target_pos[0].copy(),
-                "rpm": state.rpm[0].copy(), "collision": False}
+        info = {
+            "position": state.pos[0].copy(),
+            "target": self._task.target_pos[0].copy(),
+            "rpm": state.rpm[0].copy(),
+            "collision": False,
+        }
         if out is not None:
-            info.update(distance=float(out.distance[0]), flipped=bool(out.flipped[0]),
-                        out_of_bounds=bool(out.out_of_bounds[0]))
+            info.update(
+                distance=float(out.distance[0]),
+                flipped=bool(out.flipped[0]),
+                out_of_bounds=bool(out.out_of_bounds[0]),
+            )
         return info
 
     def render(self) -> np.ndarray | None:
         """An RGB frame when ``render_mode == "rgb_array"``, else None."""
         if self.render_mode is None:
             return None
-        p.resetBasePositionAndOrientation(self._marker, self._task.target_pos[0].tolist(),
-                                          [0.0, 0.0, 0.0, 1.0], physicsClientId=self._client)
+        p.resetBasePositionAndOrientation(
+            self._marker,
+            self._task.target_pos[0].tolist(),
+            [0.0, 0.0, 0.0, 1.0],
+            physicsClientId=self._client,
+        )
         cfg = dataclasses.replace(self.render_cfg, target=self._quads.state().pos[0].tolist())
         return render_rgb(self._client, cfg)
 

@@ -24,8 +24,12 @@ from htamp.sim.rotations import Array, body_z, euler_to_quat
 class ArrayKit:
     """Creates arrays of one kind (numpy or torch) and draws uniform numbers."""
 
-    def __init__(self, rng: np.random.Generator | torch.Generator | None = None,
-                 device: str | torch.device | None = None, dtype: Any = None) -> None:
+    def __init__(
+        self,
+        rng: np.random.Generator | torch.Generator | None = None,
+        device: str | torch.device | None = None,
+        dtype: Any = None,
+    ) -> None:
         """numpy when ``device`` is None (``rng`` a numpy Generator), else torch."""
         self.torch = device is not None
         """Whether arrays are torch tensors."""
@@ -122,7 +126,11 @@ class MotionTaskRunner:
         fx, fy = -self._acc * c, -self._acc * s  # the thrust the circle needs: (fx, fy, g) per kg
         if self._thrust_dir is not None:
             norm = math.hypot(self._acc, g)
-            self._thrust_dir[:, 0], self._thrust_dir[:, 1], self._thrust_dir[:, 2] = fx / norm, fy / norm, g / norm
+            self._thrust_dir[:, 0], self._thrust_dir[:, 1], self._thrust_dir[:, 2] = (
+                fx / norm,
+                fy / norm,
+                g / norm,
+            )
         if self.target_att is not None:
             self._update_attitude_reference(fx, fy, c, s)
 
@@ -133,7 +141,7 @@ class MotionTaskRunner:
         w, g, acc = self._omega, self.params.gravity, self._acc
         dfx, dfy = acc * w * s, -acc * w * c
         h2 = fx * fx + g * g
-        h = h2 ** 0.5
+        h = h2**0.5
         self.target_att[:, 0] = xp.arctan2(-fy, h)  # roll
         self.target_att[:, 1] = xp.arctan2(fx, fx * 0.0 + g)  # pitch
         self.target_att_rate[:, 1] = g * dfx / h2
@@ -164,13 +172,14 @@ class MotionTaskRunner:
                 vel = kit.uniform(-h.start_speed, h.start_speed, k, 3)
         else:
             t = cfg.track
-            phase = (kit.uniform(0.0, 2.0 * math.pi, k) if t.random_phase else kit.zeros(k))
+            phase = kit.uniform(0.0, 2.0 * math.pi, k) if t.random_phase else kit.zeros(k)
             if "phase" in options:
                 phase = phase * 0.0 + kit.array(options["phase"])
             center = kit.zeros(k, 3) + kit.array(t.center)
             target = center + self._circle_offset(phase)
-            pos = target + (kit.uniform(-t.start_jitter, t.start_jitter, k, 3)
-                            if t.start_jitter else zeros)
+            pos = target + (
+                kit.uniform(-t.start_jitter, t.start_jitter, k, 3) if t.start_jitter else zeros
+            )
         if "target" in options:
             target = zeros + kit.array(options["target"])
         if "position" in options:
@@ -188,8 +197,10 @@ class MotionTaskRunner:
         low = [v + margin for v in workspace_bounds(self.cfg.termination)[0]]
         high = [v - margin for v in workspace_bounds(self.cfg.termination)[1]]
         if any(lo >= hi for lo, hi in zip(low, high, strict=True)):
-            raise ValueError(f"motion margin {margin} m leaves no room in the workspace "
-                             f"{self.cfg.termination.workspace_size}")
+            raise ValueError(
+                f"motion margin {margin} m leaves no room in the workspace "
+                f"{self.cfg.termination.workspace_size}"
+            )
         return self.kit.uniform(low, high, k, 3)
 
     def _circle_offset(self, phase: Array) -> Array:
@@ -210,13 +221,27 @@ class MotionTaskRunner:
         """(N, 12) current observations, or (k, 12) for robots ``ids``."""
         state = self.backend.state()
         if ids is None:
-            return error_state(state, self.target_pos, self.target_vel, self.cfg.observation,
-                               self._scale, self.target_att, self.target_att_rate)
+            return error_state(
+                state,
+                self.target_pos,
+                self.target_vel,
+                self.cfg.observation,
+                self._scale,
+                self.target_att,
+                self.target_att_rate,
+            )
         state = QuadState(*(x[ids] for x in state))
         att = None if self.target_att is None else self.target_att[ids]
         rate = None if self.target_att_rate is None else self.target_att_rate[ids]
-        return error_state(state, self.target_pos[ids], self.target_vel[ids],
-                           self.cfg.observation, self._scale, att, rate)
+        return error_state(
+            state,
+            self.target_pos[ids],
+            self.target_vel[ids],
+            self.cfg.observation,
+            self._scale,
+            att,
+            rate,
+        )
 
     def action_offset(self) -> Array | float:
         """Track with ``thrust_feedforward``: (N, 1) actions added to every rotor command,
@@ -242,9 +267,23 @@ class MotionTaskRunner:
         self.steps += 1
         self._update_targets()
         state = self.backend.state()
-        obs = error_state(state, self.target_pos, self.target_vel, self.cfg.observation, self._scale,
-                          self.target_att, self.target_att_rate)
-        result = outcome(state, self.target_pos, action, self.cfg.reward, self.cfg.termination,
-                         self.low, self.high)
+        obs = error_state(
+            state,
+            self.target_pos,
+            self.target_vel,
+            self.cfg.observation,
+            self._scale,
+            self.target_att,
+            self.target_att_rate,
+        )
+        result = outcome(
+            state,
+            self.target_pos,
+            action,
+            self.cfg.reward,
+            self.cfg.termination,
+            self.low,
+            self.high,
+        )
         truncated = (self.steps >= self.max_steps) & ~result.terminated
         return obs, result, truncated

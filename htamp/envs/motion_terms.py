@@ -62,9 +62,15 @@ def workspace_bounds(cfg: TerminationConfig) -> tuple[list[float], list[float]]:
     return [-sx / 2, -sy / 2, 0.0], [sx / 2, sy / 2, sz]
 
 
-def error_state(state: QuadState, target_pos: Array, target_vel: Array,
-                cfg: ObservationConfig, scale: Array, target_att: Array | None = None,
-                target_att_rate: Array | None = None) -> Array:
+def error_state(
+    state: QuadState,
+    target_pos: Array,
+    target_vel: Array,
+    cfg: ObservationConfig,
+    scale: Array,
+    target_att: Array | None = None,
+    target_att_rate: Array | None = None,
+) -> Array:
     """(N, 12) observation of paper eq. (5); ``scale`` is ``cfg.scale`` as an array;
     ``target_att`` / ``target_att_rate``: the target's (N, 3) roll, pitch, yaw and their
     rates (None: level and still)."""
@@ -73,12 +79,22 @@ def error_state(state: QuadState, target_pos: Array, target_vel: Array,
     rates = euler_rates(rpy, state.angvel, cfg.min_cos_pitch)
     att_err = wrap_angle(-rpy) if target_att is None else wrap_angle(target_att - rpy)
     rate_err = -rates if target_att_rate is None else target_att_rate - rates
-    obs = xp.concatenate([target_pos - state.pos, att_err, target_vel - state.vel, rate_err], -1) * scale
+    obs = (
+        xp.concatenate([target_pos - state.pos, att_err, target_vel - state.vel, rate_err], -1)
+        * scale
+    )
     return obs.clip(-cfg.clip, cfg.clip) if cfg.clip > 0 else obs
 
 
-def outcome(state: QuadState, target_pos: Array, action: Array, reward_cfg: RewardConfig,
-            term_cfg: TerminationConfig, low: Array, high: Array) -> Outcome:
+def outcome(
+    state: QuadState,
+    target_pos: Array,
+    action: Array,
+    reward_cfg: RewardConfig,
+    term_cfg: TerminationConfig,
+    low: Array,
+    high: Array,
+) -> Outcome:
     """Reward and termination after a step (``low``/``high``: workspace corners as arrays)."""
     xp = array_module(state.pos)
     err = target_pos - state.pos
@@ -88,7 +104,9 @@ def outcome(state: QuadState, target_pos: Array, action: Array, reward_cfg: Rewa
     out = ((state.pos < low) | (state.pos > high)).any(-1)
     reward = reward_cfg.distance_weight / (1.0 + distance / reward_cfg.distance_scale)
     if reward_cfg.precision_weight:
-        reward = reward + reward_cfg.precision_weight / (1.0 + distance / reward_cfg.precision_scale)
+        reward = reward + reward_cfg.precision_weight / (
+            1.0 + distance / reward_cfg.precision_scale
+        )
     if reward_cfg.tilt_weight:
         reward = reward - reward_cfg.tilt_weight * xp.arccos(cos_t.clip(-1.0, 1.0)) ** 2
     if reward_cfg.spin_weight:

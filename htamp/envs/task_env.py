@@ -33,8 +33,11 @@ class TaskObservation:
         m = table.mmdp
         s = table.states()
         eye_loc, eye_hold = np.eye(m.n_tables), np.eye(m.n_colors + 1)
-        parts = [eye_loc[s.loc].reshape(table.n_states, -1), eye_hold[s.hold + 1].reshape(table.n_states, -1),
-                 (s.counts / np.maximum(m.totals, 1)).reshape(table.n_states, -1)]
+        parts = [
+            eye_loc[s.loc].reshape(table.n_states, -1),
+            eye_hold[s.hold + 1].reshape(table.n_states, -1),
+            (s.counts / np.maximum(m.totals, 1)).reshape(table.n_states, -1),
+        ]
         self._state_features = np.concatenate(parts, axis=1).astype(np.float32)
         self._n_robots = m.n_robots
         self.observe_flags = observe_flags
@@ -51,8 +54,11 @@ class TaskObservation:
         return np.concatenate([features, bits.astype(np.float32)], axis=1)
 
 
-def make_table(scenario: Scenario | Mapping[str, Any], task: TaskConfig | None = None,
-               uncertainty: UncertaintyConfig | None = None) -> TransitionTable:
+def make_table(
+    scenario: Scenario | Mapping[str, Any],
+    task: TaskConfig | None = None,
+    uncertainty: UncertaintyConfig | None = None,
+) -> TransitionTable:
     """Build the MMDP of a scenario (parsed if given as a mapping) and enumerate it."""
     if not isinstance(scenario, Scenario):
         scenario = parse_scenario(scenario)
@@ -68,8 +74,15 @@ class TaskVecEnv:
     the true next observation (before any reset), ``obs`` the one to act on next.
     """
 
-    def __init__(self, table: TransitionTable, num_envs: int, horizon: int, seed: int = 0,
-                 observe_flags: bool = True, device: str = "cpu") -> None:
+    def __init__(
+        self,
+        table: TransitionTable,
+        num_envs: int,
+        horizon: int,
+        seed: int = 0,
+        observe_flags: bool = True,
+        device: str = "cpu",
+    ) -> None:
         self.table = table
         """The enumerated model."""
         self.encoder = TaskObservation(table, observe_flags)
@@ -105,7 +118,9 @@ class TaskVecEnv:
 
     def step(self, actions: torch.Tensor | np.ndarray) -> VecStep:
         """Apply (N,) joint actions."""
-        actions = actions.cpu().numpy() if isinstance(actions, torch.Tensor) else np.asarray(actions)
+        actions = (
+            actions.cpu().numpy() if isinstance(actions, torch.Tensor) else np.asarray(actions)
+        )
         rec = self.table.sample(self.state, actions, self.rng.random(self.num_envs))
         self.state = self.table.next_state[rec]
         self.flags = self.table.flags[rec]
@@ -116,8 +131,13 @@ class TaskVecEnv:
         ended = terminated | truncated
         self.state[ended], self.flags[ended], self.steps[ended] = self.table.initial, 0, 0
         reward = torch.from_numpy(self.table.reward[rec]).to(self.device, torch.float32)
-        return VecStep(self._obs() if ended.any() else final_obs, reward, torch.from_numpy(terminated).to(self.device),
-                       torch.from_numpy(truncated).to(self.device), final_obs)
+        return VecStep(
+            self._obs() if ended.any() else final_obs,
+            reward,
+            torch.from_numpy(terminated).to(self.device),
+            torch.from_numpy(truncated).to(self.device),
+            final_obs,
+        )
 
 
 @dataclass
@@ -134,8 +154,15 @@ class SimulationStats:
     """Episodes simulated."""
 
 
-def simulate(table: TransitionTable, act: Callable[[torch.Tensor], torch.Tensor], episodes: int,
-             horizon: int, gamma: float, seed: int = 0, observe_flags: bool = True) -> SimulationStats:
+def simulate(
+    table: TransitionTable,
+    act: Callable[[torch.Tensor], torch.Tensor],
+    episodes: int,
+    horizon: int,
+    gamma: float,
+    seed: int = 0,
+    observe_flags: bool = True,
+) -> SimulationStats:
     """Run ``episodes`` episodes of ``act`` (observations -> joint actions) in parallel."""
     env = TaskVecEnv(table, episodes, horizon, seed, observe_flags)
     obs = env.reset()
@@ -143,7 +170,7 @@ def simulate(table: TransitionTable, act: Callable[[torch.Tensor], torch.Tensor]
     success, live = np.zeros(episodes, dtype=bool), np.ones(episodes, dtype=bool)
     for t in range(horizon):
         out = env.step(act(obs))
-        ret[live] += gamma ** t * out.reward.numpy()[live]
+        ret[live] += gamma**t * out.reward.numpy()[live]
         steps[live] += 1
         success |= live & out.terminated.numpy()
         live &= ~(out.terminated | out.truncated).numpy()
@@ -158,9 +185,14 @@ class TaskEnv(gym.Env):
 
     metadata = {"render_modes": ["ansi"]}
 
-    def __init__(self, scenario: Scenario | Mapping[str, Any] | None = None, task: TaskConfig | None = None,
-                 uncertainty: UncertaintyConfig | None = None, table: TransitionTable | None = None,
-                 render_mode: str | None = None) -> None:
+    def __init__(
+        self,
+        scenario: Scenario | Mapping[str, Any] | None = None,
+        task: TaskConfig | None = None,
+        uncertainty: UncertaintyConfig | None = None,
+        table: TransitionTable | None = None,
+        render_mode: str | None = None,
+    ) -> None:
         if table is None:
             if scenario is None:
                 raise ValueError("TaskEnv needs a scenario (or a prebuilt transition table)")
@@ -184,11 +216,19 @@ class TaskEnv(gym.Env):
 
     def _info(self) -> dict[str, Any]:
         bits = unpack_flags(self._flags, self.mmdp.n_robots)
-        flags = {f"{r.name}.{name}": bool(bits[i, f]) for i, r in enumerate(self.mmdp.scenario.robots)
-                 for f, name in enumerate(FLAG_NAMES)}
-        return {"state": self.mmdp.state(self.table.states(np.array([self._state]))), "flags": flags}
+        flags = {
+            f"{r.name}.{name}": bool(bits[i, f])
+            for i, r in enumerate(self.mmdp.scenario.robots)
+            for f, name in enumerate(FLAG_NAMES)
+        }
+        return {
+            "state": self.mmdp.state(self.table.states(np.array([self._state]))),
+            "flags": flags,
+        }
 
-    def reset(self, *, seed: int | None = None, options: dict | None = None) -> tuple[np.ndarray, dict]:
+    def reset(
+        self, *, seed: int | None = None, options: dict | None = None
+    ) -> tuple[np.ndarray, dict]:
         """Back to the scenario's start state with all flags clear."""
         super().reset(seed=seed)
         self._state, self._flags, self._steps = self.table.initial, 0, 0
@@ -198,8 +238,11 @@ class TaskEnv(gym.Env):
         """One joint action, sampled from the exact model."""
         if self.table.terminal[self._state]:
             raise RuntimeError("the episode has terminated; call reset() first")
-        rec = int(self.table.sample(np.array([self._state]), np.array([int(action)]),
-                                    self.np_random.random(1))[0])
+        rec = int(
+            self.table.sample(
+                np.array([self._state]), np.array([int(action)]), self.np_random.random(1)
+            )[0]
+        )
         self._state, self._flags = int(self.table.next_state[rec]), int(self.table.flags[rec])
         self._steps += 1
         terminated = bool(self.table.done[rec])

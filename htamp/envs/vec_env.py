@@ -51,9 +51,16 @@ BACKENDS = ("torch", "pybullet")
 class MotionVecEnv(VecEnv):
     """N independent quadrotors, each with its own target; an rsl-rl VecEnv."""
 
-    def __init__(self, num_envs: int, cfg: MotionEnvConfig | None = None,
-                 robot: RobotConfig | None = None, sim: SimConfig | None = None,
-                 backend: Any = "torch", device: str = "cpu", seed: int = 0) -> None:
+    def __init__(
+        self,
+        num_envs: int,
+        cfg: MotionEnvConfig | None = None,
+        robot: RobotConfig | None = None,
+        sim: SimConfig | None = None,
+        backend: Any = "torch",
+        device: str = "cpu",
+        seed: int = 0,
+    ) -> None:
         """Build N robots and reset them all.
 
         Args:
@@ -137,7 +144,11 @@ class MotionVecEnv(VecEnv):
         """Apply (N, 4) actions for one control step; reset robots whose episode ended."""
         with torch.inference_mode():
             a = actions.detach()
-            a = a.cpu().numpy().astype(np.float64) if self._client is not None else a.to(self.quads.dtype)
+            a = (
+                a.cpu().numpy().astype(np.float64)
+                if self._client is not None
+                else a.to(self.quads.dtype)
+            )
             obs, out, truncated = self.task.step(a)
             final_obs = self._tensor(obs)
             terminated = self._tensor(out.terminated, torch.bool)
@@ -154,8 +165,10 @@ class MotionVecEnv(VecEnv):
                 "time_outs": time_outs.float(),
                 "final_observation": final_obs,
                 "terminated": terminated,
-                "log": {"/motion/distance_m": self._tensor(out.distance).mean(),
-                        "/motion/crash_rate": terminated.float().mean()},
+                "log": {
+                    "/motion/distance_m": self._tensor(out.distance).mean(),
+                    "/motion/crash_rate": terminated.float().mean(),
+                },
             }
             return self.get_observations(), self._tensor(out.reward), dones.float(), extras
 

@@ -21,8 +21,9 @@ from htamp.learn.networks import InputScaling, mlp, scaled_mlp
 class Critic(nn.Module):
     """Q(s, a): state and action concatenated into an MLP with a linear output."""
 
-    def __init__(self, obs_dim: int, action_dim: int, hidden: list[int],
-                 scaling: InputScaling | None = None) -> None:
+    def __init__(
+        self, obs_dim: int, action_dim: int, hidden: list[int], scaling: InputScaling | None = None
+    ) -> None:
         super().__init__()
         self.scaling = scaling if scaling is not None else nn.Identity()
         """The fixed input map of the state (shared with the actor)."""
@@ -44,9 +45,17 @@ def _adam(params, lr: float) -> torch.optim.Adam:
 class ActorCritic:
     """The learner of DDPG or TD3 for actions in [-1, 1]^action_dim."""
 
-    def __init__(self, obs_dim: int, action_dim: int, actor_hidden: list[int],
-                 critic_hidden: list[int], cfg: OffPolicyConfig, algo: MotionAlgo = MotionAlgo.ddpg,
-                 obs_scale: list[float] | None = None, obs_clip: float = 0.0) -> None:
+    def __init__(
+        self,
+        obs_dim: int,
+        action_dim: int,
+        actor_hidden: list[int],
+        critic_hidden: list[int],
+        cfg: OffPolicyConfig,
+        algo: MotionAlgo = MotionAlgo.ddpg,
+        obs_scale: list[float] | None = None,
+        obs_clip: float = 0.0,
+    ) -> None:
         """Networks, targets and optimisers.
 
         Args:
@@ -74,7 +83,9 @@ class ActorCritic:
         self.actor = scaled_mlp(scaling, obs_dim, actor_hidden, action_dim, nn.Tanh())
         """The policy: state -> action in [-1, 1] (input scaling first, when given)."""
         self.critics = nn.ModuleList(
-            Critic(obs_dim, action_dim, critic_hidden, scaling) for _ in range(2 if self.twin else 1))
+            Critic(obs_dim, action_dim, critic_hidden, scaling)
+            for _ in range(2 if self.twin else 1)
+        )
         """One critic (DDPG) or two (TD3)."""
         if cfg.final_layer_init > 0:
             # DDPG's init (Lillicrap et al.): a near-zero last layer, so that the untrained
@@ -86,8 +97,10 @@ class ActorCritic:
         self.critic_targets = copy.deepcopy(self.critics).requires_grad_(False)
         self.actor_opt = _adam(self.actor.parameters(), cfg.actor_lr)
         self.critic_opt = _adam(self.critics.parameters(), cfg.critic_lr)
-        self._target_pairs = (list(self.actor_target.parameters()) + list(self.critic_targets.parameters()),
-                              list(self.actor.parameters()) + list(self.critics.parameters()))
+        self._target_pairs = (
+            list(self.actor_target.parameters()) + list(self.critic_targets.parameters()),
+            list(self.actor.parameters()) + list(self.critics.parameters()),
+        )
         self.updates = 0
         """Critic updates done so far."""
 
@@ -103,7 +116,11 @@ class ActorCritic:
                 clip = self.cfg.target_noise_clip
                 noise = (torch.randn_like(next_action) * self.target_noise).clamp(-clip, clip)
                 next_action = (next_action + noise).clamp(-1.0, 1.0)
-            q_next = torch.stack([c(batch["next_obs"], next_action) for c in self.critic_targets]).min(0).values
+            q_next = (
+                torch.stack([c(batch["next_obs"], next_action) for c in self.critic_targets])
+                .min(0)
+                .values
+            )
             # n-step transitions carry their own discount gamma^k (k <= n steps to next_obs).
             discount = batch.get("discount", self.cfg.gamma)
             return batch["reward"] + discount * (1.0 - batch["terminal"]) * q_next
@@ -120,7 +137,9 @@ class ActorCritic:
         and ``terminal`` (1.0 where the episode truly ended; time limits bootstrap), and
         optionally ``discount`` (the factor of the bootstrap, gamma^k for k-step returns)."""
         target = self._target(batch)
-        critic_loss = sum(F.mse_loss(c(batch["obs"], batch["action"]), target) for c in self.critics)
+        critic_loss = sum(
+            F.mse_loss(c(batch["obs"], batch["action"]), target) for c in self.critics
+        )
         self._step(self.critic_opt, critic_loss, self.critics.parameters())
         self.updates += 1
         info = {"critic_loss": float(critic_loss.detach()) / len(self.critics)}
@@ -140,11 +159,16 @@ class ActorCritic:
 
     def state_dict(self) -> dict:
         """Weights and optimiser states, for checkpoints."""
-        return {"actor": self.actor.state_dict(), "critics": self.critics.state_dict(),
-                "actor_target": self.actor_target.state_dict(),
-                "critic_targets": self.critic_targets.state_dict(),
-                "actor_opt": self.actor_opt.state_dict(), "critic_opt": self.critic_opt.state_dict(),
-                "updates": self.updates, "algo": self.algo.value}
+        return {
+            "actor": self.actor.state_dict(),
+            "critics": self.critics.state_dict(),
+            "actor_target": self.actor_target.state_dict(),
+            "critic_targets": self.critic_targets.state_dict(),
+            "actor_opt": self.actor_opt.state_dict(),
+            "critic_opt": self.critic_opt.state_dict(),
+            "updates": self.updates,
+            "algo": self.algo.value,
+        }
 
     def load_state_dict(self, state: dict) -> None:
         """Restore what :meth:`state_dict` saved (e.g. a predecessor curriculum stage)."""

@@ -93,19 +93,23 @@ def epsilon_at(cfg: DQNConfig, env_step: int) -> float:
     return cfg.epsilon_start + frac * (cfg.epsilon_end - cfg.epsilon_start)
 
 
-def _td_loss(cfg: DQNConfig, q: QNetwork, target: QNetwork, batch: dict[str, torch.Tensor]) -> torch.Tensor:
+def _td_loss(
+    cfg: DQNConfig, q: QNetwork, target: QNetwork, batch: dict[str, torch.Tensor]
+) -> torch.Tensor:
     """The TD loss of one replay batch (Double DQN picks a' with the online network)."""
     obs, next_obs = batch["obs"], batch["next_obs"]
     with torch.no_grad():
         next_target = target(next_obs)
     if cfg.double_dqn:  # one online pass over obs and next_obs: these nets are overhead-bound
         both = q(torch.cat([obs, next_obs]))
-        pred_all, best = both[: len(obs)], both[len(obs):].detach().argmax(1, keepdim=True)
+        pred_all, best = both[: len(obs)], both[len(obs) :].detach().argmax(1, keepdim=True)
     else:
         pred_all, best = q(obs), next_target.argmax(1, keepdim=True)
     y = batch["reward"] + cfg.gamma * (1.0 - batch["done"]) * next_target.gather(1, best).squeeze(1)
     pred = pred_all.gather(1, batch["action"].unsqueeze(1)).squeeze(1)
-    return F.smooth_l1_loss(pred, y) if LossKind(cfg.loss) is LossKind.huber else F.mse_loss(pred, y)
+    return (
+        F.smooth_l1_loss(pred, y) if LossKind(cfg.loss) is LossKind.huber else F.mse_loss(pred, y)
+    )
 
 
 @torch.no_grad()
@@ -142,8 +146,13 @@ class _Returns:
         return mean
 
 
-def train_dqn(env: DiscreteVecEnv, cfg: DQNConfig, seed: int = 0, on_metrics: MetricsCallback | None = None,
-              progress: bool = False) -> DQNResult:
+def train_dqn(
+    env: DiscreteVecEnv,
+    cfg: DQNConfig,
+    seed: int = 0,
+    on_metrics: MetricsCallback | None = None,
+    progress: bool = False,
+) -> DQNResult:
     """Train a DQN on ``env`` for ``cfg.total_env_steps`` transitions.
 
     Reports ``task/dqn/episode_return`` (mean discounted return of the training
@@ -160,14 +169,24 @@ def train_dqn(env: DiscreteVecEnv, cfg: DQNConfig, seed: int = 0, on_metrics: Me
     target = copy.deepcopy(q)
     optim = torch.optim.Adam(q.parameters(), lr=cfg.learning_rate, fused=True)
     f32 = torch.float32
-    buffer = ReplayBuffer(cfg.buffer_size, {"obs": ((env.obs_dim,), f32), "action": ((), torch.int64),
-                                            "reward": ((), f32), "next_obs": ((env.obs_dim,), f32),
-                                            "done": ((), f32)}, device)
+    buffer = ReplayBuffer(
+        cfg.buffer_size,
+        {
+            "obs": ((env.obs_dim,), f32),
+            "action": ((), torch.int64),
+            "reward": ((), f32),
+            "next_obs": ((env.obs_dim,), f32),
+            "done": ((), f32),
+        },
+        device,
+    )
     stats = _Returns(n, cfg.gamma)
     obs = env.reset().to(device)
     next_log, updates = cfg.log_interval, 0
     iterations = math.ceil(cfg.total_env_steps / n)
-    bar = tqdm(total=iterations * n, desc="task DQN", unit="step", disable=not progress, dynamic_ncols=True)
+    bar = tqdm(
+        total=iterations * n, desc="task DQN", unit="step", disable=not progress, dynamic_ncols=True
+    )
     for it in range(iterations):
         env_step = (it + 1) * n
         # act epsilon-greedily in every env, store the transitions
@@ -176,13 +195,20 @@ def train_dqn(env: DiscreteVecEnv, cfg: DQNConfig, seed: int = 0, on_metrics: Me
         random = torch.randint(0, env.num_actions, (n,), generator=gen).to(device)
         actions = torch.where(explore, random, actions)
         out = env.step(actions)
-        buffer.add(obs=obs, action=actions, reward=out.reward * cfg.reward_scale, next_obs=out.final_obs,
-                   done=out.terminated.float())
+        buffer.add(
+            obs=obs,
+            action=actions,
+            reward=out.reward * cfg.reward_scale,
+            next_obs=out.final_obs,
+            done=out.terminated.float(),
+        )
         stats.add(out.reward.cpu(), (out.terminated | out.truncated).cpu(), env_step)
         obs = out.obs.to(device)
         # learn: lr falls linearly over the run
         if env_step >= cfg.learning_starts and it % cfg.train_frequency == 0:
-            lr = cfg.learning_rate + it / max(1, iterations - 1) * (cfg.learning_rate_end - cfg.learning_rate)
+            lr = cfg.learning_rate + it / max(1, iterations - 1) * (
+                cfg.learning_rate_end - cfg.learning_rate
+            )
             for group in optim.param_groups:
                 group["lr"] = lr
             for _ in range(cfg.gradient_steps):
@@ -201,12 +227,19 @@ def train_dqn(env: DiscreteVecEnv, cfg: DQNConfig, seed: int = 0, on_metrics: Me
             mean = stats.take_mean()
             if mean is not None and on_metrics is not None:
                 on_metrics({"task/dqn/episode_return": mean}, env_step)
-            bar.set_postfix(eps=f"{epsilon_at(cfg, env_step):.2f}", ret="-" if mean is None else f"{mean:.1f}")
+            bar.set_postfix(
+                eps=f"{epsilon_at(cfg, env_step):.2f}", ret="-" if mean is None else f"{mean:.1f}"
+            )
         bar.update(n)
     bar.close()
     empty = np.zeros(0)
-    return DQNResult(q, np.concatenate(stats.steps) if stats.steps else empty.astype(np.int64),
-                     np.concatenate(stats.returns) if stats.returns else empty, updates, time.perf_counter() - t0)
+    return DQNResult(
+        q,
+        np.concatenate(stats.steps) if stats.steps else empty.astype(np.int64),
+        np.concatenate(stats.returns) if stats.returns else empty,
+        updates,
+        time.perf_counter() - t0,
+    )
 
 
 def greedy_actions(q: QNetwork, obs: torch.Tensor) -> torch.Tensor:

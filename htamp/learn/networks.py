@@ -6,7 +6,9 @@ import torch
 from torch import nn
 
 
-def mlp(in_dim: int, hidden: list[int], out_dim: int, out_activation: nn.Module | None = None) -> nn.Sequential:
+def mlp(
+    in_dim: int, hidden: list[int], out_dim: int, out_activation: nn.Module | None = None
+) -> nn.Sequential:
     """Linear layers of widths ``hidden`` with ReLU between them, a linear head of
     ``out_dim`` and an optional output activation (tanh for the paper's actor)."""
     layers: list[nn.Module] = []
@@ -46,8 +48,13 @@ class InputScaling(nn.Module):
         return f"dim={len(self.scale)}, clip={self.clip}"
 
 
-def scaled_mlp(scaling: InputScaling | None, in_dim: int, hidden: list[int], out_dim: int,
-               out_activation: nn.Module | None = None) -> nn.Sequential:
+def scaled_mlp(
+    scaling: InputScaling | None,
+    in_dim: int,
+    hidden: list[int],
+    out_dim: int,
+    out_activation: nn.Module | None = None,
+) -> nn.Sequential:
     """:func:`mlp` behind an optional :class:`InputScaling` (its first module)."""
     net = mlp(in_dim, hidden, out_dim, out_activation)
     return nn.Sequential(scaling, *net) if scaling is not None else net

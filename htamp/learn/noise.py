@@ -8,8 +8,9 @@ import torch
 class GaussianNoise:
     """Independent N(0, sigma^2) per action component and step."""
 
-    def __init__(self, num_envs: int, action_dim: int, sigma: float,
-                 generator: torch.Generator | None = None) -> None:
+    def __init__(
+        self, num_envs: int, action_dim: int, sigma: float, generator: torch.Generator | None = None
+    ) -> None:
         self.shape = (num_envs, action_dim)
         """(N, action_dim)."""
         self.sigma = sigma
@@ -28,8 +29,14 @@ class OUNoise:
     """Ornstein-Uhlenbeck noise x <- x - theta x + sigma eps, one process per env,
     restarted at zero where an episode ends; its stationary std is sigma/sqrt(2 theta - theta^2)."""
 
-    def __init__(self, num_envs: int, action_dim: int, sigma: float, theta: float,
-                 generator: torch.Generator | None = None) -> None:
+    def __init__(
+        self,
+        num_envs: int,
+        action_dim: int,
+        sigma: float,
+        theta: float,
+        generator: torch.Generator | None = None,
+    ) -> None:
         if not 0.0 < theta <= 1.0:
             raise ValueError(f"OU theta must be in (0, 1], got {theta}")
         self.sigma = sigma

@@ -30,8 +30,15 @@ class NStepAccumulator:
         self._count = torch.zeros(num_envs, dtype=torch.long)  # valid steps in each window
         self._t = 0
 
-    def push(self, obs: torch.Tensor, action: torch.Tensor, reward: torch.Tensor, next_obs: torch.Tensor,
-             terminal: torch.Tensor, done: torch.Tensor) -> dict[str, torch.Tensor]:
+    def push(
+        self,
+        obs: torch.Tensor,
+        action: torch.Tensor,
+        reward: torch.Tensor,
+        next_obs: torch.Tensor,
+        terminal: torch.Tensor,
+        done: torch.Tensor,
+    ) -> dict[str, torch.Tensor]:
         """Add one step of every environment; return the transitions now complete.
 
         Args:
@@ -48,8 +55,9 @@ class NStepAccumulator:
         self._obs[slot], self._action[slot], self._reward[slot] = obs, action, reward
         self._count = (self._count + 1).clamp(max=n)
         self._t += 1
-        parts: dict[str, list[torch.Tensor]] = {k: [] for k in
-                                                ("obs", "action", "reward", "next_obs", "terminal", "discount")}
+        parts: dict[str, list[torch.Tensor]] = {
+            k: [] for k in ("obs", "action", "reward", "next_obs", "terminal", "discount")
+        }
         ret = torch.zeros_like(reward)
         for age in range(n):  # age 0 = this step; its return grows backwards in time
             s = (slot - age) % n

@@ -51,18 +51,32 @@ def make_noise(cfg: OffPolicyConfig, num_envs: int, action_dim: int, generator: 
 def make_buffer(cfg: OffPolicyConfig, obs_dim: int, action_dim: int) -> ReplayBuffer:
     """A replay buffer for transitions of this config (with ``discount`` when n > 1)."""
     f32 = torch.float32
-    fields = {"obs": ((obs_dim,), f32), "action": ((action_dim,), f32), "reward": ((), f32),
-              "next_obs": ((obs_dim,), f32), "terminal": ((), f32)}
+    fields = {
+        "obs": ((obs_dim,), f32),
+        "action": ((action_dim,), f32),
+        "reward": ((), f32),
+        "next_obs": ((obs_dim,), f32),
+        "terminal": ((), f32),
+    }
     if cfg.n_step > 1:
         fields["discount"] = ((), f32)
     return ReplayBuffer(cfg.buffer_size, fields)
 
 
-def train_off_policy(env, agent: ActorCritic, cfg: OffPolicyConfig, *, max_episodes: int,
-                     metric_prefix: str = "motion", on_metrics: MetricsCallback | None = None,
-                     should_stop: Callable[[int], bool] | None = None, check_every: int = 100,
-                     progress: bool = False, seed: int = 0,
-                     buffer: ReplayBuffer | None = None) -> TrainResult:
+def train_off_policy(
+    env,
+    agent: ActorCritic,
+    cfg: OffPolicyConfig,
+    *,
+    max_episodes: int,
+    metric_prefix: str = "motion",
+    on_metrics: MetricsCallback | None = None,
+    should_stop: Callable[[int], bool] | None = None,
+    check_every: int = 100,
+    progress: bool = False,
+    seed: int = 0,
+    buffer: ReplayBuffer | None = None,
+) -> TrainResult:
     """Train ``agent`` on ``env`` until ``max_episodes`` episodes have finished (over all
     robots) or ``should_stop(episodes)``, asked every ``check_every`` steps of the batched
     env, is true. (Counting steps, not episodes, keeps the checks evenly spaced in time:
@@ -83,8 +97,13 @@ def train_off_policy(env, agent: ActorCritic, cfg: OffPolicyConfig, *, max_episo
     result = TrainResult()
     steps = 0
     start = time.perf_counter()
-    bar = tqdm(total=max_episodes, desc=f"{metric_prefix} episodes", unit="ep", disable=not progress,
-               dynamic_ncols=True)
+    bar = tqdm(
+        total=max_episodes,
+        desc=f"{metric_prefix} episodes",
+        unit="ep",
+        disable=not progress,
+        dynamic_ncols=True,
+    )
     while len(result.episode_returns) < max_episodes:
         if len(buffer) < cfg.learning_starts and WarmupKind(cfg.warmup) is WarmupKind.uniform:
             action = torch.rand((n, action_dim), generator=gen) * 2 - 1
@@ -118,7 +137,11 @@ def train_off_policy(env, agent: ActorCritic, cfg: OffPolicyConfig, *, max_episo
             for _ in range(cfg.updates_per_step):
                 agent.update(buffer.sample(cfg.batch_size, gen))
                 result.updates += 1
-        if should_stop is not None and steps % check_every == 0 and should_stop(len(result.episode_returns)):
+        if (
+            should_stop is not None
+            and steps % check_every == 0
+            and should_stop(len(result.episode_returns))
+        ):
             result.stopped_by = "threshold"
             break
     bar.close()

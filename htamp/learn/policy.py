@@ -38,8 +38,14 @@ class Clip(nn.Module):
         return x.clamp(-1.0, 1.0)
 
 
-def build_actor(obs_dim: int, action_dim: int, hidden: list[int], obs_scale: list[float] | None,
-                obs_clip: float, output: str = "tanh") -> nn.Sequential:
+def build_actor(
+    obs_dim: int,
+    action_dim: int,
+    hidden: list[int],
+    obs_scale: list[float] | None,
+    obs_clip: float,
+    output: str = "tanh",
+) -> nn.Sequential:
     """The actor architecture a policy file describes."""
     head: nn.Module = nn.Tanh() if output == "tanh" else Clip()
     scaling = InputScaling(obs_scale, obs_clip) if obs_scale is not None else None
@@ -49,8 +55,12 @@ def build_actor(obs_dim: int, action_dim: int, hidden: list[int], obs_scale: lis
 class MotionPolicy:
     """A deterministic motion policy: raw error state -> rotor commands."""
 
-    def __init__(self, actor: nn.Module, spec: dict[str, Any],
-                 stages: dict[str, dict[str, torch.Tensor]] | None = None) -> None:
+    def __init__(
+        self,
+        actor: nn.Module,
+        spec: dict[str, Any],
+        stages: dict[str, dict[str, torch.Tensor]] | None = None,
+    ) -> None:
         """Wrap ``actor`` (eval mode, no gradients); ``spec`` is the file's header."""
         self.actor = actor.eval().requires_grad_(False)
         """The network, input scaling included."""
@@ -66,17 +76,27 @@ class MotionPolicy:
             KeyError: the file holds no such stage.
         """
         if name not in self.stages:
-            raise KeyError(f"this motion policy holds no curriculum stage {name!r} "
-                           f"(stages: {', '.join(self.stages) or 'none'})")
-        actor = build_actor(self.spec["obs_dim"], self.spec["action_dim"], self.spec["hidden"],
-                            self.spec["obs_scale"], self.spec["obs_clip"], self.spec.get("output", "tanh"))
+            raise KeyError(
+                f"this motion policy holds no curriculum stage {name!r} "
+                f"(stages: {', '.join(self.stages) or 'none'})"
+            )
+        actor = build_actor(
+            self.spec["obs_dim"],
+            self.spec["action_dim"],
+            self.spec["hidden"],
+            self.spec["obs_scale"],
+            self.spec["obs_clip"],
+            self.spec.get("output", "tanh"),
+        )
         actor.load_state_dict(self.stages[name])
         return MotionPolicy(actor, {**self.spec, "meta": {**self.meta, "stage": name}})
 
     def with_stages(self, policies: dict[str, MotionPolicy]) -> MotionPolicy:
         """This policy carrying the weights of ``policies`` as its curriculum stages."""
-        stages = {name: {k: v.clone() for k, v in pol.actor.state_dict().items()}
-                  for name, pol in policies.items()}
+        stages = {
+            name: {k: v.clone() for k, v in pol.actor.state_dict().items()}
+            for name, pol in policies.items()
+        }
         return MotionPolicy(self.actor, self.spec, {**self.stages, **stages})
 
     @property
@@ -92,19 +112,33 @@ class MotionPolicy:
             return self.actor(obs.float()).to(obs.dtype)
 
     @classmethod
-    def from_actor(cls, actor: nn.Sequential, algo: str, meta: dict[str, Any] | None = None) -> MotionPolicy:
+    def from_actor(
+        cls, actor: nn.Sequential, algo: str, meta: dict[str, Any] | None = None
+    ) -> MotionPolicy:
         """A policy around a copy of a live actor (e.g. the learner's, mid-curriculum), an
         ``nn.Sequential`` as :func:`build_actor` makes it: its sizes, input scaling and
         head are read off the modules."""
         linears = [m for m in actor if isinstance(m, nn.Linear)]
         scaling = actor[0] if isinstance(actor[0], InputScaling) else None
-        spec = {"format": FORMAT, "algo": algo, "obs_dim": linears[0].in_features,
-                "action_dim": linears[-1].out_features, "hidden": [m.out_features for m in linears[:-1]],
-                "obs_scale": scaling.factors if scaling is not None else None,
-                "obs_clip": scaling.clip if scaling is not None else 0.0,
-                "output": "clip" if isinstance(actor[-1], Clip) else "tanh", "meta": meta or {}}
-        copy = build_actor(spec["obs_dim"], spec["action_dim"], spec["hidden"], spec["obs_scale"],
-                           spec["obs_clip"], spec["output"])
+        spec = {
+            "format": FORMAT,
+            "algo": algo,
+            "obs_dim": linears[0].in_features,
+            "action_dim": linears[-1].out_features,
+            "hidden": [m.out_features for m in linears[:-1]],
+            "obs_scale": scaling.factors if scaling is not None else None,
+            "obs_clip": scaling.clip if scaling is not None else 0.0,
+            "output": "clip" if isinstance(actor[-1], Clip) else "tanh",
+            "meta": meta or {},
+        }
+        copy = build_actor(
+            spec["obs_dim"],
+            spec["action_dim"],
+            spec["hidden"],
+            spec["obs_scale"],
+            spec["obs_clip"],
+            spec["output"],
+        )
         copy.load_state_dict(actor.state_dict())
         return cls(copy, spec)
 
@@ -124,17 +158,28 @@ def _check_architecture(path: Path, spec: dict[str, Any], weights: list[dict]) -
     """Refuse a declared architecture beyond the caps, or tensors that do not match it,
     before anything is allocated for it."""
     dims = [spec.get("obs_dim"), *(spec.get("hidden") or []), spec.get("action_dim")]
-    if (not all(isinstance(d, int) and not isinstance(d, bool) and 1 <= d <= MAX_UNITS for d in dims)
-            or not 1 <= len(dims) - 2 <= MAX_LAYERS):
-        raise ValueError(f"{path}: declares layers {dims}; a motion policy has 1..{MAX_LAYERS} hidden layers "
-                         f"of 1..{MAX_UNITS} units")
+    if (
+        not all(
+            isinstance(d, int) and not isinstance(d, bool) and 1 <= d <= MAX_UNITS for d in dims
+        )
+        or not 1 <= len(dims) - 2 <= MAX_LAYERS
+    ):
+        raise ValueError(
+            f"{path}: declares layers {dims}; a motion policy has 1..{MAX_LAYERS} hidden layers "
+            f"of 1..{MAX_UNITS} units"
+        )
     want = [shape for a, b in zip(dims[:-1], dims[1:], strict=True) for shape in ((b, a), (b,))]
     for state in weights:
-        got = ([tuple(t.shape) for k, t in state.items() if k.endswith((".weight", ".bias"))]
-               if isinstance(state, dict) else None)
+        got = (
+            [tuple(t.shape) for k, t in state.items() if k.endswith((".weight", ".bias"))]
+            if isinstance(state, dict)
+            else None
+        )
         if got != want:
-            raise ValueError(f"{path}: its weights do not match the architecture it declares "
-                             f"(layers {dims}): the file is damaged or was edited")
+            raise ValueError(
+                f"{path}: its weights do not match the architecture it declares "
+                f"(layers {dims}): the file is damaged or was edited"
+            )
 
 
 def load_policy(path: Path | str) -> MotionPolicy:
@@ -155,7 +200,13 @@ def load_policy(path: Path | str) -> MotionPolicy:
         raise ValueError(f"{path} is not an htamp motion policy (expected format {FORMAT!r})")
     spec = {k: v for k, v in data.items() if k not in ("actor", "stages")}
     _check_architecture(path, spec, [data.get("actor"), *(data.get("stages") or {}).values()])
-    actor = build_actor(spec["obs_dim"], spec["action_dim"], spec["hidden"], spec["obs_scale"],
-                        spec["obs_clip"], spec.get("output", "tanh"))
+    actor = build_actor(
+        spec["obs_dim"],
+        spec["action_dim"],
+        spec["hidden"],
+        spec["obs_scale"],
+        spec["obs_clip"],
+        spec.get("output", "tanh"),
+    )
     actor.load_state_dict(data["actor"])
     return MotionPolicy(actor, spec, data.get("stages"))

@@ -38,8 +38,12 @@ from htamp.learn.policy import MotionPolicy, build_actor
 class RecorderLogWriter(LogWriter):
     """An rsl-rl log writer that hands every scalar to a callback (the stage's recorder)."""
 
-    def __init__(self, log_dir: str | None = None, sink: Callable[[str, float, int], None] | None = None,
-                 prefix: str = "ppo") -> None:
+    def __init__(
+        self,
+        log_dir: str | None = None,
+        sink: Callable[[str, float, int], None] | None = None,
+        prefix: str = "ppo",
+    ) -> None:
         """``sink(tag, value, iteration)`` receives ``<prefix>/<tag>``; rsl-rl passes ``log_dir``."""
         self.sink = sink
         """Where scalars go (None: dropped)."""
@@ -61,8 +65,13 @@ class _Stop(Exception):
 class _EpisodeEnv(VecEnvWrapper):
     """The stage env as rsl-rl sees it: scaled observations, and episode bookkeeping."""
 
-    def __init__(self, env: VecEnv, scaling: InputScaling | None, on_episode: Callable[[torch.Tensor], None],
-                 on_step: Callable[[], None]) -> None:
+    def __init__(
+        self,
+        env: VecEnv,
+        scaling: InputScaling | None,
+        on_episode: Callable[[torch.Tensor], None],
+        on_step: Callable[[], None],
+    ) -> None:
         super().__init__(env)
         self.scaling, self.on_episode, self.on_step = scaling, on_episode, on_step
         self._returns = torch.zeros(env.num_envs)
@@ -70,7 +79,9 @@ class _EpisodeEnv(VecEnvWrapper):
     def _scaled(self, obs: TensorDict) -> TensorDict:
         if self.scaling is None:
             return obs
-        return TensorDict({"policy": self.scaling(obs["policy"])}, batch_size=obs.batch_size, device=obs.device)
+        return TensorDict(
+            {"policy": self.scaling(obs["policy"])}, batch_size=obs.batch_size, device=obs.device
+        )
 
     def get_observations(self) -> TensorDict:
         return self._scaled(self.env.get_observations())
@@ -91,9 +102,15 @@ class PPOLearner:
 
     algo = "ppo"
 
-    def __init__(self, cfg: PPOConfig, actor_hidden: list[int], critic_hidden: list[int],
-                 obs_scale: list[float] | None, obs_clip: float,
-                 scalar_sink: Callable[[str, float, int], None] | None = None) -> None:
+    def __init__(
+        self,
+        cfg: PPOConfig,
+        actor_hidden: list[int],
+        critic_hidden: list[int],
+        obs_scale: list[float] | None,
+        obs_clip: float,
+        scalar_sink: Callable[[str, float, int], None] | None = None,
+    ) -> None:
         """Settings; the runner is built per stage, on that stage's environment."""
         self.cfg = cfg
         """PPO hyperparameters."""
@@ -111,23 +128,55 @@ class PPOLearner:
         # A plain closure: rsl-rl deep-copies this dict, and a closure survives that intact.
         forward = (lambda tag, value, step: sink(tag, value, step)) if sink is not None else None
         return {
-            "num_steps_per_env": c.num_steps_per_env, "save_interval": 10**9,
+            "num_steps_per_env": c.num_steps_per_env,
+            "save_interval": 10**9,
             "obs_groups": {"actor": ["policy"], "critic": ["policy"]},
-            "algorithm": {"class_name": "PPO", "num_learning_epochs": c.num_learning_epochs,
-                          "num_mini_batches": c.num_mini_batches, "clip_param": c.clip_param,
-                          "gamma": c.gamma, "lam": c.lam, "entropy_coef": c.entropy_coef,
-                          "learning_rate": c.learning_rate, "max_grad_norm": c.max_grad_norm,
-                          "desired_kl": c.desired_kl, "schedule": "adaptive"},
-            "actor": {"class_name": "MLPModel", "hidden_dims": self.actor_hidden, "activation": "relu",
-                      "distribution_cfg": {"class_name": "GaussianDistribution", "init_std": c.init_noise_std}},
-            "critic": {"class_name": "MLPModel", "hidden_dims": self.critic_hidden, "activation": "relu"},
-            "logger": {"class_name": "htamp.learn.ppo:RecorderLogWriter", "sink": forward,
-                       "prefix": f"{prefix}/ppo"},
+            "algorithm": {
+                "class_name": "PPO",
+                "num_learning_epochs": c.num_learning_epochs,
+                "num_mini_batches": c.num_mini_batches,
+                "clip_param": c.clip_param,
+                "gamma": c.gamma,
+                "lam": c.lam,
+                "entropy_coef": c.entropy_coef,
+                "learning_rate": c.learning_rate,
+                "max_grad_norm": c.max_grad_norm,
+                "desired_kl": c.desired_kl,
+                "schedule": "adaptive",
+            },
+            "actor": {
+                "class_name": "MLPModel",
+                "hidden_dims": self.actor_hidden,
+                "activation": "relu",
+                "distribution_cfg": {
+                    "class_name": "GaussianDistribution",
+                    "init_std": c.init_noise_std,
+                },
+            },
+            "critic": {
+                "class_name": "MLPModel",
+                "hidden_dims": self.critic_hidden,
+                "activation": "relu",
+            },
+            "logger": {
+                "class_name": "htamp.learn.ppo:RecorderLogWriter",
+                "sink": forward,
+                "prefix": f"{prefix}/ppo",
+            },
         }
 
-    def train(self, env: VecEnv, *, max_episodes: int, metric_prefix: str = "motion",
-              on_metrics: MetricsCallback | None = None, should_stop: Callable[[int], bool] | None = None,
-              check_every: int = 100, progress: bool = False, seed: int = 0) -> TrainResult:
+    def train(
+        self,
+        env: VecEnv,
+        *,
+        max_episodes: int,
+        metric_prefix: str = "motion",
+        on_metrics: MetricsCallback | None = None,
+        should_stop: Callable[[int], bool] | None = None,
+        check_every: int = 100,
+        progress: bool = False,
+        seed: int = 0,
+    ) -> TrainResult:
         """Run rsl-rl's PPO on ``env`` until ``max_episodes`` episodes or ``should_stop``."""
         torch.manual_seed(seed)
         self._dims = (env.get_observations()["policy"].shape[-1], env.num_actions)
@@ -145,18 +194,26 @@ class PPOLearner:
         def on_step() -> None:
             state["steps"] += 1
             result.env_steps += env.num_envs
-            if should_stop is not None and state["steps"] % check_every == 0 and should_stop(len(result.episode_returns)):
+            if (
+                should_stop is not None
+                and state["steps"] % check_every == 0
+                and should_stop(len(result.episode_returns))
+            ):
                 result.stopped_by = "threshold"
                 raise _Stop
             if len(result.episode_returns) >= max_episodes:
                 raise _Stop
 
-        scaling = InputScaling(self.obs_scale, self.obs_clip) if self.obs_scale is not None else None
+        scaling = (
+            InputScaling(self.obs_scale, self.obs_clip) if self.obs_scale is not None else None
+        )
         wrapped = _EpisodeEnv(env, scaling, on_episode, on_step)
         log_dir = tempfile.mkdtemp(prefix="htamp-ppo-")
         console = io.StringIO()  # rsl-rl prints a block per iteration; keep the console to tqdm
         with contextlib.redirect_stdout(console):
-            runner = OnPolicyRunner(wrapped, self._train_cfg(metric_prefix), log_dir=log_dir, device="cpu")
+            runner = OnPolicyRunner(
+                wrapped, self._train_cfg(metric_prefix), log_dir=log_dir, device="cpu"
+            )
             if self._state is not None:
                 runner.alg.load(self._state, None, strict=True)
             self._mlp = runner.alg.get_policy().mlp

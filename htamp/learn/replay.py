@@ -17,8 +17,12 @@ class ReplayBuffer:
         batch = buf.sample(256)  # {"obs": (256, 12), "action": (256,)}
     """
 
-    def __init__(self, capacity: int, fields: Mapping[str, tuple[tuple[int, ...], torch.dtype]],
-                 device: str | torch.device = "cpu") -> None:
+    def __init__(
+        self,
+        capacity: int,
+        fields: Mapping[str, tuple[tuple[int, ...], torch.dtype]],
+        device: str | torch.device = "cpu",
+    ) -> None:
         if capacity < 1:
             raise ValueError(f"replay capacity must be >= 1, got {capacity}")
         if not fields:
@@ -27,8 +31,10 @@ class ReplayBuffer:
         """Transitions held at most; the oldest are overwritten first."""
         self.device = torch.device(device)
         """Where the storage lives."""
-        self.storage = {name: torch.zeros((capacity, *shape), dtype=dtype, device=self.device)
-                        for name, (shape, dtype) in fields.items()}
+        self.storage = {
+            name: torch.zeros((capacity, *shape), dtype=dtype, device=self.device)
+            for name, (shape, dtype) in fields.items()
+        }
         """Field name -> (capacity, *shape) tensor."""
         self.position = 0
         """Row the next transition is written to."""
@@ -44,7 +50,9 @@ class ReplayBuffer:
         If B exceeds the capacity only the last ``capacity`` transitions are kept.
         """
         if set(batch) != set(self.storage):
-            raise KeyError(f"add() needs exactly the fields {sorted(self.storage)}, got {sorted(batch)}")
+            raise KeyError(
+                f"add() needs exactly the fields {sorted(self.storage)}, got {sorted(batch)}"
+            )
         sizes = {len(v) for v in batch.values()}
         if len(sizes) != 1:
             raise ValueError(f"all fields must have the same leading dimension, got {sizes}")
@@ -54,12 +62,14 @@ class ReplayBuffer:
         head = min(n - skip, self.capacity - first)  # rows before the end of the ring
         for name, value in batch.items():
             value = value[skip:].to(self.device, self.storage[name].dtype)
-            self.storage[name][first:first + head] = value[:head]
+            self.storage[name][first : first + head] = value[:head]
             self.storage[name][: len(value) - head] = value[head:]
         self.position = (self.position + n) % self.capacity
         self.size = min(self.size + n, self.capacity)
 
-    def sample(self, batch_size: int, generator: torch.Generator | None = None) -> dict[str, torch.Tensor]:
+    def sample(
+        self, batch_size: int, generator: torch.Generator | None = None
+    ) -> dict[str, torch.Tensor]:
         """``batch_size`` transitions drawn uniformly with replacement."""
         if self.size == 0:
             raise RuntimeError("cannot sample from an empty replay buffer")

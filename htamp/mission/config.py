@@ -87,7 +87,9 @@ class PidConfig:
             if len(values) != 3 or min(values) < 0:
                 raise ValueError(f"mission.pid.{name} must be 3 non-negative numbers, got {values}")
         if not 0 < self.max_tilt_deg < 90:
-            raise ValueError(f"mission.pid.max_tilt_deg must be in (0, 90), got {self.max_tilt_deg}")
+            raise ValueError(
+                f"mission.pid.max_tilt_deg must be in (0, 90), got {self.max_tilt_deg}"
+            )
 
 
 @dataclass
@@ -181,8 +183,16 @@ class RecordingConfig:
     """``mp4`` (needs imageio-ffmpeg), ``gif``, or ``auto``: mp4 when imageio-ffmpeg imports."""
     max_frames: int = 2000
     """Frames kept at most (later frames are skipped) so a stuck mission cannot fill the disk."""
-    camera: RenderConfig = field(default_factory=lambda: RenderConfig(
-        width=448, height=336, distance=2.7, yaw_deg=15.0, pitch_deg=-50.0, target=[0.0, 0.0, 0.45]))
+    camera: RenderConfig = field(
+        default_factory=lambda: RenderConfig(
+            width=448,
+            height=336,
+            distance=2.7,
+            yaw_deg=15.0,
+            pitch_deg=-50.0,
+            target=[0.0, 0.0, 0.45],
+        )
+    )
     """The mission camera: both tables, close enough to see 3 cm objects (about 25 ms a frame)."""
 
     def __post_init__(self) -> None:

@@ -37,8 +37,14 @@ class PolicyController:
     """A torch actor over the 12-D error state (target minus robot, world frame), chasing a
     trimmed reference (:class:`htamp.mission.config.TrimConfig`)."""
 
-    def __init__(self, actor: nn.Module, observation: ObservationConfig | None = None,
-                 trim: TrimConfig | None = None, control_dt: float = 1.0 / 48.0, num_robots: int = 1) -> None:
+    def __init__(
+        self,
+        actor: nn.Module,
+        observation: ObservationConfig | None = None,
+        trim: TrimConfig | None = None,
+        control_dt: float = 1.0 / 48.0,
+        num_robots: int = 1,
+    ) -> None:
         """Wrap ``actor`` ((N, 12) -> (N, 4) in [-1, 1]).
 
         Args:
@@ -76,7 +82,9 @@ class PolicyController:
             offset = self.offset + np.where(slow, trim.gain * err * self.control_dt, 0.0)
             norm = np.linalg.norm(offset, axis=1, keepdims=True)
             self.offset = offset * np.minimum(1.0, trim.limit / np.maximum(norm, 1e-12))
-        obs = error_state(state, target_pos + self.offset, target_vel, self.observation, self._scale)
+        obs = error_state(
+            state, target_pos + self.offset, target_vel, self.observation, self._scale
+        )
         with torch.no_grad():
             out = self.actor(torch.as_tensor(obs, dtype=torch.float32))
         return np.clip(out.double().numpy(), -1.0, 1.0)
@@ -85,7 +93,9 @@ class PolicyController:
 def _rotation_matrices(quat: np.ndarray) -> np.ndarray:
     """(N, 3, 3) body-to-world rotations of (N, 4) quaternions (x, y, z, w)."""
     eye = np.eye(3)
-    return np.stack([quat_rotate(quat, np.broadcast_to(eye[k], quat[:, :3].shape)) for k in range(3)], -1)
+    return np.stack(
+        [quat_rotate(quat, np.broadcast_to(eye[k], quat[:, :3].shape)) for k in range(3)], -1
+    )
 
 
 class PidController:
@@ -100,7 +110,9 @@ class PidController:
     range. A payload's weight is taken up by the z integrator.
     """
 
-    def __init__(self, params: QuadParams, cfg: PidConfig | None = None, num_robots: int = 1) -> None:
+    def __init__(
+        self, params: QuadParams, cfg: PidConfig | None = None, num_robots: int = 1
+    ) -> None:
         """Controller for ``num_robots`` robots sharing ``params``."""
         self.params = params
         """Airframe constants (mass, inertia, mixer, rpm range, control period)."""
@@ -110,8 +122,9 @@ class PidController:
         """(N, 3) integrated position error (m s)."""
         self.att_integral = np.zeros((num_robots, 3))
         """(N, 3) integrated attitude error, body axes; yaw stays 0 (rad s)."""
-        self._kp, self._kd, self._ki = (np.asarray(v, float) for v in
-                                        (self.cfg.kp_pos, self.cfg.kd_pos, self.cfg.ki_pos))
+        self._kp, self._kd, self._ki = (
+            np.asarray(v, float) for v in (self.cfg.kp_pos, self.cfg.kd_pos, self.cfg.ki_pos)
+        )
         c = self.cfg
         self._k_att = np.array([c.kp_att, c.kp_att, c.kp_yaw])
         self._k_rate = np.array([c.kd_att, c.kd_att, c.kd_yaw])
@@ -129,9 +142,17 @@ class PidController:
         prm, cfg = self.params, self.cfg
         pos, vel = np.asarray(state.pos, float), np.asarray(state.vel, float)
         err = np.asarray(target_pos, float) - pos
-        self.integral = np.clip(self.integral + err * prm.control_dt, -cfg.integral_limit, cfg.integral_limit)
-        acc = self._kp * err + self._kd * (np.asarray(target_vel, float) - vel) + self._ki * self.integral
-        acc[:, 2] = np.maximum(acc[:, 2], -0.8 * prm.gravity)  # never ask for less than 20 % of weight
+        self.integral = np.clip(
+            self.integral + err * prm.control_dt, -cfg.integral_limit, cfg.integral_limit
+        )
+        acc = (
+            self._kp * err
+            + self._kd * (np.asarray(target_vel, float) - vel)
+            + self._ki * self.integral
+        )
+        acc[:, 2] = np.maximum(
+            acc[:, 2], -0.8 * prm.gravity
+        )  # never ask for less than 20 % of weight
         # The horizontal demand is bounded by the acceleration limit and the tilt limit.
         limit = np.minimum(cfg.max_accel, (acc[:, 2] + prm.gravity) * self._tan_tilt)
         horiz = np.linalg.norm(acc[:, :2], axis=1)
@@ -146,10 +167,12 @@ class PidController:
         e_rot = 0.5 * np.stack([e_mat[:, 2, 1], e_mat[:, 0, 2], e_mat[:, 1, 0]], -1)
         omega = quat_rotate_inverse(np.asarray(state.quat, float), np.asarray(state.angvel, float))
         lim = cfg.att_integral_limit
-        self.att_integral[:, :2] = np.clip(self.att_integral[:, :2] + e_rot[:, :2] * prm.control_dt, -lim, lim)
+        self.att_integral[:, :2] = np.clip(
+            self.att_integral[:, :2] + e_rot[:, :2] * prm.control_dt, -lim, lim
+        )
         alpha = -self._k_att * e_rot - self._k_rate * omega - cfg.ki_att * self.att_integral
         torque = prm.inertia * alpha
         thrust = (force * rot[:, :, 2]).sum(1)
         wrench = np.concatenate([thrust[:, None], torque], 1)
-        rpm_sq = np.clip(wrench @ self._unmix, prm.min_rpm ** 2, prm.max_rpm ** 2)
+        rpm_sq = np.clip(wrench @ self._unmix, prm.min_rpm**2, prm.max_rpm**2)
         return np.clip(prm.rpm_to_action(np.sqrt(rpm_sq)), -1.0, 1.0)

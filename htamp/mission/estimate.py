@@ -56,8 +56,11 @@ class Delivery:
 def deliveries(ex: MissionExecutor) -> list[Delivery]:
     """The scenario's deliveries in pick order: colours by index, then slots."""
     sc, planner = ex.w.scenario, ex.planner
-    todo = sorted((sc.colors.index(o.color), sc.table_index(o.table), o.slot, o.name) for o in sc.objects
-                  if sc.table_index(o.table) != sc.table_index(sc.goals[o.color]))
+    todo = sorted(
+        (sc.colors.index(o.color), sc.table_index(o.table), o.slot, o.name)
+        for o in sc.objects
+        if sc.table_index(o.table) != sc.table_index(sc.goals[o.color])
+    )
     leaving = {t: [s for _, tt, s, _ in todo if tt == t] for t in range(len(sc.tables))}
     view = StepView(read_placements(ex.w, ex.cfg.rest_tolerance), ex.refs)
     # The k-th object bound for a table takes its k-th free slot; slots its own misplaced
@@ -73,7 +76,9 @@ def deliveries(ex: MissionExecutor) -> list[Delivery]:
 class UncertaintyEstimator:
     """Flies the measurement trials in one warehouse."""
 
-    def __init__(self, w: Warehouse, controller: Controller, cfg: MissionConfig, seed: int = 0) -> None:
+    def __init__(
+        self, w: Warehouse, controller: Controller, cfg: MissionConfig, seed: int = 0
+    ) -> None:
         """Estimator over ``w`` flown by ``controller`` with the mission's primitives."""
         self.ex = MissionExecutor(w, controller, cfg, TaskMMDP(w.scenario, CERTAIN))
         self.cfg = cfg
@@ -84,8 +89,14 @@ class UncertaintyEstimator:
         high = np.array(sc.workspace.high)
         park_x = np.linspace(-0.5, 0.5, n) * sc.workspace.size[0] / 2
         # Robots not in a trial wait at the far end of the aisle, clear of every lane.
-        self.park = np.stack([park_x, np.full(n, high[1] - 2 * cfg.safety.safety_distance),
-                              np.full(n, cfg.cruise_height)], 1)
+        self.park = np.stack(
+            [
+                park_x,
+                np.full(n, high[1] - 2 * cfg.safety.safety_distance),
+                np.full(n, cfg.cruise_height),
+            ],
+            1,
+        )
         self.sim_time_s = 0.0
         """Simulated time flown so far (s)."""
 
@@ -109,7 +120,9 @@ class UncertaintyEstimator:
         """Fly one step of ``primitives`` (robots beyond the list hold); returns (crashed,
         colliding pairs, robots that ran out of time)."""
         ex = self.ex
-        prims = primitives + [ex.planner.hold("wait") for _ in range(len(ex.refs) - len(primitives))]
+        prims = primitives + [
+            ex.planner.hold("wait") for _ in range(len(ex.refs) - len(primitives))
+        ]
         t0 = ex.time
         try:
             _, pairs, _, busy = ex.fly(prims, np.inf)
@@ -131,8 +144,14 @@ class UncertaintyEstimator:
         if not ok:
             return
         arrival = self._over(*d.target)[:2]
-        crashed, _, busy = self._fly([planner.move(0, ex.refs[0], d.target[0], self._view(), arrival)])
-        move.add(ok := not crashed and not busy and nearest_table(ex.w.scenario, ex.w.state().pos[0]) == d.target[0])
+        crashed, _, busy = self._fly(
+            [planner.move(0, ex.refs[0], d.target[0], self._view(), arrival)]
+        )
+        move.add(
+            ok := not crashed
+            and not busy
+            and nearest_table(ex.w.scenario, ex.w.state().pos[0]) == d.target[0]
+        )
         if not ok:
             return
         crashed, _, _ = self._fly([planner.drop(0, ex.refs[0], self._view(), slot=d.target[1])])
@@ -144,8 +163,10 @@ class UncertaintyEstimator:
         ex, planner = self.ex, self.ex.planner
         self._start({0: self._over(*a.source), 1: self._over(*b.source)}, {0: a.name, 1: b.name})
         view = self._view()
-        prims = [planner.move(0, ex.refs[0], a.target[0], view, self._over(*a.target)[:2]),
-                 planner.move(1, ex.refs[1], b.target[0], view, self._over(*b.target)[:2])]
+        prims = [
+            planner.move(0, ex.refs[0], a.target[0], view, self._over(*a.target)[:2]),
+            planner.move(1, ex.refs[1], b.target[0], view, self._over(*b.target)[:2]),
+        ]
         crashed, pairs, _ = self._fly(prims)
         return crashed or bool(pairs)
 
@@ -166,8 +187,9 @@ class UncertaintyEstimator:
         return crashed or bool(pairs)
 
 
-def estimate_uncertainty(w: Warehouse, controller: Controller, cfg: MissionConfig,
-                         seed: int = 0) -> tuple[TransitionProbabilities, dict[str, Any]]:
+def estimate_uncertainty(
+    w: Warehouse, controller: Controller, cfg: MissionConfig, seed: int = 0
+) -> tuple[TransitionProbabilities, dict[str, Any]]:
     """Fly the trials of the module docstring; returns the probabilities and a report.
 
     The report holds, per quantity, the value, successes, trials and Wilson interval at
@@ -209,8 +231,13 @@ def estimate_uncertainty(w: Warehouse, controller: Controller, cfg: MissionConfi
         p_col = max(r.value for r in measured)
     else:
         p_col = pooled(measured).value
-    probs = TransitionProbabilities(p_pick.value if p_pick.trials else 1.0, p_drop.value if p_drop.trials else 1.0,
-                                    p_move.value if p_move.trials else 1.0, p_col)
+    probs = TransitionProbabilities(
+        p_pick.value if p_pick.trials else 1.0,
+        p_drop.value if p_drop.trials else 1.0,
+        p_move.value if p_move.trials else 1.0,
+        p_col,
+    )
+
     def slot(where: tuple[int, int]) -> str:
         return f"{names[where[0]]}/{where[1]}"
 
@@ -219,19 +246,45 @@ def estimate_uncertainty(w: Warehouse, controller: Controller, cfg: MissionConfi
         return f"{name} {slot(d.source)}->{slot(d.target)}"
 
     report = {
-        "scenario": sc.name, "controller": type(controller).__name__, "trials_per_case": n_trials,
-        "confidence": conf, "sim_time_s": round(est.sim_time_s, 2), "wall_s": round(time.perf_counter() - wall0, 2),
-        "probabilities": {"p_pick": probs.p_pick, "p_drop": probs.p_drop, "p_move": probs.p_move,
-                          "p_collision": probs.p_collision},
-        "p_pick": {**p_pick.report(conf), "per_slot": {slot(d.source): pick[d].report(conf) for d in trips}},
-        "p_move": {**p_move.report(conf), "per_direction": {f"{names[a]}->{names[b]}": r.report(conf)
-                                                            for (a, b), r in move.items()}},
-        "p_drop": {**p_drop.report(conf), "per_slot": {slot(d.target): drop[d].report(conf) for d in trips}},
+        "scenario": sc.name,
+        "controller": type(controller).__name__,
+        "trials_per_case": n_trials,
+        "confidence": conf,
+        "sim_time_s": round(est.sim_time_s, 2),
+        "wall_s": round(time.perf_counter() - wall0, 2),
+        "probabilities": {
+            "p_pick": probs.p_pick,
+            "p_drop": probs.p_drop,
+            "p_move": probs.p_move,
+            "p_collision": probs.p_collision,
+        },
+        "p_pick": {
+            **p_pick.report(conf),
+            "per_slot": {slot(d.source): pick[d].report(conf) for d in trips},
+        },
+        "p_move": {
+            **p_move.report(conf),
+            "per_direction": {
+                f"{names[a]}->{names[b]}": r.report(conf) for (a, b), r in move.items()
+            },
+        },
+        "p_drop": {
+            **p_drop.report(conf),
+            "per_slot": {slot(d.target): drop[d].report(conf) for d in trips},
+        },
         "p_collision": {
-            "value": p_col, "combine": combine.value,
-            "opposite_moves": {**moves.report(conf), "per_lane_pair": {
-                f"{lane(a)} vs {lane(b)}": r.report(conf) for (a, b), r in head_on.items()}},
-            "one_table": {**tables.report(conf), "per_table": {names[t]: r.report(conf) for t, r in same_table.items()}},
+            "value": p_col,
+            "combine": combine.value,
+            "opposite_moves": {
+                **moves.report(conf),
+                "per_lane_pair": {
+                    f"{lane(a)} vs {lane(b)}": r.report(conf) for (a, b), r in head_on.items()
+                },
+            },
+            "one_table": {
+                **tables.report(conf),
+                "per_table": {names[t]: r.report(conf) for t, r in same_table.items()},
+            },
         },
     }
     return probs, report

@@ -89,7 +89,9 @@ class MissionResult:
 class MissionExecutor:
     """Runs missions of one warehouse with one controller shared by all robots."""
 
-    def __init__(self, w: Warehouse, controller: Controller, cfg: MissionConfig, mmdp: TaskMMDP) -> None:
+    def __init__(
+        self, w: Warehouse, controller: Controller, cfg: MissionConfig, mmdp: TaskMMDP
+    ) -> None:
         """Executor of ``w``; ``mmdp`` names the actions and the goals of the task level."""
         self.w = w
         self.controller = controller
@@ -112,7 +114,9 @@ class MissionExecutor:
         """A fresh mission: objects back in their slots, robots at their starts (jittered by ``rng``)."""
         starts = robot_start_positions(self.w.scenario, self.w.world.start_altitude)
         if rng is not None and self.cfg.start_jitter > 0:
-            starts = starts + rng.uniform(-self.cfg.start_jitter, self.cfg.start_jitter, starts.shape)
+            starts = starts + rng.uniform(
+                -self.cfg.start_jitter, self.cfg.start_jitter, starts.shape
+            )
         reset_world(self.w, starts)
         self.controller.reset()
         self.refs = starts.copy()
@@ -149,8 +153,9 @@ class MissionExecutor:
                 out[i] = self.planner.move(i, ref, dest, view)
         return [out[i] for i in range(len(actions))]
 
-    def fly(self, primitives: Sequence[Primitive], deadline_s: float
-            ) -> tuple[list[PrimitiveRunner], list[tuple[int, int]], list[float], list[int]]:
+    def fly(
+        self, primitives: Sequence[Primitive], deadline_s: float
+    ) -> tuple[list[PrimitiveRunner], list[tuple[int, int]], list[float], list[int]]:
         """Fly primitives concurrently until all are done or the step's time runs out.
 
         Returns:
@@ -161,7 +166,9 @@ class MissionExecutor:
             RobotCrash: a robot crashed.
         """
         w, fl = self.w, self.cfg.flight
-        runners = [PrimitiveRunner(prim, self.refs[i], fl, self.dt) for i, prim in enumerate(primitives)]
+        runners = [
+            PrimitiveRunner(prim, self.refs[i], fl, self.dt) for i, prim in enumerate(primitives)
+        ]
         homes = self.refs.copy()
         limit = self.time + self.cfg.safety.step_time_limit_s
         collided: list[tuple[int, int]] = []
@@ -183,13 +190,17 @@ class MissionExecutor:
                 if retreat:
                     for i in pair:
                         aborted = runners[i]
-                        runners[i] = PrimitiveRunner(self.planner.retreat(aborted.ref, homes[i]), aborted.ref, fl, self.dt)
+                        runners[i] = PrimitiveRunner(
+                            self.planner.retreat(aborted.ref, homes[i]), aborted.ref, fl, self.dt
+                        )
             if self.on_frame is not None:
                 self.on_frame(self.time)
         self.refs = np.stack([r.ref for r in runners])
         return runners, collided, when, [i for i, r in enumerate(runners) if not r.done]
 
-    def joint_step(self, actions: Sequence[int], index: int = 0, deadline_s: float = np.inf) -> StepRecord:
+    def joint_step(
+        self, actions: Sequence[int], index: int = 0, deadline_s: float = np.inf
+    ) -> StepRecord:
         """Execute one joint action (robot action indices) and read what it did."""
         before = self.task_state()
         t0 = self.time
@@ -200,15 +211,27 @@ class MissionExecutor:
         terminal = bool(self.mmdp.is_terminal(self.mmdp.batch([after]))[0])
         picks = [i for i, prim in enumerate(primitives) if prim.action == "pick" and prim.valid]
         return StepRecord(
-            index=index, t_start=t0, t_end=self.time, actions=[prim.action for prim in primitives],
-            flags=step_flags(before, after, hit, terminal), collisions=collided, collision_times=when,
+            index=index,
+            t_start=t0,
+            t_end=self.time,
+            actions=[prim.action for prim in primitives],
+            flags=step_flags(before, after, hit, terminal),
+            collisions=collided,
+            collision_times=when,
             pick_failures=[i for i in picks if after.hold[i] < 0 and i not in hit],
             invalid=[i for i, prim in enumerate(primitives) if not prim.valid],
-            timed_out=busy, state=after)
+            timed_out=busy,
+            state=after,
+        )
 
     # ------------------------------------------------------------------ missions
-    def run(self, policy: FlagPolicy, table: TransitionTable, rng: np.random.Generator | None = None,
-            max_steps: int | None = None) -> MissionResult:
+    def run(
+        self,
+        policy: FlagPolicy,
+        table: TransitionTable,
+        rng: np.random.Generator | None = None,
+        max_steps: int | None = None,
+    ) -> MissionResult:
         """Fly one mission with the task policy ``policy`` (state index, packed flags -> joint action).
 
         Never raises (except KeyboardInterrupt): a crash, a fallen object, a state the
@@ -233,7 +256,9 @@ class MissionExecutor:
                     reason = f"the world reached a state the task model does not contain: {state}"
                     break
                 joint = int(np.asarray(policy(np.array([index]), np.array([flags])))[0])
-                step = self.joint_step(self.mmdp.joint_actions[joint], len(timeline), self.cfg.time_limit_s)
+                step = self.joint_step(
+                    self.mmdp.joint_actions[joint], len(timeline), self.cfg.time_limit_s
+                )
                 timeline.append(step)
                 state, flags = step.state, int(pack_flags(step.flags))
             else:
@@ -241,7 +266,12 @@ class MissionExecutor:
         except Exception as err:  # noqa: BLE001 -- the contract: a mission never raises
             reason = f"{type(err).__name__}: {err}"
         return MissionResult(
-            success=success, reason=reason, steps=len(timeline),
+            success=success,
+            reason=reason,
+            steps=len(timeline),
             collisions=sum(len(s.collisions) for s in timeline),
             pick_failures=sum(len(s.pick_failures) for s in timeline),
-            sim_time_s=self.time, wall_s=time.perf_counter() - wall0, timeline=timeline)
+            sim_time_s=self.time,
+            wall_s=time.perf_counter() - wall0,
+            timeline=timeline,
+        )

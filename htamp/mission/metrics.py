@@ -29,24 +29,48 @@ def step_row(mmdp: TaskMMDP, step: StepRecord) -> dict[str, Any]:
     """One step as plain data: times, actions, flags by name, events, the state read back."""
     names = [r.name for r in mmdp.scenario.robots]
     return {
-        "index": step.index, "t_start": round(step.t_start, 3), "t_end": round(step.t_end, 3),
+        "index": step.index,
+        "t_start": round(step.t_start, 3),
+        "t_end": round(step.t_end, 3),
         "actions": dict(zip(names, step.actions, strict=True)),
-        "flags": {names[i]: [f for f, on in zip(FLAG_NAMES, step.flags[i], strict=True) if on]
-                  for i in range(len(names))},
+        "flags": {
+            names[i]: [f for f, on in zip(FLAG_NAMES, step.flags[i], strict=True) if on]
+            for i in range(len(names))
+        },
         "collisions": [[names[i], names[j]] for i, j in step.collisions],
         "pick_failures": [names[i] for i in step.pick_failures],
         "invalid": [names[i] for i in step.invalid],
         "timed_out": [names[i] for i in step.timed_out],
-        "state": None if step.state is None else
-        {"loc": list(step.state.loc), "hold": list(step.state.hold), "counts": [list(c) for c in step.state.counts]},
+        "state": None
+        if step.state is None
+        else {
+            "loc": list(step.state.loc),
+            "hold": list(step.state.hold),
+            "counts": [list(c) for c in step.state.counts],
+        },
     }
 
 
-def mission_summary(mmdp: TaskMMDP, results: Sequence[MissionResult], timelines: int = 1) -> dict[str, Any]:
+def mission_summary(
+    mmdp: TaskMMDP, results: Sequence[MissionResult], timelines: int = 1
+) -> dict[str, Any]:
     """Metrics, one row per mission, and the step-by-step timeline of the first ``timelines`` missions."""
-    rows = [{"mission": k, "success": r.success, "reason": r.reason, "steps": r.steps,
-             "collisions": r.collisions, "pick_failures": r.pick_failures,
-             "sim_time_s": round(r.sim_time_s, 3), "wall_s": round(r.wall_s, 3)} for k, r in enumerate(results)]
-    return {"metrics": mission_metrics(results), "missions": rows,
-            "wall_s_total": round(float(sum(r.wall_s for r in results)), 3),
-            "timelines": [[step_row(mmdp, s) for s in r.timeline] for r in results[:timelines]]}
+    rows = [
+        {
+            "mission": k,
+            "success": r.success,
+            "reason": r.reason,
+            "steps": r.steps,
+            "collisions": r.collisions,
+            "pick_failures": r.pick_failures,
+            "sim_time_s": round(r.sim_time_s, 3),
+            "wall_s": round(r.wall_s, 3),
+        }
+        for k, r in enumerate(results)
+    ]
+    return {
+        "metrics": mission_metrics(results),
+        "missions": rows,
+        "wall_s_total": round(float(sum(r.wall_s for r in results)), 3),
+        "timelines": [[step_row(mmdp, s) for s in r.timeline] for r in results[:timelines]],
+    }

@@ -19,8 +19,9 @@ from htamp.plan.mmdp import FLAG_NAMES, TaskState
 from htamp.sim.rotations import cos_tilt
 from htamp.sim.warehouse import Warehouse
 
-_COLLISION, _PICKED, _DROPPED, _FINISHED = (FLAG_NAMES.index(n) for n in
-                                            ("isCollision", "isPicked", "isDropped", "isFinished"))
+_COLLISION, _PICKED, _DROPPED, _FINISHED = (
+    FLAG_NAMES.index(n) for n in ("isCollision", "isPicked", "isDropped", "isFinished")
+)
 
 
 class RobotCrash(RuntimeError):
@@ -53,19 +54,30 @@ class SafetyMonitor:
                 raise RobotCrash(f"{where}: its state is not finite")
             if cos_t[i] < self._min_cos:
                 tilt = math.degrees(math.acos(float(np.clip(cos_t[i], -1.0, 1.0))))
-                raise RobotCrash(f"{where}: tilted {tilt:.0f} deg (limit {self.cfg.crash_tilt_deg:g})")
+                raise RobotCrash(
+                    f"{where}: tilted {tilt:.0f} deg (limit {self.cfg.crash_tilt_deg:g})"
+                )
             if (state.pos[i] < self._low).any() or (state.pos[i] > self._high).any():
-                raise RobotCrash(f"{where}: left the workspace at {np.round(state.pos[i], 2).tolist()} m")
+                raise RobotCrash(
+                    f"{where}: left the workspace at {np.round(state.pos[i], 2).tolist()} m"
+                )
         for i, name in contacts.robot_world:
             if name in self._solid:
-                raise RobotCrash(f"robot {sc.robots[i].name} crashed at t = {time_s:.2f} s: hit the {name}")
+                raise RobotCrash(
+                    f"robot {sc.robots[i].name} crashed at t = {time_s:.2f} s: hit the {name}"
+                )
         touching = set(contacts.robot_robot)
         pos = state.pos
-        return [(i, j) for i, j in self.pairs
-                if (i, j) in touching or np.linalg.norm(pos[i] - pos[j]) < self.cfg.safety_distance]
+        return [
+            (i, j)
+            for i, j in self.pairs
+            if (i, j) in touching or np.linalg.norm(pos[i] - pos[j]) < self.cfg.safety_distance
+        ]
 
 
-def step_flags(before: TaskState, after: TaskState, collided: set[int], terminal: bool) -> np.ndarray:
+def step_flags(
+    before: TaskState, after: TaskState, collided: set[int], terminal: bool
+) -> np.ndarray:
     """(n, 4) bool flags of a step, columns :data:`~htamp.plan.mmdp.FLAG_NAMES`."""
     n = len(before.loc)
     flags = np.zeros((n, 4), dtype=bool)
@@ -75,4 +87,3 @@ def step_flags(before: TaskState, after: TaskState, collided: set[int], terminal
         flags[i, _DROPPED] = after.hold[i] < 0 <= before.hold[i]
         flags[i, _FINISHED] = terminal
     return flags
-

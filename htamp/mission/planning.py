@@ -56,21 +56,31 @@ class PrimitivePlanner:
         self._color = {o.name: sc.colors.index(o.color) for o in sc.objects}
         self._slots = [slot_positions(t) for t in sc.tables]
         used = {(sc.table_index(o.table), o.slot) for o in sc.objects}
-        self.start_free = [[s for s in range(t.slots) if (k, s) not in used] for k, t in enumerate(sc.tables)]
+        self.start_free = [
+            [s for s in range(t.slots) if (k, s) not in used] for k, t in enumerate(sc.tables)
+        ]
         """Per table, the slots empty when the mission started."""
 
     # ------------------------------------------------------------------ world queries
     def misplaced_on(self, table: int, view: StepView) -> list[str]:
         """Objects resting on ``table`` away from their goal and not taken, in pick order."""
-        found = [(self._color[name], where.slot, name) for name, where in view.placements.items()
-                 if where.table == table and self.goal[self._index[name]] != table and name not in view.taken]
+        found = [
+            (self._color[name], where.slot, name)
+            for name, where in view.placements.items()
+            if where.table == table
+            and self.goal[self._index[name]] != table
+            and name not in view.taken
+        ]
         return [name for *_, name in sorted(found)]
 
     def free_slots(self, table: int, view: StepView) -> list[int]:
         """Free, unreserved slots of ``table`` in the order ``flight.drop_slots`` prefers."""
         used = {where.slot for where in view.placements.values() if where.table == table}
-        free = [s for s in range(self.w.scenario.tables[table].slots)
-                if s not in used and (table, s) not in view.filled]
+        free = [
+            s
+            for s in range(self.w.scenario.tables[table].slots)
+            if s not in used and (table, s) not in view.filled
+        ]
         if DropSlotRule(self.flight.drop_slots) is DropSlotRule.start_free_first:
             first = set(self.start_free[table])
             free.sort(key=lambda s: (s not in first, s))
@@ -92,8 +102,10 @@ class PrimitivePlanner:
     def _descend(self, goal: np.ndarray) -> list[Segment]:
         """Over ``goal`` at cruise height, then down to the start of the slow final approach."""
         fl = self.flight
-        return [Fly(self._cruise(goal), fl.cruise_speed, settle=False),
-                Fly(goal + [0.0, 0.0, fl.approach_distance], fl.vertical_speed, settle=True)]
+        return [
+            Fly(self._cruise(goal), fl.cruise_speed, settle=False),
+            Fly(goal + [0.0, 0.0, fl.approach_distance], fl.vertical_speed, settle=True),
+        ]
 
     def _travel(self, ref: np.ndarray, goal_xy: np.ndarray) -> list[Segment]:
         """Climb, then fly at cruise height to ``goal_xy``, ``lane_offset`` to the right."""
@@ -104,8 +116,10 @@ class PrimitivePlanner:
         length = float(np.linalg.norm(heading))
         if fl.lane_offset and length > 0:
             right = np.array([heading[1], -heading[0], 0.0]) / length * fl.lane_offset
-            segs += [Fly(start + right, fl.cruise_speed, settle=False),
-                     Fly(end + right, fl.cruise_speed, settle=False)]
+            segs += [
+                Fly(start + right, fl.cruise_speed, settle=False),
+                Fly(end + right, fl.cruise_speed, settle=False),
+            ]
         return segs + [Fly(end, fl.cruise_speed, settle=True)]
 
     def hold(self, action: str, valid: bool = True) -> Primitive:
@@ -113,7 +127,9 @@ class PrimitivePlanner:
         return Primitive(action, [Hold(self.flight.wait_s)], valid=valid)
 
     # ------------------------------------------------------------------ primitives
-    def pick(self, robot: int, ref: np.ndarray, view: StepView, target: str | None = None) -> Primitive:
+    def pick(
+        self, robot: int, ref: np.ndarray, view: StepView, target: str | None = None
+    ) -> Primitive:
         """Descend over the next misplaced object on this table (or ``target``), grip it, climb."""
         table = self.robot_table(robot)
         targets = self.misplaced_on(table, view) if target is None else [target]
@@ -124,13 +140,22 @@ class PrimitivePlanner:
         fl, w = self.flight, self.w
         top = p.getAABB(w.object_ids[name], physicsClientId=w.client)[1][2]
         centre = w.object_position(name)
-        bottom = np.array([centre[0], centre[1], top + w.robot.collision_height / 2 + fl.engage_gap])
-        segs = self._climb(ref) + self._descend(bottom) + [
-            Grip(name, bottom, fl.approach_speed, fl.engage_timeout_s),
-            Fly(self._cruise(bottom), fl.vertical_speed, settle=True)]
+        bottom = np.array(
+            [centre[0], centre[1], top + w.robot.collision_height / 2 + fl.engage_gap]
+        )
+        segs = (
+            self._climb(ref)
+            + self._descend(bottom)
+            + [
+                Grip(name, bottom, fl.approach_speed, fl.engage_timeout_s),
+                Fly(self._cruise(bottom), fl.vertical_speed, settle=True),
+            ]
+        )
         return Primitive("pick", segs, target=name)
 
-    def drop(self, robot: int, ref: np.ndarray, view: StepView, slot: int | None = None) -> Primitive:
+    def drop(
+        self, robot: int, ref: np.ndarray, view: StepView, slot: int | None = None
+    ) -> Primitive:
         """Carry the held object down onto the preferred free slot (or ``slot``), release it, climb."""
         name = self.w.suction.held(robot)
         table = self.robot_table(robot)
@@ -143,11 +168,22 @@ class PrimitivePlanner:
         pos, obj = w.state().pos[robot], w.object_position(name)
         # Aim the object, not the robot, at the slot: the grip may have caught it off-centre.
         centre = self._slots[table][slot]
-        goal = np.array([centre[0] + pos[0] - obj[0], centre[1] + pos[1] - obj[1],
-                         centre[2] + fl.drop_clearance + pos[2] - object_bottom(w, name)])
-        segs = self._climb(ref) + self._descend(goal) + [
-            Fly(goal, fl.approach_speed, settle=True), Release(fl.release_settle_s),
-            Fly(self._cruise(goal), fl.vertical_speed, settle=True)]
+        goal = np.array(
+            [
+                centre[0] + pos[0] - obj[0],
+                centre[1] + pos[1] - obj[1],
+                centre[2] + fl.drop_clearance + pos[2] - object_bottom(w, name),
+            ]
+        )
+        segs = (
+            self._climb(ref)
+            + self._descend(goal)
+            + [
+                Fly(goal, fl.approach_speed, settle=True),
+                Release(fl.release_settle_s),
+                Fly(self._cruise(goal), fl.vertical_speed, settle=True),
+            ]
+        )
         return Primitive("drop", segs, target=name)
 
     def arrival(self, robot: int, ref: np.ndarray, table: int, view: StepView) -> np.ndarray:
@@ -169,12 +205,20 @@ class PrimitivePlanner:
         clearance = np.linalg.norm(spots[:, None] - others[None], axis=2).min(1)
         return spots[int(np.argmax(clearance))]
 
-    def move(self, robot: int, ref: np.ndarray, table: int, view: StepView,
-             arrival: np.ndarray | None = None) -> Primitive:
+    def move(
+        self,
+        robot: int,
+        ref: np.ndarray,
+        table: int,
+        view: StepView,
+        arrival: np.ndarray | None = None,
+    ) -> Primitive:
         """Climb, fly to ``table`` (to ``arrival`` when given) and hold over it."""
         if table == self.robot_table(robot):
             return self.hold("move")  # moving to the table it is at does nothing (DESIGN 5)
-        goal = self.arrival(robot, ref, table, view) if arrival is None else np.asarray(arrival, float)
+        goal = (
+            self.arrival(robot, ref, table, view) if arrival is None else np.asarray(arrival, float)
+        )
         return Primitive("move", self._travel(ref, goal))
 
     def retreat(self, ref: np.ndarray, home: np.ndarray) -> Primitive:

@@ -48,15 +48,19 @@ def dqn_policy(weights: Path | str, table: TransitionTable) -> FlagPolicy:
     """
     path = Path(weights)
     if not path.is_file():
-        raise MissingPolicyError(f"task DQN weights {path} not found; run the task stage first "
-                                 "(e.g. stages=[task,mission])")
+        raise MissingPolicyError(
+            f"task DQN weights {path} not found; run the task stage first "
+            "(e.g. stages=[task,mission])"
+        )
     ckpt = torch.load(path, map_location="cpu", weights_only=True)
     task = ckpt["task"]
     encoder = TaskObservation(table, bool(task.get("observe_flags", True)))
     if ckpt["obs_dim"] != encoder.dim or ckpt["num_actions"] != table.n_actions:
-        raise ValueError(f"{path}: the DQN takes {ckpt['obs_dim']} inputs and {ckpt['num_actions']} joint actions, "
-                         f"but scenario {table.mmdp.scenario.name!r} has {encoder.dim} and {table.n_actions}; "
-                         "train the task stage on this scenario")
+        raise ValueError(
+            f"{path}: the DQN takes {ckpt['obs_dim']} inputs and {ckpt['num_actions']} joint actions, "
+            f"but scenario {table.mmdp.scenario.name!r} has {encoder.dim} and {table.n_actions}; "
+            "train the task stage on this scenario"
+        )
     q = QNetwork(ckpt["obs_dim"], ckpt["num_actions"], list(task["dqn"]["hidden_sizes"]))
     q.load_state_dict(ckpt["state_dict"])
     return network_policy(q.eval(), encoder)
@@ -87,12 +91,16 @@ def resolve_actor(motion: Any) -> nn.Module:
     raise MissingPolicyError(
         "mission.controller=policy needs a trained motion policy, and none is available: run the "
         "motion stage first (stages=[motion,task,mission]) or load one with motion.pretrained=..., "
-        "or fly the PID baseline with mission.controller=pid")
+        "or fly the PID baseline with mission.controller=pid"
+    )
 
 
-def make_controller(cfg: MissionConfig, params: QuadParams, num_robots: int, motion: Any = None) -> Controller:
+def make_controller(
+    cfg: MissionConfig, params: QuadParams, num_robots: int, motion: Any = None
+) -> Controller:
     """The controller ``cfg.controller`` names: the motion policy (from ``motion``) or the PID."""
     if ControllerKind(cfg.controller) is ControllerKind.pid:
         return PidController(params, cfg.pid, num_robots)
-    return PolicyController(resolve_actor(motion), trim=cfg.trim, control_dt=params.control_dt,
-                            num_robots=num_robots)
+    return PolicyController(
+        resolve_actor(motion), trim=cfg.trim, control_dt=params.control_dt, num_robots=num_robots
+    )

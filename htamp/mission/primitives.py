@@ -119,7 +119,11 @@ class PrimitiveRunner:
         gap = goal - self.ref
         dist = float(np.linalg.norm(gap))
         accel = self.flight.accel
-        v = min(float(np.linalg.norm(self.ref_vel)) + accel * self.dt, speed, (2.0 * accel * dist) ** 0.5)
+        v = min(
+            float(np.linalg.norm(self.ref_vel)) + accel * self.dt,
+            speed,
+            (2.0 * accel * dist) ** 0.5,
+        )
         step = v * self.dt
         if dist <= max(step, 1e-9):
             self.ref[:] = goal
@@ -148,7 +152,12 @@ class PrimitiveRunner:
             if self._advance(np.asarray(seg.bottom, float), seg.speed):
                 self.timer += self.dt
             hit = suction.nearest(robot)
-            if hit is not None and hit[0] == seg.target and suction.engage(robot) == seg.target or self.timer >= seg.timeout_s:
+            if (
+                hit is not None
+                and hit[0] == seg.target
+                and suction.engage(robot) == seg.target
+                or self.timer >= seg.timeout_s
+            ):
                 self._next()
         elif isinstance(seg, Release):
             if self.timer == 0.0:

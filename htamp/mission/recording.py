@@ -32,7 +32,9 @@ def video_suffix(cfg: RecordingConfig) -> str:
 class MissionRecorder:
     """Renders ``w`` at ``cfg.fps`` while a mission runs; call it with the simulated time."""
 
-    def __init__(self, w: Warehouse, cfg: RecordingConfig, video: Path | None, keep: int = 48) -> None:
+    def __init__(
+        self, w: Warehouse, cfg: RecordingConfig, video: Path | None, keep: int = 48
+    ) -> None:
         """Record into ``video`` (a path ending ``.mp4`` or ``.gif``; None: snapshots only).
 
         Args:
@@ -55,7 +57,9 @@ class MissionRecorder:
         if video is not None:
             video.parent.mkdir(parents=True, exist_ok=True)
             if video.suffix == ".gif":
-                self._writer = imageio.get_writer(video, mode="I", duration=1000.0 / cfg.fps, loop=0)
+                self._writer = imageio.get_writer(
+                    video, mode="I", duration=1000.0 / cfg.fps, loop=0
+                )
             else:
                 self._writer = imageio.get_writer(video, fps=cfg.fps, macro_block_size=16)
         self._last: tuple[float, np.ndarray] | None = None

@@ -32,13 +32,21 @@ from htamp.viz.mission_plots import plot_snapshots, plot_timeline
 
 #: Files written into the stage directory.
 TIMELINE_FILE, SNAPSHOTS_FILE, SUMMARY_FILE, VIDEO_STEM = (
-    "mission_timeline.png", "mission_snapshots.png", "mission_summary.json", "mission_video")
+    "mission_timeline.png",
+    "mission_snapshots.png",
+    "mission_summary.json",
+    "mission_video",
+)
 #: File the measured-uncertainty report is written to.
 UNCERTAINTY_FILE = "uncertainty_measured.json"
 
 
 def _configs(ctx: StageContext) -> tuple[MissionConfig, RobotConfig, SimConfig]:
-    return typed_group(ctx.cfg, "mission"), typed_group(ctx.cfg, "robot"), typed_group(ctx.cfg, "sim")
+    return (
+        typed_group(ctx.cfg, "mission"),
+        typed_group(ctx.cfg, "robot"),
+        typed_group(ctx.cfg, "sim"),
+    )
 
 
 def _motion_policy(ctx: StageContext) -> Any:
@@ -52,8 +60,9 @@ def _motion_policy(ctx: StageContext) -> Any:
     return motion
 
 
-def _warehouse_and_controller(ctx: StageContext, cfg: MissionConfig, robot: RobotConfig,
-                              sim: SimConfig) -> tuple[Warehouse, Any]:
+def _warehouse_and_controller(
+    ctx: StageContext, cfg: MissionConfig, robot: RobotConfig, sim: SimConfig
+) -> tuple[Warehouse, Any]:
     w = Warehouse(ctx.scenario, robot, sim, WorldConfig(render=cfg.recording.camera))
     try:
         return w, make_controller(cfg, w.params, len(ctx.scenario.robots), _motion_policy(ctx))
@@ -72,9 +81,11 @@ def run_mission_stage(ctx: StageContext) -> None:
     cfg, robot, sim = _configs(ctx)
     task = ctx.results.get("task")
     if not task or "weights" not in task.get("artifacts", {}):
-        raise UserError("stages: 'mission' flies the task stage's DQN; run the task stage in the same "
-                        "invocation, e.g. stages=[task,mission] (with mission.controller=pid) or "
-                        "stages=[motion,task,mission]")
+        raise UserError(
+            "stages: 'mission' flies the task stage's DQN; run the task stage in the same "
+            "invocation, e.g. stages=[task,mission] (with mission.controller=pid) or "
+            "stages=[motion,task,mission]"
+        )
     table = task_table(ctx.scenario)
     try:
         policy = dqn_policy(task["artifacts"]["weights"], table)
@@ -93,7 +104,9 @@ def run_mission_stage(ctx: StageContext) -> None:
         for k in tqdm(range(cfg.missions), desc="missions", disable=not ctx.progress):
             ex.on_frame = recorder if k == 0 else None  # only the first mission is filmed
             results.append(ex.run(policy, table, np.random.default_rng([ctx.seed, k])))
-            ctx.recorder.log_metrics(mission_metrics(results), k)  # running means: a history per mission
+            ctx.recorder.log_metrics(
+                mission_metrics(results), k
+            )  # running means: a history per mission
     finally:
         video = recorder.close() if recorder is not None else None
         w.close()
@@ -109,8 +122,11 @@ def run_mission_stage(ctx: StageContext) -> None:
     summary_path = out_dir / SUMMARY_FILE
     summary_path.write_text(json.dumps(summary, indent=2))
     artifacts["summary"] = summary_path
-    ctx.results["mission"] = {"metrics": summary["metrics"], "artifacts": artifacts,
-                              "info": {"missions": summary["missions"], "wall_s_total": summary["wall_s_total"]}}
+    ctx.results["mission"] = {
+        "metrics": summary["metrics"],
+        "artifacts": artifacts,
+        "info": {"missions": summary["missions"], "wall_s_total": summary["wall_s_total"]},
+    }
 
 
 def measure_uncertainty(ctx: StageContext) -> TransitionProbabilities:

@@ -82,7 +82,9 @@ def read_placements(w: Warehouse, rest_tolerance: float) -> dict[str, Placement]
         where = placement(w, obj.name, rest_tolerance)
         if where.table is None and where.holder is None:
             x, y, z = w.object_position(obj.name)
-            raise LostObjectError(f"object {obj.name} is off the tables at ({x:.2f}, {y:.2f}, {z:.2f}) m")
+            raise LostObjectError(
+                f"object {obj.name} is off the tables at ({x:.2f}, {y:.2f}, {z:.2f}) m"
+            )
         out[obj.name] = where
     return out
 
@@ -116,7 +118,9 @@ def reset_world(w: Warehouse, robot_positions: np.ndarray) -> None:
         # Rest the object on the top whatever its shape: shift by its current bottom offset.
         p.resetBasePositionAndOrientation(body, [x, y, top], _LEVEL, physicsClientId=w.client)
         lift = top - object_bottom(w, obj.name)
-        p.resetBasePositionAndOrientation(body, [x, y, top + lift], _LEVEL, physicsClientId=w.client)
+        p.resetBasePositionAndOrientation(
+            body, [x, y, top + lift], _LEVEL, physicsClientId=w.client
+        )
         p.resetBaseVelocity(body, [0.0] * 3, [0.0] * 3, physicsClientId=w.client)
     place_robots(w, np.arange(len(w.scenario.robots)), robot_positions)
 
@@ -125,8 +129,13 @@ def place_robots(w: Warehouse, robots: np.ndarray, positions: np.ndarray) -> Non
     """Put ``robots`` level and at rest at ``positions`` ((k, 3), m)."""
     k = len(robots)
     quat = np.tile(_LEVEL, (k, 1))
-    w.quads.reset(np.asarray(robots), np.asarray(positions, float).reshape(k, 3), quat,
-                  np.zeros((k, 3)), np.zeros((k, 3)))
+    w.quads.reset(
+        np.asarray(robots),
+        np.asarray(positions, float).reshape(k, 3),
+        quat,
+        np.zeros((k, 3)),
+        np.zeros((k, 3)),
+    )
 
 
 def attach(w: Warehouse, robot: int, name: str, gap: float) -> None:
@@ -140,7 +149,11 @@ def attach(w: Warehouse, robot: int, name: str, gap: float) -> None:
     p.resetBasePositionAndOrientation(body, pos.tolist(), _LEVEL, physicsClientId=w.client)
     top = p.getAABB(body, physicsClientId=w.client)[1][2]
     drop = top - (pos[2] - w.robot.collision_height / 2 - gap)
-    p.resetBasePositionAndOrientation(body, [pos[0], pos[1], pos[2] - drop], _LEVEL, physicsClientId=w.client)
+    p.resetBasePositionAndOrientation(
+        body, [pos[0], pos[1], pos[2] - drop], _LEVEL, physicsClientId=w.client
+    )
     p.resetBaseVelocity(body, [0.0] * 3, [0.0] * 3, physicsClientId=w.client)
     if w.suction.engage(robot) != name:
-        raise RuntimeError(f"could not attach {name} to robot {robot}: gap {gap} m is beyond the suction reach")
+        raise RuntimeError(
+            f"could not attach {name} to robot {robot}: gap {gap} m is beyond the suction reach"
+        )

@@ -62,9 +62,16 @@ class ConcatEnv(VecEnv):
         obs = torch.cat([o[0]["policy"] for o in outs])
         reward = torch.cat([o[1] for o in outs])
         done = torch.cat([o[2] for o in outs])
-        extras = {key: torch.cat([o[3][key] for o in outs]) for key in ("time_outs", "final_observation",
-                                                                         "terminated")}
-        return TensorDict({"policy": obs}, batch_size=[self.num_envs], device=self.device), reward, done, extras
+        extras = {
+            key: torch.cat([o[3][key] for o in outs])
+            for key in ("time_outs", "final_observation", "terminated")
+        }
+        return (
+            TensorDict({"policy": obs}, batch_size=[self.num_envs], device=self.device),
+            reward,
+            done,
+            extras,
+        )
 
     def close(self) -> None:
         """Close every part."""

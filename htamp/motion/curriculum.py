@@ -21,8 +21,10 @@ from htamp.learn.off_policy import MetricsCallback, TrainResult
 from htamp.learn.policy import MotionPolicy
 
 #: Stage environment -> the metric promoted on when the stage names none.
-DEFAULT_METRICS = {"htamp/QuadHover-v0": PromotionMetric.success_rate,
-                   "htamp/QuadTrack-v0": PromotionMetric.rmse_m}
+DEFAULT_METRICS = {
+    "htamp/QuadHover-v0": PromotionMetric.success_rate,
+    "htamp/QuadTrack-v0": PromotionMetric.rmse_m,
+}
 
 
 class Learner(Protocol):
@@ -43,8 +45,10 @@ def stage_metric(stage: CurriculumStage) -> PromotionMetric:
     if stage.metric is not None:
         return PromotionMetric(stage.metric)
     if stage.env not in DEFAULT_METRICS:
-        raise ValueError(f"curriculum stage {stage.name}: no default promotion metric for env "
-                         f"{stage.env!r}; set its metric")
+        raise ValueError(
+            f"curriculum stage {stage.name}: no default promotion metric for env "
+            f"{stage.env!r}; set its metric"
+        )
     return DEFAULT_METRICS[stage.env]
 
 
@@ -96,10 +100,18 @@ Score = Callable[[CurriculumStage, MotionPolicy], float]
 """(stage, current policy) -> promotion score."""
 
 
-def run_curriculum(stages: list[CurriculumStage], learner: Learner, make_env: Callable[[CurriculumStage], Any],
-                   score: Score, *, on_metrics: MetricsCallback | None = None, progress: bool = False,
-                   seed: int = 0, on_stage_end: Callable[[StageOutcome], None] | None = None,
-                   on_check: Callable[[str, int, float], None] | None = None) -> list[StageOutcome]:
+def run_curriculum(
+    stages: list[CurriculumStage],
+    learner: Learner,
+    make_env: Callable[[CurriculumStage], Any],
+    score: Score,
+    *,
+    on_metrics: MetricsCallback | None = None,
+    progress: bool = False,
+    seed: int = 0,
+    on_stage_end: Callable[[StageOutcome], None] | None = None,
+    on_check: Callable[[str, int, float], None] | None = None,
+) -> list[StageOutcome]:
     """Train ``learner`` through ``stages`` in order.
 
     Args:
@@ -119,8 +131,9 @@ def run_curriculum(stages: list[CurriculumStage], learner: Learner, make_env: Ca
         checks: list[tuple[int, float]] = []
         best: dict[str, Any] = {"score": None, "policy": None}
 
-        def should_stop(episodes: int, stage: CurriculumStage = stage, metric=metric, checks=checks,
-                        best=best) -> bool:
+        def should_stop(
+            episodes: int, stage: CurriculumStage = stage, metric=metric, checks=checks, best=best
+        ) -> bool:
             policy = learner.policy({"stage": stage.name, "episodes": episodes})
             value = float(score(stage, policy))
             checks.append((episodes, value))
@@ -132,18 +145,35 @@ def run_curriculum(stages: list[CurriculumStage], learner: Learner, make_env: Ca
 
         env = make_env(stage)
         try:
-            result = learner.train(env, max_episodes=stage.max_episodes, metric_prefix=stage.name,
-                                   on_metrics=on_metrics, should_stop=should_stop,
-                                   check_every=stage.check_every, progress=progress, seed=seed + k)
+            result = learner.train(
+                env,
+                max_episodes=stage.max_episodes,
+                metric_prefix=stage.name,
+                on_metrics=on_metrics,
+                should_stop=should_stop,
+                check_every=stage.check_every,
+                progress=progress,
+                seed=seed + k,
+            )
         finally:
             if hasattr(env, "close"):
                 env.close()
         if result.stopped_by != "threshold":
             should_stop(len(result.episode_returns))  # the score the stage ends with
         final = checks[-1][1]
-        outcome = StageOutcome(stage.name, stage.env, metric.value, stage.promotion_threshold,
-                               result.stopped_by, final, promoted(metric, final, stage.promotion_threshold),
-                               checks, result, best["policy"], best["score"])
+        outcome = StageOutcome(
+            stage.name,
+            stage.env,
+            metric.value,
+            stage.promotion_threshold,
+            result.stopped_by,
+            final,
+            promoted(metric, final, stage.promotion_threshold),
+            checks,
+            result,
+            best["policy"],
+            best["score"],
+        )
         outcomes.append(outcome)
         if on_stage_end is not None:
             on_stage_end(outcome)

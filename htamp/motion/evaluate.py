@@ -88,7 +88,10 @@ def _world(backend: str, n: int, robot: RobotConfig, sim: SimConfig, seed: int) 
     params = QuadParams.from_config(robot, sim)
     if backend == "torch":
         dtype = torch.float64 if sim.torch_dtype == "float64" else torch.float32
-        yield TorchQuads(params, n, "cpu", dtype), ArrayKit(torch.Generator().manual_seed(seed), "cpu", dtype)
+        yield (
+            TorchQuads(params, n, "cpu", dtype),
+            ArrayKit(torch.Generator().manual_seed(seed), "cpu", dtype),
+        )
         return
     if backend != "pybullet":
         raise ValueError(f"evaluation backend must be 'pybullet' or 'torch', got {backend!r}")
@@ -103,9 +106,18 @@ def _numpy(x: Any) -> np.ndarray:
     return x.detach().cpu().numpy() if isinstance(x, torch.Tensor) else np.asarray(x)
 
 
-def evaluate_hover(policy: Policy, env: MotionEnvConfig, robot: RobotConfig, sim: SimConfig,
-                   cfg: MotionEvalConfig, *, payload_kg: float = 0.0, episodes: int | None = None,
-                   backend: str = "pybullet", seed: int | None = None) -> HoverResult:
+def evaluate_hover(
+    policy: Policy,
+    env: MotionEnvConfig,
+    robot: RobotConfig,
+    sim: SimConfig,
+    cfg: MotionEvalConfig,
+    *,
+    payload_kg: float = 0.0,
+    episodes: int | None = None,
+    backend: str = "pybullet",
+    seed: int | None = None,
+) -> HoverResult:
     """Hover success rate and final error (module docstring), ``episodes`` robots at once."""
     n = episodes or cfg.hover_episodes
     env = dataclasses.replace(env, task=MotionTask.HOVER)
@@ -130,8 +142,9 @@ def evaluate_hover(policy: Policy, env: MotionEnvConfig, robot: RobotConfig, sim
             alive &= ~crashed
             if t >= task.max_steps - hold:
                 inside &= distance <= cfg.success_radius
-    return HoverResult(float(np.mean(alive & inside)), float(np.mean(final)), float(np.mean(~alive)), n,
-                       payload_kg)
+    return HoverResult(
+        float(np.mean(alive & inside)), float(np.mean(final)), float(np.mean(~alive)), n, payload_kg
+    )
 
 
 def circle_phases(n: int, offset: float = 0.0) -> list[float]:
@@ -143,12 +156,21 @@ def circle_phases(n: int, offset: float = 0.0) -> list[float]:
 def track_steps(env: MotionEnvConfig, cfg: MotionEvalConfig, control_dt: float) -> tuple[int, int]:
     """First step and length of the RMSE window (control steps)."""
     lap_s = 2.0 * math.pi * env.track.radius / env.track.speed
-    return round(cfg.track_transient_s / control_dt), max(1, round(cfg.track_laps * lap_s / control_dt))
+    return round(cfg.track_transient_s / control_dt), max(
+        1, round(cfg.track_laps * lap_s / control_dt)
+    )
 
 
-def evaluate_track(policy: Policy, env: MotionEnvConfig, robot: RobotConfig, sim: SimConfig,
-                   cfg: MotionEvalConfig, *, phases: list[float] | None = None,
-                   backend: str = "pybullet") -> TrackResult:
+def evaluate_track(
+    policy: Policy,
+    env: MotionEnvConfig,
+    robot: RobotConfig,
+    sim: SimConfig,
+    cfg: MotionEvalConfig,
+    *,
+    phases: list[float] | None = None,
+    backend: str = "pybullet",
+) -> TrackResult:
     """Fly one robot per phase (rad, where its target starts on the circle) for the
     transient plus the laps; the RMSE of each over the window (module docstring)."""
     phases = [0.0] if phases is None else list(phases)
@@ -156,8 +178,9 @@ def evaluate_track(policy: Policy, env: MotionEnvConfig, robot: RobotConfig, sim
     params = QuadParams.from_config(robot, sim)
     first, length = track_steps(env, cfg, params.control_dt)
     steps = first + length
-    track = dataclasses.replace(env.track, random_phase=False, start_jitter=0.0,
-                                episode_s=(steps + 1) * params.control_dt)
+    track = dataclasses.replace(
+        env.track, random_phase=False, start_jitter=0.0, episode_s=(steps + 1) * params.control_dt
+    )
     env = dataclasses.replace(env, task=MotionTask.TRACK, track=track)
     with _world(backend, n, robot, sim, cfg.seed) as (quads, kit):
         task = MotionTaskRunner(env, quads, kit)
@@ -174,6 +197,6 @@ def evaluate_track(policy: Policy, env: MotionEnvConfig, robot: RobotConfig, sim
             targets.append(_numpy(task.target_pos).copy())
     pos, tgt = np.stack(positions), np.stack(targets)
     window = (first + 1, first + 1 + length)  # index 0 is the start, before any step
-    err = np.linalg.norm(pos[window[0]:window[1]] - tgt[window[0]:window[1]], axis=-1)
+    err = np.linalg.norm(pos[window[0] : window[1]] - tgt[window[0] : window[1]], axis=-1)
     rmse = np.sqrt(np.mean(err**2, axis=0))
     return TrackResult([float(r) for r in rmse], [bool(c) for c in crashed], pos, tgt, window)

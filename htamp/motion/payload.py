@@ -17,8 +17,13 @@ from htamp.sim.bullet import free_motion
 from htamp.sim.pybullet_quad import PyBulletQuads
 
 
-def attach_payloads(quads: PyBulletQuads, robot: RobotConfig, mass: float, size: float,
-                    suction: SuctionConfig | None = None) -> list[int]:
+def attach_payloads(
+    quads: PyBulletQuads,
+    robot: RobotConfig,
+    mass: float,
+    size: float,
+    suction: SuctionConfig | None = None,
+) -> list[int]:
     """Hang a cube of ``mass`` (kg) and edge ``size`` (m) under every robot.
 
     Robots must already be where their episode starts (the cube is placed relative to
@@ -34,14 +39,26 @@ def attach_payloads(quads: PyBulletQuads, robot: RobotConfig, mass: float, size:
     ids = []
     state = quads.state()
     for i, body in enumerate(quads.body_ids):
-        pos, orn = p.multiplyTransforms(state.pos[i].tolist(), state.quat[i].tolist(), [0.0, 0.0, -drop],
-                                        [0.0, 0.0, 0.0, 1.0])
+        pos, orn = p.multiplyTransforms(
+            state.pos[i].tolist(), state.quat[i].tolist(), [0.0, 0.0, -drop], [0.0, 0.0, 0.0, 1.0]
+        )
         cube = p.createMultiBody(mass, shape, -1, pos, orn, physicsClientId=client)
         free_motion(client, cube)
         p.setCollisionFilterGroupMask(cube, -1, 0, 0, physicsClientId=client)
-        p.resetBaseVelocity(cube, state.vel[i].tolist(), state.angvel[i].tolist(), physicsClientId=client)
-        cid = p.createConstraint(body, -1, cube, -1, p.JOINT_FIXED, [0, 0, 0], [0.0, 0.0, -drop],
-                                 [0, 0, 0], physicsClientId=client)
+        p.resetBaseVelocity(
+            cube, state.vel[i].tolist(), state.angvel[i].tolist(), physicsClientId=client
+        )
+        cid = p.createConstraint(
+            body,
+            -1,
+            cube,
+            -1,
+            p.JOINT_FIXED,
+            [0, 0, 0],
+            [0.0, 0.0, -drop],
+            [0, 0, 0],
+            physicsClientId=client,
+        )
         p.changeConstraint(cid, maxForce=suction.max_force, physicsClientId=client)
         ids.append(cube)
     quads.invalidate()

@@ -29,8 +29,10 @@ def pretrained_kind(spec: str) -> str:
         return "file"
     if _RUN_ID.match(spec):
         return "run"
-    raise ValueError(f"motion.pretrained={spec!r} is neither 'package', a policy file (.pt) nor an "
-                     "MLflow run id (32 hex digits)")
+    raise ValueError(
+        f"motion.pretrained={spec!r} is neither 'package', a policy file (.pt) nor an "
+        "MLflow run id (32 hex digits)"
+    )
 
 
 def check_pretrained(spec: str) -> None:
@@ -59,8 +61,10 @@ def resolve_pretrained(spec: str, tracking_uri: str | None = None) -> tuple[Moti
     kind = pretrained_kind(spec)
     if kind == "package":
         if not PACKAGED_POLICY.is_file():
-            raise FileNotFoundError(f"the shipped motion policy {PACKAGED_POLICY} is missing from this "
-                                    "installation (regenerate it: bench/make_pretrained.py)")
+            raise FileNotFoundError(
+                f"the shipped motion policy {PACKAGED_POLICY} is missing from this "
+                "installation (regenerate it: bench/make_pretrained.py)"
+            )
         return load_policy(PACKAGED_POLICY), f"package:{PACKAGED_POLICY.name}"
     if kind == "file":
         path = Path(spec).expanduser()

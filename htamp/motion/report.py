@@ -34,7 +34,11 @@ TRAIN_WALL = "motion/train/wall_s"
 TRAIN_STEPS = "motion/train/env_steps"
 
 #: Figure files written next to the policy (paper figures 4, 5 and 6).
-FIG_CURVES, FIG_TRACKING, FIG_PAIR = "fig4_learning_curves.png", "fig5_tracking.png", "fig6_two_quadrotors.png"
+FIG_CURVES, FIG_TRACKING, FIG_PAIR = (
+    "fig4_learning_curves.png",
+    "fig5_tracking.png",
+    "fig6_two_quadrotors.png",
+)
 
 
 @dataclass
@@ -58,10 +62,14 @@ class MotionReport:
     @property
     def metrics(self) -> dict[str, float]:
         """Metric name -> value."""
-        out = {HOVER_SUCCESS: self.hover.success_rate, HOVER_ERROR: self.hover.final_error_m,
-               HOVER_PAYLOAD_SUCCESS: self.hover_payload.success_rate,
-               HOVER_PAYLOAD_ERROR: self.hover_payload.final_error_m, TRACK_RMSE: self.track.rmse_m[0],
-               TRACK_RMSE_PHASES: self.track.mean_rmse_m}
+        out = {
+            HOVER_SUCCESS: self.hover.success_rate,
+            HOVER_ERROR: self.hover.final_error_m,
+            HOVER_PAYLOAD_SUCCESS: self.hover_payload.success_rate,
+            HOVER_PAYLOAD_ERROR: self.hover_payload.final_error_m,
+            TRACK_RMSE: self.track.rmse_m[0],
+            TRACK_RMSE_PHASES: self.track.mean_rmse_m,
+        }
         if self.track_hover_only is not None:
             out[TRACK_RMSE_HOVER_ONLY] = self.track_hover_only.rmse_m[0]
             out[TRACK_RMSE_HOVER_ONLY_PHASES] = self.track_hover_only.mean_rmse_m
@@ -74,44 +82,84 @@ class MotionReport:
         return out
 
 
-def evaluate_policy(policy: MotionPolicy, env: MotionEnvConfig, robot: RobotConfig, sim: SimConfig,
-                    cfg: MotionEvalConfig, hover_only: MotionPolicy | None = None) -> MotionReport:
+def evaluate_policy(
+    policy: MotionPolicy,
+    env: MotionEnvConfig,
+    robot: RobotConfig,
+    sim: SimConfig,
+    cfg: MotionEvalConfig,
+    hover_only: MotionPolicy | None = None,
+) -> MotionReport:
     """Hover (with and without payload), tracking (and the hover-only policy's), the pair."""
     hover = evaluate_hover(policy, env, robot, sim, cfg)
     payload = evaluate_hover(policy, env, robot, sim, cfg, payload_kg=cfg.payload_kg)
     phases = circle_phases(cfg.track_phases)
     track = evaluate_track(policy, env, robot, sim, cfg, phases=phases)
-    baseline = evaluate_track(hover_only, env, robot, sim, cfg, phases=phases) if hover_only is not None else None
-    pair_env = env if cfg.pair_speed is None else dataclasses.replace(
-        env, track=dataclasses.replace(env.track, speed=float(cfg.pair_speed)))
-    pair = evaluate_track(policy, pair_env, robot, sim, cfg, phases=[0.0, math.pi]) if cfg.pair else None
+    baseline = (
+        evaluate_track(hover_only, env, robot, sim, cfg, phases=phases)
+        if hover_only is not None
+        else None
+    )
+    pair_env = (
+        env
+        if cfg.pair_speed is None
+        else dataclasses.replace(
+            env, track=dataclasses.replace(env.track, speed=float(cfg.pair_speed))
+        )
+    )
+    pair = (
+        evaluate_track(policy, pair_env, robot, sim, cfg, phases=[0.0, math.pi])
+        if cfg.pair
+        else None
+    )
     by_speed = {}
     for speed in cfg.extra_track_speeds:
         at = dataclasses.replace(env, track=dataclasses.replace(env.track, speed=float(speed)))
-        by_speed[float(speed)] = (evaluate_track(policy, at, robot, sim, cfg),
-                                  evaluate_track(hover_only, at, robot, sim, cfg) if hover_only else None)
+        by_speed[float(speed)] = (
+            evaluate_track(policy, at, robot, sim, cfg),
+            evaluate_track(hover_only, at, robot, sim, cfg) if hover_only else None,
+        )
     return MotionReport(hover, payload, track, baseline, pair, by_speed)
 
 
-def write_figures(report: MotionReport, curves: dict[str, dict], env: MotionEnvConfig,
-                  out_dir: Path, pair_speed: float | None = None) -> list[Path]:
+def write_figures(
+    report: MotionReport,
+    curves: dict[str, dict],
+    env: MotionEnvConfig,
+    out_dir: Path,
+    pair_speed: float | None = None,
+) -> list[Path]:
     """Figures 4 (if there are curves), 5 and 6 (if the pair flew) into ``out_dir``."""
     reference = (env.track.center, env.track.radius)
     files = []
     if curves:
         files.append(plot_learning_curves(curves, out_dir / FIG_CURVES))
     flights = [(env.track.speed, report.track, report.track_hover_only, out_dir / FIG_TRACKING)]
-    flights += [(v, res, base, out_dir / FIG_TRACKING.replace(".png", f"_{v:g}ms.png"))
-                for v, (res, base) in report.by_speed.items()]
+    flights += [
+        (v, res, base, out_dir / FIG_TRACKING.replace(".png", f"_{v:g}ms.png"))
+        for v, (res, base) in report.by_speed.items()
+    ]
     for speed, res, base, path in flights:
         paths = {"curriculum": (res.positions[:, 0], res.rmse_m[0])}
         if base is not None:
             paths["hover only"] = (base.positions[:, 0], base.rmse_m[0])
-        files.append(plot_tracking(reference, paths, path, res.window, title=f"Tracking a target at {speed:g} m/s"))
+        files.append(
+            plot_tracking(
+                reference, paths, path, res.window, title=f"Tracking a target at {speed:g} m/s"
+            )
+        )
     if report.pair is not None:
         speed = env.track.speed if pair_speed is None else pair_speed
-        files.append(plot_pair(reference, report.pair.positions, report.pair.targets, report.pair.rmse_m,
-                               out_dir / FIG_PAIR, title=f"Two quadrotors, one policy, targets at {speed:g} m/s"))
+        files.append(
+            plot_pair(
+                reference,
+                report.pair.positions,
+                report.pair.targets,
+                report.pair.rmse_m,
+                out_dir / FIG_PAIR,
+                title=f"Two quadrotors, one policy, targets at {speed:g} m/s",
+            )
+        )
     return files
 
 
@@ -120,5 +168,10 @@ def downsample(values: list[float], points: int = 2000) -> list[float]:
     if len(values) <= points:
         return [float(v) for v in values]
     size = len(values) / points
-    return [float(sum(values[int(i * size):int((i + 1) * size)]) / max(1, int((i + 1) * size) - int(i * size)))
-            for i in range(points)]
+    return [
+        float(
+            sum(values[int(i * size) : int((i + 1) * size)])
+            / max(1, int((i + 1) * size) - int(i * size))
+        )
+        for i in range(points)
+    ]

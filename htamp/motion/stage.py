@@ -28,33 +28,67 @@ METRICS_FILE = "motion_metrics.json"
 
 
 def _summary(outcomes: list[StageOutcome]) -> list[dict[str, Any]]:
-    return [{"name": o.name, "env": o.env, "metric": o.metric, "threshold": o.threshold,
-             "promoted_by": o.promoted_by, "score": o.score, "passed": o.passed, "best_score": o.best_score,
-             "episodes": len(o.train.episode_returns), "env_steps": o.train.env_steps,
-             "updates": o.train.updates, "wall_s": o.train.wall_s, "checks": o.checks} for o in outcomes]
+    return [
+        {
+            "name": o.name,
+            "env": o.env,
+            "metric": o.metric,
+            "threshold": o.threshold,
+            "promoted_by": o.promoted_by,
+            "score": o.score,
+            "passed": o.passed,
+            "best_score": o.best_score,
+            "episodes": len(o.train.episode_returns),
+            "env_steps": o.train.env_steps,
+            "updates": o.train.updates,
+            "wall_s": o.train.wall_s,
+            "checks": o.checks,
+        }
+        for o in outcomes
+    ]
 
 
-def _train(ctx: StageContext, motion, curriculum, env, robot, sim) -> tuple[MotionPolicy, dict[str, Any]]:
+def _train(
+    ctx: StageContext, motion, curriculum, env, robot, sim
+) -> tuple[MotionPolicy, dict[str, Any]]:
     from htamp.motion import report as rep
     from htamp.motion.train import train_curriculum
 
     rec = ctx.recorder
     motion = dataclasses.replace(motion, progress=motion.progress and ctx.progress)
     outcomes = train_curriculum(
-        motion, curriculum, env, robot, sim, seed=ctx.seed, on_metrics=rec.log_metrics,
+        motion,
+        curriculum,
+        env,
+        robot,
+        sim,
+        seed=ctx.seed,
+        on_metrics=rec.log_metrics,
         checkpoint_dir=ctx.out_dir / "checkpoints",
-        on_check=lambda name, episodes, score: rec.log_metrics({f"{name}/train/promotion_score": score},
-                                                               episodes),
-        scalar_sink=lambda tag, value, step: rec.log_metrics({tag: value}, step))
+        on_check=lambda name, episodes, score: rec.log_metrics(
+            {f"{name}/train/promotion_score": score}, episodes
+        ),
+        scalar_sink=lambda tag, value, step: rec.log_metrics({tag: value}, step),
+    )
     wall = env_steps = 0.0
     for k, o in enumerate(outcomes):
         wall, env_steps = wall + o.train.wall_s, env_steps + o.train.env_steps
         rec.log_metrics({rep.TRAIN_WALL: wall, rep.TRAIN_STEPS: env_steps}, k)
     rec.set_tags({f"motion.{o.name}.promoted_by": o.promoted_by for o in outcomes})
     policy = outcomes[-1].policy.with_stages({o.name: o.policy for o in outcomes})
-    info = {"source": "trained", "stages": _summary(outcomes), "wall_s": wall, "env_steps": env_steps,
-            "curves": {o.name: {"episodes": len(o.train.episode_returns),
-                                "returns": rep.downsample(o.train.episode_returns)} for o in outcomes}}
+    info = {
+        "source": "trained",
+        "stages": _summary(outcomes),
+        "wall_s": wall,
+        "env_steps": env_steps,
+        "curves": {
+            o.name: {
+                "episodes": len(o.train.episode_returns),
+                "returns": rep.downsample(o.train.episode_returns),
+            }
+            for o in outcomes
+        },
+    }
     return policy, info
 
 
@@ -67,34 +101,58 @@ def run_motion(ctx: StageContext) -> None:
     motion = typed_group(ctx.cfg, "motion")
     curriculum = typed_group(ctx.cfg, "curriculum")
     robot, sim = typed_group(ctx.cfg, "robot"), typed_group(ctx.cfg, "sim")
-    env = dataclasses.replace(motion.env, termination=dataclasses.replace(
-        motion.env.termination, workspace_size=list(ctx.scenario.workspace.size)))
+    env = dataclasses.replace(
+        motion.env,
+        termination=dataclasses.replace(
+            motion.env.termination, workspace_size=list(ctx.scenario.workspace.size)
+        ),
+    )
     if motion.pretrained:
         try:
             policy, source = resolve_pretrained(motion.pretrained, ctx.cfg.tracking.get("uri"))
         except (ValueError, LookupError, OSError) as err:
             raise UserError(f"motion.pretrained: {err}") from err
-        info = {**policy.meta.get("train", {}), "source": source, "curves": policy.meta.get("curves", {})}
+        info = {
+            **policy.meta.get("train", {}),
+            "source": source,
+            "curves": policy.meta.get("curves", {}),
+        }
         ctx.recorder.set_tags({"motion.source": source})
     else:
         if motion.backend.value == "pybullet" and motion.randomize.payload_kg[1] > 0:
-            raise UserError("motion.randomize.payload_kg: payload randomisation needs motion.backend=torch; "
-                            "with the pybullet backend set motion.randomize.payload_kg=[0,0]")
+            raise UserError(
+                "motion.randomize.payload_kg: payload randomisation needs motion.backend=torch; "
+                "with the pybullet backend set motion.randomize.payload_kg=[0,0]"
+            )
         policy, info = _train(ctx, motion, curriculum, env, robot, sim)
     hover_stage = next((s for s in ("hover", *policy.stages) if s in policy.stages), None)
     hover_only = policy.stage(hover_stage) if hover_stage is not None else None
     report = rep.evaluate_policy(policy, env, robot, sim, motion.eval, hover_only)
     metrics = report.metrics
     ctx.recorder.log_metrics(metrics, 0)
-    figures = rep.write_figures(report, info.get("curves", {}), env, ctx.out_dir, motion.eval.pair_speed)
+    figures = rep.write_figures(
+        report, info.get("curves", {}), env, ctx.out_dir, motion.eval.pair_speed
+    )
     train = {k: v for k, v in info.items() if k != "curves"}
     meta = {**policy.meta, "metrics": metrics, "scenario": ctx.scenario.name}
     if not motion.pretrained:  # a loaded policy keeps the provenance it came with
-        meta.update(train=train, curves=info["curves"], config={
-            group: OmegaConf.to_container(ctx.cfg[group], resolve=True, enum_to_str=True)
-            for group in ("motion", "curriculum", "robot", "sim")})
+        meta.update(
+            train=train,
+            curves=info["curves"],
+            config={
+                group: OmegaConf.to_container(ctx.cfg[group], resolve=True, enum_to_str=True)
+                for group in ("motion", "curriculum", "robot", "sim")
+            },
+        )
     policy.spec["meta"] = meta
     path = policy.save(ctx.out_dir / POLICY_ARTIFACT)
-    (ctx.out_dir / METRICS_FILE).write_text(json.dumps({"metrics": metrics, "train": train}, indent=2))
-    ctx.results["motion"] = {"policy": policy, "policy_path": path, "metrics": metrics, "train": train,
-                             "figures": figures}
+    (ctx.out_dir / METRICS_FILE).write_text(
+        json.dumps({"metrics": metrics, "train": train}, indent=2)
+    )
+    ctx.results["motion"] = {
+        "policy": policy,
+        "policy_path": path,
+        "metrics": metrics,
+        "train": train,
+        "figures": figures,
+    }

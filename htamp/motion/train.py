@@ -29,33 +29,75 @@ from htamp.motion.evaluate import circle_phases, evaluate_hover, evaluate_track
 from htamp.motion.training_env import make_training_env, stage_env_config
 
 
-def build_learner(motion: MotionConfig, seed: int = 0,
-                  scalar_sink: Callable[[str, float, int], None] | None = None) -> Learner:
+def build_learner(
+    motion: MotionConfig,
+    seed: int = 0,
+    scalar_sink: Callable[[str, float, int], None] | None = None,
+) -> Learner:
     """The learner ``motion.algo`` names, with the paper's sizes unless configured otherwise
     (``scalar_sink`` receives PPO's own rsl-rl scalars)."""
     torch.manual_seed(seed)
     if MotionAlgo(motion.algo) is MotionAlgo.ppo:
         from htamp.learn.ppo import PPOLearner
 
-        return PPOLearner(motion.ppo, motion.actor_hidden, motion.critic_hidden, motion.obs_scale,
-                          motion.obs_clip, scalar_sink)
-    agent = ActorCritic(12, 4, motion.actor_hidden, motion.critic_hidden, motion.off_policy, motion.algo,
-                        motion.obs_scale, motion.obs_clip)
+        return PPOLearner(
+            motion.ppo,
+            motion.actor_hidden,
+            motion.critic_hidden,
+            motion.obs_scale,
+            motion.obs_clip,
+            scalar_sink,
+        )
+    agent = ActorCritic(
+        12,
+        4,
+        motion.actor_hidden,
+        motion.critic_hidden,
+        motion.off_policy,
+        motion.algo,
+        motion.obs_scale,
+        motion.obs_clip,
+    )
     return OffPolicyLearner(agent)
 
 
-def hover_score(policy: MotionPolicy, env: MotionEnvConfig, robot: RobotConfig, sim: SimConfig,
-                motion: MotionConfig, seed: int) -> float:
+def hover_score(
+    policy: MotionPolicy,
+    env: MotionEnvConfig,
+    robot: RobotConfig,
+    sim: SimConfig,
+    motion: MotionConfig,
+    seed: int,
+) -> float:
     """Quick (torch) hover success; the lower of without and with the payload when
     ``motion.eval.promote_with_payload``."""
     cfg = motion.eval
     payloads = [0.0, cfg.payload_kg] if cfg.promote_with_payload else [0.0]
-    return min(evaluate_hover(policy, env, robot, sim, cfg, backend="torch", payload_kg=kg,
-                              episodes=cfg.promotion_episodes, seed=seed).success_rate for kg in payloads)
+    return min(
+        evaluate_hover(
+            policy,
+            env,
+            robot,
+            sim,
+            cfg,
+            backend="torch",
+            payload_kg=kg,
+            episodes=cfg.promotion_episodes,
+            seed=seed,
+        ).success_rate
+        for kg in payloads
+    )
 
 
-def promotion_score(stage: CurriculumStage, policy: MotionPolicy, env: MotionEnvConfig, robot: RobotConfig,
-                    sim: SimConfig, motion: MotionConfig, seed: int) -> float:
+def promotion_score(
+    stage: CurriculumStage,
+    policy: MotionPolicy,
+    env: MotionEnvConfig,
+    robot: RobotConfig,
+    sim: SimConfig,
+    motion: MotionConfig,
+    seed: int,
+) -> float:
     """The quick (torch-backend) score of ``policy`` on ``stage``'s metric (hover: other
     random starts than the reported evaluation's; track: other start angles)."""
     stage_env = stage_env_config(env, stage.env)
@@ -65,21 +107,38 @@ def promotion_score(stage: CurriculumStage, policy: MotionPolicy, env: MotionEnv
         track = dataclasses.replace(stage_env.track, speed=float(max(stage.speeds)))
         stage_env = dataclasses.replace(stage_env, track=track)
     floor = motion.eval.track_hover_floor
-    if floor > 0 and hover_score(policy, stage_env_config(env, "htamp/QuadHover-v0"), robot, sim, motion,
-                                  seed) < floor:
+    if (
+        floor > 0
+        and hover_score(
+            policy, stage_env_config(env, "htamp/QuadHover-v0"), robot, sim, motion, seed
+        )
+        < floor
+    ):
         return math.inf
     # Three starts between each two of the reported evaluation's, so that the policy a stage
     # hands on is not picked on the very flights it is then reported on, and a policy that
     # crashes from a narrow range of start angles is seen.
-    phases = [a for offset in (0.25, 0.5, 0.75) for a in circle_phases(motion.eval.track_phases, offset)]
-    return evaluate_track(policy, stage_env, robot, sim, motion.eval, phases=phases, backend="torch").mean_rmse_m
+    phases = [
+        a for offset in (0.25, 0.5, 0.75) for a in circle_phases(motion.eval.track_phases, offset)
+    ]
+    return evaluate_track(
+        policy, stage_env, robot, sim, motion.eval, phases=phases, backend="torch"
+    ).mean_rmse_m
 
 
-def train_curriculum(motion: MotionConfig, curriculum: CurriculumConfig, env: MotionEnvConfig,
-                     robot: RobotConfig, sim: SimConfig, *, seed: int = 0,
-                     on_metrics: MetricsCallback | None = None, checkpoint_dir: Path | None = None,
-                     on_check: Callable[[str, int, float], None] | None = None,
-                     scalar_sink: Callable[[str, float, int], None] | None = None) -> list[StageOutcome]:
+def train_curriculum(
+    motion: MotionConfig,
+    curriculum: CurriculumConfig,
+    env: MotionEnvConfig,
+    robot: RobotConfig,
+    sim: SimConfig,
+    *,
+    seed: int = 0,
+    on_metrics: MetricsCallback | None = None,
+    checkpoint_dir: Path | None = None,
+    on_check: Callable[[str, int, float], None] | None = None,
+    scalar_sink: Callable[[str, float, int], None] | None = None,
+) -> list[StageOutcome]:
     """Train a policy from scratch through ``curriculum.stages``.
 
     Args:
@@ -94,7 +153,9 @@ def train_curriculum(motion: MotionConfig, curriculum: CurriculumConfig, env: Mo
         scalar_sink: ``(tag, value, iteration)`` of PPO's own scalars (rsl-rl's logger).
     """
     if not curriculum.stages:
-        raise ValueError("curriculum.stages is empty: nothing to train (pick curriculum=hover_track)")
+        raise ValueError(
+            "curriculum.stages is empty: nothing to train (pick curriculum=hover_track)"
+        )
     learner = build_learner(motion, seed, scalar_sink)
 
     stages = curriculum.resolved_stages()
@@ -103,9 +164,17 @@ def train_curriculum(motion: MotionConfig, curriculum: CurriculumConfig, env: Mo
         k = stages.index(stage)
         rehearse = stage.rehearse_env or (stages[k - 1].env if k > 0 else None)
         previous = stage_env_config(env, rehearse) if rehearse is not None else None
-        return make_training_env(motion, stage_env_config(env, stage.env), robot, sim, seed,
-                                 shaping=stage.shaping, rehearse=previous, rehearsal=stage.rehearsal,
-                                 speeds=stage.speeds)
+        return make_training_env(
+            motion,
+            stage_env_config(env, stage.env),
+            robot,
+            sim,
+            seed,
+            shaping=stage.shaping,
+            rehearse=previous,
+            rehearsal=stage.rehearsal,
+            speeds=stage.speeds,
+        )
 
     def score(stage: CurriculumStage, policy: MotionPolicy) -> float:
         return promotion_score(stage, policy, env, robot, sim, motion, seed + 1000)
@@ -113,8 +182,19 @@ def train_curriculum(motion: MotionConfig, curriculum: CurriculumConfig, env: Mo
     def saved(outcome: StageOutcome) -> None:
         if checkpoint_dir is not None:
             checkpoint_dir.mkdir(parents=True, exist_ok=True)
-            torch.save({"stage": outcome.name, "algo": learner.algo, "learner": learner.state_dict()},
-                       checkpoint_dir / f"{outcome.name}.pt")
+            torch.save(
+                {"stage": outcome.name, "algo": learner.algo, "learner": learner.state_dict()},
+                checkpoint_dir / f"{outcome.name}.pt",
+            )
 
-    return run_curriculum(stages, learner, make_env, score, on_metrics=on_metrics,
-                          progress=motion.progress, seed=seed, on_stage_end=saved, on_check=on_check)
+    return run_curriculum(
+        stages,
+        learner,
+        make_env,
+        score,
+        on_metrics=on_metrics,
+        progress=motion.progress,
+        seed=seed,
+        on_stage_end=saved,
+        on_check=on_check,
+    )

@@ -34,8 +34,10 @@ def stage_env_config(base: MotionEnvConfig, env_id: str) -> MotionEnvConfig:
         ValueError: for an id that is not a motion environment.
     """
     if env_id not in ENV_TASKS:
-        raise ValueError(f"curriculum stage env {env_id!r} is not a motion environment "
-                         f"(known: {', '.join(ENV_TASKS)})")
+        raise ValueError(
+            f"curriculum stage env {env_id!r} is not a motion environment "
+            f"(known: {', '.join(ENV_TASKS)})"
+        )
     return dataclasses.replace(base, task=ENV_TASKS[env_id])
 
 
@@ -43,10 +45,12 @@ def shaping_penalty(cfg: ShapingConfig, obs: torch.Tensor, action: torch.Tensor)
     """(N,) penalty of :class:`~htamp.config.motion.ShapingConfig` for raw error states
     (N, 12) reached by actions (N, 4)."""
     angle, vel, rate = obs[:, 3:6], obs[:, 6:9], obs[:, 9:12]
-    return (cfg.angle_weight * (angle * angle).sum(-1)
-            + cfg.rate_weight * (rate * rate).sum(-1).clamp(max=cfg.rate_cap**2)
-            + cfg.velocity_weight * (vel * vel).sum(-1).clamp(max=cfg.velocity_cap**2)
-            + cfg.action_weight * (action * action).sum(-1))
+    return (
+        cfg.angle_weight * (angle * angle).sum(-1)
+        + cfg.rate_weight * (rate * rate).sum(-1).clamp(max=cfg.rate_cap**2)
+        + cfg.velocity_weight * (vel * vel).sum(-1).clamp(max=cfg.velocity_cap**2)
+        + cfg.action_weight * (action * action).sum(-1)
+    )
 
 
 class TrainingEnv(VecEnvWrapper):
@@ -55,13 +59,16 @@ class TrainingEnv(VecEnvWrapper):
     every robot carrying a payload mass drawn uniformly in ``payload_kg`` and redrawn
     whenever its episode ends (after its reset)."""
 
-    def __init__(self, env: MotionVecEnv, shaping: ShapingConfig, payload_kg: list[float],
-                 seed: int = 0) -> None:
+    def __init__(
+        self, env: MotionVecEnv, shaping: ShapingConfig, payload_kg: list[float], seed: int = 0
+    ) -> None:
         """Wrap ``env`` and draw every robot's first payload."""
         self.low, self.high = float(payload_kg[0]), float(payload_kg[1])
         if self.high > 0 and env.backend != "torch":
-            raise ValueError("payload randomisation needs the torch backend (motion.backend=torch), "
-                             "or set motion.randomize.payload_kg=[0,0]")
+            raise ValueError(
+                "payload randomisation needs the torch backend (motion.backend=torch), "
+                "or set motion.randomize.payload_kg=[0,0]"
+            )
         super().__init__(env)
         self.shaping = shaping
         """The training-only penalties."""
@@ -86,7 +93,9 @@ class TrainingEnv(VecEnvWrapper):
     def step(self, actions: torch.Tensor):
         """Step; shape the reward; robots whose episode ended get a new payload."""
         obs, reward, done, extras = self.env.step(actions)
-        penalty = shaping_penalty(self.shaping, extras["final_observation"], actions.to(reward.dtype))
+        penalty = shaping_penalty(
+            self.shaping, extras["final_observation"], actions.to(reward.dtype)
+        )
         reward = torch.where(extras["terminated"], reward, reward - penalty)
         ids = done.nonzero().squeeze(-1)
         if len(ids):
@@ -98,10 +107,18 @@ class TrainingEnv(VecEnvWrapper):
         self.env.close()
 
 
-def make_training_env(motion: MotionConfig, env_cfg: MotionEnvConfig, robot: RobotConfig,
-                      sim: SimConfig, seed: int = 0, *, shaping: ShapingConfig | None = None,
-                      rehearse: MotionEnvConfig | None = None, rehearsal: float = 0.0,
-                      speeds: list[float] | None = None) -> VecEnv:
+def make_training_env(
+    motion: MotionConfig,
+    env_cfg: MotionEnvConfig,
+    robot: RobotConfig,
+    sim: SimConfig,
+    seed: int = 0,
+    *,
+    shaping: ShapingConfig | None = None,
+    rehearse: MotionEnvConfig | None = None,
+    rehearsal: float = 0.0,
+    speeds: list[float] | None = None,
+) -> VecEnv:
     """The VecEnv of one curriculum stage (``env_cfg`` from :func:`stage_env_config`).
 
     With ``rehearse`` and ``rehearsal`` > 0, that fraction of the ``motion.num_envs``
@@ -113,11 +130,24 @@ def make_training_env(motion: MotionConfig, env_cfg: MotionEnvConfig, robot: Rob
     backend = SimBackend(motion.backend).value
     n_old = round(motion.num_envs * rehearsal) if rehearse is not None else 0
     n_new = motion.num_envs - n_old
-    variants = [dataclasses.replace(env_cfg, track=dataclasses.replace(env_cfg.track, speed=float(v)))
-                for v in speeds] if speeds else [env_cfg]
+    variants = (
+        [
+            dataclasses.replace(env_cfg, track=dataclasses.replace(env_cfg.track, speed=float(v)))
+            for v in speeds
+        ]
+        if speeds
+        else [env_cfg]
+    )
     counts = [n_new // len(variants) + (k < n_new % len(variants)) for k in range(len(variants))]
     parts = [(cfg, n) for cfg, n in zip(variants, counts, strict=True) if n > 0]
     parts += [(rehearse, n_old)] if n_old > 0 else []
-    envs = [TrainingEnv(MotionVecEnv(n, cfg, robot, sim, backend=backend, seed=seed + 101 * k),
-                        shaping, motion.randomize.payload_kg, seed + k) for k, (cfg, n) in enumerate(parts)]
+    envs = [
+        TrainingEnv(
+            MotionVecEnv(n, cfg, robot, sim, backend=backend, seed=seed + 101 * k),
+            shaping,
+            motion.randomize.payload_kg,
+            seed + k,
+        )
+        for k, (cfg, n) in enumerate(parts)
+    ]
     return envs[0] if len(envs) == 1 else ConcatEnv(envs)

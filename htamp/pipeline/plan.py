@@ -19,16 +19,24 @@ def describe_plan(cfg: DictConfig, scenario: Scenario, stages: list[str], out_di
     ]
     for t in scenario.tables:
         here = [o.name for o in scenario.objects if o.table == t.name]
-        lines.append(f"  table       {t.name} at ({t.position[0]:g}, {t.position[1]:g}), "
-                     f"{t.slots} slots, holds {', '.join(here) or 'nothing'}")
+        lines.append(
+            f"  table       {t.name} at ({t.position[0]:g}, {t.position[1]:g}), "
+            f"{t.slots} slots, holds {', '.join(here) or 'nothing'}"
+        )
     lines.append("  goals       " + ", ".join(f"{c} -> {t}" for c, t in scenario.goals.items()))
-    lines.append("  robots      " + ", ".join(f"{r.name} at {r.start_table}" for r in scenario.robots))
-    lines.append(f"  stages      {' -> '.join(stages) if stages else '(none: record the invocation only)'}")
+    lines.append(
+        "  robots      " + ", ".join(f"{r.name} at {r.start_table}" for r in scenario.robots)
+    )
+    lines.append(
+        f"  stages      {' -> '.join(stages) if stages else '(none: record the invocation only)'}"
+    )
     from htamp.plan.size import model_size
 
     size = model_size(scenario)
-    lines.append(f"  task model  at most {size.states_bound:,} states (bound; task.max_states "
-                 f"{cfg.task.max_states:,}), {size.joint_actions:,} joint actions")
+    lines.append(
+        f"  task model  at most {size.states_bound:,} states (bound; task.max_states "
+        f"{cfg.task.max_states:,}), {size.joint_actions:,} joint actions"
+    )
     lines.append(f"  seed        {cfg.seed}, preset {cfg.preset.name}")
     where = resolve_uri(cfg.tracking.uri) if cfg.tracking.enabled else "off (tracking=none)"
     lines.append(f"  tracking    {where}, experiment '{scenario.name}'")

@@ -87,9 +87,15 @@ def run_invocation(cfg: DictConfig) -> Invocation:
     if tracking is not None:
         tracking.reconcile()
     overrides = list(hc.overrides.task) if hc else []
-    tags = {"htamp.scenario": scenario.name, "htamp.seed": cfg.seed,
-            "htamp.overrides": " ".join(overrides), "htamp.overrides_json": json.dumps(overrides),
-            "htamp.output_dir": str(out_dir), **owner_tags(), **git_tags()}
+    tags = {
+        "htamp.scenario": scenario.name,
+        "htamp.seed": cfg.seed,
+        "htamp.overrides": " ".join(overrides),
+        "htamp.overrides_json": json.dumps(overrides),
+        "htamp.output_dir": str(out_dir),
+        **owner_tags(),
+        **git_tags(),
+    }
 
     def start(name: str, stage: str, parent: str | None):
         if tracking is None:
@@ -110,8 +116,16 @@ def run_invocation(cfg: DictConfig) -> Invocation:
                 child.log_params(resolved)
                 stage_dir = out_dir / name
                 stage_dir.mkdir(parents=True, exist_ok=True)
-                ctx = StageContext(name, cfg, scenario, stage_dir, child, results, cfg.seed,
-                                   progress=sys.stderr.isatty())
+                ctx = StageContext(
+                    name,
+                    cfg,
+                    scenario,
+                    stage_dir,
+                    child,
+                    results,
+                    cfg.seed,
+                    progress=sys.stderr.isatty(),
+                )
                 stage_function(name)(ctx)
                 child.log_artifacts(stage_dir)
                 child_status = "FINISHED"

@@ -44,7 +44,8 @@ def check_task_size(cfg, scenario) -> None:
             f"task.max_states: the task model of scenario '{scenario.name}' may reach up to "
             f"{size.states_bound:,} states ({len(scenario.robots)} robots, {len(scenario.tables)} tables, "
             f"{len(scenario.objects)} objects; {size.joint_actions:,} joint actions), more than "
-            f"task.max_states={cfg.task.max_states:,}: use fewer robots, tables or objects, or raise task.max_states")
+            f"task.max_states={cfg.task.max_states:,}: use fewer robots, tables or objects, or raise task.max_states"
+        )
 
 
 def check_inputs(cfg) -> None:
@@ -52,7 +53,9 @@ def check_inputs(cfg) -> None:
     learned motion policy for ``mission.controller=policy`` (from the motion stage of this
     invocation, or ``motion.pretrained``) wherever PyBullet flights are needed."""
     if not 0 <= int(cfg.seed) <= MAX_SEED:
-        raise UserError(f"seed: must be in 0..{MAX_SEED} (what NumPy's and torch's generators take), got {cfg.seed}")
+        raise UserError(
+            f"seed: must be in 0..{MAX_SEED} (what NumPy's and torch's generators take), got {cfg.seed}"
+        )
     spec = cfg.motion.get("pretrained")
     if spec:
         from htamp.motion.pretrained import check_pretrained
@@ -61,14 +64,27 @@ def check_inputs(cfg) -> None:
             check_pretrained(str(spec))
         except (ValueError, OSError) as err:
             message = str(err)
-            raise UserError(message if message.startswith("motion.pretrained") else f"motion.pretrained: {message}") from err
+            raise UserError(
+                message
+                if message.startswith("motion.pretrained")
+                else f"motion.pretrained: {message}"
+            ) from err
     names = stage_names(cfg)
     kind = str(getattr(cfg.uncertainty.kind, "value", cfg.uncertainty.kind))
     flies = "mission" in names or ("task" in names and kind == "measured")
     controller = str(getattr(cfg.mission.controller, "value", cfg.mission.controller))
-    if flies and controller == "policy" and "motion" not in names and not cfg.motion.get("pretrained"):
+    if (
+        flies
+        and controller == "policy"
+        and "motion" not in names
+        and not cfg.motion.get("pretrained")
+    ):
         why = "the mission" if "mission" in names else "uncertainty=measured"
-        plain = "" if "mission" in names else "; or plan without flights: uncertainty=none or uncertainty=fixed"
+        plain = (
+            ""
+            if "mission" in names
+            else "; or plan without flights: uncertainty=none or uncertainty=fixed"
+        )
         raise UserError(
             f"mission.controller: 'policy' flies the learned motion policy for {why}, but none is available: "
             "add the motion stage (stages=[motion,...]), set motion.pretrained=<run id or path> "

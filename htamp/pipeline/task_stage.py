@@ -22,8 +22,13 @@ def run_task_stage(ctx: StageContext) -> None:
 
         ctx.results["uncertainty"] = measure_uncertainty(ctx)
     result = run_task_planning(
-        ctx.scenario, task, uncertainty, ctx.seed, ctx.out_dir,
-        on_metrics=ctx.recorder.log_metrics, progress=ctx.progress,
+        ctx.scenario,
+        task,
+        uncertainty,
+        ctx.seed,
+        ctx.out_dir,
+        on_metrics=ctx.recorder.log_metrics,
+        progress=ctx.progress,
         measured=ctx.results.get("uncertainty"),
     )
     info = {k: v for k, v in result["info"].items() if not isinstance(v, dict)}

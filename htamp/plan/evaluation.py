@@ -57,7 +57,9 @@ def _reach(matrix: sp.csr_matrix, seed: np.ndarray) -> np.ndarray:
 
 def _solve(chain: sp.csr_matrix, reward: np.ndarray, gamma: float) -> np.ndarray:
     """Discounted values of a chain with per-state expected reward."""
-    return np.atleast_1d(spsolve((sp.identity(chain.shape[0], format="csc") - gamma * chain).tocsc(), reward))
+    return np.atleast_1d(
+        spsolve((sp.identity(chain.shape[0], format="csc") - gamma * chain).tocsc(), reward)
+    )
 
 
 def _steps(chain: sp.csr_matrix, cost: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -85,10 +87,14 @@ def _state_chain(table: TransitionTable, policy: np.ndarray) -> tuple[sp.csr_mat
     """(S, S) continuation matrix and (S,) expected reward of a Markov policy."""
     pairs = np.arange(table.n_states) * table.n_actions + np.asarray(policy)
     rec, owner = _records(table, pairs)
-    reward = np.bincount(owner, weights=table.prob[rec] * table.reward[rec], minlength=table.n_states)
+    reward = np.bincount(
+        owner, weights=table.prob[rec] * table.reward[rec], minlength=table.n_states
+    )
     keep = ~table.done[rec]
-    chain = sp.csr_matrix((table.prob[rec][keep], (owner[keep], table.next_state[rec][keep])),
-                          shape=(table.n_states, table.n_states))
+    chain = sp.csr_matrix(
+        (table.prob[rec][keep], (owner[keep], table.next_state[rec][keep])),
+        shape=(table.n_states, table.n_states),
+    )
     return chain, reward
 
 
@@ -103,13 +109,16 @@ def expected_steps(table: TransitionTable, policy: np.ndarray) -> np.ndarray:
     return _steps(chain, (~table.terminal).astype(np.float64))[0]
 
 
-def evaluate_markov_policy(table: TransitionTable, policy: np.ndarray, gamma: float) -> PolicyEvaluation:
+def evaluate_markov_policy(
+    table: TransitionTable, policy: np.ndarray, gamma: float
+) -> PolicyEvaluation:
     """:class:`PolicyEvaluation` of a Markov policy from the start state."""
     chain, reward = _state_chain(table, policy)
     steps, finish = _steps(chain, (~table.terminal).astype(np.float64))
     s0 = table.initial
-    return PolicyEvaluation(float(_solve(chain, reward, gamma)[s0]), float(steps[s0]), float(finish[s0]),
-                            table.n_states)
+    return PolicyEvaluation(
+        float(_solve(chain, reward, gamma)[s0]), float(steps[s0]), float(finish[s0]), table.n_states
+    )
 
 
 def evaluate_flag_policy(table: TransitionTable, act: FlagPolicy, gamma: float) -> PolicyEvaluation:
@@ -137,9 +146,12 @@ def evaluate_flag_policy(table: TransitionTable, act: FlagPolicy, gamma: float) 
     src = np.searchsorted(seen, src_key)
     keep = ~table.done[rec]
     n = len(seen)
-    chain = sp.csr_matrix((table.prob[rec][keep], (src[keep], np.searchsorted(seen, dst_key[keep]))), shape=(n, n))
+    chain = sp.csr_matrix(
+        (table.prob[rec][keep], (src[keep], np.searchsorted(seen, dst_key[keep]))), shape=(n, n)
+    )
     reward = np.bincount(src, weights=table.prob[rec] * table.reward[rec], minlength=n)
     steps, finish = _steps(chain, np.ones(n))
     start = int(np.searchsorted(seen, table.initial * width))
-    return PolicyEvaluation(float(_solve(chain, reward, gamma)[start]), float(steps[start]),
-                            float(finish[start]), n)
+    return PolicyEvaluation(
+        float(_solve(chain, reward, gamma)[start]), float(steps[start]), float(finish[start]), n
+    )

@@ -40,6 +40,8 @@ def unpack_flags(packed: np.ndarray | int, n_robots: int) -> np.ndarray:
     """Inverse of :func:`pack_flags`: (...,) packed -> (..., n_robots, 4) bool."""
     bits = (np.asarray(packed)[..., None] >> np.arange(4 * n_robots)) & 1
     return bits.reshape(*bits.shape[:-1], n_robots, 4).astype(bool)
+
+
 # Kinds of robot action; the index layout per robot is [moves..., pick, drop, wait].
 _MOVE, _PICK, _DROP, _WAIT = range(4)
 
@@ -104,8 +106,12 @@ class Outcome(NamedTuple):
 class TaskMMDP:
     """The exact task MMDP of one scenario (DESIGN section 5)."""
 
-    def __init__(self, scenario: Scenario, probs: TransitionProbabilities,
-                 rewards: TaskRewardConfig | None = None) -> None:
+    def __init__(
+        self,
+        scenario: Scenario,
+        probs: TransitionProbabilities,
+        rewards: TaskRewardConfig | None = None,
+    ) -> None:
         self.scenario = scenario
         """The warehouse."""
         self.probs = probs
@@ -126,10 +132,13 @@ class TaskMMDP:
         """Move actions per robot: one with two tables, else one per table."""
         self.n_robot_actions = self.n_moves + 3
         """Actions per robot (paper: 4)."""
-        self.n_joint_actions = self.n_robot_actions ** self.n_robots
+        self.n_joint_actions = self.n_robot_actions**self.n_robots
         """Joint actions, the DQN's output size."""
-        self.joint_actions = np.array(np.unravel_index(
-            np.arange(self.n_joint_actions), (self.n_robot_actions,) * self.n_robots)).T
+        self.joint_actions = np.array(
+            np.unravel_index(
+                np.arange(self.n_joint_actions), (self.n_robot_actions,) * self.n_robots
+            )
+        ).T
         """(J, n) robot actions of each flat joint action."""
         self.pairs = list(combinations(range(self.n_robots), 2))
         """Robot pairs (i < j) that may collide, in the order of collision bits."""
@@ -140,13 +149,17 @@ class TaskMMDP:
         """(C,) objects of each colour."""
         self.initial_state = TaskState(
             loc=tuple(scenario.table_index(r.start_table) for r in scenario.robots),
-            hold=(-1,) * self.n_robots, counts=tuple(map(tuple, counts.tolist())))
+            hold=(-1,) * self.n_robots,
+            counts=tuple(map(tuple, counts.tolist())),
+        )
         """The scenario's start state."""
         radices = [self.n_tables] * self.n_robots + [self.n_colors + 1] * self.n_robots
         radices += [int(m) + 1 for m in np.tile(self.totals, self.n_tables)]
-        if np.prod([float(r) for r in radices]) >= 2.0 ** 62:
-            raise ValueError(f"scenario {scenario.name!r} has too many robots, tables or objects "
-                             "to encode a task state in 64 bits")
+        if np.prod([float(r) for r in radices]) >= 2.0**62:
+            raise ValueError(
+                f"scenario {scenario.name!r} has too many robots, tables or objects "
+                "to encode a task state in 64 bits"
+            )
         self._mult = np.cumprod([1] + radices[:-1]).astype(np.int64)
         self._radices = np.array(radices, dtype=np.int64)
         self._misplaced = self.goal[None, :] != np.arange(self.n_tables)[:, None]  # (K, C)
@@ -164,31 +177,44 @@ class TaskMMDP:
     def joint_name(self, index: int) -> str:
         """``quad_1: pick, quad_2: move`` for a flat joint action."""
         names = self.robot_action_names()
-        return ", ".join(f"{r.name}: {names[a]}" for r, a in zip(self.scenario.robots, self.joint_actions[index], strict=True))
+        return ", ".join(
+            f"{r.name}: {names[a]}"
+            for r, a in zip(self.scenario.robots, self.joint_actions[index], strict=True)
+        )
 
     # ------------------------------------------------------------------ encoding
     def batch(self, states: list[TaskState]) -> StateBatch:
         """Stack readable states into a batch."""
-        return StateBatch(np.array([s.loc for s in states], dtype=np.int64).reshape(len(states), self.n_robots),
-                          np.array([s.hold for s in states], dtype=np.int64).reshape(len(states), self.n_robots),
-                          np.array([s.counts for s in states], dtype=np.int64))
+        return StateBatch(
+            np.array([s.loc for s in states], dtype=np.int64).reshape(len(states), self.n_robots),
+            np.array([s.hold for s in states], dtype=np.int64).reshape(len(states), self.n_robots),
+            np.array([s.counts for s in states], dtype=np.int64),
+        )
 
     def state(self, batch: StateBatch, row: int = 0) -> TaskState:
         """Row ``row`` of a batch as a readable state."""
-        return TaskState(tuple(batch.loc[row].tolist()), tuple(batch.hold[row].tolist()),
-                         tuple(map(tuple, batch.counts[row].tolist())))
+        return TaskState(
+            tuple(batch.loc[row].tolist()),
+            tuple(batch.hold[row].tolist()),
+            tuple(map(tuple, batch.counts[row].tolist())),
+        )
 
     def encode(self, batch: StateBatch) -> np.ndarray:
         """(B,) int64 codes, a mixed-radix number per state."""
-        digits = np.concatenate([batch.loc, batch.hold + 1, batch.counts.reshape(len(batch.loc), -1)], axis=1)
+        digits = np.concatenate(
+            [batch.loc, batch.hold + 1, batch.counts.reshape(len(batch.loc), -1)], axis=1
+        )
         return digits @ self._mult
 
     def decode(self, codes: np.ndarray) -> StateBatch:
         """Inverse of :meth:`encode`."""
         digits = (np.asarray(codes, dtype=np.int64)[:, None] // self._mult) % self._radices
         n = self.n_robots
-        return StateBatch(digits[:, :n], digits[:, n:2 * n] - 1,
-                          digits[:, 2 * n:].reshape(-1, self.n_tables, self.n_colors))
+        return StateBatch(
+            digits[:, :n],
+            digits[:, n : 2 * n] - 1,
+            digits[:, 2 * n :].reshape(-1, self.n_tables, self.n_colors),
+        )
 
     def is_terminal(self, batch: StateBatch) -> np.ndarray:
         """(B,) every object stands on its goal table (so nothing is held)."""
@@ -212,7 +238,12 @@ class TaskMMDP:
         manip = (kind == _PICK) | (kind == _DROP)
         risk = np.zeros((len(loc), len(self.pairs)), dtype=bool)
         for p, (i, j) in enumerate(self.pairs):
-            head_on = moving[:, i] & moving[:, j] & (target[:, i] == loc[:, j]) & (target[:, j] == loc[:, i])
+            head_on = (
+                moving[:, i]
+                & moving[:, j]
+                & (target[:, i] == loc[:, j])
+                & (target[:, j] == loc[:, i])
+            )
             risk[:, p] = head_on | (manip[:, i] & manip[:, j] & (loc[:, i] == loc[:, j]))
         return risk
 
@@ -225,8 +256,9 @@ class TaskMMDP:
         p[target != batch.loc] = self.probs.p_move
         return p
 
-    def resolve(self, batch: StateBatch, actions: np.ndarray, collide: np.ndarray,
-                success: np.ndarray) -> StepResult:
+    def resolve(
+        self, batch: StateBatch, actions: np.ndarray, collide: np.ndarray, success: np.ndarray
+    ) -> StepResult:
         """Apply one step to B rows: collision -> pick -> drop -> move -> invalid.
 
         Args:
@@ -263,7 +295,11 @@ class TaskMMDP:
         for i in range(n):  # drops in robot index order, lower-index drops fill slots first
             t = batch.loc[:, i]
             doing = (kind[:, i] == _DROP) & free[:, i]
-            valid = doing & (hold[:, i] >= 0) & (start_total[b, t] + dropped_here[b, t] < self.capacity[t])
+            valid = (
+                doing
+                & (hold[:, i] >= 0)
+                & (start_total[b, t] + dropped_here[b, t] < self.capacity[t])
+            )
             invalid += doing & ~valid
             ok = valid & success[:, i]
             color = hold[ok, i]
@@ -278,13 +314,21 @@ class TaskMMDP:
         flags[:, :, _FINISHED] = terminal[:, None]
         collisions = hit.sum(1)
         r = self.rewards
-        reward = (r.step + r.delivery * delivered + r.collision * collisions + r.invalid * invalid
-                  + r.finish * terminal)
-        return StepResult(nxt, reward.astype(np.float64), terminal, flags, collisions, invalid, delivered)
+        reward = (
+            r.step
+            + r.delivery * delivered
+            + r.collision * collisions
+            + r.invalid * invalid
+            + r.finish * terminal
+        )
+        return StepResult(
+            nxt, reward.astype(np.float64), terminal, flags, collisions, invalid, delivered
+        )
 
     # ------------------------------------------------------------------ distributions
-    def realizations(self, batch: StateBatch, actions: np.ndarray
-                     ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    def realizations(
+        self, batch: StateBatch, actions: np.ndarray
+    ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
         """Every random outcome of each row with non-zero probability.
 
         Returns ``(row, collide, success, prob)``: for each realization the row it
@@ -292,20 +336,29 @@ class TaskMMDP:
         the probabilities of one row sum to 1.
         """
         n_bits = len(self.pairs) + self.n_robots
-        bits = ((np.arange(2 ** n_bits)[:, None] >> np.arange(n_bits)) & 1).astype(bool)  # (R, bits)
-        p_one = np.concatenate([self.at_risk(batch, actions) * self.probs.p_collision,
-                                self.success_probability(batch, actions)], axis=1)  # (B, bits)
+        bits = ((np.arange(2**n_bits)[:, None] >> np.arange(n_bits)) & 1).astype(bool)  # (R, bits)
+        p_one = np.concatenate(
+            [
+                self.at_risk(batch, actions) * self.probs.p_collision,
+                self.success_probability(batch, actions),
+            ],
+            axis=1,
+        )  # (B, bits)
         prob = np.where(bits[None], p_one[:, None, :], 1.0 - p_one[:, None, :]).prod(2)  # (B, R)
         row, real = np.nonzero(prob > 0.0)
         chosen = bits[real]
-        return row, chosen[:, :len(self.pairs)], chosen[:, len(self.pairs):], prob[row, real]
+        return row, chosen[:, : len(self.pairs)], chosen[:, len(self.pairs) :], prob[row, real]
 
     def transition(self, state: TaskState, joint_action: int | tuple[int, ...]) -> list[Outcome]:
         """The exact distribution of one step, identical outcomes merged, likeliest first.
 
         A terminal state is absorbing: it stays put with reward 0.
         """
-        index = joint_action if isinstance(joint_action, int | np.integer) else self.joint_index(joint_action)
+        index = (
+            joint_action
+            if isinstance(joint_action, int | np.integer)
+            else self.joint_index(joint_action)
+        )
         start = self.batch([state])
         if self.is_terminal(start)[0]:
             return [Outcome(1.0, state, 0.0, True, ((False,) * 4,) * self.n_robots)]
@@ -314,7 +367,11 @@ class TaskMMDP:
         res = self.resolve(rows, self.joint_actions[[index] * len(row)], collide, success)
         merged: dict[tuple, float] = {}
         for k in range(len(row)):
-            key = (self.state(res.states, k), float(res.reward[k]), bool(res.terminal[k]),
-                   tuple(tuple(bool(f) for f in fl) for fl in res.flags[k]))
+            key = (
+                self.state(res.states, k),
+                float(res.reward[k]),
+                bool(res.terminal[k]),
+                tuple(tuple(bool(f) for f in fl) for fl in res.flags[k]),
+            )
             merged[key] = merged.get(key, 0.0) + float(prob[k])
         return sorted((Outcome(p, *key) for key, p in merged.items()), key=lambda o: -o.prob)

@@ -56,10 +56,14 @@ class TransitionTable:
         # searchsorted call samples any batch of pairs.
         pair_of = np.repeat(np.arange(len(self.pair_start) - 1), np.diff(self.pair_start))
         seg_cum = np.cumsum(self.prob)
-        seg_cum -= np.repeat(seg_cum[self.pair_start[:-1]] - self.prob[self.pair_start[:-1]],
-                             np.diff(self.pair_start))
+        seg_cum -= np.repeat(
+            seg_cum[self.pair_start[:-1]] - self.prob[self.pair_start[:-1]],
+            np.diff(self.pair_start),
+        )
         self._cum = pair_of + seg_cum
-        self._cum[self.pair_start[1:] - 1] = np.arange(1, len(self.pair_start))  # exact segment ends
+        self._cum[self.pair_start[1:] - 1] = np.arange(
+            1, len(self.pair_start)
+        )  # exact segment ends
 
     @property
     def n_states(self) -> int:
@@ -75,15 +79,19 @@ class TransitionTable:
     def expected_reward(self) -> np.ndarray:
         """(S, A) expected one-step reward."""
         pair_of = np.repeat(np.arange(len(self.pair_start) - 1), np.diff(self.pair_start))
-        sums = np.bincount(pair_of, weights=self.prob * self.reward, minlength=len(self.pair_start) - 1)
+        sums = np.bincount(
+            pair_of, weights=self.prob * self.reward, minlength=len(self.pair_start) - 1
+        )
         return sums.reshape(self.n_states, self.n_actions)
 
     def continuation_matrix(self) -> sp.csr_matrix:
         """(S*A, S) probabilities of the non-terminal successors (episode goes on)."""
         pair_of = np.repeat(np.arange(len(self.pair_start) - 1), np.diff(self.pair_start))
         keep = ~self.done
-        return sp.csr_matrix((self.prob[keep], (pair_of[keep], self.next_state[keep])),
-                             shape=(self.n_states * self.n_actions, self.n_states))
+        return sp.csr_matrix(
+            (self.prob[keep], (pair_of[keep], self.next_state[keep])),
+            shape=(self.n_states * self.n_actions, self.n_states),
+        )
 
     def index_of(self, batch: StateBatch) -> np.ndarray:
         """(B,) table indices of the given states; raises KeyError for unreachable ones."""
@@ -127,14 +135,25 @@ def build_table(mmdp: TaskMMDP, max_states: int = 5_000_000) -> TransitionTable:
             row, collide, success, prob = mmdp.realizations(rows, act)
             res = mmdp.resolve(StateBatch(*(a[row] for a in rows)), act[row], collide, success)
             packed = pack_flags(res.flags)
-            parts.append((src[row], pairs[row] % n_act, mmdp.encode(res.states), prob,
-                          res.reward, packed, res.terminal))
+            parts.append(
+                (
+                    src[row],
+                    pairs[row] % n_act,
+                    mmdp.encode(res.states),
+                    prob,
+                    res.reward,
+                    packed,
+                    res.terminal,
+                )
+            )
         reached = [p[2] for p in parts[layer_start:]]
         new = np.setdiff1d(np.concatenate(reached), seen) if reached else seen[:0]
         seen = np.union1d(seen, new)
         if len(seen) > max_states:
-            raise ValueError(f"more than {max_states:,} task states are reachable (task.max_states); "
-                             "shrink the scenario or raise task.max_states")
+            raise ValueError(
+                f"more than {max_states:,} task states are reachable (task.max_states); "
+                "shrink the scenario or raise task.max_states"
+            )
         frontier = new
     codes = np.sort(seen)
     terminal = mmdp.is_terminal(mmdp.decode(codes))
@@ -152,12 +171,33 @@ def build_table(mmdp: TaskMMDP, max_states: int = 5_000_000) -> TransitionTable:
     pair = src * n_act + act
     # Merge records that agree on everything but the random bits that produced them.
     order = np.lexsort((flags, reward, nxt, pair))
-    pair, nxt, reward, flags, prob = pair[order], nxt[order], reward[order], flags[order], prob[order]
+    pair, nxt, reward, flags, prob = (
+        pair[order],
+        nxt[order],
+        reward[order],
+        flags[order],
+        prob[order],
+    )
     head = np.ones(len(pair), dtype=bool)
-    head[1:] = (pair[1:] != pair[:-1]) | (nxt[1:] != nxt[:-1]) | (reward[1:] != reward[:-1]) | (flags[1:] != flags[:-1])
+    head[1:] = (
+        (pair[1:] != pair[:-1])
+        | (nxt[1:] != nxt[:-1])
+        | (reward[1:] != reward[:-1])
+        | (flags[1:] != flags[:-1])
+    )
     starts = np.nonzero(head)[0]
     prob = np.add.reduceat(prob, starts)
     pair, nxt, reward, flags = pair[starts], nxt[starts], reward[starts], flags[starts]
     pair_start = np.searchsorted(pair, np.arange(len(codes) * n_act + 1))
-    return TransitionTable(mmdp, codes, int(np.searchsorted(codes, start[0])), terminal,
-                           pair_start, nxt, prob, reward, flags, terminal[nxt])
+    return TransitionTable(
+        mmdp,
+        codes,
+        int(np.searchsorted(codes, start[0])),
+        terminal,
+        pair_start,
+        nxt,
+        prob,
+        reward,
+        flags,
+        terminal[nxt],
+    )

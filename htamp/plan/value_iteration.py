@@ -41,8 +41,9 @@ def greedy(q_values: np.ndarray) -> np.ndarray:
     return np.argmax(q_values >= best - TIE_TOLERANCE * np.maximum(1.0, np.abs(best)), axis=1)
 
 
-def value_iteration(table: TransitionTable, gamma: float, tolerance: float = 1e-8,
-                    max_iterations: int = 100_000) -> ValueIterationResult:
+def value_iteration(
+    table: TransitionTable, gamma: float, tolerance: float = 1e-8, max_iterations: int = 100_000
+) -> ValueIterationResult:
     """Iterate the Bellman optimality operator until no value moves more than ``tolerance``.
 
     Raises:
@@ -58,7 +59,9 @@ def value_iteration(table: TransitionTable, gamma: float, tolerance: float = 1e-
         residual = float(np.abs(new - values).max())
         values, sweeps = new, sweeps + 1
     if residual > tolerance:
-        raise RuntimeError(f"value iteration did not converge in {max_iterations} sweeps "
-                           f"(last change {residual:.3g}); raise task.vi_max_iterations or task.vi_tolerance")
+        raise RuntimeError(
+            f"value iteration did not converge in {max_iterations} sweeps "
+            f"(last change {residual:.3g}); raise task.vi_max_iterations or task.vi_tolerance"
+        )
     q = (reward + discounted @ values).reshape(table.n_states, table.n_actions)
     return ValueIterationResult(values, q, greedy(q), sweeps, residual, time.perf_counter() - t0)

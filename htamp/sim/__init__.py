@@ -11,6 +11,7 @@ def _import_pybullet_quietly() -> None:
         fd = _os.dup(2)
     except OSError:
         import pybullet  # noqa: F401
+
         return
     devnull = _os.open(_os.devnull, _os.O_WRONLY)
     try:

@@ -39,10 +39,12 @@ def airframe_parts(robot: RobotConfig) -> list[tuple[trimesh.Trimesh, float]]:
     body = robot.body
     parts = [(trimesh.creation.box(extents=body.hub_size), body.hub_mass)]
     for pos in rotor_positions(robot):
-        arm = trimesh.creation.cylinder(radius=body.arm_radius, segment=[np.zeros(3), pos],
-                                        sections=body.disc_sections)
-        rotor = trimesh.creation.cylinder(radius=body.rotor_radius, height=body.rotor_thickness,
-                                          sections=body.disc_sections)
+        arm = trimesh.creation.cylinder(
+            radius=body.arm_radius, segment=[np.zeros(3), pos], sections=body.disc_sections
+        )
+        rotor = trimesh.creation.cylinder(
+            radius=body.rotor_radius, height=body.rotor_thickness, sections=body.disc_sections
+        )
         rotor.apply_translation(pos + [0.0, 0.0, body.rotor_height])
         parts += [(arm, body.arm_mass), (rotor, body.rotor_mass)]
     return parts
@@ -87,6 +89,8 @@ def principal_inertia(robot: RobotConfig) -> np.ndarray:
     diag = np.diag(props.inertia)
     off = np.abs(props.inertia - np.diag(diag)).max()
     if off > 1e-6 * diag.max():
-        raise ValueError("robot.body: the airframe's inertia is not diagonal in the body frame; "
-                         "make it symmetric or set robot.inertia explicitly")
+        raise ValueError(
+            "robot.body: the airframe's inertia is not diagonal in the body frame; "
+            "make it symmetric or set robot.inertia explicitly"
+        )
     return diag

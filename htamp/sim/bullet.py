@@ -31,15 +31,20 @@ def disconnect(client: int) -> None:
 
 def mesh_visual(client: int, mesh: trimesh.Trimesh, rgba: list[float]) -> int:
     """A visual shape from a triangle mesh given as arrays (nothing written to disk)."""
-    return p.createVisualShape(p.GEOM_MESH, vertices=np.asarray(mesh.vertices).tolist(),
-                               indices=np.asarray(mesh.faces).reshape(-1).tolist(),
-                               rgbaColor=rgba, physicsClientId=client)
+    return p.createVisualShape(
+        p.GEOM_MESH,
+        vertices=np.asarray(mesh.vertices).tolist(),
+        indices=np.asarray(mesh.faces).reshape(-1).tolist(),
+        rgbaColor=rgba,
+        physicsClientId=client,
+    )
 
 
 def convex_collision(client: int, mesh: trimesh.Trimesh) -> int:
     """A collision shape: the convex hull of the mesh's vertices."""
-    return p.createCollisionShape(p.GEOM_MESH, vertices=np.asarray(mesh.vertices).tolist(),
-                                  physicsClientId=client)
+    return p.createCollisionShape(
+        p.GEOM_MESH, vertices=np.asarray(mesh.vertices).tolist(), physicsClientId=client
+    )
 
 
 def free_motion(client: int, body: int, inertia: list[float] | None = None) -> None:
@@ -50,6 +55,12 @@ def free_motion(client: int, body: int, inertia: list[float] | None = None) -> N
     our equations of motion.
     """
     kwargs = {} if inertia is None else {"localInertiaDiagonal": list(inertia)}
-    p.changeDynamics(body, -1, linearDamping=0.0, angularDamping=0.0,
-                     activationState=p.ACTIVATION_STATE_DISABLE_SLEEPING,
-                     physicsClientId=client, **kwargs)
+    p.changeDynamics(
+        body,
+        -1,
+        linearDamping=0.0,
+        angularDamping=0.0,
+        activationState=p.ACTIVATION_STATE_DISABLE_SLEEPING,
+        physicsClientId=client,
+        **kwargs,
+    )

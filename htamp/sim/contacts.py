@@ -19,12 +19,17 @@ class Contacts:
 
     def robot_collided(self, robot: int) -> bool:
         """Whether robot ``robot`` touches another robot or anything in the world."""
-        return (any(robot in pair for pair in self.robot_robot)
-                or any(i == robot for i, _ in self.robot_world))
+        return any(robot in pair for pair in self.robot_robot) or any(
+            i == robot for i, _ in self.robot_world
+        )
 
 
-def report_contacts(client: int, robot_ids: list[int], world_names: dict[int, str],
-                    held: dict[int, int] | None = None) -> Contacts:
+def report_contacts(
+    client: int,
+    robot_ids: list[int],
+    world_names: dict[int, str],
+    held: dict[int, int] | None = None,
+) -> Contacts:
     """Contacts of every robot.
 
     Args:

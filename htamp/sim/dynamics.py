@@ -36,9 +36,18 @@ _POS, _QUAT, _VEL, _ANGVEL = slice(0, 3), slice(3, 7), slice(7, 10), slice(10, 1
 # Rows of q * e_x, q * e_y, q * e_z (unit pure quaternions) as a linear map of q (x, y, z, w):
 # q * e_x = (w, z, -y, -x), q * e_y = (-z, w, x, -y), q * e_z = (y, -x, w, -z).
 _QUAT_RIGHT = [
-    [0, 0, 0, 1], [0, 0, 1, 0], [0, -1, 0, 0], [-1, 0, 0, 0],
-    [0, 0, -1, 0], [0, 0, 0, 1], [1, 0, 0, 0], [0, -1, 0, 0],
-    [0, 1, 0, 0], [-1, 0, 0, 0], [0, 0, 0, 1], [0, 0, -1, 0],
+    [0, 0, 0, 1],
+    [0, 0, 1, 0],
+    [0, -1, 0, 0],
+    [-1, 0, 0, 0],
+    [0, 0, -1, 0],
+    [0, 0, 0, 1],
+    [1, 0, 0, 0],
+    [0, -1, 0, 0],
+    [0, 1, 0, 0],
+    [-1, 0, 0, 0],
+    [0, 0, 0, 1],
+    [0, 0, -1, 0],
 ]
 
 
@@ -50,8 +59,13 @@ class TorchQuads:
     ``torch.inference_mode()`` for speed; it never needs gradients.
     """
 
-    def __init__(self, params: QuadParams, num_robots: int, device: str | torch.device = "cpu",
-                 dtype: torch.dtype = torch.float32) -> None:
+    def __init__(
+        self,
+        params: QuadParams,
+        num_robots: int,
+        device: str | torch.device = "cpu",
+        dtype: torch.dtype = torch.float32,
+    ) -> None:
         """Allocate N robots at the origin, level, rotors at hover speed."""
         self.params = params
         self.num_robots = num_robots
@@ -70,7 +84,9 @@ class TorchQuads:
         ix, iy, iz = params.inertia.tolist()
         dt = params.physics_dt
         # Diagonal inertia: (w x I w)_x = (Iz - Iy) w_y w_z, and cyclically.
-        self._gyro_dt = torch.tensor([[(iz - iy) / ix], [(ix - iz) / iy], [(iy - ix) / iz]], **like) * dt
+        self._gyro_dt = (
+            torch.tensor([[(iz - iy) / ix], [(ix - iz) / iy], [(iy - ix) / iz]], **like) * dt
+        )
         self._inv_inertia_dt = torch.tensor([[1.0 / ix], [1.0 / iy], [1.0 / iz]], **like) * dt
         self._next = torch.tensor([1, 2, 0], device=self.device)
         self._prev = torch.tensor([2, 0, 1], device=self.device)
@@ -101,8 +117,14 @@ class TorchQuads:
         """(N, R) rotor speeds (rpm), a view."""
         return self._rpm.T
 
-    def reset(self, ids: torch.Tensor, pos: torch.Tensor, quat: torch.Tensor, vel: torch.Tensor,
-              angvel: torch.Tensor) -> None:
+    def reset(
+        self,
+        ids: torch.Tensor,
+        pos: torch.Tensor,
+        quat: torch.Tensor,
+        vel: torch.Tensor,
+        angvel: torch.Tensor,
+    ) -> None:
         """Place robots ``ids`` at the given world-frame state; rotors at hover speed."""
         quat = quat / quat.norm(dim=-1, keepdim=True)
         x = self._x

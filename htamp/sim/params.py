@@ -83,13 +83,25 @@ class QuadParams:
         n = len(robot.rotor_spin)
         positions = rotor_positions(robot)
         spin = np.asarray(robot.rotor_spin, dtype=float)
-        mixer = np.stack([np.full(n, robot.kf), robot.kf * positions[:, 1],
-                          -robot.kf * positions[:, 0], robot.km * spin], 1)
-        action_range = (math.sqrt(robot.thrust_to_weight) - 1.0 if robot.action_range is None
-                        else robot.action_range)
+        mixer = np.stack(
+            [
+                np.full(n, robot.kf),
+                robot.kf * positions[:, 1],
+                -robot.kf * positions[:, 0],
+                robot.km * spin,
+            ],
+            1,
+        )
+        action_range = (
+            math.sqrt(robot.thrust_to_weight) - 1.0
+            if robot.action_range is None
+            else robot.action_range
+        )
         if not 0 < action_range <= 1:
-            raise ValueError(f"robot.thrust_to_weight {robot.thrust_to_weight} gives an action "
-                             f"range {action_range:.3f} outside (0, 1]; set robot.action_range")
+            raise ValueError(
+                f"robot.thrust_to_weight {robot.thrust_to_weight} gives an action "
+                f"range {action_range:.3f} outside (0, 1]; set robot.action_range"
+            )
         dt = 1.0 / sim.physics_hz
         tau = robot.motor_time_constant
         return cls(

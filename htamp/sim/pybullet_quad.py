@@ -32,11 +32,16 @@ from htamp.sim.rotations import quat_rotate_inverse
 def collision_shape(client: int, robot: RobotConfig) -> int:
     """The robot's collision shape, per ``robot.collision_shape``."""
     if robot.collision_shape is CollisionShape.DISC:
-        return p.createCollisionShape(p.GEOM_CYLINDER, radius=robot.collision_radius,
-                                      height=robot.collision_height, physicsClientId=client)
+        return p.createCollisionShape(
+            p.GEOM_CYLINDER,
+            radius=robot.collision_radius,
+            height=robot.collision_height,
+            physicsClientId=client,
+        )
     if robot.collision_shape is CollisionShape.SPHERE:
-        return p.createCollisionShape(p.GEOM_SPHERE, radius=robot.collision_radius,
-                                      physicsClientId=client)
+        return p.createCollisionShape(
+            p.GEOM_SPHERE, radius=robot.collision_radius, physicsClientId=client
+        )
     return convex_collision(client, airframe_mesh(robot))
 
 
@@ -47,9 +52,16 @@ class PyBulletQuads:
     the same world (tables, objects, suction constraints) moves with the robots.
     """
 
-    def __init__(self, params: QuadParams, robot: RobotConfig, client: int, num_robots: int,
-                 collide: bool = False, visual: bool = False,
-                 start_positions: np.ndarray | None = None) -> None:
+    def __init__(
+        self,
+        params: QuadParams,
+        robot: RobotConfig,
+        client: int,
+        num_robots: int,
+        collide: bool = False,
+        visual: bool = False,
+        start_positions: np.ndarray | None = None,
+    ) -> None:
         """Create ``num_robots`` robots in ``client``.
 
         Args:
@@ -71,8 +83,9 @@ class PyBulletQuads:
         self.body_ids: list[int] = []
         """PyBullet body id of each robot, in robot order."""
         for i in range(num_robots):
-            body = p.createMultiBody(params.mass, col, vis, list(map(float, starts[i])),
-                                     physicsClientId=client)
+            body = p.createMultiBody(
+                params.mass, col, vis, list(map(float, starts[i])), physicsClientId=client
+            )
             free_motion(client, body, params.inertia.tolist())
             self.body_ids.append(body)
         self.rpm = np.full((num_robots, params.num_rotors), params.hover_rpm)
@@ -82,15 +95,23 @@ class PyBulletQuads:
         self._state = np.zeros((num_robots, 13))
         self._fresh = False  # whether _state matches PyBullet (reset on every change)
 
-    def reset(self, ids: np.ndarray, pos: np.ndarray, quat: np.ndarray, vel: np.ndarray,
-              angvel: np.ndarray) -> None:
+    def reset(
+        self,
+        ids: np.ndarray,
+        pos: np.ndarray,
+        quat: np.ndarray,
+        vel: np.ndarray,
+        angvel: np.ndarray,
+    ) -> None:
         """Place robots ``ids`` at the given world-frame state; rotors at hover speed."""
         for row, i in enumerate(np.asarray(ids).tolist()):
             body = self.body_ids[i]
-            p.resetBasePositionAndOrientation(body, pos[row].tolist(), quat[row].tolist(),
-                                              physicsClientId=self.client)
-            p.resetBaseVelocity(body, vel[row].tolist(), angvel[row].tolist(),
-                                physicsClientId=self.client)
+            p.resetBasePositionAndOrientation(
+                body, pos[row].tolist(), quat[row].tolist(), physicsClientId=self.client
+            )
+            p.resetBaseVelocity(
+                body, vel[row].tolist(), angvel[row].tolist(), physicsClientId=self.client
+            )
             self.rpm[i] = self.params.hover_rpm
         self._fresh = False
 

@@ -14,15 +14,30 @@ def render_rgb(client: int, cfg: RenderConfig) -> np.ndarray:
     Returns:
         (height, width, 3) uint8 RGB image.
     """
-    view = p.computeViewMatrixFromYawPitchRoll(cameraTargetPosition=list(cfg.target),
-                                               distance=cfg.distance, yaw=cfg.yaw_deg,
-                                               pitch=cfg.pitch_deg, roll=0.0, upAxisIndex=2,
-                                               physicsClientId=client)
-    proj = p.computeProjectionMatrixFOV(fov=cfg.fov_deg, aspect=cfg.width / cfg.height,
-                                        nearVal=cfg.near, farVal=cfg.far, physicsClientId=client)
-    _, _, rgba, _, _ = p.getCameraImage(cfg.width, cfg.height, viewMatrix=view,
-                                        projectionMatrix=proj, renderer=p.ER_TINY_RENDERER,
-                                        physicsClientId=client)
+    view = p.computeViewMatrixFromYawPitchRoll(
+        cameraTargetPosition=list(cfg.target),
+        distance=cfg.distance,
+        yaw=cfg.yaw_deg,
+        pitch=cfg.pitch_deg,
+        roll=0.0,
+        upAxisIndex=2,
+        physicsClientId=client,
+    )
+    proj = p.computeProjectionMatrixFOV(
+        fov=cfg.fov_deg,
+        aspect=cfg.width / cfg.height,
+        nearVal=cfg.near,
+        farVal=cfg.far,
+        physicsClientId=client,
+    )
+    _, _, rgba, _, _ = p.getCameraImage(
+        cfg.width,
+        cfg.height,
+        viewMatrix=view,
+        projectionMatrix=proj,
+        renderer=p.ER_TINY_RENDERER,
+        physicsClientId=client,
+    )
     return np.asarray(rgba, dtype=np.uint8).reshape(cfg.height, cfg.width, 4)[..., :3].copy()
 
 

@@ -83,8 +83,15 @@ def euler_to_quat(rpy: Array) -> Array:
     c, s = xp.cos(half), xp.sin(half)
     cr, cp, cy = c[..., 0], c[..., 1], c[..., 2]
     sr, sp, sy = s[..., 0], s[..., 1], s[..., 2]
-    return xp.stack([sr * cp * cy - cr * sp * sy, cr * sp * cy + sr * cp * sy,
-                     cr * cp * sy - sr * sp * cy, cr * cp * cy + sr * sp * sy], -1)
+    return xp.stack(
+        [
+            sr * cp * cy - cr * sp * sy,
+            cr * sp * cy + sr * cp * sy,
+            cr * cp * sy - sr * sp * cy,
+            cr * cp * cy + sr * sp * sy,
+        ],
+        -1,
+    )
 
 
 def euler_rates(rpy: Array, angvel_world: Array, min_cos_pitch: float) -> Array:

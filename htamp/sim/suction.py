@@ -19,8 +19,9 @@ from htamp.config.sim import SuctionConfig
 class SuctionGrippers:
     """One gripper per robot; robots and objects are PyBullet body ids."""
 
-    def __init__(self, client: int, robot_ids: list[int], object_ids: dict[str, int],
-                 cfg: SuctionConfig) -> None:
+    def __init__(
+        self, client: int, robot_ids: list[int], object_ids: dict[str, int], cfg: SuctionConfig
+    ) -> None:
         """Grippers for ``robot_ids`` (robot order) over the named objects."""
         self.client = client
         self.robot_ids = list(robot_ids)
@@ -44,7 +45,9 @@ class SuctionGrippers:
         for name, obj in self.object_ids.items():
             if name in taken:
                 continue
-            points = p.getClosestPoints(body, obj, self.cfg.max_distance, physicsClientId=self.client)
+            points = p.getClosestPoints(
+                body, obj, self.cfg.max_distance, physicsClientId=self.client
+            )
             if points:
                 d = min(pt[8] for pt in points)
                 if best is None or d < best[1]:
@@ -68,8 +71,19 @@ class SuctionGrippers:
         o_pos, o_orn = p.getBasePositionAndOrientation(obj, physicsClientId=c)
         inv_pos, inv_orn = p.invertTransform(r_pos, r_orn)
         rel_pos, rel_orn = p.multiplyTransforms(inv_pos, inv_orn, o_pos, o_orn)
-        cid = p.createConstraint(body, -1, obj, -1, p.JOINT_FIXED, [0, 0, 0], rel_pos, [0, 0, 0],
-                                 rel_orn, [0, 0, 0, 1], physicsClientId=c)
+        cid = p.createConstraint(
+            body,
+            -1,
+            obj,
+            -1,
+            p.JOINT_FIXED,
+            [0, 0, 0],
+            rel_pos,
+            [0, 0, 0],
+            rel_orn,
+            [0, 0, 0, 1],
+            physicsClientId=c,
+        )
         p.changeConstraint(cid, maxForce=self.cfg.max_force, physicsClientId=c)
         p.setCollisionFilterPair(body, obj, -1, -1, 0, physicsClientId=c)
         self._held[robot], self._constraints[robot] = name, cid
@@ -81,7 +95,8 @@ class SuctionGrippers:
         if name is None or cid is None:
             return None
         p.removeConstraint(cid, physicsClientId=self.client)
-        p.setCollisionFilterPair(self.robot_ids[robot], self.object_ids[name], -1, -1, 1,
-                                 physicsClientId=self.client)
+        p.setCollisionFilterPair(
+            self.robot_ids[robot], self.object_ids[name], -1, -1, 1, physicsClientId=self.client
+        )
         self._held[robot], self._constraints[robot] = None, None
         return name

@@ -41,16 +41,24 @@ def robot_start_positions(scenario: Scenario, altitude: float) -> np.ndarray:
         for k, i in enumerate(mine):
             offset = -length / 2 + (k + 0.5) * length / len(mine)
             x, y = table.position
-            out[i] = (x, y + offset, table.height + altitude) if along_y else \
-                (x + offset, y, table.height + altitude)
+            out[i] = (
+                (x, y + offset, table.height + altitude)
+                if along_y
+                else (x + offset, y, table.height + altitude)
+            )
     return out
 
 
 class Warehouse:
     """The PyBullet world of one scenario, its robots and their suction grippers."""
 
-    def __init__(self, scenario: Scenario, robot: RobotConfig | None = None,
-                 sim: SimConfig | None = None, world: WorldConfig | None = None) -> None:
+    def __init__(
+        self,
+        scenario: Scenario,
+        robot: RobotConfig | None = None,
+        sim: SimConfig | None = None,
+        world: WorldConfig | None = None,
+    ) -> None:
         """Build the world in a fresh DIRECT client."""
         self.scenario = scenario
         self.robot = robot or RobotConfig()
@@ -75,14 +83,24 @@ class Warehouse:
         self.object_ids: dict[str, int] = {o.name: self._object(o) for o in scenario.objects}
         """Object name -> body id."""
         starts = robot_start_positions(scenario, self.world.start_altitude)
-        self.quads = PyBulletQuads(self.params, self.robot, self.client, len(scenario.robots),
-                                   collide=True, visual=True, start_positions=starts)
+        self.quads = PyBulletQuads(
+            self.params,
+            self.robot,
+            self.client,
+            len(scenario.robots),
+            collide=True,
+            visual=True,
+            start_positions=starts,
+        )
         """The robots (robot order = scenario order)."""
-        self.suction = SuctionGrippers(self.client, self.quads.body_ids, self.object_ids,
-                                       self.world.suction)
+        self.suction = SuctionGrippers(
+            self.client, self.quads.body_ids, self.object_ids, self.world.suction
+        )
         """One gripper per robot."""
 
-    def _box(self, half: list[float], pos: list[float], rgba: list[float], mass: float = 0.0) -> int:
+    def _box(
+        self, half: list[float], pos: list[float], rgba: list[float], mass: float = 0.0
+    ) -> int:
         c = self.client
         col = p.createCollisionShape(p.GEOM_BOX, halfExtents=half, physicsClientId=c)
         vis = p.createVisualShape(p.GEOM_BOX, halfExtents=half, rgbaColor=rgba, physicsClientId=c)
@@ -110,15 +128,21 @@ class Warehouse:
             body = self._box([half] * 3, [x, y, top + half], rgba, mass=obj.mass)
         else:
             body = self._mesh_object(obj, [x, y, top], rgba)
-        p.changeDynamics(body, -1, activationState=p.ACTIVATION_STATE_DISABLE_SLEEPING,
-                         physicsClientId=self.client)
+        p.changeDynamics(
+            body,
+            -1,
+            activationState=p.ACTIVATION_STATE_DISABLE_SLEEPING,
+            physicsClientId=self.client,
+        )
         self.names[body] = obj.name
         return body
 
     def _mesh_object(self, obj: SceneObject, slot_top: list[float], rgba: list[float]) -> int:
         path = Path(obj.mesh).expanduser()
         if not path.is_file():
-            raise FileNotFoundError(f"{self.scenario.source}: object {obj.name}: mesh file {path} not found")
+            raise FileNotFoundError(
+                f"{self.scenario.source}: object {obj.name}: mesh file {path} not found"
+            )
         mesh = trimesh.load(path, force="mesh")
         mesh.apply_scale(obj.size / float(np.max(mesh.extents)))
         hull = mesh.convex_hull  # a closed solid, so its mass properties are defined
@@ -130,8 +154,13 @@ class Warehouse:
         vis = mesh_visual(c, mesh, rgba)
         pos = [slot_top[0], slot_top[1], slot_top[2] - float(hull.bounds[0][2])]
         body = p.createMultiBody(obj.mass, col, vis, pos, physicsClientId=c)
-        p.changeDynamics(body, -1, localInertiaDiagonal=np.diag(hull.moment_inertia).tolist(),
-                         lateralFriction=self.world.object_friction, physicsClientId=c)
+        p.changeDynamics(
+            body,
+            -1,
+            localInertiaDiagonal=np.diag(hull.moment_inertia).tolist(),
+            lateralFriction=self.world.object_friction,
+            physicsClientId=c,
+        )
         return body
 
     # ------------------------------------------------------------------ running

@@ -46,8 +46,12 @@ class Rate:
     def report(self, confidence: float) -> dict[str, Any]:
         """Plain data: value, counts and the Wilson interval."""
         lo, hi = wilson_interval(self.successes, self.trials, confidence)
-        return {"value": self.value, "successes": self.successes, "trials": self.trials,
-                "ci": [round(lo, 4), round(hi, 4)]}
+        return {
+            "value": self.value,
+            "successes": self.successes,
+            "trials": self.trials,
+            "ci": [round(lo, 4), round(hi, 4)],
+        }
 
 
 def pooled(rates: Iterable[Rate]) -> Rate:

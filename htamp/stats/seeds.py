@@ -50,8 +50,15 @@ class SeedSummary:
 
     def metrics(self, name: str) -> dict[str, float]:
         """MLflow metrics ``<name>/n``, ``/mean``, ``/std``, ``/median``, ``/iqr``, ``/ci95_low``, ``/ci95_high``."""
-        values = {"n": self.n, "mean": self.mean, "std": self.std, "median": self.median,
-                  "iqr": self.iqr, "ci95_low": self.ci95_low, "ci95_high": self.ci95_high}
+        values = {
+            "n": self.n,
+            "mean": self.mean,
+            "std": self.std,
+            "median": self.median,
+            "iqr": self.iqr,
+            "ci95_low": self.ci95_low,
+            "ci95_high": self.ci95_high,
+        }
         return {f"{name}/{k}": float(v) for k, v in values.items()}
 
     def as_dict(self) -> dict[str, object]:
@@ -86,8 +93,14 @@ def summarize(values: Sequence[float], *, resamples: int = 9999, seed: int = 0) 
         return SeedSummary(len(x), mean, std, median, q25, q75, mean, mean, "bootstrap")
     low = high = math.nan
     for method in ("BCa", "percentile"):
-        ci = stats.bootstrap((x,), np.mean, confidence_level=CONFIDENCE, n_resamples=resamples,
-                             method=method, rng=np.random.default_rng(seed)).confidence_interval
+        ci = stats.bootstrap(
+            (x,),
+            np.mean,
+            confidence_level=CONFIDENCE,
+            n_resamples=resamples,
+            method=method,
+            rng=np.random.default_rng(seed),
+        ).confidence_interval
         low, high = float(ci.low), float(ci.high)
         if math.isfinite(low) and math.isfinite(high):
             break
@@ -107,4 +120,6 @@ def summarize_rate(rates: Sequence[float], trials: Sequence[int]) -> SeedSummary
     total = int(sum(trials))
     std, median, q25, q75 = _spread(np.asarray(rates, dtype=float))
     low, high = wilson_interval(int(sum(successes)), total, CONFIDENCE)
-    return SeedSummary(len(rates), sum(successes) / total, std, median, q25, q75, low, high, "wilson")
+    return SeedSummary(
+        len(rates), sum(successes) / total, std, median, q25, q75, low, high, "wilson"
+    )

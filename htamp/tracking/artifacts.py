@@ -20,8 +20,14 @@ def _has(client: MlflowClient, run_id: str, artifact: str) -> bool:
     return any(f.path == artifact for f in client.list_artifacts(run_id, parent))
 
 
-def download_run_artifact(run_id: str, artifact: str, *, stage: str | None = None, uri: str | None = None,
-                          dst: Path | str | None = None) -> Path:
+def download_run_artifact(
+    run_id: str,
+    artifact: str,
+    *,
+    stage: str | None = None,
+    uri: str | None = None,
+    dst: Path | str | None = None,
+) -> Path:
     """Download ``artifact`` (a path inside the run's artifacts) of run ``run_id``.
 
     When the run itself lacks it and ``stage`` is given, the run's child run tagged
@@ -45,11 +51,17 @@ def download_run_artifact(run_id: str, artifact: str, *, stage: str | None = Non
         raise ArtifactNotFound(f"no MLflow run {run_id!r} in {client.tracking_uri}") from err
     holder = run.info.run_id
     if not _has(client, holder, artifact) and stage is not None:
-        children = client.search_runs([run.info.experiment_id],
-                                      f"tags.mlflow.parentRunId = '{holder}' and tags.`htamp.stage` = '{stage}'")
-        holder = next((c.info.run_id for c in children if _has(client, c.info.run_id, artifact)), holder)
+        children = client.search_runs(
+            [run.info.experiment_id],
+            f"tags.mlflow.parentRunId = '{holder}' and tags.`htamp.stage` = '{stage}'",
+        )
+        holder = next(
+            (c.info.run_id for c in children if _has(client, c.info.run_id, artifact)), holder
+        )
     if not _has(client, holder, artifact):
-        raise ArtifactNotFound(f"MLflow run {run_id} has no artifact {artifact!r}"
-                               + (f" (nor has its {stage!r} stage run)" if stage else ""))
+        raise ArtifactNotFound(
+            f"MLflow run {run_id} has no artifact {artifact!r}"
+            + (f" (nor has its {stage!r} stage run)" if stage else "")
+        )
     target = Path(dst) if dst is not None else Path(tempfile.mkdtemp(prefix="htamp-artifact-"))
     return Path(client.download_artifacts(holder, artifact, str(target)))

@@ -15,15 +15,28 @@ from mlflow.tracking import MlflowClient
 from htamp.stats.seeds import SeedSummary, summarize, summarize_rate
 
 #: Metrics compared across the jobs of a sweep, in table order.
-HEADLINE = ("hover/eval/success_rate", "hover/eval/final_error_m", "track/eval/rmse_m",
-            "track/eval/rmse_phases_m", "uncertainty/p_pick", "uncertainty/p_collision",
-            "task/vi/optimal_return", "task/dqn/greedy_return", "task/dqn/optimality_gap",
-            "task/dqn/success_rate", "mission/success_rate", "mission/steps", "mission/collisions")
+HEADLINE = (
+    "hover/eval/success_rate",
+    "hover/eval/final_error_m",
+    "track/eval/rmse_m",
+    "track/eval/rmse_phases_m",
+    "uncertainty/p_pick",
+    "uncertainty/p_collision",
+    "task/vi/optimal_return",
+    "task/dqn/greedy_return",
+    "task/dqn/optimality_gap",
+    "task/dqn/success_rate",
+    "mission/success_rate",
+    "mission/steps",
+    "mission/collisions",
+)
 
 #: Success rates counted over trials, and the param that says how many trials each job flew:
 #: their interval over seeds is Wilson's over the pooled counts.
-RATE_TRIALS = {"hover/eval/success_rate": "motion.eval.hover_episodes",
-               "mission/success_rate": "mission.missions"}
+RATE_TRIALS = {
+    "hover/eval/success_rate": "motion.eval.hover_episodes",
+    "mission/success_rate": "mission.missions",
+}
 
 
 @dataclass
@@ -127,7 +140,10 @@ def varying(labels: Sequence[str]) -> dict[str, str]:
     """Each label (space-separated overrides) -> its overrides less those all labels share."""
     tokens = {label: label.split() for label in dict.fromkeys(labels)}
     shared = set.intersection(*(set(t) for t in tokens.values())) if len(tokens) > 1 else set()
-    return {label: " ".join(t for t in ts if t not in shared) or "(defaults)" for label, ts in tokens.items()}
+    return {
+        label: " ".join(t for t in ts if t not in shared) or "(defaults)"
+        for label, ts in tokens.items()
+    }
 
 
 def _metric_prefix(label: str) -> str:
@@ -159,16 +175,23 @@ def comparison_markdown(rows: list[JobRow], stats: list[GroupStat]) -> str:
         cells = [_fmt(r.metrics[c]) if c in r.metrics else "" for c in columns]
         lines.append(f"| {r.label} | {r.status} | " + " | ".join(cells) + " |")
     if stats:
-        lines += ["", "## Over seeds", "",
-                  "Finished jobs of each group (jobs equal but for `seed`); 95 % intervals: bootstrap "
-                  "of the mean, or Wilson over the pooled counts for success rates.", "",
-                  "| group | metric | n | mean | std | median | IQR | 95 % CI | interval | not finished |",
-                  "|---|---|---:|---:|---:|---:|---:|---|---|---:|"]
+        lines += [
+            "",
+            "## Over seeds",
+            "",
+            "Finished jobs of each group (jobs equal but for `seed`); 95 % intervals: bootstrap "
+            "of the mean, or Wilson over the pooled counts for success rates.",
+            "",
+            "| group | metric | n | mean | std | median | IQR | 95 % CI | interval | not finished |",
+            "|---|---|---:|---:|---:|---:|---:|---|---|---:|",
+        ]
         for s in stats:
             m = s.summary
-            lines.append(f"| {s.group} | {s.metric} | {m.n} | {_fmt(m.mean)} | {_fmt(m.std)} | "
-                         f"{_fmt(m.median)} | {_fmt(m.iqr)} | [{_fmt(m.ci95_low)}, {_fmt(m.ci95_high)}] | "
-                         f"{m.interval} | {s.failed} |")
+            lines.append(
+                f"| {s.group} | {s.metric} | {m.n} | {_fmt(m.mean)} | {_fmt(m.std)} | "
+                f"{_fmt(m.median)} | {_fmt(m.iqr)} | [{_fmt(m.ci95_low)}, {_fmt(m.ci95_high)}] | "
+                f"{m.interval} | {s.failed} |"
+            )
     return "\n".join(lines) + "\n"
 
 
@@ -181,19 +204,37 @@ def write_comparison(rows: list[JobRow], stats: list[GroupStat], out_dir: Path) 
     table = out_dir / "sweep_comparison.md"
     table.write_text(comparison_markdown(rows, stats))
     data = out_dir / "sweep_statistics.json"
-    entries = [{"group": s.group, "metric": s.metric, "not_finished": s.failed, **s.summary.as_dict()}
-               for s in stats]
-    plain = [{k: None if isinstance(v, float) and math.isnan(v) else v for k, v in e.items()} for e in entries]
+    entries = [
+        {"group": s.group, "metric": s.metric, "not_finished": s.failed, **s.summary.as_dict()}
+        for s in stats
+    ]
+    plain = [
+        {k: None if isinstance(v, float) and math.isnan(v) else v for k, v in e.items()}
+        for e in entries
+    ]
     data.write_text(json.dumps(plain, indent=2))
     written = [table, data]
     columns = _columns(rows)
     if columns:
         short = varying([r.label for r in rows])
-        written.append(plot_jobs([short[r.label] for r in rows], [r.metrics for r in rows], columns,
-                                 out_dir / "sweep_comparison.png"))
+        written.append(
+            plot_jobs(
+                [short[r.label] for r in rows],
+                [r.metrics for r in rows],
+                columns,
+                out_dir / "sweep_comparison.png",
+            )
+        )
     if stats:
         short = varying([s.group for s in stats])
-        points = [(short[r.group], r.metrics) for r in rows if r.status == "FINISHED" and r.group in short]
-        written.append(plot_seed_statistics([(short[s.group], s.metric, s.summary) for s in stats], points,
-                                            out_dir / "sweep_seeds.png"))
+        points = [
+            (short[r.group], r.metrics) for r in rows if r.status == "FINISHED" and r.group in short
+        ]
+        written.append(
+            plot_seed_statistics(
+                [(short[s.group], s.metric, s.summary) for s in stats],
+                points,
+                out_dir / "sweep_seeds.png",
+            )
+        )
     return written

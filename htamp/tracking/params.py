@@ -18,7 +18,9 @@ def flatten(node: Any, prefix: str = "") -> dict[str, str]:
     out: dict[str, str] = {}
     if isinstance(node, Mapping):
         items: Iterator = ((str(k), v) for k, v in node.items())
-    elif isinstance(node, list | tuple) and any(isinstance(v, Mapping | list | tuple) for v in node):
+    elif isinstance(node, list | tuple) and any(
+        isinstance(v, Mapping | list | tuple) for v in node
+    ):
         items = ((str(i), v) for i, v in enumerate(node))
     else:
         value = json.dumps(node) if isinstance(node, list | tuple) else str(node)

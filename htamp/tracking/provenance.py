@@ -13,8 +13,13 @@ PROJECT_ROOT = Path(__file__).resolve().parents[2]
 
 def _git(*args: str) -> str | None:
     try:
-        out = subprocess.run(["git", "-C", str(PROJECT_ROOT), *args], capture_output=True,
-                             text=True, timeout=10, check=True)
+        out = subprocess.run(
+            ["git", "-C", str(PROJECT_ROOT), *args],
+            capture_output=True,
+            text=True,
+            timeout=10,
+            check=True,
+        )
     except (OSError, subprocess.SubprocessError):
         return None
     return out.stdout.strip()
@@ -42,7 +47,11 @@ def owner_tags() -> dict[str, str]:
     """``htamp.host``, ``htamp.pid`` and ``htamp.pid_start`` of this process: who owns a run
     while it is RUNNING (see :func:`htamp.tracking.runs.Tracking.reconcile`)."""
     pid = os.getpid()
-    return {"htamp.host": socket.gethostname(), "htamp.pid": str(pid), "htamp.pid_start": process_start(pid) or ""}
+    return {
+        "htamp.host": socket.gethostname(),
+        "htamp.pid": str(pid),
+        "htamp.pid_start": process_start(pid) or "",
+    }
 
 
 def owner_alive(tags: dict[str, str]) -> bool | None:

@@ -39,7 +39,10 @@ class Recorder:
     def flush(self) -> None:
         """Send buffered metrics."""
         while self._metrics:
-            chunk, self._metrics = self._metrics[: self.flush_every], self._metrics[self.flush_every :]
+            chunk, self._metrics = (
+                self._metrics[: self.flush_every],
+                self._metrics[self.flush_every :],
+            )
             self.client.log_batch(self.run_id, metrics=chunk)
 
     def log_params(self, params: Mapping[str, object]) -> None:

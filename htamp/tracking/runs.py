@@ -63,7 +63,9 @@ class RetryingClient:
     and can be repeated as it is.
     """
 
-    def __init__(self, client: MlflowClient, tries: int = LOCKED_TRIES, first_wait_s: float = 0.2) -> None:
+    def __init__(
+        self, client: MlflowClient, tries: int = LOCKED_TRIES, first_wait_s: float = 0.2
+    ) -> None:
         self._client, self._tries, self._wait = client, tries, first_wait_s
 
     def __getattr__(self, name: str) -> Any:
@@ -80,7 +82,9 @@ class RetryingClient:
         return call
 
 
-def retry_locked(fn: Callable[[], Any], tries: int = LOCKED_TRIES, first_wait_s: float = 0.2) -> Any:
+def retry_locked(
+    fn: Callable[[], Any], tries: int = LOCKED_TRIES, first_wait_s: float = 0.2
+) -> Any:
     """``fn()``, repeated while it fails with SQLite's "database is locked"."""
     for attempt in range(tries):
         try:
@@ -111,21 +115,30 @@ def open_client(uri: str) -> MlflowClient:
             retry_locked(lambda: client.search_experiments(max_results=1))
         except Exception as err:  # noqa: BLE001 - SQLAlchemy, alembic and MLflow each raise their own
             cause = str(getattr(err, "orig", None) or err).strip().splitlines()
-            raise StoreError(f"tracking store {path}: cannot be opened as an MLflow store "
-                             f"({cause[0] if cause else type(err).__name__}); move the file away to start a "
-                             "new store, or choose another with tracking.uri=...") from err
+            raise StoreError(
+                f"tracking store {path}: cannot be opened as an MLflow store "
+                f"({cause[0] if cause else type(err).__name__}); move the file away to start a "
+                "new store, or choose another with tracking.uri=..."
+            ) from err
     return client
 
 
 class Tracking:
     """An MLflow store and the runs htamp creates in it."""
 
-    def __init__(self, uri: str | None = None, artifact_root: str | None = None,
-                 flush_every: int = 1000, base: Path | None = None) -> None:
+    def __init__(
+        self,
+        uri: str | None = None,
+        artifact_root: str | None = None,
+        flush_every: int = 1000,
+        base: Path | None = None,
+    ) -> None:
         base = (base or Path.cwd()).resolve()
         self.uri = resolve_uri(uri, base)
         """Tracking URI in use."""
-        local = self.uri.startswith("sqlite:") and not uri and "MLFLOW_TRACKING_URI" not in os.environ
+        local = (
+            self.uri.startswith("sqlite:") and not uri and "MLFLOW_TRACKING_URI" not in os.environ
+        )
         root = artifact_root or (str(base / DEFAULT_ARTIFACTS) if local else None)
         self.artifact_root = Path(root).resolve().as_uri() if root and "://" not in root else root
         """Artifact location given to new experiments (None: the store's default)."""
@@ -148,13 +161,20 @@ class Tracking:
                 raise
             return found.experiment_id
 
-    def start_run(self, experiment: str, run_name: str, tags: Mapping[str, object] | None = None,
-                  parent_run_id: str | None = None) -> Recorder:
+    def start_run(
+        self,
+        experiment: str,
+        run_name: str,
+        tags: Mapping[str, object] | None = None,
+        parent_run_id: str | None = None,
+    ) -> Recorder:
         """Create a RUNNING run, nested under ``parent_run_id`` when given."""
         all_tags = {MLFLOW_RUN_NAME: run_name, **{k: str(v) for k, v in (tags or {}).items()}}
         if parent_run_id:
             all_tags[MLFLOW_PARENT_RUN_ID] = parent_run_id
-        run = self.client.create_run(self.experiment_id(experiment), tags=all_tags, run_name=run_name)
+        run = self.client.create_run(
+            self.experiment_id(experiment), tags=all_tags, run_name=run_name
+        )
         return Recorder(self.client, run.info.run_id, self.flush_every)
 
     def reconcile(self) -> list[str]:
@@ -164,7 +184,9 @@ class Tracking:
         if not experiments:
             return []
         ended = []
-        for run in self.client.search_runs(experiments, "attributes.status = 'RUNNING'", max_results=5000):
+        for run in self.client.search_runs(
+            experiments, "attributes.status = 'RUNNING'", max_results=5000
+        ):
             if owner_alive(run.data.tags) is False:
                 tags = run.data.tags
                 reason = f"owner process {tags['htamp.pid']} on {tags['htamp.host']} ended without ending the run"
@@ -172,7 +194,9 @@ class Tracking:
                 self.client.set_terminated(run.info.run_id, "FAILED")
                 ended.append(run.info.run_id)
         if ended:
-            log.warning("marked %d run(s) FAILED whose process had died: %s", len(ended), ", ".join(ended))
+            log.warning(
+                "marked %d run(s) FAILED whose process had died: %s", len(ended), ", ".join(ended)
+            )
         return ended
 
     def status(self, run_id: str) -> str:
@@ -180,8 +204,13 @@ class Tracking:
         return self.client.get_run(run_id).info.status
 
 
-def open_tracking(enabled: bool, uri: str | None = None, artifact_root: str | None = None,
-                  flush_every: int = 1000, base: Path | None = None) -> Tracking | None:
+def open_tracking(
+    enabled: bool,
+    uri: str | None = None,
+    artifact_root: str | None = None,
+    flush_every: int = 1000,
+    base: Path | None = None,
+) -> Tracking | None:
     """The store of a run's ``tracking`` config, or None when tracking is off; the default
     store lies under ``base`` (default: the working directory)."""
     return Tracking(uri, artifact_root, flush_every, base) if enabled else None

@@ -79,9 +79,15 @@ class SweepRunCallback(Callback):
         sweep_dir = Path(config.hydra.sweep.dir)
         overrides = list(config.hydra.overrides.task)
         self.run = self.tracking.start_run(
-            sweep_experiment(config), f"sweep {sweep_dir.name}",
-            tags={"htamp.stage": "sweep", "htamp.scenario": config.scenario.name,
-                  "htamp.sweep": " ".join(overrides), **owner_tags(), **git_tags()},
+            sweep_experiment(config),
+            f"sweep {sweep_dir.name}",
+            tags={
+                "htamp.stage": "sweep",
+                "htamp.scenario": config.scenario.name,
+                "htamp.sweep": " ".join(overrides),
+                **owner_tags(),
+                **git_tags(),
+            },
         )
         _ACTIVE.append((self.tracking, self.run))
         self.run.log_params({"sweep.overrides": " ".join(overrides), "sweep.dir": str(sweep_dir)})
@@ -126,8 +132,11 @@ def best_job(rows: list[JobRow], metric: str | None, direction: str) -> JobRow |
     """The finished job with the best value of ``metric`` (None without one)."""
     if not metric:
         return None
-    have = [r for r in rows if r.status == "FINISHED" and metric in r.metrics
-            and not math.isnan(r.metrics[metric])]
+    have = [
+        r
+        for r in rows
+        if r.status == "FINISHED" and metric in r.metrics and not math.isnan(r.metrics[metric])
+    ]
     if not have:
         return None
     sign = -1.0 if str(direction).endswith("maximize") else 1.0
@@ -144,5 +153,7 @@ def fail_sweep(config: DictConfig) -> None:
     hc = HydraConfig.get()
     run_id = read_sweep_run_id(hc.sweep.dir) if hc.mode == RunMode.MULTIRUN else None
     if run_id:
-        tracking = open_tracking(True, config.tracking.uri, config.tracking.artifact_root, base=Path(hc.runtime.cwd))
+        tracking = open_tracking(
+            True, config.tracking.uri, config.tracking.artifact_root, base=Path(hc.runtime.cwd)
+        )
         tracking.client.set_terminated(run_id, "FAILED")

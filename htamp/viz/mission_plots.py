@@ -19,7 +19,9 @@ def _color(action: str) -> str:
     return ACTION_COLORS.get(action.split("_")[0], "tab:purple")
 
 
-def plot_timeline(result: MissionResult, robot_names: Sequence[str], path: Path, title: str = "Mission") -> Path:
+def plot_timeline(
+    result: MissionResult, robot_names: Sequence[str], path: Path, title: str = "Mission"
+) -> Path:
     """Save a Gantt chart of every robot's task actions against simulated time as a PNG.
 
     Bars are coloured by action; hatched bars could not be attempted (nothing to pick,
@@ -32,8 +34,13 @@ def plot_timeline(result: MissionResult, robot_names: Sequence[str], path: Path,
     for step in result.timeline:
         for i, action in enumerate(step.actions):
             failed = i in step.invalid or i in step.timed_out
-            ax.broken_barh([(step.t_start, step.t_end - step.t_start)], (i - 0.35, 0.7),
-                           facecolors=_color(action), edgecolors="white", hatch="//" if failed else None)
+            ax.broken_barh(
+                [(step.t_start, step.t_end - step.t_start)],
+                (i - 0.35, 0.7),
+                facecolors=_color(action),
+                edgecolors="white",
+                hatch="//" if failed else None,
+            )
         for (i, j), t in zip(step.collisions, step.collision_times, strict=True):
             ax.plot([t, t], [i, j], "x-", color="red", ms=8, lw=1)
         for i in step.pick_failures:
@@ -43,18 +50,36 @@ def plot_timeline(result: MissionResult, robot_names: Sequence[str], path: Path,
     ax.invert_yaxis()
     ax.set_xlabel("simulated time (s)")
     outcome = "success" if result.success else f"failed: {result.reason}"
-    ax.set_title(f"{title}: {result.steps} steps, {result.collisions} collisions, "
-                 f"{result.pick_failures} pick failures ({outcome})", fontsize=9)
+    ax.set_title(
+        f"{title}: {result.steps} steps, {result.collisions} collisions, "
+        f"{result.pick_failures} pick failures ({outcome})",
+        fontsize=9,
+    )
     handles = [Patch(color=c, label=a) for a, c in ACTION_COLORS.items()]
-    handles += [ax.plot([], [], "x", color="red", label="collision")[0],
-                ax.plot([], [], "|", color="black", mew=2, label="pick failure")[0]]
-    ax.legend(handles=handles, loc="upper center", bbox_to_anchor=(0.5, -0.25), ncol=6, fontsize=8, frameon=False)
+    handles += [
+        ax.plot([], [], "x", color="red", label="collision")[0],
+        ax.plot([], [], "|", color="black", mew=2, label="pick failure")[0],
+    ]
+    ax.legend(
+        handles=handles,
+        loc="upper center",
+        bbox_to_anchor=(0.5, -0.25),
+        ncol=6,
+        fontsize=8,
+        frameon=False,
+    )
     return save_figure(fig, path)
 
 
-def plot_snapshots(frames: Sequence[tuple[float, np.ndarray]], path: Path, title: str = "Mission") -> Path:
+def plot_snapshots(
+    frames: Sequence[tuple[float, np.ndarray]], path: Path, title: str = "Mission"
+) -> Path:
     """Save frames (time, RGB image) side by side, labelled start / middle / end, as a PNG."""
-    labels = ["start", "middle", "end"] if len(frames) == 3 else [f"frame {k}" for k in range(len(frames))]
+    labels = (
+        ["start", "middle", "end"]
+        if len(frames) == 3
+        else [f"frame {k}" for k in range(len(frames))]
+    )
     fig = new_figure((3.2 * max(1, len(frames)), 2.9))
     for k, ((t, image), label) in enumerate(zip(frames, labels, strict=True)):
         ax = fig.add_subplot(1, len(frames), k + 1)

@@ -27,21 +27,30 @@ def _frame(ax, center: list[float], radius: float, margin: float = 0.8) -> None:
     ax.set_ylim(center[1] - radius - margin, center[1] + radius + margin)
 
 
-def plot_learning_curves(curves: dict[str, dict], path: Path, title: str = "Motion curriculum") -> Path:
+def plot_learning_curves(
+    curves: dict[str, dict], path: Path, title: str = "Motion curriculum"
+) -> Path:
     """Figure 4: every stage's training episode returns (one panel per stage), raw and
     smoothed over 1 % of the points. ``curves``: stage -> ``{"episodes": total episodes,
     "returns": [...]}`` (the returns may be bin means of consecutive episodes). Episodes are
     counted over all parallel robots."""
     fig = new_figure((5.0 * max(1, len(curves)), 3.8))
     for k, (name, curve) in enumerate(curves.items()):
-        curve = curve if isinstance(curve, dict) else {"returns": curve}  # a bare list: one point per episode
+        curve = (
+            curve if isinstance(curve, dict) else {"returns": curve}
+        )  # a bare list: one point per episode
         ax = fig.add_subplot(1, max(1, len(curves)), k + 1)
         values = np.asarray(curve["returns"], dtype=np.float64)
         episodes = np.linspace(0, curve.get("episodes", len(values)), len(values), endpoint=False)
         ax.plot(episodes, values, color="tab:blue", alpha=0.15, linewidth=0.5, label="episode")
         window = max(1, len(values) // 100)
-        ax.plot(episodes, moving_average(values, window), color="tab:blue", linewidth=1.6,
-                label=f"mean of {window}")
+        ax.plot(
+            episodes,
+            moving_average(values, window),
+            color="tab:blue",
+            linewidth=1.6,
+            label=f"mean of {window}",
+        )
         ax.set_title(f"{name}")
         ax.set_xlabel("episode (all robots)")
         ax.set_ylabel("cumulative reward")
@@ -51,8 +60,13 @@ def plot_learning_curves(curves: dict[str, dict], path: Path, title: str = "Moti
     return save_figure(fig, path)
 
 
-def plot_tracking(reference: tuple[list[float], float], paths: dict[str, tuple[np.ndarray, float]], path: Path,
-                  window: tuple[int, int] | None = None, title: str = "Tracking at 4 m/s") -> Path:
+def plot_tracking(
+    reference: tuple[list[float], float],
+    paths: dict[str, tuple[np.ndarray, float]],
+    path: Path,
+    window: tuple[int, int] | None = None,
+    title: str = "Tracking at 4 m/s",
+) -> Path:
     """Figure 5: top view of the reference circle and each policy's path (label -> (T, 3)
     positions and its RMSE); the RMSE window is drawn solid, the transient dotted."""
     center, radius = reference
@@ -63,7 +77,13 @@ def plot_tracking(reference: tuple[list[float], float], paths: dict[str, tuple[n
     for (label, (xyz, rmse)), color in zip(paths.items(), colors, strict=False):
         lo, hi = window if window is not None else (0, len(xyz))
         ax.plot(xyz[: lo + 1, 0], xyz[: lo + 1, 1], color=color, linestyle=":", linewidth=1.0)
-        ax.plot(xyz[lo:hi, 0], xyz[lo:hi, 1], color=color, linewidth=1.5, label=f"{label} (RMSE {rmse:.3f} m)")
+        ax.plot(
+            xyz[lo:hi, 0],
+            xyz[lo:hi, 1],
+            color=color,
+            linewidth=1.5,
+            label=f"{label} (RMSE {rmse:.3f} m)",
+        )
     _frame(ax, center, radius)
     ax.set_xlabel("x (m)")
     ax.set_ylabel("y (m)")
@@ -73,20 +93,33 @@ def plot_tracking(reference: tuple[list[float], float], paths: dict[str, tuple[n
     return save_figure(fig, path)
 
 
-def plot_pair(reference: tuple[list[float], float], positions: np.ndarray, targets: np.ndarray,
-              rmse: list[float], path: Path, title: str = "Two quadrotors, one policy") -> Path:
+def plot_pair(
+    reference: tuple[list[float], float],
+    positions: np.ndarray,
+    targets: np.ndarray,
+    rmse: list[float],
+    path: Path,
+    title: str = "Two quadrotors, one policy",
+) -> Path:
     """Figure 6: top view and height over time of several robots chasing their own
     targets on the circle. ``positions``/``targets``: (T, N, 3)."""
     center, radius = reference
     fig = new_figure((10.0, 4.4))
     top, side = fig.add_subplot(1, 2, 1), fig.add_subplot(1, 2, 2)
-    top.plot(*_circle(center, radius), color="tab:blue", linewidth=1.0, alpha=0.5, label="reference")
+    top.plot(
+        *_circle(center, radius), color="tab:blue", linewidth=1.0, alpha=0.5, label="reference"
+    )
     colors = ["tab:orange", "tab:green", "tab:red", "tab:purple"]
     time = np.arange(positions.shape[0])
     for i in range(positions.shape[1]):
         color = colors[i % len(colors)]
-        top.plot(positions[:, i, 0], positions[:, i, 1], color=color, linewidth=1.5,
-                 label=f"robot {i + 1} (RMSE {rmse[i]:.3f} m)")
+        top.plot(
+            positions[:, i, 0],
+            positions[:, i, 1],
+            color=color,
+            linewidth=1.5,
+            label=f"robot {i + 1} (RMSE {rmse[i]:.3f} m)",
+        )
         top.plot(*positions[0, i, :2], marker="o", color=color)
         side.plot(time, positions[:, i, 2], color=color, label=f"robot {i + 1}")
         side.plot(time, targets[:, i, 2], color=color, linestyle="--", linewidth=0.8)

@@ -10,8 +10,14 @@ from htamp.viz.curves import moving_average
 from htamp.viz.figure import new_figure, save_figure
 
 
-def plot_learning_curve(episode_steps: np.ndarray, episode_returns: np.ndarray, optimal_return: float,
-                        path: Path, greedy_return: float | None = None, title: str = "Task DQN") -> Path:
+def plot_learning_curve(
+    episode_steps: np.ndarray,
+    episode_returns: np.ndarray,
+    optimal_return: float,
+    path: Path,
+    greedy_return: float | None = None,
+    title: str = "Task DQN",
+) -> Path:
     """Save the training episodes' discounted returns, their moving average and V* as a PNG.
 
     Uses matplotlib's Agg canvas directly, so no display or pyplot state is involved.
@@ -20,13 +26,26 @@ def plot_learning_curve(episode_steps: np.ndarray, episode_returns: np.ndarray, 
     ax = fig.add_subplot()
     steps = np.asarray(episode_steps)
     if len(steps):
-        ax.scatter(steps, episode_returns, s=2, alpha=0.15, color="tab:blue", linewidths=0, label="episode")
+        ax.scatter(
+            steps, episode_returns, s=2, alpha=0.15, color="tab:blue", linewidths=0, label="episode"
+        )
         window = max(10, len(steps) // 50)
-        ax.plot(steps, moving_average(episode_returns, window), color="tab:blue", lw=1.5,
-                label=f"mean of {window} episodes")
+        ax.plot(
+            steps,
+            moving_average(episode_returns, window),
+            color="tab:blue",
+            lw=1.5,
+            label=f"mean of {window} episodes",
+        )
     ax.axhline(optimal_return, color="black", ls="--", lw=1.2, label=f"V* = {optimal_return:.2f}")
     if greedy_return is not None:
-        ax.axhline(greedy_return, color="tab:green", ls=":", lw=1.2, label=f"greedy DQN = {greedy_return:.2f}")
+        ax.axhline(
+            greedy_return,
+            color="tab:green",
+            ls=":",
+            lw=1.2,
+            label=f"greedy DQN = {greedy_return:.2f}",
+        )
     ax.set_xlabel("environment steps")
     ax.set_ylabel("discounted episode return")
     ax.set_title(title)

@@ -24,7 +24,11 @@ def test_paper_settings_compose(compose_cfg, name: str) -> None:
 def test_scenario_from_another_directory(compose_cfg, tmp_path: Path, monkeypatch) -> None:
     other = tmp_path / "warehouses"
     other.mkdir()
-    text = (SCENARIO_DIR / "paper_setting_b.yaml").read_text().replace("name: paper_setting_b", "name: dock3")
+    text = (
+        (SCENARIO_DIR / "paper_setting_b.yaml")
+        .read_text()
+        .replace("name: paper_setting_b", "name: dock3")
+    )
     (other / "dock3.yaml").write_text(text)
     absolute = compose_cfg(f"scenario={other / 'dock3.yaml'}")
     assert absolute.scenario.name == "dock3"
@@ -74,7 +78,11 @@ def test_cfg_job_shows_scenario_keys(htamp, tmp_path: Path) -> None:
 def test_help_lists_groups_and_scenarios(htamp) -> None:
     proc = htamp("--help")
     assert proc.returncode == 0
-    for word in ("scenario: paper_setting_a, paper_setting_b", "uncertainty: fixed, measured, none", "mlflow ui"):
+    for word in (
+        "scenario: paper_setting_a, paper_setting_b",
+        "uncertainty: fixed, measured, none",
+        "mlflow ui",
+    ):
         assert word in proc.stdout
 
 
@@ -89,9 +97,14 @@ def test_mesh_paths_resolve_next_to_the_scenario(compose_cfg, tmp_path: Path) ->
 
     (tmp_path / "meshes").mkdir()
     trimesh.creation.box((0.03, 0.03, 0.03)).export(tmp_path / "meshes" / "crate.stl")
-    text = (SCENARIO_DIR / "paper_setting_a.yaml").read_text().replace(
-        "{name: r1, color: red, table: table_1, slot: 0}",
-        "{name: r1, color: red, table: table_1, slot: 0, mesh: meshes/crate.stl}")
+    text = (
+        (SCENARIO_DIR / "paper_setting_a.yaml")
+        .read_text()
+        .replace(
+            "{name: r1, color: red, table: table_1, slot: 0}",
+            "{name: r1, color: red, table: table_1, slot: 0, mesh: meshes/crate.stl}",
+        )
+    )
     (tmp_path / "crates.yaml").write_text(text)
     cfg = compose_cfg(f"scenario={tmp_path / 'crates.yaml'}")
     assert cfg.scenario.objects[0].mesh == str((tmp_path / "meshes" / "crate.stl").resolve())
@@ -127,12 +140,15 @@ def _with_hydra(*overrides: str):
         return compose(config_name="config", overrides=list(overrides), return_hydra_config=True)
 
 
-@pytest.mark.parametrize(("launcher", "schema"), [
-    ("joblib", "hydra_plugins.hydra_joblib_launcher.config.JobLibLauncherConf"),
-    ("submitit_local", "hydra_plugins.hydra_submitit_launcher.config.LocalQueueConf"),
-    ("submitit_slurm", "hydra_plugins.hydra_submitit_launcher.config.SlurmQueueConf"),
-    ("ray", "hydra_plugins.hydra_ray_launcher._config.RayLauncherConf"),
-])
+@pytest.mark.parametrize(
+    ("launcher", "schema"),
+    [
+        ("joblib", "hydra_plugins.hydra_joblib_launcher.config.JobLibLauncherConf"),
+        ("submitit_local", "hydra_plugins.hydra_submitit_launcher.config.LocalQueueConf"),
+        ("submitit_slurm", "hydra_plugins.hydra_submitit_launcher.config.SlurmQueueConf"),
+        ("ray", "hydra_plugins.hydra_ray_launcher._config.RayLauncherConf"),
+    ],
+)
 def test_launcher_configs_are_valid_for_their_plugins(launcher: str, schema: str) -> None:
     from hydra.utils import get_class
 
@@ -143,7 +159,9 @@ def test_launcher_configs_are_valid_for_their_plugins(launcher: str, schema: str
     assert merged._target_ == ours["_target_"]
     get_class(ours["_target_"])  # the launcher class imports
     if launcher.startswith("submitit"):
-        assert ours["cpus_per_task"] >= 1 and ours["submitit_folder"].startswith("${hydra.sweep.dir}")
+        assert ours["cpus_per_task"] >= 1 and ours["submitit_folder"].startswith(
+            "${hydra.sweep.dir}"
+        )
 
 
 def test_run_and_sweep_directories_are_unique_per_process(compose_cfg) -> None:
@@ -166,7 +184,10 @@ def test_search_configs_name_real_keys(search: str) -> None:
     assert sweeper._target_.endswith("OptunaSweeper")
     # the sweeper reads an enum's name: it follows objective.direction
     assert sweeper.direction.name == cfg.objective.direction.name == "minimize"
-    assert _with_hydra(f"search={search}", "objective.direction=maximize").hydra.sweeper.direction.name == "maximize"
+    assert (
+        _with_hydra(f"search={search}", "objective.direction=maximize").hydra.sweeper.direction.name
+        == "maximize"
+    )
     assert cfg.objective.metric
     for key in sweeper.params:
         assert OmegaConf.select(cfg, key, default="missing") != "missing", key

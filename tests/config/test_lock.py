@@ -38,14 +38,18 @@ def test_every_declared_dependency_is_pinned_within_its_range() -> None:
     for req in _declared():
         name = canonicalize_name(req.name)
         assert name in pins, f"{req.name} is not in requirements.txt (run make lock)"
-        assert req.specifier.contains(pins[name], prereleases=True), f"{req.name}=={pins[name]} outside {req.specifier}"
+        assert req.specifier.contains(pins[name], prereleases=True), (
+            f"{req.name}=={pins[name]} outside {req.specifier}"
+        )
     # the learning and tracking stack has an upper bound on its major version
     for req in _declared():
         if req.name in ("torch", "rsl-rl-lib", "mlflow", "hydra-core", "gymnasium", "numpy", "ray"):
             assert any(s.operator in ("<", "<=", "~=", "==") for s in req.specifier), req
 
 
-@pytest.mark.skipif(os.environ.get("HTAMP_UNLOCKED") == "1", reason="make test-latest runs without the lock")
+@pytest.mark.skipif(
+    os.environ.get("HTAMP_UNLOCKED") == "1", reason="make test-latest runs without the lock"
+)
 def test_installed_versions_are_the_locked_ones() -> None:
     drift = []
     for name, version in _pins().items():

@@ -28,16 +28,29 @@ def test_bad_scenario_names_file_and_key(path: Path) -> None:
     text = str(err.value)
     assert "\n" not in text
     assert path.name in text
-    assert err.value.key.startswith(key), f"{path.name}: key {err.value.key!r}, wanted {key!r}: {text}"
+    assert err.value.key.startswith(key), (
+        f"{path.name}: key {err.value.key!r}, wanted {key!r}: {text}"
+    )
     assert message in text
 
 
 def test_corpus_covers_the_design_list() -> None:
     names = {p.stem for p in CORPUS}
-    for required in ("unknown_table", "slot_out_of_range", "two_objects_one_slot", "colour_without_goal",
-                     "zero_table_size", "unknown_top_key", "target_top_level", "wrong_type_slots",
-                     "missing_robots", "yaml_syntax", "table_outside_workspace", "goal_table_too_small",
-                     "duplicate_table_name"):
+    for required in (
+        "unknown_table",
+        "slot_out_of_range",
+        "two_objects_one_slot",
+        "colour_without_goal",
+        "zero_table_size",
+        "unknown_top_key",
+        "target_top_level",
+        "wrong_type_slots",
+        "missing_robots",
+        "yaml_syntax",
+        "table_outside_workspace",
+        "goal_table_too_small",
+        "duplicate_table_name",
+    ):
         assert required in names
 
 
@@ -51,8 +64,10 @@ def test_shipped_scenarios_are_valid() -> None:
 def test_paper_layouts_follow_the_design() -> None:
     a = load_scenario_file(resolve_scenario("paper_setting_a")).scenario
     b = load_scenario_file(resolve_scenario("paper_setting_b")).scenario
+
     def slots(s, color):
         return sorted((o.table, o.slot) for o in s.objects if o.color == color)
+
     assert slots(a, "red") == [("table_1", i) for i in range(3)]
     assert slots(b, "red") == [("table_1", i) for i in range(3, 6)]
     assert slots(a, "yellow") == slots(b, "yellow") == [("table_2", i) for i in range(3)]
@@ -63,7 +78,9 @@ def test_paper_layouts_follow_the_design() -> None:
     assert all(t.slot_position(i)[1] > 0 for i in range(3, 6))
 
 
-@pytest.mark.parametrize("case", ["unknown_table", "target_in_override", "yaml_syntax", "python_tag"])
+@pytest.mark.parametrize(
+    "case", ["unknown_table", "target_in_override", "yaml_syntax", "python_tag"]
+)
 def test_cli_reports_one_line_and_records_nothing(case: str, htamp, tmp_path: Path) -> None:
     path = Path(__file__).parent / "bad_scenarios" / f"{case}.yaml"
     proc = htamp(f"scenario={path}", "stages=[]")
@@ -87,11 +104,12 @@ def test_cli_reports_bad_override_with_its_origin(htamp, tmp_path: Path, mlflow_
 
 
 def test_missing_file_and_unknown_name(htamp) -> None:
-    for arg, words in (("scenario=nowhere/dock.yaml", "scenario file not found"),
-                       ("scenario=paper_setting_z", "no shipped scenario")):
+    for arg, words in (
+        ("scenario=nowhere/dock.yaml", "scenario file not found"),
+        ("scenario=paper_setting_z", "no shipped scenario"),
+    ):
         proc = htamp(arg, "stages=[]")
         assert proc.returncode == 2 and words in proc.stderr and "Traceback" not in proc.stderr
-
 
 
 @pytest.mark.parametrize("case", ["alias_bomb", "deep_nesting", "huge_list", "binary"])
@@ -117,12 +135,16 @@ def test_hostile_files_are_refused_quickly_in_one_line(case: str, htamp, tmp_pat
     assert took < 10.0
 
 
-@pytest.mark.parametrize("content", [b"root:x:0:0:root:/root:/bin/bash\n", b"solid empty\nendsolid empty\n"])
+@pytest.mark.parametrize(
+    "content", [b"root:x:0:0:root:/root:/bin/bash\n", b"solid empty\nendsolid empty\n"]
+)
 def test_a_mesh_that_is_not_a_mesh_is_refused_at_validation(tmp_path: Path, content: bytes) -> None:
     (tmp_path / "passwd.stl").write_bytes(content)
     text = (Path(__file__).parent.parent.parent / "scenarios" / "paper_setting_a.yaml").read_text()
-    text = text.replace("{name: r1, color: red, table: table_1, slot: 0}",
-                        "{name: r1, color: red, table: table_1, slot: 0, mesh: passwd.stl}")
+    text = text.replace(
+        "{name: r1, color: red, table: table_1, slot: 0}",
+        "{name: r1, color: red, table: table_1, slot: 0, mesh: passwd.stl}",
+    )
     assert "passwd.stl" in text
     (tmp_path / "s.yaml").write_text(text)
     with pytest.raises(ScenarioError) as err:

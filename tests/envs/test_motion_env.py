@@ -42,7 +42,9 @@ def test_check_env_passes(env_id):
 def test_reset_options_place_robot_and_target_exactly(cls):
     env = cls()
     try:
-        obs, info = env.reset(seed=0, options={"position": [0.1, -0.2, 1.1], "target": [0.5, 0.4, 2.0]})
+        obs, info = env.reset(
+            seed=0, options={"position": [0.1, -0.2, 1.1], "target": [0.5, 0.4, 2.0]}
+        )
         np.testing.assert_array_equal(info["position"], [0.1, -0.2, 1.1])
         np.testing.assert_allclose(info["target"], [0.5, 0.4, 2.0], atol=1e-12)
         np.testing.assert_allclose(obs[:3], [0.4, 0.6, 0.9], atol=1e-6)
@@ -75,7 +77,9 @@ def test_reward_grows_as_distance_shrinks(hover):
 
 
 def test_precision_term_adds_a_sharper_distance_reward():
-    cfg = MotionEnvConfig(reward=RewardConfig(distance_scale=0.3, precision_weight=2.0, precision_scale=0.05))
+    cfg = MotionEnvConfig(
+        reward=RewardConfig(distance_scale=0.3, precision_weight=2.0, precision_scale=0.05)
+    )
     env = QuadHover(cfg)
     try:
         rewards = []
@@ -83,7 +87,9 @@ def test_precision_term_adds_a_sharper_distance_reward():
             env.reset(options={"position": [0.0, 0.0, 1.5], "target": [d, 0.0, 1.5]})
             _, r, _, _, info = env.step(np.zeros(4))
             d = info["distance"]
-            assert math.isclose(r, 1.0 / (1.0 + d / 0.3) + 2.0 / (1.0 + d / 0.05), rel_tol=1e-4, abs_tol=1e-6)
+            assert math.isclose(
+                r, 1.0 / (1.0 + d / 0.3) + 2.0 / (1.0 + d / 0.05), rel_tol=1e-4, abs_tol=1e-6
+            )
             rewards.append(r)
         assert all(r > 0 for r in rewards) and rewards == sorted(rewards)
     finally:
@@ -175,17 +181,26 @@ def _track_task(track: TrackConfig, n: int):
     cfg = dataclasses.replace(MotionEnvConfig(), task=MotionTask.TRACK, track=track)
     params = QuadParams.from_config(RobotConfig(), SimConfig())
     quads = TorchQuads(params, n, "cpu", torch.float64)
-    return MotionTaskRunner(cfg, quads, ArrayKit(torch.Generator().manual_seed(0), "cpu", torch.float64)), quads, params
+    return (
+        MotionTaskRunner(
+            cfg, quads, ArrayKit(torch.Generator().manual_seed(0), "cpu", torch.float64)
+        ),
+        quads,
+        params,
+    )
 
 
 def test_attitude_reference_tilts_the_target_by_its_acceleration():
     import torch
 
-    task, quads, params = _track_task(TrackConfig(radius=1.25, speed=4.0, random_phase=False,
-                                                  attitude_reference=True), 3)
+    task, quads, params = _track_task(
+        TrackConfig(radius=1.25, speed=4.0, random_phase=False, attitude_reference=True), 3
+    )
     task.reset(torch.arange(3), {"phase": [0.0, math.pi / 2, 1.0]})
     att0, rate0 = task.target_att.clone(), task.target_att_rate.clone()
-    tilt = math.atan(4.0**2 / 1.25 / params.gravity)  # 52 deg: the thrust must bend towards the centre
+    tilt = math.atan(
+        4.0**2 / 1.25 / params.gravity
+    )  # 52 deg: the thrust must bend towards the centre
     # At phase 0 the centre lies along -x: pitch back by the tilt; at 90 deg along -y: roll.
     assert att0[0].tolist() == pytest.approx([0.0, -tilt, 0.0], abs=1e-9)
     assert att0[1].tolist() == pytest.approx([tilt, 0.0, 0.0], abs=1e-9)
@@ -193,7 +208,9 @@ def test_attitude_reference_tilts_the_target_by_its_acceleration():
     assert obs[0, 3:6].tolist() == pytest.approx(att0[0].tolist(), abs=1e-6)
     task.step(torch.zeros(3, 4, dtype=torch.float64))
     finite = (task.target_att - att0) / params.control_dt
-    assert torch.allclose(0.5 * (rate0 + task.target_att_rate), finite, atol=0.02)  # trapezoid vs exact
+    assert torch.allclose(
+        0.5 * (rate0 + task.target_att_rate), finite, atol=0.02
+    )  # trapezoid vs exact
     assert rate0.abs().max() > 1.0  # the tilt direction turns with the target
 
 
@@ -203,12 +220,18 @@ def test_thrust_feedforward_holds_the_circle_with_zero_action(feedforward):
 
     from htamp.sim.rotations import euler_to_quat
 
-    task, quads, params = _track_task(TrackConfig(radius=1.25, speed=4.0, random_phase=False,
-                                                  thrust_feedforward=feedforward), 1)
+    task, quads, params = _track_task(
+        TrackConfig(radius=1.25, speed=4.0, random_phase=False, thrust_feedforward=feedforward), 1
+    )
     task.reset(torch.arange(1), {"phase": [0.0]})
     # Put the robot exactly on the target's state: its position, velocity and tilt.
-    quads.reset(torch.arange(1), task.target_pos.clone(), euler_to_quat(task.target_att), task.target_vel.clone(),
-                torch.zeros(1, 3, dtype=torch.float64))
+    quads.reset(
+        torch.arange(1),
+        task.target_pos.clone(),
+        euler_to_quat(task.target_att),
+        task.target_vel.clone(),
+        torch.zeros(1, 3, dtype=torch.float64),
+    )
     before = quads.state().vel.clone()
     task.step(torch.zeros(1, 4, dtype=torch.float64))
     acc = ((quads.state().vel - before) / params.control_dt)[0]
@@ -217,10 +240,19 @@ def test_thrust_feedforward_holds_the_circle_with_zero_action(feedforward):
         assert acc[0].item() == pytest.approx(-centripetal, rel=0.01)
         assert abs(acc[2].item()) < 0.05
         # Only the thrust along the body axis is fed forward: a level robot gets its weight.
-        quads.reset(torch.arange(1), task.target_pos.clone(), euler_to_quat(task.target_att * 0.0),
-                    torch.zeros(1, 3, dtype=torch.float64), torch.zeros(1, 3, dtype=torch.float64))
-        ratio = math.hypot(centripetal, params.gravity) / params.gravity  # thrust / weight on the circle: 1.64
-        level = (max(1.0, ratio * math.cos(math.atan(centripetal / params.gravity))) ** 0.5 - 1) / params.action_range
+        quads.reset(
+            torch.arange(1),
+            task.target_pos.clone(),
+            euler_to_quat(task.target_att * 0.0),
+            torch.zeros(1, 3, dtype=torch.float64),
+            torch.zeros(1, 3, dtype=torch.float64),
+        )
+        ratio = (
+            math.hypot(centripetal, params.gravity) / params.gravity
+        )  # thrust / weight on the circle: 1.64
+        level = (
+            max(1.0, ratio * math.cos(math.atan(centripetal / params.gravity))) ** 0.5 - 1
+        ) / params.action_range
         assert task.action_offset()[0, 0].item() == pytest.approx(level) and level < 0.01
     else:  # hover thrust along the tilted axis: too little to hold height or bend the path
         assert task.action_offset() == 0.0

@@ -45,7 +45,9 @@ def test_done_robots_are_reset_and_time_outs_reported(vec):
 
 
 def test_crashes_terminate_and_reset():
-    env = MotionVecEnv(4, backend="torch", cfg=MotionEnvConfig(hover=HoverConfig(start_margin=0.05)))
+    env = MotionVecEnv(
+        4, backend="torch", cfg=MotionEnvConfig(hover=HoverConfig(start_margin=0.05))
+    )
     actions = torch.tensor([[-1.0, -1.0, 1.0, 1.0]] * 4)
     crashed = torch.zeros(4, dtype=torch.bool)
     for _ in range(48):
@@ -86,8 +88,11 @@ def test_rsl_rl_ppo_runs_on_it():
         "save_interval": 1000,
         "obs_groups": {"actor": ["policy"], "critic": ["policy"]},
         "algorithm": {"class_name": "PPO", "num_learning_epochs": 1, "num_mini_batches": 2},
-        "actor": {"class_name": "MLPModel", "hidden_dims": [16, 16],
-                  "distribution_cfg": {"class_name": "GaussianDistribution", "init_std": 0.3}},
+        "actor": {
+            "class_name": "MLPModel",
+            "hidden_dims": [16, 16],
+            "distribution_cfg": {"class_name": "GaussianDistribution", "init_std": 0.3},
+        },
         "critic": {"class_name": "MLPModel", "hidden_dims": [16, 16]},
     }
     runner = OnPolicyRunner(env, train_cfg, log_dir=None)

@@ -25,7 +25,10 @@ SCENARIO = yaml.safe_load((REPO / "scenarios/paper_setting_a.yaml").read_text())
 @pytest.fixture(scope="module")
 def tables():
     scenario = parse_scenario(SCENARIO, "paper_setting_a")
-    return {k: make_table(scenario, TaskConfig(), UncertaintyConfig(kind=UncertaintyKind(k))) for k in ("none", "fixed")}
+    return {
+        k: make_table(scenario, TaskConfig(), UncertaintyConfig(kind=UncertaintyKind(k)))
+        for k in ("none", "fixed")
+    }
 
 
 def test_gym_env_spaces_and_registration():
@@ -114,12 +117,16 @@ def test_simulate_counts_successes(tables):
     table = tables["none"]
     policy = value_iteration(table, 0.99).policy
     env = TaskVecEnv(table, 1, 60)  # to read states back from observations
-    lookup = {tuple(env.encoder(np.array([s]), np.array([0]))[0, :14]): s for s in range(table.n_states)}
+    lookup = {
+        tuple(env.encoder(np.array([s]), np.array([0]))[0, :14]): s for s in range(table.n_states)
+    }
 
     def act(obs):
         return torch.tensor([policy[lookup[tuple(o[:14].tolist())]] for o in obs.numpy()])
 
     stats = simulate(table, act, episodes=20, horizon=60, gamma=0.99)
     assert stats.success_rate == 1.0 and stats.mean_steps == 9
-    wait = simulate(table, lambda obs: torch.full((len(obs),), 15), episodes=5, horizon=60, gamma=0.99)
+    wait = simulate(
+        table, lambda obs: torch.full((len(obs),), 15), episodes=5, horizon=60, gamma=0.99
+    )
     assert wait.success_rate == 0.0 and wait.mean_steps == 60

@@ -19,7 +19,9 @@ def _learner() -> OffPolicyLearner:
     return OffPolicyLearner(ActorCritic(2, 1, [8], [8], cfg))
 
 
-def _stage(name: str, threshold: float, budget: int, metric: PromotionMetric | None = None) -> CurriculumStage:
+def _stage(
+    name: str, threshold: float, budget: int, metric: PromotionMetric | None = None
+) -> CurriculumStage:
     env = "htamp/QuadHover-v0" if name == "hover" else "htamp/QuadTrack-v0"
     return CurriculumStage(name, env, threshold, budget, metric, check_every=12)
 
@@ -27,9 +29,16 @@ def _stage(name: str, threshold: float, budget: int, metric: PromotionMetric | N
 def test_metric_direction_and_defaults() -> None:
     assert stage_metric(_stage("hover", 0.9, 10)) is PromotionMetric.success_rate
     assert stage_metric(_stage("track", 0.15, 10)) is PromotionMetric.rmse_m
-    assert stage_metric(_stage("track", 0.9, 10, PromotionMetric.success_rate)) is PromotionMetric.success_rate
-    assert promoted(PromotionMetric.success_rate, 0.95, 0.95) and not promoted(PromotionMetric.success_rate, 0.9, 0.95)
-    assert promoted(PromotionMetric.rmse_m, 0.1, 0.15) and not promoted(PromotionMetric.rmse_m, 0.2, 0.15)
+    assert (
+        stage_metric(_stage("track", 0.9, 10, PromotionMetric.success_rate))
+        is PromotionMetric.success_rate
+    )
+    assert promoted(PromotionMetric.success_rate, 0.95, 0.95) and not promoted(
+        PromotionMetric.success_rate, 0.9, 0.95
+    )
+    assert promoted(PromotionMetric.rmse_m, 0.1, 0.15) and not promoted(
+        PromotionMetric.rmse_m, 0.2, 0.15
+    )
     assert not promoted(PromotionMetric.rmse_m, float("nan"), 0.15)
 
 
@@ -49,21 +58,30 @@ def test_threshold_then_budget_and_weights_carry_over() -> None:
 
     stages = [_stage("hover", 0.95, 10_000), _stage("track", 0.15, 48)]
     logged: list[tuple[str, int]] = []
-    out = run_curriculum(stages, learner, make_env, score,
-                         on_metrics=lambda m, step: logged.append((next(iter(m)), step)))
+    out = run_curriculum(
+        stages,
+        learner,
+        make_env,
+        score,
+        on_metrics=lambda m, step: logged.append((next(iter(m)), step)),
+    )
     assert envs == ["hover", "track"]
     hover, track = out
     assert (hover.promoted_by, hover.passed, hover.score) == ("threshold", True, 0.97)
     assert [s for _, s in hover.checks] == [0.5, 0.97] and len(hover.train.episode_returns) < 10_000
     assert (track.promoted_by, track.passed) == ("budget", False)
-    assert len(track.train.episode_returns) >= 48 and track.score == 1.0  # a final check at the budget
+    assert (
+        len(track.train.episode_returns) >= 48 and track.score == 1.0
+    )  # a final check at the budget
     assert [s for _, s in track.checks][:2] == [0.5, 0.3] and track.best_score == 0.3  # best kept
     # track starts from the weights hover ended with (its first check comes before its first
     # update: a fresh buffer is still filling), then trains them further
     hover_end = list(hover.policy.actor.parameters())
     first_track = next(p for name, p in snapshots if name == "track")
     assert all(torch.equal(a, b) for a, b in zip(first_track, hover_end, strict=True))
-    assert not all(torch.equal(a, b) for a, b in zip(learner.agent.actor.parameters(), hover_end, strict=True))
+    assert not all(
+        torch.equal(a, b) for a, b in zip(learner.agent.actor.parameters(), hover_end, strict=True)
+    )
     assert track.policy.meta["episodes"] == track.checks[1][0]  # the snapshot of the best check
     assert learner.agent.updates == hover.train.updates + track.train.updates
     names = {name for name, _ in logged}
@@ -72,7 +90,9 @@ def test_threshold_then_budget_and_weights_carry_over() -> None:
 
 
 def test_budgets_replace_stage_budgets_by_name() -> None:
-    cfg = CurriculumConfig([_stage("hover", 0.95, 1000), _stage("track", 0.15, 1100)], {"hover": 5, "other": 9})
+    cfg = CurriculumConfig(
+        [_stage("hover", 0.95, 1000), _stage("track", 0.15, 1100)], {"hover": 5, "other": 9}
+    )
     assert [s.max_episodes for s in cfg.resolved_stages()] == [5, 1100]
     with pytest.raises(ValueError, match="unique"):
         CurriculumConfig([_stage("hover", 0.9, 1), _stage("hover", 0.9, 1)])

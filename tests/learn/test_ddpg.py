@@ -13,8 +13,13 @@ from tests.learn.toy_vec_env import PointMassVecEnv, greedy_return
 
 
 def _batch(b: int = 32, obs_dim: int = 12, act_dim: int = 4) -> dict[str, torch.Tensor]:
-    return {"obs": torch.randn(b, obs_dim), "action": torch.rand(b, act_dim) * 2 - 1,
-            "reward": torch.randn(b), "next_obs": torch.randn(b, obs_dim), "terminal": torch.zeros(b)}
+    return {
+        "obs": torch.randn(b, obs_dim),
+        "action": torch.rand(b, act_dim) * 2 - 1,
+        "reward": torch.randn(b),
+        "next_obs": torch.randn(b, obs_dim),
+        "terminal": torch.zeros(b),
+    }
 
 
 def test_paper_networks_and_shapes() -> None:
@@ -27,7 +32,9 @@ def test_paper_networks_and_shapes() -> None:
     action = agent.act(torch.randn(7, 12) * 100)
     assert action.shape == (7, 4) and action.abs().max() <= 1.0
     assert len(agent.critics) == 1
-    assert len(ActorCritic(12, 4, [64, 64], [64, 64], OffPolicyConfig(), MotionAlgo.td3).critics) == 2
+    assert (
+        len(ActorCritic(12, 4, [64, 64], [64, 64], OffPolicyConfig(), MotionAlgo.td3).critics) == 2
+    )
 
 
 def test_targets_move_by_tau_and_actor_delay() -> None:
@@ -38,11 +45,15 @@ def test_targets_move_by_tau_and_actor_delay() -> None:
     actor_before = [p.clone() for p in agent.actor.parameters()]
     info = agent.update(_batch())
     assert "actor_loss" not in info  # TD3 delays the actor
-    assert all(torch.equal(a, b) for a, b in zip(agent.actor.parameters(), actor_before, strict=True))
+    assert all(
+        torch.equal(a, b) for a, b in zip(agent.actor.parameters(), actor_before, strict=True)
+    )
     info = agent.update(_batch())
     assert "actor_loss" in info
     # the target moved a fraction tau towards the freshly updated online weights
-    for t, b, o in zip(agent.actor_target.parameters(), before, agent.actor.parameters(), strict=True):
+    for t, b, o in zip(
+        agent.actor_target.parameters(), before, agent.actor.parameters(), strict=True
+    ):
         assert torch.allclose(t, b + 0.25 * (o - b), atol=1e-6)
 
 
@@ -69,7 +80,9 @@ def test_ou_noise_is_correlated_and_resets() -> None:
     done[:10] = True
     noise.reset(done)
     assert noise.state[:10].abs().max() == 0 and noise.state[10:].abs().max() > 0
-    assert isinstance(make_noise(OffPolicyConfig(noise=NoiseKind.gaussian), 4, 2, gen).sample(), torch.Tensor)
+    assert isinstance(
+        make_noise(OffPolicyConfig(noise=NoiseKind.gaussian), 4, 2, gen).sample(), torch.Tensor
+    )
 
 
 def test_checkpoint_round_trip() -> None:
@@ -85,12 +98,21 @@ def test_checkpoint_round_trip() -> None:
 def test_learns_the_toy_task(algo: MotionAlgo) -> None:
     torch.manual_seed(0)
     env = PointMassVecEnv(num_envs=64, horizon=50, seed=0)
-    cfg = OffPolicyConfig(batch_size=256, learning_starts=2000, buffer_size=50_000,
-                          actor_lr=3e-3, critic_lr=3e-3, tau=0.02, noise_sigma=0.2)
+    cfg = OffPolicyConfig(
+        batch_size=256,
+        learning_starts=2000,
+        buffer_size=50_000,
+        actor_lr=3e-3,
+        critic_lr=3e-3,
+        tau=0.02,
+        noise_sigma=0.2,
+    )
     agent = ActorCritic(2, 1, [32, 32], [32, 32], cfg, algo)
     before = greedy_return(PointMassVecEnv(256, 50, seed=1), agent.act)
     logged = []
-    result = train_off_policy(env, agent, cfg, max_episodes=1500, on_metrics=lambda m, s: logged.append(s))
+    result = train_off_policy(
+        env, agent, cfg, max_episodes=1500, on_metrics=lambda m, s: logged.append(s)
+    )
     after = greedy_return(PointMassVecEnv(256, 50, seed=1), agent.act)
     assert len(result.episode_returns) >= 1500 and logged[:3] == [0, 1, 2]
     assert result.updates > 0 and result.stopped_by == "budget"
@@ -103,6 +125,7 @@ def test_should_stop_ends_training_early() -> None:
     env = PointMassVecEnv(num_envs=16, horizon=10, seed=0)
     cfg = OffPolicyConfig(learning_starts=100, batch_size=32)
     agent = ActorCritic(2, 1, [8], [8], cfg)
-    result = train_off_policy(env, agent, cfg, max_episodes=10_000, should_stop=lambda eps: eps >= 64,
-                              check_every=5)  # batched steps: 16 robots x 5 steps = 8 episodes
+    result = train_off_policy(
+        env, agent, cfg, max_episodes=10_000, should_stop=lambda eps: eps >= 64, check_every=5
+    )  # batched steps: 16 robots x 5 steps = 8 episodes
     assert result.stopped_by == "threshold" and 64 <= len(result.episode_returns) <= 80

@@ -23,13 +23,22 @@ REPO = Path(__file__).resolve().parents[2]
 @pytest.fixture(scope="module")
 def table():
     path = REPO / "scenarios/paper_setting_a.yaml"
-    return make_table(parse_scenario(yaml.safe_load(path.read_text()), str(path)), TaskConfig(), UncertaintyConfig())
+    return make_table(
+        parse_scenario(yaml.safe_load(path.read_text()), str(path)),
+        TaskConfig(),
+        UncertaintyConfig(),
+    )
 
 
 def test_network_is_three_relu_layers_of_sixteen_with_a_linear_head():
     q = QNetwork(22, 16, DQNConfig().hidden_sizes)
     linears = [m for m in q.net if isinstance(m, torch.nn.Linear)]
-    assert [(m.in_features, m.out_features) for m in linears] == [(22, 16), (16, 16), (16, 16), (16, 16)]
+    assert [(m.in_features, m.out_features) for m in linears] == [
+        (22, 16),
+        (16, 16),
+        (16, 16),
+        (16, 16),
+    ]
     assert sum(isinstance(m, torch.nn.ReLU) for m in q.net) == 3
     assert not isinstance(q.net[-1], torch.nn.ReLU)
     assert q(torch.zeros(5, 22)).shape == (5, 16)
@@ -52,8 +61,13 @@ def test_td_target_uses_the_right_network_and_stops_at_terminals(double):
             for p in net.parameters():
                 p.zero_()
             net.net[-1].bias.copy_(torch.tensor(head_bias))
-    batch = {"obs": torch.zeros(2, 1), "next_obs": torch.zeros(2, 1), "action": torch.tensor([0, 0]),
-             "reward": torch.tensor([1.0, 1.0]), "done": torch.tensor([0.0, 1.0])}
+    batch = {
+        "obs": torch.zeros(2, 1),
+        "next_obs": torch.zeros(2, 1),
+        "action": torch.tensor([0, 0]),
+        "reward": torch.tensor([1.0, 1.0]),
+        "done": torch.tensor([0.0, 1.0]),
+    }
     cfg = DQNConfig(double_dqn=double, gamma=0.5, loss=LossKind.mse)
     boot = 1.0 if double else 3.0
     expected = ((5.0 - (1.0 + 0.5 * boot)) ** 2 + (5.0 - 1.0) ** 2) / 2
@@ -63,8 +77,12 @@ def test_td_target_uses_the_right_network_and_stops_at_terminals(double):
 def test_reports_only_the_episode_return_metric(table):
     seen: list[tuple[dict, int]] = []
     cfg = DQNConfig(total_env_steps=3_000, num_envs=8, learning_starts=500, log_interval=1_000)
-    result = train_dqn(TaskVecEnv(table, cfg.num_envs, 60, 0), cfg, seed=0,
-                       on_metrics=lambda m, s: seen.append((m, s)))
+    result = train_dqn(
+        TaskVecEnv(table, cfg.num_envs, 60, 0),
+        cfg,
+        seed=0,
+        on_metrics=lambda m, s: seen.append((m, s)),
+    )
     assert seen and all(set(m) == {"task/dqn/episode_return"} for m, _ in seen)
     assert [s for _, s in seen] == sorted(s for _, s in seen)
     assert len(result.episode_returns) == len(result.episode_steps) > 0
@@ -89,7 +107,9 @@ def greedy_value(table, cfg: DQNConfig, seed: int) -> tuple[float, float]:
 
 def test_dqn_learns_the_optimum_of_setting_a_without_uncertainty(table):
     """A fixed seed on 40 % of the default budget; the greedy policy is evaluated exactly."""
-    value, steps = greedy_value(table, DQNConfig(total_env_steps=60_000, epsilon_decay_steps=20_000), seed=0)
+    value, steps = greedy_value(
+        table, DQNConfig(total_env_steps=60_000, epsilon_decay_steps=20_000), seed=0
+    )
     assert value == pytest.approx(value_iteration(table, 0.99).start_value(table), abs=1e-6)
     assert steps == pytest.approx(9.0)
 

@@ -10,8 +10,14 @@ from htamp.learn.nstep import NStepAccumulator
 def _push(acc: NStepAccumulator, t: int, done: bool, terminal: bool = False) -> dict:
     # one env; obs = step index, reward = 10^t so sums show which steps they hold
     obs = torch.tensor([[float(t)]])
-    return acc.push(obs, obs.clone(), torch.tensor([10.0**t]), obs + 1, torch.tensor([terminal]),
-                    torch.tensor([done]))
+    return acc.push(
+        obs,
+        obs.clone(),
+        torch.tensor([10.0**t]),
+        obs + 1,
+        torch.tensor([terminal]),
+        torch.tensor([done]),
+    )
 
 
 def test_one_step_is_the_plain_transition() -> None:
@@ -29,10 +35,14 @@ def test_window_fills_then_emits_oldest_and_flushes_at_the_end() -> None:
     assert out["obs"].tolist() == [[0.0]] and out["next_obs"].tolist() == [[3.0]]
     assert torch.allclose(out["reward"], torch.tensor([1 + g * 10 + g**2 * 100]))
     assert out["discount"].tolist() == [g**3] and out["terminal"].tolist() == [0.0]
-    out = _push(acc, 3, True, terminal=True)  # a crash: steps 1, 2, 3 all end at obs 4, no bootstrap
+    out = _push(
+        acc, 3, True, terminal=True
+    )  # a crash: steps 1, 2, 3 all end at obs 4, no bootstrap
     assert sorted(out["obs"][:, 0].tolist()) == [1.0, 2.0, 3.0]
-    by_start = {int(o): (float(r), float(d)) for o, r, d in zip(out["obs"][:, 0], out["reward"],
-                                                                 out["discount"], strict=True)}
+    by_start = {
+        int(o): (float(r), float(d))
+        for o, r, d in zip(out["obs"][:, 0], out["reward"], out["discount"], strict=True)
+    }
     assert by_start[3] == (1000.0, g)
     assert abs(by_start[2][0] - (100 + g * 1000)) < 1e-3 and by_start[2][1] == g**2
     assert abs(by_start[1][0] - (10 + g * 100 + g**2 * 1000)) < 1e-2 and by_start[1][1] == g**3
@@ -43,7 +53,13 @@ def test_window_fills_then_emits_oldest_and_flushes_at_the_end() -> None:
 def test_parallel_envs_are_independent() -> None:
     acc = NStepAccumulator(2, 0.9, 2, 1, 1)
     obs = torch.zeros(2, 1)
-    out = acc.push(obs, obs, torch.ones(2), obs, torch.zeros(2, dtype=torch.bool), torch.tensor([True, False]))
+    out = acc.push(
+        obs, obs, torch.ones(2), obs, torch.zeros(2, dtype=torch.bool), torch.tensor([True, False])
+    )
     assert out["reward"].tolist() == [1.0]  # only env 0 ended: one transition, of length 1
-    out = acc.push(obs, obs, torch.ones(2), obs, torch.zeros(2, dtype=torch.bool), torch.tensor([False, False]))
-    assert torch.allclose(out["reward"], torch.tensor([1.9])) and len(out["obs"]) == 1  # env 1's window is full now
+    out = acc.push(
+        obs, obs, torch.ones(2), obs, torch.zeros(2, dtype=torch.bool), torch.tensor([False, False])
+    )
+    assert (
+        torch.allclose(out["reward"], torch.tensor([1.9])) and len(out["obs"]) == 1
+    )  # env 1's window is full now

@@ -11,27 +11,41 @@ from tests.learn.toy_vec_env import PointMassVecEnv, greedy_return
 
 def test_writer_forwards_scalars_with_a_prefix() -> None:
     got = []
-    RecorderLogWriter(log_dir="ignored", sink=lambda *a: got.append(a), prefix="hover/ppo").add_scalar(
-        "Loss/value", torch.tensor(2.5), 7)
+    RecorderLogWriter(
+        log_dir="ignored", sink=lambda *a: got.append(a), prefix="hover/ppo"
+    ).add_scalar("Loss/value", torch.tensor(2.5), 7)
     assert got == [("hover/ppo/Loss/value", 2.5, 7)]
 
 
 def test_ppo_learns_the_toy_task_and_carries_weights_over() -> None:
     torch.manual_seed(0)
     scalars: list[tuple[str, float, int]] = []
-    learner = PPOLearner(PPOConfig(), [32, 32], [32, 32], None, 0.0, scalar_sink=lambda *a: scalars.append(a))
+    learner = PPOLearner(
+        PPOConfig(), [32, 32], [32, 32], None, 0.0, scalar_sink=lambda *a: scalars.append(a)
+    )
     returns: list[int] = []
-    result = learner.train(PointMassVecEnv(64, 50, seed=0), max_episodes=2500, metric_prefix="hover",
-                           on_metrics=lambda m, step: returns.append(step))
+    result = learner.train(
+        PointMassVecEnv(64, 50, seed=0),
+        max_episodes=2500,
+        metric_prefix="hover",
+        on_metrics=lambda m, step: returns.append(step),
+    )
     after = greedy_return(PointMassVecEnv(256, 50, seed=1), learner.policy())
-    print(f"ppo: greedy return {after:.1f} after {len(result.episode_returns)} episodes, {result.wall_s:.1f} s")
+    print(
+        f"ppo: greedy return {after:.1f} after {len(result.episode_returns)} episodes, {result.wall_s:.1f} s"
+    )
     assert after > 25.0 and len(result.episode_returns) >= 2500 and returns[:3] == [0, 1, 2]
     tags = {t for t, _, _ in scalars}
     # rsl-rl-lib 5 logs the mean episode reward as Train/..., 6 as Training/...
     assert "hover/ppo/Loss/surrogate" in tags
     assert tags & {"hover/ppo/Train/mean_reward", "hover/ppo/Training/mean_reward"}
     # a second stage starts from the first one's weights: its policy is as good before training more
-    stop = learner.train(PointMassVecEnv(64, 50, seed=2), max_episodes=10**6, metric_prefix="track",
-                         should_stop=lambda episodes: True, check_every=1)
+    stop = learner.train(
+        PointMassVecEnv(64, 50, seed=2),
+        max_episodes=10**6,
+        metric_prefix="track",
+        should_stop=lambda episodes: True,
+        check_every=1,
+    )
     assert stop.stopped_by == "threshold"
     assert greedy_return(PointMassVecEnv(256, 50, seed=1), learner.policy()) > 25.0

@@ -15,7 +15,9 @@ from tensordict import TensorDict
 class PointMassVecEnv(VecEnv):
     """N independent 1-D point masses."""
 
-    def __init__(self, num_envs: int = 64, horizon: int = 50, dt: float = 0.1, seed: int = 0) -> None:
+    def __init__(
+        self, num_envs: int = 64, horizon: int = 50, dt: float = 0.1, seed: int = 0
+    ) -> None:
         self.num_envs = num_envs
         self.num_actions = 1
         self.max_episode_length = horizon

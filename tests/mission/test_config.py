@@ -26,12 +26,15 @@ def test_composed_config_types_the_mission_group(compose_cfg):
     assert isinstance(mission, MissionConfig) and mission.flight.lane_offset == 0.15
 
 
-@pytest.mark.parametrize(("make", "key"), [
-    (lambda: MissionConfig(missions=0), "mission.missions"),
-    (lambda: PidConfig(kp_pos=[1.0, 2.0]), "mission.pid.kp_pos"),
-    (lambda: EstimateConfig(trials=0), "mission.estimate.trials"),
-    (lambda: TrimConfig(gain=-1.0), "mission.trim.gain"),
-])
+@pytest.mark.parametrize(
+    ("make", "key"),
+    [
+        (lambda: MissionConfig(missions=0), "mission.missions"),
+        (lambda: PidConfig(kp_pos=[1.0, 2.0]), "mission.pid.kp_pos"),
+        (lambda: EstimateConfig(trials=0), "mission.estimate.trials"),
+        (lambda: TrimConfig(gain=-1.0), "mission.trim.gain"),
+    ],
+)
 def test_bad_values_name_their_key(make, key):
     with pytest.raises(ValueError, match=key.replace(".", r"\.")):
         make()

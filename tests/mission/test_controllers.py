@@ -31,8 +31,12 @@ def _fly(quads, goals: list[np.ndarray], speed: float, max_s: float = 8.0) -> tu
     """Fly through ``goals`` with the PID; returns (seconds taken, largest distance to the reference)."""
     prm = quads.params
     pid = PidController(prm, PidConfig())
-    runner = PrimitiveRunner(Primitive("fly", [Fly(g, speed) for g in goals]), quads.state().pos[0],
-                             FlightConfig(), prm.control_dt)
+    runner = PrimitiveRunner(
+        Primitive("fly", [Fly(g, speed) for g in goals]),
+        quads.state().pos[0],
+        FlightConfig(),
+        prm.control_dt,
+    )
     worst, t = 0.0, 0.0
     while not runner.done and t < max_s:
         s = quads.state()
@@ -63,7 +67,11 @@ def test_pid_descends_onto_a_slot(quad):
     slot = np.array([-0.9, -0.5, 0.444])  # just above an object on a 0.4 m table
     _fly(quad, [np.array([-0.9, -0.5, 1.0]), slot], speed=0.5)
     for _ in range(24):  # and holds there
-        quad.step(quad.params.action_to_rpm(PidController(quad.params).act(quad.state(), slot[None], np.zeros((1, 3)))))
+        quad.step(
+            quad.params.action_to_rpm(
+                PidController(quad.params).act(quad.state(), slot[None], np.zeros((1, 3)))
+            )
+        )
     assert np.linalg.norm(quad.state().pos[0] - slot) < 0.02
 
 
@@ -85,4 +93,6 @@ def test_policy_controller_feeds_the_error_state_and_clips(quad):
     assert act.shape == (1, 4) and act.dtype == np.float64 and (act == 1.0).all()
     obs = actor.seen[0][0].double().numpy()
     np.testing.assert_allclose(obs[:3], [0.9, 0.5, 0.5], atol=1e-6)  # target minus robot
-    np.testing.assert_allclose(obs[6:9], [0.1, 0.0, 0.0], atol=1e-6)  # target velocity minus robot's
+    np.testing.assert_allclose(
+        obs[6:9], [0.1, 0.0, 0.0], atol=1e-6
+    )  # target velocity minus robot's

@@ -26,7 +26,9 @@ def test_wilson_interval_matches_the_closed_form():
 def estimates():
     out = {}
     for name in ("paper_setting_a", "paper_setting_b"):
-        cfg = MissionConfig(estimate=EstimateConfig(trials=1, collision_combine=CollisionCombine.max))
+        cfg = MissionConfig(
+            estimate=EstimateConfig(trials=1, collision_combine=CollisionCombine.max)
+        )
         w = Warehouse(load_scenario(name))
         try:
             out[name] = estimate_uncertainty(w, PidController(w.params, cfg.pid, 2), cfg, seed=0)
@@ -40,13 +42,18 @@ def test_pid_flights_pick_move_and_drop_reliably(estimates):
         assert probs.p_pick == probs.p_move == probs.p_drop == 1.0
         assert report["p_pick"]["trials"] == 6 and len(report["p_pick"]["per_slot"]) == 6
         assert report["p_drop"]["trials"] == 6 and set(report["p_move"]["per_direction"]) == {
-            "table_1->table_2", "table_2->table_1"}
+            "table_1->table_2",
+            "table_2->table_1",
+        }
 
 
 def test_crossing_paths_collide_and_parallel_lanes_do_not(estimates):
     probs_a, report_a = estimates["paper_setting_a"]
     probs_b, report_b = estimates["paper_setting_b"]
-    moves_a, moves_b = report_a["p_collision"]["opposite_moves"], report_b["p_collision"]["opposite_moves"]
+    moves_a, moves_b = (
+        report_a["p_collision"]["opposite_moves"],
+        report_b["p_collision"]["opposite_moves"],
+    )
     assert moves_a["trials"] == moves_b["trials"] == 3  # three pairs of delivery lanes
     assert moves_a["value"] == 1.0 and moves_b["value"] == 0.0
     # A's red objects go from table_1's slot 0 to table_2's first empty slot 3: a diagonal.
@@ -67,7 +74,9 @@ def test_the_shipped_policy_measures_the_same_geometry():
         cfg = MissionConfig(estimate=EstimateConfig(trials=1))
         w = Warehouse(load_scenario(name))
         try:
-            probs, report = estimate_uncertainty(w, make_controller(cfg, w.params, 2, PACKAGED_POLICY), cfg, seed=0)
+            probs, report = estimate_uncertainty(
+                w, make_controller(cfg, w.params, 2, PACKAGED_POLICY), cfg, seed=0
+            )
         finally:
             w.close()
         assert probs.p_pick == probs.p_move == probs.p_drop == 1.0, name

@@ -60,7 +60,9 @@ def test_head_on_moves_in_one_lane_collide_and_retreat(make_executor):
 
 
 def test_a_pick_out_of_suction_reach_is_a_pick_failure(make_executor):
-    ex = make_executor("paper_setting_a", flight=FlightConfig(engage_gap=0.03, engage_timeout_s=0.3))
+    ex = make_executor(
+        "paper_setting_a", flight=FlightConfig(engage_gap=0.03, engage_timeout_s=0.3)
+    )
     step = ex.joint_step(actions(ex, "pick", "wait"))
     assert step.pick_failures == [0] and not step.flags[0, PICKED]
     assert ex.w.suction.held(0) is None and step.state.counts == ((3, 0), (0, 3))
@@ -129,8 +131,9 @@ def test_an_object_knocked_off_the_tables_fails_the_mission(make_executor):
     wait = table.mmdp.joint_index(actions(ex, "wait", "wait"))
 
     def knock_then_wait(state, flags):
-        p.resetBasePositionAndOrientation(ex.w.object_ids["r1"], [0.0, 0.0, 0.015], [0, 0, 0, 1],
-                                          physicsClientId=ex.w.client)
+        p.resetBasePositionAndOrientation(
+            ex.w.object_ids["r1"], [0.0, 0.0, 0.015], [0, 0, 0, 1], physicsClientId=ex.w.client
+        )
         return np.array([wait])
 
     result = ex.run(knock_then_wait, table)

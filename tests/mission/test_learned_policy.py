@@ -52,4 +52,3 @@ def test_the_shipped_policy_completes_a_mission_where_paths_cross(make_executor,
     assert result.success, result.reason
     assert result.steps == 10 and result.collisions == 0 and result.pick_failures == 0
     assert PACKAGED_POLICY.is_file()
-

@@ -19,7 +19,13 @@ from htamp.pipeline.context import StageContext, UserError
 from htamp.plan.task_stage import plain
 from tests.mission.helpers import load_scenario
 
-METRICS = {"mission/success_rate", "mission/steps", "mission/collisions", "mission/pick_failures", "mission/wall_s"}
+METRICS = {
+    "mission/success_rate",
+    "mission/steps",
+    "mission/collisions",
+    "mission/pick_failures",
+    "mission/wall_s",
+}
 
 
 class _Recorder:
@@ -36,21 +42,43 @@ def _task_result(scenario, path) -> dict:
     dim = TaskObservation(table).dim
     torch.manual_seed(0)
     q = QNetwork(dim, table.n_actions, TaskConfig().dqn.hidden_sizes)
-    torch.save({"state_dict": q.state_dict(), "obs_dim": dim, "num_actions": table.n_actions,
-                "task": plain(TaskConfig()), "seed": 0}, path)
+    torch.save(
+        {
+            "state_dict": q.state_dict(),
+            "obs_dim": dim,
+            "num_actions": table.n_actions,
+            "task": plain(TaskConfig()),
+            "seed": 0,
+        },
+        path,
+    )
     return {"metrics": {}, "artifacts": {"weights": path}, "info": {}}
 
 
 def _context(compose_cfg, tmp_path, *overrides, results=None) -> StageContext:
     cfg = compose_cfg("scenario=paper_setting_b", *overrides)
-    return StageContext("mission", cfg, load_scenario("paper_setting_b"), tmp_path / "mission", _Recorder(),
-                        results if results is not None else {}, seed=0)
+    return StageContext(
+        "mission",
+        cfg,
+        load_scenario("paper_setting_b"),
+        tmp_path / "mission",
+        _Recorder(),
+        results if results is not None else {},
+        seed=0,
+    )
 
 
 def test_stage_logs_metrics_and_writes_video_snapshots_timeline(compose_cfg, tmp_path):
     results = {"task": _task_result(load_scenario("paper_setting_b"), tmp_path / "task_dqn.pt")}
-    ctx = _context(compose_cfg, tmp_path, "mission.controller=pid", "mission.missions=2",
-                   "mission.time_limit_s=6", "mission.recording.fps=4", results=results)
+    ctx = _context(
+        compose_cfg,
+        tmp_path,
+        "mission.controller=pid",
+        "mission.missions=2",
+        "mission.time_limit_s=6",
+        "mission.recording.fps=4",
+        results=results,
+    )
     run_mission_stage(ctx)
     (first, step0), (logged, step1) = ctx.recorder.metrics  # one point per mission: running means
     assert set(logged) == set(first) == METRICS and (step0, step1) == (0, 1)
@@ -65,7 +93,10 @@ def test_stage_logs_metrics_and_writes_video_snapshots_timeline(compose_cfg, tmp
     rows = summary["missions"]
     assert first["mission/steps"] == rows[0]["steps"]
     assert logged["mission/steps"] == (rows[0]["steps"] + rows[1]["steps"]) / 2
-    assert len(summary["missions"]) == 2 and summary["timelines"][0][0]["actions"].keys() == {"quad_1", "quad_2"}
+    assert len(summary["missions"]) == 2 and summary["timelines"][0][0]["actions"].keys() == {
+        "quad_1",
+        "quad_2",
+    }
 
 
 def test_policy_controller_without_a_motion_policy_says_what_to_do(compose_cfg, tmp_path):
@@ -85,9 +116,20 @@ def test_policy_controller_flies_the_motion_stage_actor(compose_cfg, tmp_path):
     # the mission through the policy controller; it crashes, and the mission reports why.
     torch.manual_seed(0)
     motion = {"policy": SimpleNamespace(actor=nn.Sequential(nn.Linear(12, 4), nn.Tanh()))}
-    results = {"task": _task_result(load_scenario("paper_setting_b"), tmp_path / "task_dqn.pt"), "motion": motion}
-    ctx = _context(compose_cfg, tmp_path, "mission.controller=policy", "mission.missions=1",
-                   "mission.time_limit_s=3", "mission.video=false", "mission.snapshots=false", results=results)
+    results = {
+        "task": _task_result(load_scenario("paper_setting_b"), tmp_path / "task_dqn.pt"),
+        "motion": motion,
+    }
+    ctx = _context(
+        compose_cfg,
+        tmp_path,
+        "mission.controller=policy",
+        "mission.missions=1",
+        "mission.time_limit_s=3",
+        "mission.video=false",
+        "mission.snapshots=false",
+        results=results,
+    )
     run_mission_stage(ctx)
     (row,) = ctx.results["mission"]["info"]["missions"]
     assert not row["success"] and ("crashed" in row["reason"] or row["reason"] == "time limit")

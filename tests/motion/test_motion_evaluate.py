@@ -36,7 +36,9 @@ def test_hover_success_is_the_fraction_that_holds_within_the_radius(backend: str
     if backend == "pybullet":
         client = connect_direct(SimConfig())
         try:
-            quads = PyBulletQuads(QuadParams.from_config(RobotConfig(), SimConfig()), RobotConfig(), client, 64)
+            quads = PyBulletQuads(
+                QuadParams.from_config(RobotConfig(), SimConfig()), RobotConfig(), client, 64
+            )
             task = MotionTaskRunner(env, quads, ArrayKit(np.random.default_rng(3)))
             task.reset(np.arange(64))
             start_error = np.linalg.norm(task.target_pos - quads.state().pos, axis=-1)
@@ -68,7 +70,9 @@ def test_track_rmse_of_a_robot_left_behind_is_the_chord_length() -> None:
     assert res.crashed == [False, False] and res.positions.shape == (124, 2, 3)
     assert np.allclose(res.positions[:, 1, :2], [-1.0, 0.0], atol=1e-4)  # robot 2 half a lap on
     slow = dataclasses.replace(env, track=dataclasses.replace(env.track, speed=2.0))
-    assert track_steps(slow, cfg, dt)[1] == 151  # a lap of pi/2 s at 48 Hz is 75.4 steps, at 2 m/s 150.8
+    assert (
+        track_steps(slow, cfg, dt)[1] == 151
+    )  # a lap of pi/2 s at 48 Hz is 75.4 steps, at 2 m/s 150.8
 
 
 def test_report_flies_the_contract_robot_among_robots_around_the_circle() -> None:
@@ -79,16 +83,22 @@ def test_report_flies_the_contract_robot_among_robots_around_the_circle() -> Non
     env = MotionEnvConfig()
     cfg = MotionEvalConfig(hover_episodes=2, track_phases=4, pair=False, extra_track_speeds=[])
 
-    def leans_on_x(obs):  # rotors 0 and 1 a little faster: it drifts one way, whatever the target does
+    def leans_on_x(
+        obs,
+    ):  # rotors 0 and 1 a little faster: it drifts one way, whatever the target does
         out = obs[:, :4] * 0.0
         out[:, :2] = 0.05
         return out
 
     report = evaluate_policy(leans_on_x, env, RobotConfig(), SimConfig(), cfg)
     alone = evaluate_track(leans_on_x, env, RobotConfig(), SimConfig(), cfg)
-    assert report.track.rmse_m[0] == pytest.approx(alone.rmse_m[0], abs=1e-9)  # robot 0 starts at angle 0
+    assert report.track.rmse_m[0] == pytest.approx(
+        alone.rmse_m[0], abs=1e-9
+    )  # robot 0 starts at angle 0
     assert report.metrics[TRACK_RMSE] == report.track.rmse_m[0]
     assert report.metrics[TRACK_RMSE_PHASES] == pytest.approx(report.track.mean_rmse_m)
-    assert len(report.track.rmse_m) == 4 and max(report.track.rmse_m) - min(report.track.rmse_m) > 0.01
+    assert (
+        len(report.track.rmse_m) == 4 and max(report.track.rmse_m) - min(report.track.rmse_m) > 0.01
+    )
     with pytest.raises(ValueError, match="motion.eval.track_phases"):
         MotionEvalConfig(track_phases=0)

@@ -37,8 +37,16 @@ def _setup(num_envs: int, **hover) -> tuple[MotionConfig, object, ActorCritic]:
     motion.off_policy = dataclasses.replace(motion.off_policy, n_step=3, learning_starts=5000)
     env_cfg = stage_env_config(motion.env, "htamp/QuadHover-v0")
     env_cfg = dataclasses.replace(env_cfg, hover=HoverConfig(**hover))
-    agent = ActorCritic(12, 4, motion.actor_hidden, motion.critic_hidden, motion.off_policy, motion.algo,
-                        motion.obs_scale, motion.obs_clip)
+    agent = ActorCritic(
+        12,
+        4,
+        motion.actor_hidden,
+        motion.critic_hidden,
+        motion.off_policy,
+        motion.algo,
+        motion.obs_scale,
+        motion.obs_clip,
+    )
     return motion, env_cfg, agent
 
 
@@ -50,7 +58,9 @@ def test_ddpg_learns_to_stay_airborne_from_tilted_starts() -> None:
     env = make_training_env(motion, env_cfg, RobotConfig(), SimConfig(), seed=0)
     result = train_off_policy(env, agent, motion.off_policy, max_episodes=4000, seed=0)
     after = _survival(agent, env_cfg)
-    print(f"survival {before:.2f} -> {after:.2f} in {result.wall_s:.1f} s, {result.updates} updates")
+    print(
+        f"survival {before:.2f} -> {after:.2f} in {result.wall_s:.1f} s, {result.updates} updates"
+    )
     assert before < 0.3 and after > before + 0.3, (before, after)
 
 
@@ -62,14 +72,26 @@ def test_ddpg_hovers_anywhere_in_the_workspace() -> None:
     score = {}
 
     def passed(_episodes: int) -> bool:
-        res = evaluate_hover(agent.act, env_cfg, RobotConfig(), SimConfig(), motion.eval, backend="torch",
-                             episodes=256, seed=1000)
+        res = evaluate_hover(
+            agent.act,
+            env_cfg,
+            RobotConfig(),
+            SimConfig(),
+            motion.eval,
+            backend="torch",
+            episodes=256,
+            seed=1000,
+        )
         score["torch"] = res.success_rate
         return res.success_rate >= 0.95
 
-    train_off_policy(env, agent, motion.off_policy, max_episodes=300_000, should_stop=passed, check_every=500)
+    train_off_policy(
+        env, agent, motion.off_policy, max_episodes=300_000, should_stop=passed, check_every=500
+    )
     from htamp.learn.policy import MotionPolicy
 
     policy = MotionPolicy.from_actor(agent.actor, "ddpg")
     assert score["torch"] >= 0.95
-    assert evaluate_hover(policy, env_cfg, RobotConfig(), SimConfig(), motion.eval).success_rate >= 0.9
+    assert (
+        evaluate_hover(policy, env_cfg, RobotConfig(), SimConfig(), motion.eval).success_rate >= 0.9
+    )

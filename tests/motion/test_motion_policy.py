@@ -17,7 +17,9 @@ from htamp.motion.pretrained import resolve_pretrained
 def _policy(seed: int = 0) -> tuple[MotionPolicy, ActorCritic]:
     torch.manual_seed(seed)
     m = MotionConfig()
-    agent = ActorCritic(12, 4, m.actor_hidden, m.critic_hidden, m.off_policy, m.algo, m.obs_scale, m.obs_clip)
+    agent = ActorCritic(
+        12, 4, m.actor_hidden, m.critic_hidden, m.off_policy, m.algo, m.obs_scale, m.obs_clip
+    )
     for p in agent.actor.parameters():  # make the last layer matter
         p.data.normal_()
     return MotionPolicy.from_actor(agent.actor, "ddpg", meta={"note": "test"}), agent
@@ -64,7 +66,9 @@ def _tampered(tmp_path: Path, edit) -> Path:
     return path
 
 
-def test_oversized_or_mismatched_policy_files_are_refused_before_building(tmp_path: Path, htamp) -> None:
+def test_oversized_or_mismatched_policy_files_are_refused_before_building(
+    tmp_path: Path, htamp
+) -> None:
     from htamp.learn.policy import load_policy
 
     huge = _tampered(tmp_path, lambda d: d.update(hidden=[60000, 60000]))

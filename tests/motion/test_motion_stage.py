@@ -15,16 +15,34 @@ from htamp.motion.pretrained import resolve_pretrained
 from htamp.pipeline.runner import run_invocation
 
 # The default curriculum's stages between hover and track (its speed ramp), each given a toy budget.
-RAMP = [s["name"] for s in yaml.safe_load((CONF_DIR / "curriculum" / "hover_track.yaml").read_text())
-        ["curriculum"]["stages"]][1:-1]
-TINY = ["stages=[motion]", "motion.num_envs=32", "curriculum.budgets.hover=40", "curriculum.budgets.track=40",
-        *[f"+curriculum.budgets.{name}=8" for name in RAMP],
-        "motion.off_policy.learning_starts=256", "motion.off_policy.batch_size=64",
-        "motion.off_policy.updates_per_step=1", "motion.eval.hover_episodes=8",
-        "motion.eval.promotion_episodes=8"]
-DESIGN_METRICS = {"hover/train/episode_return", "hover/eval/success_rate", "hover/eval/final_error_m",
-                  "track/train/episode_return", "track/eval/rmse_m", "track/eval/rmse_hover_only_m",
-                  "motion/train/wall_s", "motion/train/env_steps"}
+RAMP = [
+    s["name"]
+    for s in yaml.safe_load((CONF_DIR / "curriculum" / "hover_track.yaml").read_text())[
+        "curriculum"
+    ]["stages"]
+][1:-1]
+TINY = [
+    "stages=[motion]",
+    "motion.num_envs=32",
+    "curriculum.budgets.hover=40",
+    "curriculum.budgets.track=40",
+    *[f"+curriculum.budgets.{name}=8" for name in RAMP],
+    "motion.off_policy.learning_starts=256",
+    "motion.off_policy.batch_size=64",
+    "motion.off_policy.updates_per_step=1",
+    "motion.eval.hover_episodes=8",
+    "motion.eval.promotion_episodes=8",
+]
+DESIGN_METRICS = {
+    "hover/train/episode_return",
+    "hover/eval/success_rate",
+    "hover/eval/final_error_m",
+    "track/train/episode_return",
+    "track/eval/rmse_m",
+    "track/eval/rmse_hover_only_m",
+    "motion/train/wall_s",
+    "motion/train/env_steps",
+}
 
 
 @pytest.fixture
@@ -49,28 +67,53 @@ def test_motion_stage_records_and_reloads(compose_cfg, store: Path) -> None:
     assert set(child.data.metrics) >= DESIGN_METRICS
     assert set(motion["metrics"]) >= {"hover/eval/payload_success_rate", "track/eval/pair_rmse_m"}
     history = client.get_metric_history(child.info.run_id, "hover/train/episode_return")
-    assert len(history) >= 40 and sorted(m.step for m in history)[:3] == [0, 1, 2]  # one value per episode
+    assert len(history) >= 40 and sorted(m.step for m in history)[:3] == [
+        0,
+        1,
+        2,
+    ]  # one value per episode
     assert child.data.tags["motion.hover.promoted_by"] in ("threshold", "budget")
     assert child.data.tags["motion.track.promoted_by"] in ("threshold", "budget")
     artifacts = {a.path for a in client.list_artifacts(child.info.run_id)}
-    assert {"policy.pt", "motion_metrics.json", "fig4_learning_curves.png", "fig5_tracking.png",
-            "fig6_two_quadrotors.png", "checkpoints"} <= artifacts
+    assert {
+        "policy.pt",
+        "motion_metrics.json",
+        "fig4_learning_curves.png",
+        "fig5_tracking.png",
+        "fig6_two_quadrotors.png",
+        "checkpoints",
+    } <= artifacts
     assert {a.path for a in client.list_artifacts(child.info.run_id, "checkpoints")} == {
-        f"checkpoints/{name}.pt" for name in ("hover", *RAMP, "track")}
+        f"checkpoints/{name}.pt" for name in ("hover", *RAMP, "track")
+    }
     # the policy comes back from the file, from the stage run and from the invocation run
     saved = load_policy(motion["policy_path"])
-    assert set(saved.stages) == {"hover", *RAMP, "track"} and saved.meta["metrics"] == motion["metrics"]
+    assert (
+        set(saved.stages) == {"hover", *RAMP, "track"}
+        and saved.meta["metrics"] == motion["metrics"]
+    )
     obs = torch.randn(5, 12)
     for run_id in (child.info.run_id, parent.info.run_id):
         loaded, source = resolve_pretrained(run_id, f"sqlite:///{store}")
         assert source == f"mlflow-run:{run_id}" and torch.equal(loaded(obs), saved(obs))
         assert torch.equal(loaded.stage("hover")(obs), saved.stage("hover")(obs))
     # a pretrained run trains nothing but evaluates, logs and plots the same policy
-    again = run_invocation(compose_cfg(*TINY, f"motion.pretrained={child.info.run_id}")).results["motion"]
+    again = run_invocation(compose_cfg(*TINY, f"motion.pretrained={child.info.run_id}")).results[
+        "motion"
+    ]
     assert again["metrics"] == motion["metrics"]  # same policy, same seeded evaluation
-    newest = max((r for r in client.search_runs([child.info.experiment_id]) if r.data.tags["htamp.stage"] == "motion"),
-                 key=lambda r: r.info.start_time)
-    assert "hover/train/episode_return" not in newest.data.metrics and "track/eval/rmse_m" in newest.data.metrics
+    newest = max(
+        (
+            r
+            for r in client.search_runs([child.info.experiment_id])
+            if r.data.tags["htamp.stage"] == "motion"
+        ),
+        key=lambda r: r.info.start_time,
+    )
+    assert (
+        "hover/train/episode_return" not in newest.data.metrics
+        and "track/eval/rmse_m" in newest.data.metrics
+    )
     assert newest.data.tags["motion.source"] == f"mlflow-run:{child.info.run_id}"
     assert "fig4_learning_curves.png" in {a.path for a in client.list_artifacts(newest.info.run_id)}
 
@@ -85,11 +128,15 @@ def test_bad_pretrained_value_is_one_line(compose_cfg, store: Path) -> None:
 
 
 def test_ppo_runs_through_the_same_stage(compose_cfg, store: Path) -> None:
-    motion = run_invocation(compose_cfg(*TINY, "motion=ppo", "motion.ppo.num_steps_per_env=8")).results["motion"]
+    motion = run_invocation(
+        compose_cfg(*TINY, "motion=ppo", "motion.ppo.num_steps_per_env=8")
+    ).results["motion"]
     assert motion["policy"].spec["algo"] == "ppo" and motion["policy"].spec["output"] == "clip"
     child = _runs(store)["motion"]
     assert set(child.data.metrics) >= DESIGN_METRICS
-    assert any(k.startswith("hover/ppo/") for k in child.data.metrics)  # rsl-rl's own scalars, via its writer
+    assert any(
+        k.startswith("hover/ppo/") for k in child.data.metrics
+    )  # rsl-rl's own scalars, via its writer
 
 
 def test_packaged_policy_is_evaluated_without_training(compose_cfg, store: Path) -> None:
@@ -99,9 +146,21 @@ def test_packaged_policy_is_evaluated_without_training(compose_cfg, store: Path)
 
     shipped = json.loads(PACKAGED_POLICY.with_suffix(".json").read_text())
     assert {"metrics", "train", "config", "regenerate"} <= set(shipped)
-    motion = run_invocation(compose_cfg("stages=[motion]", "motion=pretrained", "motion.eval.hover_episodes=8",
-                                        "motion.eval.extra_track_speeds=[]")).results["motion"]
-    assert set(motion["policy"].stages) == set(shipped["stages"]) and motion["train"]["source"] == "package:motion_policy.pt"
+    motion = run_invocation(
+        compose_cfg(
+            "stages=[motion]",
+            "motion=pretrained",
+            "motion.eval.hover_episodes=8",
+            "motion.eval.extra_track_speeds=[]",
+        )
+    ).results["motion"]
+    assert (
+        set(motion["policy"].stages) == set(shipped["stages"])
+        and motion["train"]["source"] == "package:motion_policy.pt"
+    )
     child = _runs(store)["motion"]
     assert child.data.tags["motion.source"] == "package:motion_policy.pt"
-    assert "hover/train/episode_return" not in child.data.metrics and "track/eval/rmse_hover_only_m" in child.data.metrics
+    assert (
+        "hover/train/episode_return" not in child.data.metrics
+        and "track/eval/rmse_hover_only_m" in child.data.metrics
+    )

@@ -19,8 +19,14 @@ from htamp.motion.training_env import (
 
 
 def test_shaping_penalty_formula_and_caps() -> None:
-    cfg = ShapingConfig(angle_weight=1.0, rate_weight=0.1, rate_cap=2.0, velocity_weight=0.01,
-                        velocity_cap=3.0, action_weight=0.5)
+    cfg = ShapingConfig(
+        angle_weight=1.0,
+        rate_weight=0.1,
+        rate_cap=2.0,
+        velocity_weight=0.01,
+        velocity_cap=3.0,
+        action_weight=0.5,
+    )
     obs = torch.zeros(2, 12)
     obs[0, 3:6] = torch.tensor([0.1, 0.2, 0.3])  # angles: 0.14 rad^2
     obs[0, 9:12] = 1.0  # rates: 3 (rad/s)^2, under the cap of 4
@@ -58,8 +64,15 @@ def test_rehearsal_and_speed_mix_split_the_robots() -> None:
     motion = MotionConfig(num_envs=40)
     hover = stage_env_config(motion.env, "htamp/QuadHover-v0")
     track = stage_env_config(motion.env, "htamp/QuadTrack-v0")
-    env = make_training_env(motion, track, RobotConfig(), SimConfig(), rehearse=hover, rehearsal=0.25,
-                            speeds=[1.0, 2.0, 3.0])
+    env = make_training_env(
+        motion,
+        track,
+        RobotConfig(),
+        SimConfig(),
+        rehearse=hover,
+        rehearsal=0.25,
+        speeds=[1.0, 2.0, 3.0],
+    )
     assert isinstance(env, ConcatEnv) and env.sizes == [10, 10, 10, 10] and env.num_envs == 40
     speeds = [part.env.cfg.track.speed for part in env.envs[:3]]
     assert speeds == [1.0, 2.0, 3.0] and env.envs[3].env.cfg.task.value == "hover"

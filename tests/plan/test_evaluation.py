@@ -26,7 +26,9 @@ HORIZON = 400  # long enough that truncation is negligible next to the Monte Car
 def fixed_table():
     path = REPO / "scenarios/paper_setting_a.yaml"
     scenario = parse_scenario(yaml.safe_load(path.read_text()), str(path))
-    return build_table(TaskMMDP(scenario, UncertaintyConfig(kind=UncertaintyKind.fixed).effective()))
+    return build_table(
+        TaskMMDP(scenario, UncertaintyConfig(kind=UncertaintyKind.fixed).effective())
+    )
 
 
 def monte_carlo(table, act, episodes=EPISODES, horizon=HORIZON, seed=1):
@@ -37,7 +39,7 @@ def monte_carlo(table, act, episodes=EPISODES, horizon=HORIZON, seed=1):
     live, done = np.ones(episodes, dtype=bool), np.zeros(episodes, dtype=bool)
     for t in range(horizon):
         out = env.step(act(env.state, env.flags))
-        ret[live] += GAMMA ** t * out.reward.numpy()[live]
+        ret[live] += GAMMA**t * out.reward.numpy()[live]
         steps[live] += 1
         done |= live & out.terminated.numpy()
         live &= ~(out.terminated | out.truncated).numpy()
@@ -90,9 +92,11 @@ def test_random_deterministic_policy_matches_monte_carlo(fixed_table):
     ev = evaluate_markov_policy(fixed_table, policy, GAMMA)
     horizon = 1500
     ret, _, done = monte_carlo(fixed_table, lambda s, f: policy[s], horizon=horizon)
-    tail = GAMMA ** horizon * 25 / (1 - GAMMA)  # an unfinished episode loses at most 25 a step
+    tail = GAMMA**horizon * 25 / (1 - GAMMA)  # an unfinished episode loses at most 25 a step
     assert within(ret, ev.value, slack=tail)
-    assert ev.success_probability == pytest.approx(done.mean(), abs=4 * np.sqrt(0.25 / EPISODES) + 0.01)
+    assert ev.success_probability == pytest.approx(
+        done.mean(), abs=4 * np.sqrt(0.25 / EPISODES) + 0.01
+    )
 
 
 def test_a_policy_that_always_waits_never_finishes(fixed_table):

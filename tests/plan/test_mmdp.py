@@ -13,8 +13,15 @@ RED, YELLOW, NOTHING = 0, 1, -1
 MOVE, PICK, DROP, WAIT = 0, 1, 2, 3  # two tables: the paper's {move, pick, drop, wait}
 
 
-def make_model(robots: list[str], tables: int = 2, slots: int = 6, p_pick: float = 1.0, p_drop: float = 1.0,
-               p_move: float = 1.0, p_collision: float = 0.0) -> TaskMMDP:
+def make_model(
+    robots: list[str],
+    tables: int = 2,
+    slots: int = 6,
+    p_pick: float = 1.0,
+    p_drop: float = 1.0,
+    p_move: float = 1.0,
+    p_collision: float = 0.0,
+) -> TaskMMDP:
     """Red goes to table_2, yellow to table_1; one red object on table_1 so the scenario parses.
 
     Tests build their own states, so the scenario's objects only fix the colour totals:
@@ -24,14 +31,20 @@ def make_model(robots: list[str], tables: int = 2, slots: int = 6, p_pick: float
     xs = np.linspace(-1.0, 1.0, tables)
     data = {
         "name": "rules",
-        "tables": [{"name": n, "position": [float(x), 0.0], "size": [0.3, 1.0, 0.4], "slots": slots}
-                   for n, x in zip(names, xs, strict=True)],
-        "objects": [{"name": f"r{i}", "color": "red", "table": "table_1", "slot": i} for i in range(3)]
+        "tables": [
+            {"name": n, "position": [float(x), 0.0], "size": [0.3, 1.0, 0.4], "slots": slots}
+            for n, x in zip(names, xs, strict=True)
+        ],
+        "objects": [
+            {"name": f"r{i}", "color": "red", "table": "table_1", "slot": i} for i in range(3)
+        ]
         + [{"name": f"y{i}", "color": "yellow", "table": "table_2", "slot": i} for i in range(3)],
         "goals": {"red": "table_2", "yellow": "table_1"},
         "robots": [{"name": f"quad_{i + 1}", "start_table": t} for i, t in enumerate(robots)],
     }
-    return TaskMMDP(parse_scenario(data, "test"), TransitionProbabilities(p_pick, p_drop, p_move, p_collision))
+    return TaskMMDP(
+        parse_scenario(data, "test"), TransitionProbabilities(p_pick, p_drop, p_move, p_collision)
+    )
 
 
 def state(loc: tuple[int, ...], hold: tuple[int, ...], counts: list[list[int]]) -> TaskState:
@@ -50,6 +63,7 @@ def by_prob(outcomes) -> dict:
 
 # ----------------------------------------------------------------------------- actions
 
+
 def test_two_tables_have_exactly_the_papers_four_actions():
     m = make_model(["table_1", "table_2"])
     assert m.robot_action_names() == ["move", "pick", "drop", "wait"]
@@ -61,7 +75,14 @@ def test_two_tables_have_exactly_the_papers_four_actions():
 
 def test_three_tables_have_one_move_per_table_in_scenario_order():
     m = make_model(["table_1", "table_3"], tables=3)
-    assert m.robot_action_names() == ["move_table_1", "move_table_2", "move_table_3", "pick", "drop", "wait"]
+    assert m.robot_action_names() == [
+        "move_table_1",
+        "move_table_2",
+        "move_table_3",
+        "pick",
+        "drop",
+        "wait",
+    ]
     assert m.n_joint_actions == 36
     s = state((0, 2), (NOTHING, NOTHING), [[3, 0], [0, 0], [0, 3]])
     out = only(m.transition(s, (1, 3 + 2)))  # quad_1 -> table_2, quad_2 waits
@@ -81,6 +102,7 @@ def test_move_to_the_other_table_succeeds_with_p_move():
 
 # ----------------------------------------------------------------------------- collisions
 
+
 def test_head_on_moves_collide_with_p_collision():
     m = make_model(["table_1", "table_2"], p_collision=0.3)
     s = state((0, 1), (RED, YELLOW), [[2, 0], [0, 2]])
@@ -98,7 +120,9 @@ def test_moves_that_are_not_opposite_do_not_collide():
     wait = m.n_moves + 2
     converging = only(m.transition(s, (1, 1, wait)))  # quad_1 and quad_2 both fly to table_2
     assert converging.state.loc == (1, 1, 1) and converging.reward == -1
-    chained = only(m.transition(s, (1, wait, 2)))  # quad_1 -> table_2 while quad_3 leaves it for table_3
+    chained = only(
+        m.transition(s, (1, wait, 2))
+    )  # quad_1 -> table_2 while quad_3 leaves it for table_3
     assert chained.state.loc == (1, 2, 2) and chained.reward == -1
     head_on = only(m.transition(s, (wait, 1, 2)))  # quad_2 and quad_3 swap table_2 and table_3
     assert head_on.state == s and head_on.reward == -1 - 20
@@ -126,6 +150,7 @@ def test_each_pair_collides_independently():
 
 
 # ----------------------------------------------------------------------------- picks
+
 
 def test_pick_takes_the_misplaced_colour_of_lowest_index():
     m = make_model(["table_3"], tables=3)
@@ -156,7 +181,9 @@ def test_failed_pick_leaves_the_object_for_the_next_robot():
     out = {o.state.hold: o for o in m.transition(s, (PICK, PICK))}
     assert out[(RED, NOTHING)].prob == pytest.approx(0.5) and out[(RED, NOTHING)].reward == -3
     assert out[(NOTHING, RED)].prob == pytest.approx(0.25) and out[(NOTHING, RED)].reward == -1
-    assert out[(NOTHING, NOTHING)].prob == pytest.approx(0.25) and out[(NOTHING, NOTHING)].reward == -1
+    assert (
+        out[(NOTHING, NOTHING)].prob == pytest.approx(0.25) and out[(NOTHING, NOTHING)].reward == -1
+    )
     assert out[(NOTHING, NOTHING)].state.counts == s.counts
     assert not any(f[1] for f in out[(NOTHING, NOTHING)].flags)
 
@@ -170,6 +197,7 @@ def test_pick_with_a_full_hand_is_invalid():
 
 # ----------------------------------------------------------------------------- drops
 
+
 def test_drop_on_the_goal_table_delivers():
     m = make_model(["table_2"], p_drop=0.95)
     s = state((1,), (RED,), [[2, 0], [0, 3]])
@@ -177,7 +205,9 @@ def test_drop_on_the_goal_table_delivers():
     ok, failed = out[0.95], out[0.05]
     assert ok.state.counts == ((2, 0), (1, 3)) and ok.state.hold == (NOTHING,)
     assert ok.reward == -1 + 10 and ok.flags[0][2]
-    assert failed.state == s and failed.reward == -1 and not failed.flags[0][2]  # kept in hand, not invalid
+    assert (
+        failed.state == s and failed.reward == -1 and not failed.flags[0][2]
+    )  # kept in hand, not invalid
 
 
 def test_drop_elsewhere_lands_misplaced_and_can_be_picked_again():
@@ -204,16 +234,23 @@ def test_failed_lower_index_drop_leaves_the_slot_free():
     m = make_model(["table_2", "table_2"], slots=4, p_drop=0.5)
     s = state((1, 1), (RED, RED), [[1, 0], [0, 3]])
     out = {o.state.hold: o for o in m.transition(s, (DROP, DROP))}
-    assert out[(NOTHING, RED)].prob == pytest.approx(0.5) and out[(NOTHING, RED)].reward == -1 + 10 - 2
+    assert (
+        out[(NOTHING, RED)].prob == pytest.approx(0.5) and out[(NOTHING, RED)].reward == -1 + 10 - 2
+    )
     assert out[(RED, NOTHING)].prob == pytest.approx(0.25) and out[(RED, NOTHING)].reward == -1 + 10
     assert out[(RED, RED)].prob == pytest.approx(0.25) and out[(RED, RED)].reward == -1
 
 
 def test_a_pick_this_step_does_not_free_a_slot_for_a_drop():
     m = make_model(["table_2", "table_2"], slots=4)
-    s = state((1, 1), (NOTHING, RED), [[0, 0], [1, 3]])  # table_2 full: a red and three misplaced yellow
+    s = state(
+        (1, 1), (NOTHING, RED), [[0, 0], [1, 3]]
+    )  # table_2 full: a red and three misplaced yellow
     out = only(m.transition(s, (PICK, DROP)))
-    assert out.state.hold == (YELLOW, RED)  # the pick succeeds, the drop finds the table full at the start
+    assert out.state.hold == (
+        YELLOW,
+        RED,
+    )  # the pick succeeds, the drop finds the table full at the start
     assert out.reward == -1 - 2
 
 
@@ -225,6 +262,7 @@ def test_drop_with_nothing_held_is_invalid():
 
 
 # ----------------------------------------------------------------------------- terminal
+
 
 def test_last_delivery_is_terminal_with_the_finish_bonus():
     m = make_model(["table_2", "table_1"])
@@ -239,8 +277,19 @@ def test_last_delivery_is_terminal_with_the_finish_bonus():
 
 def test_encoding_round_trips_and_is_unique():
     m = make_model(["table_1", "table_2"])
-    states = [state((a, b), (h1, h2), [[r1, y1], [3 - r1 - (h1 == 0) - (h2 == 0), 3 - y1 - (h1 == 1) - (h2 == 1)]])
-              for a in (0, 1) for b in (0, 1) for h1 in (-1, 0, 1) for h2 in (-1, 1) for r1 in (0, 1) for y1 in (0, 1)]
+    states = [
+        state(
+            (a, b),
+            (h1, h2),
+            [[r1, y1], [3 - r1 - (h1 == 0) - (h2 == 0), 3 - y1 - (h1 == 1) - (h2 == 1)]],
+        )
+        for a in (0, 1)
+        for b in (0, 1)
+        for h1 in (-1, 0, 1)
+        for h2 in (-1, 1)
+        for r1 in (0, 1)
+        for y1 in (0, 1)
+    ]
     batch = m.batch(states)
     codes = m.encode(batch)
     assert len(set(codes.tolist())) == len(states)

@@ -16,7 +16,9 @@ from htamp.plan.transition_table import build_table
 DATA = Path(__file__).resolve().parents[1] / "data"
 
 
-@pytest.mark.parametrize("name", ["paper_setting_a", str(DATA / "three_robots.yaml"), str(DATA / "three_tables.yaml")])
+@pytest.mark.parametrize(
+    "name", ["paper_setting_a", str(DATA / "three_robots.yaml"), str(DATA / "three_tables.yaml")]
+)
 def test_bound_is_never_below_the_reachable_states(name: str) -> None:
     scenario = load_scenario_file(resolve_scenario(name)).scenario
     mmdp = TaskMMDP(scenario, CERTAIN)
@@ -42,10 +44,16 @@ def test_enumeration_stops_at_the_cap() -> None:
 def _big(tmp_path: Path) -> Path:
     lines = ["name: big_3x3", "workspace: {size: [3.0, 3.0, 3.0]}", "tables:"]
     spots = [(-0.9, -0.6), (0.9, -0.6), (0.0, 0.8)]
-    lines += [f"  - {{name: t{i}, position: [{x}, {y}], size: [0.5, 1.0, 0.4], slots: 8}}" for i, (x, y) in enumerate(spots)]
+    lines += [
+        f"  - {{name: t{i}, position: [{x}, {y}], size: [0.5, 1.0, 0.4], slots: 8}}"
+        for i, (x, y) in enumerate(spots)
+    ]
     lines.append("objects:")
-    lines += [f"  - {{name: o{c}{j}, color: c{c}, table: t{(c + 1) % 3}, slot: {j + 4 * (c == 2)}}}"
-              for c in range(3) for j in range(4)]
+    lines += [
+        f"  - {{name: o{c}{j}, color: c{c}, table: t{(c + 1) % 3}, slot: {j + 4 * (c == 2)}}}"
+        for c in range(3)
+        for j in range(4)
+    ]
     lines.append("goals: {c0: t0, c1: t1, c2: t2}")
     lines += ["robots:"] + [f"  - {{name: q{r}, start_table: t{r}}}" for r in range(3)]
     path = tmp_path / "big.yaml"

@@ -26,7 +26,9 @@ def test_configs_are_structured_config_compatible():
 
 
 def test_effective_probabilities_per_kind():
-    assert UncertaintyConfig(kind=UncertaintyKind.none, p_pick=0.2).effective() == TransitionProbabilities(1, 1, 1, 0)
+    assert UncertaintyConfig(
+        kind=UncertaintyKind.none, p_pick=0.2
+    ).effective() == TransitionProbabilities(1, 1, 1, 0)
     fixed = UncertaintyConfig(kind=UncertaintyKind.fixed).effective()
     assert (fixed.p_pick, fixed.p_drop, fixed.p_move, fixed.p_collision) == (0.9, 0.95, 0.95, 0.3)
     with pytest.raises(MeasuredUncertaintyUnavailable, match="PyBullet estimates"):
@@ -39,7 +41,9 @@ def test_effective_probabilities_per_kind():
 @pytest.mark.parametrize("field", ["p_pick", "p_drop", "p_move", "p_collision"])
 @pytest.mark.parametrize("value", [-0.1, 1.5])
 def test_probabilities_outside_the_unit_interval_are_refused(field, value):
-    with pytest.raises(ValueError, match=rf"uncertainty\.{field} must be a probability in \[0, 1\]"):
+    with pytest.raises(
+        ValueError, match=rf"uncertainty\.{field} must be a probability in \[0, 1\]"
+    ):
         UncertaintyConfig(kind=UncertaintyKind.fixed, **{field: value})
 
 

@@ -20,8 +20,15 @@ from htamp.learn.dqn import QNetwork
 from htamp.plan.task_stage import run_task_planning
 
 REPO = Path(__file__).resolve().parents[2]
-METRICS = {"task/vi/optimal_return", "task/vi/expected_steps", "task/dqn/greedy_return",
-           "task/dqn/optimality_gap", "task/dqn/success_rate", "uncertainty/p_pick", "uncertainty/p_collision"}
+METRICS = {
+    "task/vi/optimal_return",
+    "task/vi/expected_steps",
+    "task/dqn/greedy_return",
+    "task/dqn/optimality_gap",
+    "task/dqn/success_rate",
+    "uncertainty/p_pick",
+    "uncertainty/p_collision",
+}
 
 
 @pytest.fixture(scope="module")
@@ -31,18 +38,28 @@ def scenario():
 
 
 def tiny_task() -> TaskConfig:
-    return TaskConfig(eval_episodes=50, dqn=DQNConfig(total_env_steps=2_000, num_envs=8, learning_starts=500,
-                                                      log_interval=500))
+    return TaskConfig(
+        eval_episodes=50,
+        dqn=DQNConfig(total_env_steps=2_000, num_envs=8, learning_starts=500, log_interval=500),
+    )
 
 
 def test_stage_reports_metrics_and_writes_artifacts(scenario, tmp_path):
     calls: list[tuple[dict, int]] = []
-    out = run_task_planning(scenario, tiny_task(), UncertaintyConfig(kind=UncertaintyKind.fixed), seed=0,
-                            out_dir=tmp_path, on_metrics=lambda m, s: calls.append((m, s)))
+    out = run_task_planning(
+        scenario,
+        tiny_task(),
+        UncertaintyConfig(kind=UncertaintyKind.fixed),
+        seed=0,
+        out_dir=tmp_path,
+        on_metrics=lambda m, s: calls.append((m, s)),
+    )
     m = out["metrics"]
     assert set(m) == METRICS
     assert m["uncertainty/p_pick"] == 0.9 and m["uncertainty/p_collision"] == 0.3
-    gap = (m["task/vi/optimal_return"] - m["task/dqn/greedy_return"]) / abs(m["task/vi/optimal_return"])
+    gap = (m["task/vi/optimal_return"] - m["task/dqn/greedy_return"]) / abs(
+        m["task/vi/optimal_return"]
+    )
     assert m["task/dqn/optimality_gap"] == pytest.approx(gap)
     assert m["task/dqn/greedy_return"] <= m["task/vi/optimal_return"] + 1e-6
     assert 0.0 <= m["task/dqn/success_rate"] <= 1.0
@@ -71,7 +88,9 @@ def test_optimal_rollout_without_uncertainty_finishes_in_nine_steps(scenario, tm
 
 def test_measured_uncertainty_is_refused_with_a_clear_message(scenario, tmp_path):
     with pytest.raises(MeasuredUncertaintyUnavailable, match="PyBullet estimates"):
-        run_task_planning(scenario, tiny_task(), UncertaintyConfig(kind=UncertaintyKind.measured), 0, tmp_path)
+        run_task_planning(
+            scenario, tiny_task(), UncertaintyConfig(kind=UncertaintyKind.measured), 0, tmp_path
+        )
 
 
 def test_mismatched_discounts_are_refused(scenario, tmp_path):
@@ -85,14 +104,18 @@ def test_dictconfigs_are_refused_with_the_fix(scenario, tmp_path):
     from omegaconf import OmegaConf
 
     with pytest.raises(TypeError, match=r"OmegaConf.to_object\(cfg.task\)"):
-        run_task_planning(scenario, OmegaConf.structured(TaskConfig), UncertaintyConfig(), 0, tmp_path)
+        run_task_planning(
+            scenario, OmegaConf.structured(TaskConfig), UncertaintyConfig(), 0, tmp_path
+        )
 
 
 def test_an_optimum_that_never_finishes_logs_no_expected_steps(scenario, tmp_path):
     # p_pick = 0: nothing can ever be delivered, the expected number of steps is infinite.
     calls: list[dict] = []
     never = UncertaintyConfig(kind=UncertaintyKind.fixed, p_pick=0.0)
-    out = run_task_planning(scenario, tiny_task(), never, 0, tmp_path, on_metrics=lambda m, s: calls.append(m))
+    out = run_task_planning(
+        scenario, tiny_task(), never, 0, tmp_path, on_metrics=lambda m, s: calls.append(m)
+    )
     assert "task/vi/expected_steps" not in out["metrics"]
     assert all("task/vi/expected_steps" not in m for m in calls)
     assert out["info"]["optimal_expected_steps"] == float("inf")

@@ -21,7 +21,9 @@ GAMMA = 0.99
 
 def table_for(path: Path, kind: str = "none"):
     scenario = parse_scenario(yaml.safe_load(path.read_text()), str(path))
-    return build_table(TaskMMDP(scenario, UncertaintyConfig(kind=UncertaintyKind(kind)).effective()))
+    return build_table(
+        TaskMMDP(scenario, UncertaintyConfig(kind=UncertaintyKind(kind)).effective())
+    )
 
 
 @pytest.fixture(scope="module", params=["paper_setting_a", "paper_setting_b"])
@@ -42,7 +44,7 @@ def test_optimum_matches_the_hand_computed_plan(paper_none):
     """Each robot must deliver three objects (pick, move, drop each), so both drop at
     steps 3, 6 and 9 (discount exponents 2, 5, 8), the last adding the finish bonus."""
     g = GAMMA
-    plan = -sum(g ** t for t in range(9)) + 20 * (g ** 2 + g ** 5 + g ** 8) + 100 * g ** 8
+    plan = -sum(g**t for t in range(9)) + 20 * (g**2 + g**5 + g**8) + 100 * g**8
     vi = value_iteration(paper_none, GAMMA)
     assert vi.start_value(paper_none) == pytest.approx(plan, abs=1e-6)
 
@@ -54,8 +56,11 @@ def test_bellman_optimality_and_exact_policy_value(paper_none):
     np.testing.assert_allclose(evaluate_policy(paper_none, vi.policy, GAMMA), vi.values, atol=1e-6)
     # any other deterministic policy is no better anywhere
     rng = np.random.default_rng(0)
-    other = np.where(rng.random(paper_none.n_states) < 0.3,
-                     rng.integers(0, paper_none.n_actions, paper_none.n_states), vi.policy)
+    other = np.where(
+        rng.random(paper_none.n_states) < 0.3,
+        rng.integers(0, paper_none.n_actions, paper_none.n_states),
+        vi.policy,
+    )
     assert (evaluate_policy(paper_none, other, GAMMA) <= vi.values + 1e-6).all()
 
 

@@ -53,9 +53,11 @@ def _fly(robot: RobotConfig, dtype: torch.dtype, n: int = 3, seconds: float = 1.
 
 
 @pytest.mark.parametrize("dtype", [torch.float32, torch.float64])
-@pytest.mark.parametrize("robot", [RobotConfig(),
-                                   RobotConfig(motor_time_constant=0.03, drag=[0.005, 0.005, 0.006])],
-                         ids=["cf2x", "lag_and_drag"])
+@pytest.mark.parametrize(
+    "robot",
+    [RobotConfig(), RobotConfig(motor_time_constant=0.03, drag=[0.005, 0.005, 0.006])],
+    ids=["cf2x", "lag_and_drag"],
+)
 def test_same_actions_same_trajectory(robot, dtype):
     dpos, dang, tilt = _fly(robot, dtype)
     assert tilt > 10.0, "the flight should be non-trivial"
@@ -67,8 +69,13 @@ def test_same_actions_same_trajectory(robot, dtype):
 def test_torch_payload_hover():
     prm = QuadParams.from_config(RobotConfig(), SimConfig())
     tq = TorchQuads(prm, 2, dtype=torch.float64)
-    tq.reset(torch.arange(2), torch.tensor([[0.0, 0, 1], [1, 0, 1]]), torch.tensor([[0.0, 0, 0, 1]] * 2),
-             torch.zeros(2, 3), torch.zeros(2, 3))
+    tq.reset(
+        torch.arange(2),
+        torch.tensor([[0.0, 0, 1], [1, 0, 1]]),
+        torch.tensor([[0.0, 0, 0, 1]] * 2),
+        torch.zeros(2, 3),
+        torch.zeros(2, 3),
+    )
     tq.set_payload(torch.tensor([0]), 0.005)
     rpm = hover_rpm(prm.mass + 0.005, prm.kf, prm.gravity)
     for _ in range(48):

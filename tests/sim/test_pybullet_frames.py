@@ -37,21 +37,32 @@ def _impulse(client, b, apply) -> tuple[np.ndarray, np.ndarray]:
 def test_link_frame_torque_is_about_body_axes(body):
     client, b = body
     impulse = 240.0  # N m over one 1/240 s step -> 1 N m s
-    _, ang = _impulse(client, b, lambda: p.applyExternalTorque(b, -1, [0, 0, impulse], p.LINK_FRAME,
-                                                               physicsClientId=client))
+    _, ang = _impulse(
+        client,
+        b,
+        lambda: p.applyExternalTorque(b, -1, [0, 0, impulse], p.LINK_FRAME, physicsClientId=client),
+    )
     np.testing.assert_allclose(ang, [0, -1 / 3, 0], atol=1e-12)  # about body z = world -y, Izz = 3
 
 
 def test_world_frame_torque_is_about_world_axes(body):
     client, b = body
-    _, ang = _impulse(client, b, lambda: p.applyExternalTorque(b, -1, [0, 0, 240.0], p.WORLD_FRAME,
-                                                               physicsClientId=client))
+    _, ang = _impulse(
+        client,
+        b,
+        lambda: p.applyExternalTorque(b, -1, [0, 0, 240.0], p.WORLD_FRAME, physicsClientId=client),
+    )
     np.testing.assert_allclose(ang, [0, 0, 0.5], atol=1e-12)  # world z = body y, Iyy = 2
 
 
 def test_link_frame_force_at_arm_gives_force_and_moment(body):
     client, b = body
-    lin, ang = _impulse(client, b, lambda: p.applyExternalForce(b, -1, [0, 0, 240.0], [1, 0, 0],
-                                                                p.LINK_FRAME, physicsClientId=client))
+    lin, ang = _impulse(
+        client,
+        b,
+        lambda: p.applyExternalForce(
+            b, -1, [0, 0, 240.0], [1, 0, 0], p.LINK_FRAME, physicsClientId=client
+        ),
+    )
     np.testing.assert_allclose(lin, [0, -1, 0], atol=1e-12)  # along body z = world -y
     np.testing.assert_allclose(ang, [0, 0, -0.5], atol=1e-12)  # r x F = -240 z (world), Iyy = 2

@@ -57,12 +57,15 @@ def test_inertia_from_airframe_when_not_given():
     assert np.allclose(principal_inertia(RobotConfig()), [1.4e-5, 1.4e-5, 2.17e-5])
 
 
-@pytest.mark.parametrize("bad, message", [
-    ({"mass": 0.0}, "robot.mass"),
-    ({"action_range": 1.5}, "robot.action_range"),
-    ({"rotor_spin": [1.0, -1.0]}, "robot.rotor_angles_deg"),
-    ({"inertia": [1e-5, 0.0, 1e-5]}, "robot.inertia"),
-])
+@pytest.mark.parametrize(
+    "bad, message",
+    [
+        ({"mass": 0.0}, "robot.mass"),
+        ({"action_range": 1.5}, "robot.action_range"),
+        ({"rotor_spin": [1.0, -1.0]}, "robot.rotor_angles_deg"),
+        ({"inertia": [1e-5, 0.0, 1e-5]}, "robot.inertia"),
+    ],
+)
 def test_bad_robot_config_is_named(bad, message):
     with pytest.raises(ValueError, match=message):
         RobotConfig(**bad)

@@ -32,7 +32,9 @@ def warehouse():
 
 
 def _place(w: Warehouse, robot: int, pos) -> None:
-    w.quads.reset([robot], np.asarray(pos, dtype=float)[None], LEVEL, np.zeros((1, 3)), np.zeros((1, 3)))
+    w.quads.reset(
+        [robot], np.asarray(pos, dtype=float)[None], LEVEL, np.zeros((1, 3)), np.zeros((1, 3))
+    )
 
 
 def _hover_over(w: Warehouse, obj: str, gap: float) -> np.ndarray:
@@ -51,7 +53,9 @@ def test_world_matches_the_scenario(name):
         for obj in sc.objects:
             table = next(t for t in sc.tables if t.name == obj.table)
             x, y, top = table.slot_position(obj.slot)
-            np.testing.assert_allclose(w.object_position(obj.name), [x, y, top + obj.size / 2], atol=1e-9)
+            np.testing.assert_allclose(
+                w.object_position(obj.name), [x, y, top + obj.size / 2], atol=1e-9
+            )
         for i, spec in enumerate(sc.robots):
             table = next(t for t in sc.tables if t.name == spec.start_table)
             np.testing.assert_allclose(w.state().pos[i], [*table.position, table.height + 0.3])
@@ -133,8 +137,19 @@ def test_held_object_is_not_a_collision(warehouse):
 def test_mesh_object_and_render(tmp_path):
     mesh_file = tmp_path / "box.stl"
     trimesh.creation.box(extents=[2.0, 1.0, 1.0]).export(mesh_file)
-    sc = _scenario(objects=[{"name": "m1", "color": "red", "table": "table_1", "slot": 0,
-                             "mesh": str(mesh_file), "size": 0.04, "mass": 0.01}])
+    sc = _scenario(
+        objects=[
+            {
+                "name": "m1",
+                "color": "red",
+                "table": "table_1",
+                "slot": 0,
+                "mesh": str(mesh_file),
+                "size": 0.04,
+                "mass": 0.01,
+            }
+        ]
+    )
     w = Warehouse(sc)
     try:
         x, y, top = sc.tables[0].slot_position(0)
@@ -142,14 +157,25 @@ def test_mesh_object_and_render(tmp_path):
         w.step(np.zeros((2, 4)))
         assert abs(w.object_position("m1")[2] - (top + 0.01)) < 1e-3
         img = w.render()
-        assert img.shape == (w.world.render.height, w.world.render.width, 3) and img.dtype == np.uint8
+        assert (
+            img.shape == (w.world.render.height, w.world.render.width, 3) and img.dtype == np.uint8
+        )
         assert img.std() > 5  # not a blank frame
     finally:
         w.close()
 
 
 def test_missing_mesh_file_is_reported(tmp_path):
-    sc = _scenario(objects=[{"name": "m1", "color": "red", "table": "table_1", "slot": 0,
-                             "mesh": str(tmp_path / "nope.obj")}])
+    sc = _scenario(
+        objects=[
+            {
+                "name": "m1",
+                "color": "red",
+                "table": "table_1",
+                "slot": 0,
+                "mesh": str(tmp_path / "nope.obj"),
+            }
+        ]
+    )
     with pytest.raises(FileNotFoundError, match="m1"):
         Warehouse(sc)

@@ -20,7 +20,9 @@ def test_continuous_summary_has_the_sample_statistics() -> None:
     assert s.median == pytest.approx(0.252)
     assert s.iqr == pytest.approx(0.3 - 0.2)
     assert s.ci95_low < s.mean < s.ci95_high
-    assert min(values) <= s.ci95_low and s.ci95_high <= max(values)  # a mean's interval lies inside the data
+    assert min(values) <= s.ci95_low and s.ci95_high <= max(
+        values
+    )  # a mean's interval lies inside the data
     assert s.interval == "bootstrap"
     assert summarize(values) == s  # seeded: the same interval every time
 
@@ -60,7 +62,9 @@ def test_rates_pool_their_counts_into_a_wilson_interval() -> None:
     lo, hi = wilson_interval(99, 100)
     assert s.ci95_high - s.ci95_low < hi - lo
     metrics = s.metrics("hover/eval/success_rate")
-    assert set(metrics) == {f"hover/eval/success_rate/{k}"
-                            for k in ("n", "mean", "std", "median", "iqr", "ci95_low", "ci95_high")}
+    assert set(metrics) == {
+        f"hover/eval/success_rate/{k}"
+        for k in ("n", "mean", "std", "median", "iqr", "ci95_low", "ci95_high")
+    }
     with pytest.raises(ValueError):
         summarize_rate([0.5], [10, 10])

@@ -43,15 +43,32 @@ def mlflow_server(root: Path, startup_s: float = 120.0) -> Iterator[str]:
     venv = Path(sys.executable).parents[1]
     stamp = venv / ".htamp-installed"
     proc = subprocess.Popen(
-        ["make", "--no-print-directory", "-C", str(REPO), "-o", str(stamp), "mlflow-server", f"VENV={venv}",
-         f"STAMP={stamp}", f"MLFLOW_PORT={port}", f"MLFLOW_BACKEND=sqlite:///{root / 'server.db'}",
-         f"MLFLOW_ARTIFACTS={root / 'artifacts'}", "MLFLOW_WORKERS=1"],
-        stdout=log, stderr=subprocess.STDOUT, start_new_session=True)
+        [
+            "make",
+            "--no-print-directory",
+            "-C",
+            str(REPO),
+            "-o",
+            str(stamp),
+            "mlflow-server",
+            f"VENV={venv}",
+            f"STAMP={stamp}",
+            f"MLFLOW_PORT={port}",
+            f"MLFLOW_BACKEND=sqlite:///{root / 'server.db'}",
+            f"MLFLOW_ARTIFACTS={root / 'artifacts'}",
+            "MLFLOW_WORKERS=1",
+        ],
+        stdout=log,
+        stderr=subprocess.STDOUT,
+        start_new_session=True,
+    )
     try:
         deadline = time.monotonic() + startup_s
         while not _healthy(url):
             if proc.poll() is not None or time.monotonic() > deadline:
-                raise RuntimeError(f"mlflow server did not start: {(root / 'server.log').read_text()[-2000:]}")
+                raise RuntimeError(
+                    f"mlflow server did not start: {(root / 'server.log').read_text()[-2000:]}"
+                )
             time.sleep(0.5)
         yield url
     finally:

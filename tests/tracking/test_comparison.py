@@ -16,11 +16,22 @@ def _rows() -> list[JobRow]:
     rows = []
     for scenario, offset in (("paper_setting_a", 0.0), ("paper_setting_b", 1.0)):
         for seed, (rmse, hover) in enumerate([(0.1, 1.0), (0.2, 0.98), (0.3, 0.96)]):
-            rows.append(JobRow([f"scenario={scenario}", f"seed={seed}", "stages=[motion]"], "FINISHED",
-                               {"track/eval/rmse_m": rmse + offset, "hover/eval/success_rate": hover},
-                               {"hover/eval/success_rate": 100}, run_id=f"{scenario}-{seed}"))
-    rows.append(JobRow(["scenario=paper_setting_b", "seed=3", "stages=[motion]"], "FAILED",
-                       {"track/eval/rmse_m": 99.0}))
+            rows.append(
+                JobRow(
+                    [f"scenario={scenario}", f"seed={seed}", "stages=[motion]"],
+                    "FINISHED",
+                    {"track/eval/rmse_m": rmse + offset, "hover/eval/success_rate": hover},
+                    {"hover/eval/success_rate": 100},
+                    run_id=f"{scenario}-{seed}",
+                )
+            )
+    rows.append(
+        JobRow(
+            ["scenario=paper_setting_b", "seed=3", "stages=[motion]"],
+            "FAILED",
+            {"track/eval/rmse_m": 99.0},
+        )
+    )
     return rows
 
 
@@ -43,8 +54,12 @@ def test_metric_names_for_one_group_and_for_several() -> None:
     metrics = statistics_metrics(seed_statistics(one))
     assert metrics["track/eval/rmse_m/mean"] == pytest.approx(0.2)
     assert metrics["track/eval/rmse_m/n"] == 3
-    assert {"track/eval/rmse_m/ci95_low", "track/eval/rmse_m/ci95_high", "track/eval/rmse_m/median",
-            "hover/eval/success_rate/ci95_low"} <= set(metrics)
+    assert {
+        "track/eval/rmse_m/ci95_low",
+        "track/eval/rmse_m/ci95_high",
+        "track/eval/rmse_m/median",
+        "hover/eval/success_rate/ci95_low",
+    } <= set(metrics)
     several = statistics_metrics(seed_statistics(_rows()))
     assert several["scenario:paper_setting_b/track/eval/rmse_m/mean"] == pytest.approx(1.2)
 
@@ -52,10 +67,17 @@ def test_metric_names_for_one_group_and_for_several() -> None:
 def test_written_table_json_and_plots(tmp_path: Path) -> None:
     rows = _rows()
     paths = write_comparison(rows, seed_statistics(rows), tmp_path)
-    assert {p.name for p in paths} == {"sweep_comparison.md", "sweep_statistics.json", "sweep_comparison.png",
-                                       "sweep_seeds.png"}
+    assert {p.name for p in paths} == {
+        "sweep_comparison.md",
+        "sweep_statistics.json",
+        "sweep_comparison.png",
+        "sweep_seeds.png",
+    }
     table = (tmp_path / "sweep_comparison.md").read_text()
-    assert "## Over seeds" in table and "| scenario=paper_setting_a stages=[motion] | track/eval/rmse_m | 3 | 0.2 |" in table
+    assert (
+        "## Over seeds" in table
+        and "| scenario=paper_setting_a stages=[motion] | track/eval/rmse_m | 3 | 0.2 |" in table
+    )
     data = json.loads((tmp_path / "sweep_statistics.json").read_text())
     assert len(data) == 4 and all(d["n"] == 3 for d in data)
 
@@ -63,6 +85,8 @@ def test_written_table_json_and_plots(tmp_path: Path) -> None:
 def test_best_job_follows_the_objective_direction() -> None:
     rows = _rows()
     assert best_job(rows, "track/eval/rmse_m", "minimize").run_id == "paper_setting_a-0"
-    assert best_job(rows, "track/eval/rmse_m", "maximize").run_id == "paper_setting_b-2"  # not the failed 99
+    assert (
+        best_job(rows, "track/eval/rmse_m", "maximize").run_id == "paper_setting_b-2"
+    )  # not the failed 99
     assert best_job(rows, None, "minimize") is None
     assert best_job(rows, "no/such/metric", "minimize") is None

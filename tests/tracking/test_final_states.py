@@ -19,9 +19,16 @@ TASK = ("stages=[task]", "uncertainty=none")
 
 def _start(tmp_path: Path, *args: str) -> subprocess.Popen:
     # As from a terminal: a shell's background jobs (CI, nohup) inherit SIGINT ignored.
-    return subprocess.Popen(htamp_cmd(*args), cwd=tmp_path, env=htamp_env(),
-                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, start_new_session=True,
-                            preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
+    return subprocess.Popen(
+        htamp_cmd(*args),
+        cwd=tmp_path,
+        env=htamp_env(),
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+        start_new_session=True,
+        preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL),
+    )
 
 
 def _runs(tmp_path: Path) -> list:
@@ -32,8 +39,11 @@ def _runs(tmp_path: Path) -> list:
 def _wait_for_running(tmp_path: Path, stage: str, count: int = 1, timeout_s: float = 120) -> None:
     deadline = time.monotonic() + timeout_s
     while time.monotonic() < deadline:
-        running = [r for r in _runs(tmp_path)
-                   if r.data.tags.get("htamp.stage") == stage and r.info.status == "RUNNING"]
+        running = [
+            r
+            for r in _runs(tmp_path)
+            if r.data.tags.get("htamp.stage") == stage and r.info.status == "RUNNING"
+        ]
         if len(running) >= count:
             time.sleep(2.0)  # into the stage's work
             return
@@ -73,7 +83,9 @@ def test_a_sigkilled_run_is_reconciled_by_the_next_invocation(tmp_path: Path) ->
 
 @pytest.mark.parametrize("how", ["sigint_group", "sigterm_launcher"])
 def test_an_interrupted_joblib_sweep_leaves_nothing_running(tmp_path: Path, how: str) -> None:
-    proc = _start(tmp_path, "-m", "hydra/launcher=joblib", "hydra.launcher.n_jobs=2", "seed=0,1,2", *TASK)
+    proc = _start(
+        tmp_path, "-m", "hydra/launcher=joblib", "hydra.launcher.n_jobs=2", "seed=0,1,2", *TASK
+    )
     _wait_for_running(tmp_path, "task", count=2)
     if how == "sigint_group":  # Ctrl-C in a terminal: every process of the group
         os.killpg(proc.pid, signal.SIGINT)

@@ -19,20 +19,30 @@ def test_multirun_over_two_scenarios(htamp, tmp_path: Path, mlflow_runs) -> None
     assert sweep.info.status == "FINISHED"
     assert "scenario=paper_setting_a,paper_setting_b" in sweep.data.params["sweep.overrides"]
     client = MlflowClient(f"sqlite:///{db}")
-    experiments = {r.data.tags["htamp.scenario"]: client.get_experiment(r.info.experiment_id).name for r in jobs}
-    assert experiments == {"paper_setting_a": "paper_setting_a", "paper_setting_b": "paper_setting_b"}
+    experiments = {
+        r.data.tags["htamp.scenario"]: client.get_experiment(r.info.experiment_id).name
+        for r in jobs
+    }
+    assert experiments == {
+        "paper_setting_a": "paper_setting_a",
+        "paper_setting_b": "paper_setting_b",
+    }
     for job in jobs:
         assert job.info.status == "FINISHED"
         assert job.data.tags["mlflow.parentRunId"] == sweep.info.run_id
         assert job.data.tags["git.commit"] and job.data.tags["git.commit"] != ""
         assert job.data.params["seed"] == "7"
         assert job.data.params["scenario.tables.0.name"] == "table_1"
-        assert job.data.params["motion.actor_hidden"] == "[128, 128]"  # the default curriculum sets it
+        assert (
+            job.data.params["motion.actor_hidden"] == "[128, 128]"
+        )  # the default curriculum sets it
         assert job.data.params["scenario.name"] == job.data.tags["htamp.scenario"]
         artifacts = {a.path for a in client.list_artifacts(job.info.run_id, ".hydra")}
         assert {".hydra/config.yaml", ".hydra/overrides.yaml", ".hydra/hydra.yaml"} <= artifacts
         # artifacts live under outputs/ of the directory the command started from
-        assert client.get_run(job.info.run_id).info.artifact_uri.startswith((tmp_path / "outputs").as_uri())
+        assert client.get_run(job.info.run_id).info.artifact_uri.startswith(
+            (tmp_path / "outputs").as_uri()
+        )
     sweep_files = {a.path for a in client.list_artifacts(sweep.info.run_id)}
     assert "sweep_comparison.md" in sweep_files
     table = client.download_artifacts(sweep.info.run_id, "sweep_comparison.md", str(tmp_path))
@@ -70,12 +80,18 @@ def test_missing_motion_policy_fails_before_any_run(htamp, tmp_path: Path) -> No
     assert not (tmp_path / "outputs" / "mlflow.db").exists()
 
 
-def test_measured_uncertainty_without_a_motion_policy_names_the_ways_out(htamp, tmp_path: Path) -> None:
+def test_measured_uncertainty_without_a_motion_policy_names_the_ways_out(
+    htamp, tmp_path: Path
+) -> None:
     # The default uncertainty is measured: planning alone needs a policy to fly, or none.
     proc = htamp("stages=[task]")
     assert proc.returncode == 2
     (line,) = [line for line in proc.stderr.splitlines() if line.strip()]
-    assert "uncertainty=measured" in line and "motion=pretrained" in line and "uncertainty=none" in line
+    assert (
+        "uncertainty=measured" in line
+        and "motion=pretrained" in line
+        and "uncertainty=none" in line
+    )
     assert not (tmp_path / "outputs" / "mlflow.db").exists()
 
 
@@ -83,4 +99,8 @@ def test_dry_run_refuses_a_policy_file_that_does_not_exist(htamp, tmp_path: Path
     proc = htamp("stages=[task,mission]", "motion.pretrained=missing/policy.pt", "dry_run=true")
     assert proc.returncode == 2
     (line,) = [x for x in proc.stderr.splitlines() if x.strip()]
-    assert "motion.pretrained" in line and "missing/policy.pt" in line and "Traceback" not in proc.stderr
+    assert (
+        "motion.pretrained" in line
+        and "missing/policy.pt" in line
+        and "Traceback" not in proc.stderr
+    )

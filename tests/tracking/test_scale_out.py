@@ -17,13 +17,26 @@ from tests.helpers import all_runs, htamp_cmd, htamp_env
 from tests.tracking.servers import free_port, mlflow_server
 
 #: A task stage of a few seconds (the DQN far from converged: these tests are about runs).
-TINY_TASK = ("stages=[task]", "uncertainty=none", "task.dqn.total_env_steps=3000", "task.dqn.learning_starts=500")
+TINY_TASK = (
+    "stages=[task]",
+    "uncertainty=none",
+    "task.dqn.total_env_steps=3000",
+    "task.dqn.learning_starts=500",
+)
 
 
 def test_concurrent_starts_on_a_new_sqlite_store_are_all_recorded(tmp_path: Path) -> None:
-    procs = [subprocess.Popen(htamp_cmd("stages=[]", f"seed={i}"), cwd=tmp_path, env=htamp_env(),
-                              stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
-             for i in range(5)]
+    procs = [
+        subprocess.Popen(
+            htamp_cmd("stages=[]", f"seed={i}"),
+            cwd=tmp_path,
+            env=htamp_env(),
+            stdout=subprocess.PIPE,
+            stderr=subprocess.PIPE,
+            text=True,
+        )
+        for i in range(5)
+    ]
     outs = [p.communicate(timeout=300) for p in procs]
     assert [p.returncode for p in procs] == [0] * 5, [err[-800:] for _, err in outs]
     runs = all_runs(tmp_path / "outputs" / "mlflow.db")
@@ -32,16 +45,29 @@ def test_concurrent_starts_on_a_new_sqlite_store_are_all_recorded(tmp_path: Path
     dirs = {r.data.tags["htamp.output_dir"] for r in runs}
     assert len(dirs) == 5  # each its own run directory, with its own overrides
     for run in runs:
-        overrides = yaml.safe_load((Path(run.data.tags["htamp.output_dir"]) / ".hydra" / "overrides.yaml").read_text())
+        overrides = yaml.safe_load(
+            (Path(run.data.tags["htamp.output_dir"]) / ".hydra" / "overrides.yaml").read_text()
+        )
         assert f"seed={run.data.params['seed']}" in overrides
         assert run.data.tags["htamp.pid"] != "" and run.data.tags["htamp.host"]
 
 
 def test_submitit_sweep_records_into_a_tracking_server(tmp_path: Path) -> None:
     with mlflow_server(tmp_path / "server") as url:
-        proc = subprocess.run(htamp_cmd("-m", "hydra/launcher=submitit_local", "seed=0,1,2", *TINY_TASK,
-                                        f"tracking.uri={url}"),
-                              cwd=tmp_path, env=htamp_env(), capture_output=True, text=True, timeout=600)
+        proc = subprocess.run(
+            htamp_cmd(
+                "-m",
+                "hydra/launcher=submitit_local",
+                "seed=0,1,2",
+                *TINY_TASK,
+                f"tracking.uri={url}",
+            ),
+            cwd=tmp_path,
+            env=htamp_env(),
+            capture_output=True,
+            text=True,
+            timeout=600,
+        )
         assert proc.returncode == 0, proc.stderr[-3000:]
         client = MlflowClient(url)
         runs = all_runs(url)
@@ -63,16 +89,27 @@ def test_submitit_sweep_records_into_a_tracking_server(tmp_path: Path) -> None:
         assert metrics["task/dqn/greedy_return/ci95_low"] <= metrics["task/dqn/greedy_return/mean"]
         assert metrics["task/dqn/greedy_return/ci95_high"] >= metrics["task/dqn/greedy_return/mean"]
         # artifacts land through the server as with the local store
-        assert {a.path for a in client.list_artifacts(sweep.info.run_id)} >= {"sweep_comparison.md", "sweep_seeds.png"}
-        assert ".hydra/overrides.yaml" in {a.path for a in client.list_artifacts(jobs[0].info.run_id, ".hydra")}
+        assert {a.path for a in client.list_artifacts(sweep.info.run_id)} >= {
+            "sweep_comparison.md",
+            "sweep_seeds.png",
+        }
+        assert ".hydra/overrides.yaml" in {
+            a.path for a in client.list_artifacts(jobs[0].info.run_id, ".hydra")
+        }
         assert "task_summary.json" in {a.path for a in client.list_artifacts(tasks[0].info.run_id)}
         assert jobs[0].data.params["task.dqn.total_env_steps"] == "3000"
         assert not (tmp_path / "outputs" / "mlflow.db").exists()
 
 
 def test_optuna_search_ranks_trials_and_records_the_best(tmp_path: Path) -> None:
-    proc = subprocess.run(htamp_cmd("-m", "search=task_dqn", "hydra.sweeper.n_trials=3", *TINY_TASK[1:]),
-                          cwd=tmp_path, env=htamp_env(), capture_output=True, text=True, timeout=600)
+    proc = subprocess.run(
+        htamp_cmd("-m", "search=task_dqn", "hydra.sweeper.n_trials=3", *TINY_TASK[1:]),
+        cwd=tmp_path,
+        env=htamp_env(),
+        capture_output=True,
+        text=True,
+        timeout=600,
+    )
     assert proc.returncode == 0, proc.stderr[-3000:]
     client = MlflowClient(f"sqlite:///{tmp_path / 'outputs' / 'mlflow.db'}")
     runs = all_runs(tmp_path / "outputs" / "mlflow.db")
@@ -80,7 +117,9 @@ def test_optuna_search_ranks_trials_and_records_the_best(tmp_path: Path) -> None
     tasks = [r for r in runs if r.data.tags["htamp.stage"] == "task"]
     assert len(tasks) == 3 and {r.info.status for r in runs} == {"FINISHED"}
     gaps = [t.data.metrics["task/dqn/optimality_gap"] for t in tasks]
-    assert len({t.data.params["task.dqn.learning_rate"] for t in tasks}) == 3  # the sampler proposed three
+    assert (
+        len({t.data.params["task.dqn.learning_rate"] for t in tasks}) == 3
+    )  # the sampler proposed three
     assert sweep.data.metrics["objective/best_value"] == pytest.approx(min(gaps))
     best = client.get_run(sweep.data.tags["htamp.best_run_id"])
     assert best.data.tags["htamp.overrides"] == sweep.data.tags["htamp.best_job"]
@@ -105,10 +144,26 @@ def test_ray_sweep_on_a_local_head(tmp_path: Path) -> None:
     port = free_port()
     env = htamp_env(RAY=str(Path(sys.executable).parent / "ray"))
     start = time.perf_counter()
-    proc = subprocess.run(["unshare", "--net", str(RAY_HEAD), str(port),
-                           *htamp_cmd("-m", "hydra/launcher=ray", f"hydra.launcher.ray.init.address=127.0.0.1:{port}",
-                                      "seed=0,1,2,3", *TINY_TASK)],
-                          cwd=tmp_path, env=env, capture_output=True, text=True, timeout=900)
+    proc = subprocess.run(
+        [
+            "unshare",
+            "--net",
+            str(RAY_HEAD),
+            str(port),
+            *htamp_cmd(
+                "-m",
+                "hydra/launcher=ray",
+                f"hydra.launcher.ray.init.address=127.0.0.1:{port}",
+                "seed=0,1,2,3",
+                *TINY_TASK,
+            ),
+        ],
+        cwd=tmp_path,
+        env=env,
+        capture_output=True,
+        text=True,
+        timeout=900,
+    )
     wall = time.perf_counter() - start
     assert proc.returncode == 0, proc.stderr[-3000:]
     runs = all_runs(tmp_path / "outputs" / "mlflow.db")
@@ -116,6 +171,8 @@ def test_ray_sweep_on_a_local_head(tmp_path: Path) -> None:
     (sweep,) = [r for r in runs if r.data.tags["htamp.stage"] == "sweep"]
     assert len(jobs) == 4 and {r.info.status for r in runs} == {"FINISHED"}
     assert {j.data.tags["mlflow.parentRunId"] for j in jobs} == {sweep.info.run_id}
-    assert len({j.data.tags["htamp.pid"] for j in jobs}) >= 2  # Ray workers, not the launching process
+    assert (
+        len({j.data.tags["htamp.pid"] for j in jobs}) >= 2
+    )  # Ray workers, not the launching process
     assert sweep.data.metrics["task/dqn/greedy_return/n"] == 4
     print(f"ray: 4 jobs in {wall:.1f} s (head start included)")

@@ -34,7 +34,9 @@ def failing_stage(ctx) -> None:
     raise RuntimeError("the stage broke")
 
 
-def test_stage_child_runs_metrics_and_artifacts(compose_cfg, store, monkeypatch, mlflow_runs) -> None:
+def test_stage_child_runs_metrics_and_artifacts(
+    compose_cfg, store, monkeypatch, mlflow_runs
+) -> None:
     monkeypatch.setitem(registry.STAGES, "task", f"{__name__}:ok_stage")
     results = run_invocation(compose_cfg("stages=[task]", "uncertainty=none")).results
     assert results == {"task": "done"}
