@@ -24,6 +24,7 @@ import numpy as np
 import torch
 from torch import nn
 
+from htamp import atomic
 from htamp.learn.networks import InputScaling, scaled_mlp
 
 FORMAT = "htamp.motion_policy/1"
@@ -144,10 +145,9 @@ class MotionPolicy:
 
     def save(self, path: Path | str) -> Path:
         """Write the policy file; returns its path."""
-        path = Path(path)
-        path.parent.mkdir(parents=True, exist_ok=True)
-        torch.save({**self.spec, "actor": self.actor.state_dict(), "stages": self.stages}, path)
-        return path
+        return atomic.torch_save(
+            {**self.spec, "actor": self.actor.state_dict(), "stages": self.stages}, path
+        )
 
 
 #: Widest hidden layer and deepest network a policy file may declare (the shipped one: 2 x 128).

@@ -10,11 +10,13 @@ snapshots are taken.
 from __future__ import annotations
 
 import importlib.util
+import os
 from pathlib import Path
 
 import imageio
 import numpy as np
 
+from htamp.atomic import temporary_beside
 from htamp.mission.config import RecordingConfig
 from htamp.sim.warehouse import Warehouse
 
@@ -54,14 +56,17 @@ class MissionRecorder:
         self._keep, self._stride = keep, 1
         self._next_t = 0.0
         self._writer = None
+        # Written beside the video and renamed by close(): a failed or killed mission leaves
+        # no half-written video to be logged.
+        self._tmp = temporary_beside(video) if video is not None else None
         if video is not None:
             video.parent.mkdir(parents=True, exist_ok=True)
             if video.suffix == ".gif":
                 self._writer = imageio.get_writer(
-                    video, mode="I", duration=1000.0 / cfg.fps, loop=0
+                    self._tmp, mode="I", duration=1000.0 / cfg.fps, loop=0
                 )
             else:
-                self._writer = imageio.get_writer(video, fps=cfg.fps, macro_block_size=16)
+                self._writer = imageio.get_writer(self._tmp, fps=cfg.fps, macro_block_size=16)
         self._last: tuple[float, np.ndarray] | None = None
 
     def __call__(self, time_s: float) -> None:
@@ -95,4 +100,16 @@ class MissionRecorder:
             return None
         self._writer.close()
         self._writer = None
-        return self.path if self.frames else None
+        if not self.frames:
+            self.discard()
+            return None
+        os.replace(self._tmp, self.path)
+        return self.path
+
+    def discard(self) -> None:
+        """Drop an unfinished video (after a failure): nothing partial is left behind."""
+        if self._writer is not None:
+            self._writer.close()
+            self._writer = None
+        if self._tmp is not None:
+            self._tmp.unlink(missing_ok=True)

@@ -9,13 +9,13 @@ model's probabilities by flying the controller (``uncertainty=measured``).
 
 from __future__ import annotations
 
-import json
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 from tqdm.auto import tqdm
 
+from htamp import atomic
 from htamp.config.robot import RobotConfig
 from htamp.config.schema import MissionConfig
 from htamp.config.sim import SimConfig, WorldConfig
@@ -107,8 +107,10 @@ def run_mission_stage(ctx: StageContext) -> None:
             ctx.recorder.log_metrics(
                 mission_metrics(results), k
             )  # running means: a history per mission
-    finally:
         video = recorder.close() if recorder is not None else None
+    finally:
+        if recorder is not None:
+            recorder.discard()
         w.close()
     names = [r.name for r in ctx.scenario.robots]
     title = f"{ctx.scenario.name}, mission 0"
@@ -120,7 +122,7 @@ def run_mission_stage(ctx: StageContext) -> None:
         artifacts["snapshots"] = plot_snapshots(frames, out_dir / SNAPSHOTS_FILE, title)
     summary = mission_summary(table.mmdp, results)
     summary_path = out_dir / SUMMARY_FILE
-    summary_path.write_text(json.dumps(summary, indent=2))
+    atomic.write_json(summary_path, summary)
     artifacts["summary"] = summary_path
     ctx.results["mission"] = {
         "metrics": summary["metrics"],
@@ -144,5 +146,5 @@ def measure_uncertainty(ctx: StageContext) -> TransitionProbabilities:
         w.close()
     out_dir = Path(ctx.out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
-    (out_dir / UNCERTAINTY_FILE).write_text(json.dumps(report, indent=2))
+    atomic.write_json(out_dir / UNCERTAINTY_FILE, report)
     return probs

@@ -11,11 +11,11 @@ its threshold or at its budget. ``ctx.results["motion"]`` hands later stages the
 from __future__ import annotations
 
 import dataclasses
-import json
 from typing import TYPE_CHECKING, Any
 
 from omegaconf import OmegaConf
 
+from htamp import atomic
 from htamp.config.store import typed_group
 from htamp.pipeline.context import StageContext, UserError
 
@@ -146,9 +146,7 @@ def run_motion(ctx: StageContext) -> None:
         )
     policy.spec["meta"] = meta
     path = policy.save(ctx.out_dir / POLICY_ARTIFACT)
-    (ctx.out_dir / METRICS_FILE).write_text(
-        json.dumps({"metrics": metrics, "train": train}, indent=2)
-    )
+    atomic.write_json(ctx.out_dir / METRICS_FILE, {"metrics": metrics, "train": train})
     ctx.results["motion"] = {
         "policy": policy,
         "policy_path": path,

@@ -16,6 +16,7 @@ from pathlib import Path
 
 import torch
 
+from htamp import atomic
 from htamp.config.motion import MotionAlgo, MotionConfig
 from htamp.config.motion_env import MotionEnvConfig
 from htamp.config.robot import RobotConfig
@@ -182,7 +183,7 @@ def train_curriculum(
     def saved(outcome: StageOutcome) -> None:
         if checkpoint_dir is not None:
             checkpoint_dir.mkdir(parents=True, exist_ok=True)
-            torch.save(
+            atomic.torch_save(
                 {"stage": outcome.name, "algo": learner.algo, "learner": learner.state_dict()},
                 checkpoint_dir / f"{outcome.name}.pt",
             )

@@ -7,7 +7,6 @@ are written into ``out_dir``; the caller records both.
 
 from __future__ import annotations
 
-import json
 import time
 from collections.abc import Callable
 from dataclasses import asdict
@@ -18,6 +17,7 @@ from typing import Any
 import numpy as np
 import torch
 
+from htamp import atomic
 from htamp.config.scenario import Scenario
 from htamp.config.task import TaskConfig, TransitionProbabilities, UncertaintyConfig
 from htamp.envs.task_env import TaskObservation, TaskVecEnv, simulate
@@ -227,9 +227,9 @@ def _write_artifacts(
         ),
     ]
     rollout_path = out_dir / ROLLOUT_FILE
-    rollout_path.write_text("\n".join(text))
+    atomic.write_text(rollout_path, "\n".join(text))
     weights = out_dir / WEIGHTS_FILE
-    torch.save(
+    atomic.torch_save(
         {
             "state_dict": q.state_dict(),
             "obs_dim": q.net[0].in_features,
@@ -242,5 +242,5 @@ def _write_artifacts(
         weights,
     )
     summary = out_dir / SUMMARY_FILE
-    summary.write_text(json.dumps(_finite({"metrics": metrics, "info": info}), indent=2))
+    atomic.write_json(summary, _finite({"metrics": metrics, "info": info}))
     return {"plot": plot, "rollout": rollout_path, "weights": weights, "summary": summary}

@@ -12,6 +12,7 @@ from pathlib import Path
 
 from mlflow.tracking import MlflowClient
 
+from htamp import atomic
 from htamp.stats.seeds import SeedSummary, summarize, summarize_rate
 
 #: Metrics compared across the jobs of a sweep, in table order.
@@ -202,7 +203,7 @@ def write_comparison(rows: list[JobRow], stats: list[GroupStat], out_dir: Path) 
 
     out_dir.mkdir(parents=True, exist_ok=True)
     table = out_dir / "sweep_comparison.md"
-    table.write_text(comparison_markdown(rows, stats))
+    atomic.write_text(table, comparison_markdown(rows, stats))
     data = out_dir / "sweep_statistics.json"
     entries = [
         {"group": s.group, "metric": s.metric, "not_finished": s.failed, **s.summary.as_dict()}
@@ -212,7 +213,7 @@ def write_comparison(rows: list[JobRow], stats: list[GroupStat], out_dir: Path) 
         {k: None if isinstance(v, float) and math.isnan(v) else v for k, v in e.items()}
         for e in entries
     ]
-    data.write_text(json.dumps(plain, indent=2))
+    atomic.write_json(data, plain)
     written = [table, data]
     columns = _columns(rows)
     if columns:

@@ -18,6 +18,7 @@ from hydra.core.override_parser.overrides_parser import OverridesParser
 from hydra.experimental.callback import Callback
 from omegaconf import DictConfig
 
+from htamp import atomic
 from htamp.tracking.comparison import (
     JobRow,
     seed_statistics,
@@ -92,7 +93,7 @@ class SweepRunCallback(Callback):
         _ACTIVE.append((self.tracking, self.run))
         self.run.log_params({"sweep.overrides": " ".join(overrides), "sweep.dir": str(sweep_dir)})
         sweep_dir.mkdir(parents=True, exist_ok=True)
-        (sweep_dir / SWEEP_ID_FILE).write_text(self.run.run_id)
+        atomic.write_text(sweep_dir / SWEEP_ID_FILE, self.run.run_id)
 
     def on_multirun_end(self, config: DictConfig, **kwargs: Any) -> None:
         if self.run is None:
