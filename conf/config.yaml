@@ -20,6 +20,7 @@ stages: [motion, task, mission]
 seed: 0
 torch_threads: 1
 dry_run: false
+resume: null            # set by `htamp resume=<run id or run directory>`
 
 hydra:
   searchpath:

@@ -101,7 +101,7 @@ def app(cfg: DictConfig) -> float | None:
     """Hydra task function: one invocation of the pipeline. Returns the value of
     ``objective.metric`` (for a sweeper such as Optuna's), or None when none is set."""
     from htamp.pipeline.runner import run_invocation
-    from htamp.tracking.runs import StoreError
+    from htamp.tracking.errors import StoreError
     from htamp.tracking.sweep import fail_sweep
 
     _handle_sigterm()  # also in a launcher's job process
@@ -135,9 +135,29 @@ def _handle_sigterm() -> None:
         pass
 
 
+def _resume(args: list[str]) -> list[str]:
+    """``resume=<run id or directory>`` -> the command line of that invocation (in the
+    directory it started from, so that relative paths and the default store are the same)."""
+    values = [a for a in args if a.startswith("resume=")]
+    if not values:
+        return args
+    from htamp.pipeline.resume import resume_arguments
+    from htamp.tracking.errors import StoreError
+
+    if len(values) > 1 or any(a in ("-m", "--multirun") for a in args):
+        _fail("resume: give one resume=<run id or run directory>, without -m/--multirun")
+    others = [a for a in args if not a.startswith("resume=")]
+    try:
+        resumed, cwd = resume_arguments(values[0].split("=", 1)[1], others)
+    except (UserError, StoreError) as err:
+        _fail(str(err))
+    os.chdir(cwd)
+    return resumed
+
+
 def main() -> None:
     """Console entry point: check scenario files first, then hand over to Hydra."""
-    sys.argv[1:] = [_expand_home(a) for a in sys.argv[1:]]
+    sys.argv[1:] = _resume([_expand_home(a) for a in sys.argv[1:]])
     try:
         for value in _scenario_values(sys.argv[1:]):
             load_scenario_file(resolve_scenario(value))

@@ -10,13 +10,20 @@ import torch
 from hydra import compose, initialize_config_dir
 
 from htamp.cli import CONF_DIR
-from tests.helpers import all_runs, htamp_cmd, htamp_env
+from tests.helpers import all_runs, htamp_cmd, htamp_env, reap_started
 
 REPO = Path(__file__).resolve().parents[1]
 
 # The networks here are tiny: one intra-op thread is many times faster than two on a
 # loaded 2-core machine (thread contention), and results do not depend on timing.
 torch.set_num_threads(1)
+
+
+@pytest.fixture(autouse=True)
+def _reap_htamp_processes():
+    """No ``htamp`` process a test started outlives it (a failed assertion included)."""
+    yield
+    reap_started()
 
 
 @pytest.fixture

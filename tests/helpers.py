@@ -2,7 +2,10 @@
 
 from __future__ import annotations
 
+import contextlib
 import os
+import signal
+import subprocess
 import sys
 from pathlib import Path
 
@@ -30,3 +33,34 @@ def all_runs(store: Path | str) -> list:
     return [
         r for exp in client.search_experiments() for r in client.search_runs([exp.experiment_id])
     ]
+
+
+#: Processes :func:`start_htamp` started (the conftest kills those a failed test left running).
+STARTED: list[subprocess.Popen] = []
+
+
+def start_htamp(cwd: Path, *args: str) -> subprocess.Popen:
+    """``htamp args`` started in ``cwd`` in its own process group, as from a terminal (a
+    shell's background jobs, such as CI's, inherit SIGINT ignored), output captured."""
+    proc = subprocess.Popen(
+        htamp_cmd(*args),
+        cwd=cwd,
+        env=htamp_env(),
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+        start_new_session=True,
+        preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL),
+    )
+    STARTED.append(proc)
+    return proc
+
+
+def reap_started() -> None:
+    """Kill the process groups of :func:`start_htamp`'s processes that still run."""
+    while STARTED:
+        proc = STARTED.pop()
+        if proc.poll() is None:
+            with contextlib.suppress(ProcessLookupError):
+                os.killpg(proc.pid, signal.SIGKILL)
+            proc.wait(timeout=30)

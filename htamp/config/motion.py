@@ -165,6 +165,9 @@ class MotionEvalConfig:
     extra_track_speeds: list[float] = field(default_factory=lambda: [2.0])
     """Further target speeds (m/s) the curriculum policy is tracked at, reported as
     ``track/eval/rmse_at_<v>ms_m`` (the contract's RMSE is at ``env.track.speed``)."""
+    compare_geometric: bool = True
+    """Also fly the geometric tracking controller (``mission.geometric``, Lee et al. 2010)
+    through the same evaluation, reported as ``baseline/geometric/<metric>``."""
     promotion_episodes: int = 256
     """Episodes of the quick torch-backend evaluation that decides curriculum promotion."""
     track_hover_floor: float = 0.95
@@ -274,6 +277,10 @@ class MotionConfig:
     """Evaluation protocol."""
     progress: bool = True
     """Show a tqdm progress bar while training."""
+    checkpoint_every_s: float = 30.0
+    """Seconds between the checkpoints a resume continues from (``htamp resume=<run>``),
+    written beside the run directory's stages; 0 writes them only when a curriculum stage
+    ends. With DDPG/TD3 the checkpoint holds the replay buffer (up to ~120 MB)."""
     pretrained: str | None = None
     """A trained policy to load instead of training: a path to a ``.pt`` file, an MLflow
     run id (its ``motion/policy.pt`` artifact), or ``package`` (the policy shipped in
@@ -284,3 +291,4 @@ class MotionConfig:
         if len(self.obs_scale) != 12:
             raise ValueError(f"motion.obs_scale needs 12 numbers, got {len(self.obs_scale)}")
         require("motion", self, ">= 1", "num_envs")
+        require("motion", self, ">= 0", "checkpoint_every_s")

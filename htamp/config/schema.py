@@ -21,6 +21,7 @@ from htamp.config.task import TaskConfig, UncertaintyConfig
 from htamp.mission.config import (
     EstimateConfig,
     FlightConfig,
+    GeometricConfig,
     PidConfig,
     RecordingConfig,
     SafetyConfig,
@@ -128,6 +129,7 @@ class Controller(str, Enum):
 
     policy = "policy"
     pid = "pid"
+    geometric = "geometric"
 
 
 @dataclass
@@ -140,7 +142,8 @@ class MissionConfig:
     """Simulated time after which a mission counts as failed (s)."""
     controller: Controller = Controller.policy
     """``policy`` flies the learned motion policy (all robots share it); ``pid`` flies the
-    cascaded PID baseline of ``mission.pid``."""
+    cascaded PID baseline of ``mission.pid``; ``geometric`` the SE(3) tracking controller
+    of ``mission.geometric`` (Lee et al. 2010)."""
     cruise_height: float = 1.0
     """Height above the floor at which robots fly between tables (m)."""
     video: bool = True
@@ -161,6 +164,8 @@ class MissionConfig:
     """Reference trim of the learned policy (``controller=policy``)."""
     pid: PidConfig = field(default_factory=PidConfig)
     """Gains of the PID baseline controller."""
+    geometric: GeometricConfig = field(default_factory=GeometricConfig)
+    """Gains of the geometric tracking controller."""
     recording: RecordingConfig = field(default_factory=RecordingConfig)
     """Video settings."""
     estimate: EstimateConfig = field(default_factory=EstimateConfig)
@@ -249,3 +254,6 @@ class HtampConfig:
     (bench: a DDPG update takes 2.4 ms with 1 thread, 57 ms with 2 on a busy 2-core machine)."""
     dry_run: bool = False
     """Validate everything, print the plan and exit without running or recording."""
+    resume: str | None = None
+    """Set by ``htamp resume=<run id or run directory>``: continue that invocation (its
+    config and overrides, its run directory and MLflow runs) instead of starting one."""

@@ -9,6 +9,7 @@ terminations stop the return.
 
 from __future__ import annotations
 
+import dataclasses
 import time
 from collections.abc import Callable
 from dataclasses import dataclass, field
@@ -76,6 +77,8 @@ def train_off_policy(
     progress: bool = False,
     seed: int = 0,
     buffer: ReplayBuffer | None = None,
+    resume: dict | None = None,
+    checkpoint: Callable[[Callable[[], dict]], None] | None = None,
 ) -> TrainResult:
     """Train ``agent`` on ``env`` until ``max_episodes`` episodes have finished (over all
     robots) or ``should_stop(episodes)``, asked every ``check_every`` steps of the batched
@@ -85,6 +88,11 @@ def train_off_policy(
     Reports ``<metric_prefix>/train/episode_return`` for every finished episode (step =
     episode index) through ``on_metrics``. ``buffer`` may carry
     experience over from an earlier call (it must match ``cfg.n_step``).
+
+    ``checkpoint`` is called after every batched step with a function that returns the
+    loop's state (episodes, counters, generator, replay buffer); it calls it when a
+    checkpoint is due. ``resume`` is such a state: the loop continues from it (with the
+    environment's robots starting new episodes, and fresh exploration noise).
     """
     gen = torch.Generator().manual_seed(seed)
     obs = env.get_observations()["policy"].clone()
@@ -96,8 +104,25 @@ def train_off_policy(
     running = torch.zeros(n)
     result = TrainResult()
     steps = 0
-    start = time.perf_counter()
+    if resume is not None:
+        saved = resume["result"]
+        result = TrainResult(**{**saved, "episode_returns": list(saved["episode_returns"])})
+        steps = int(resume["steps"])
+        gen.set_state(resume["generator"])
+        buffer.load_state_dict(resume["buffer"])
+    start = time.perf_counter() - result.wall_s
+
+    def state() -> dict:
+        done = dataclasses.replace(result, wall_s=time.perf_counter() - start)
+        return {
+            "result": dataclasses.asdict(done),
+            "steps": steps,
+            "generator": gen.get_state(),
+            "buffer": buffer.state_dict(),
+        }
+
     bar = tqdm(
+        initial=len(result.episode_returns),
         total=max_episodes,
         desc=f"{metric_prefix} episodes",
         unit="ep",
@@ -144,6 +169,8 @@ def train_off_policy(
         ):
             result.stopped_by = "threshold"
             break
+        if checkpoint is not None:
+            checkpoint(state)
     bar.close()
     result.wall_s = time.perf_counter() - start
     return result
@@ -152,6 +179,9 @@ def train_off_policy(
 class OffPolicyLearner:
     """DDPG / TD3 as a curriculum learner: one agent trained stage after stage (each stage
     starts from the weights the previous one left; each gets a fresh replay buffer)."""
+
+    resumes_within_stage = True
+    """:meth:`train` takes ``resume`` and ``checkpoint`` (a stage continues where it stopped)."""
 
     def __init__(self, agent: ActorCritic) -> None:
         """Wrap ``agent``."""

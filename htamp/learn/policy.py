@@ -145,9 +145,11 @@ class MotionPolicy:
 
     def save(self, path: Path | str) -> Path:
         """Write the policy file; returns its path."""
-        return atomic.torch_save(
-            {**self.spec, "actor": self.actor.state_dict(), "stages": self.stages}, path
-        )
+        return atomic.torch_save(self.to_data(), path)
+
+    def to_data(self) -> dict[str, Any]:
+        """The policy as the plain dict a policy file holds (tensors, numbers, strings)."""
+        return {**self.spec, "actor": self.actor.state_dict(), "stages": self.stages}
 
 
 #: Widest hidden layer and deepest network a policy file may declare (the shipped one: 2 x 128).
@@ -196,6 +198,16 @@ def load_policy(path: Path | str) -> MotionPolicy:
         data = torch.load(path, map_location="cpu", weights_only=True)
     except Exception as err:  # torch raises several types for a non-checkpoint file
         raise ValueError(f"{path} is not a readable motion policy file: {err}") from err
+    return policy_from_data(data, path)
+
+
+def policy_from_data(data: Any, source: Path | str) -> MotionPolicy:
+    """The policy of :meth:`MotionPolicy.to_data`'s dict (read from ``source``, named in errors).
+
+    Raises:
+        ValueError: ``data`` is not an htamp motion policy, or its architecture is refused.
+    """
+    path = source
     if not isinstance(data, dict) or data.get("format") != FORMAT:
         raise ValueError(f"{path} is not an htamp motion policy (expected format {FORMAT!r})")
     spec = {k: v for k, v in data.items() if k not in ("actor", "stages")}

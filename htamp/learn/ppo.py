@@ -101,6 +101,9 @@ class PPOLearner:
     """PPO as a curriculum learner (the same interface as the off-policy one)."""
 
     algo = "ppo"
+    resumes_within_stage = False
+    """A resumed curriculum restarts a PPO stage from its start (rsl-rl's runner keeps its
+    rollout state to itself)."""
 
     def __init__(
         self,

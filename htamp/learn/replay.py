@@ -75,3 +75,24 @@ class ReplayBuffer:
             raise RuntimeError("cannot sample from an empty replay buffer")
         rows = torch.randint(0, self.size, (batch_size,), generator=generator).to(self.device)
         return {name: value.index_select(0, rows) for name, value in self.storage.items()}
+
+    def state_dict(self) -> dict:
+        """The stored transitions (only the filled rows) and the ring position, for checkpoints."""
+        return {
+            "capacity": self.capacity,
+            "position": self.position,
+            "size": self.size,
+            "storage": {name: value[: self.size].clone() for name, value in self.storage.items()},
+        }
+
+    def load_state_dict(self, state: dict) -> None:
+        """Restore what :meth:`state_dict` saved (same capacity and fields)."""
+        if state["capacity"] != self.capacity or set(state["storage"]) != set(self.storage):
+            raise ValueError(
+                f"replay state of capacity {state['capacity']} with fields "
+                f"{sorted(state['storage'])} does not fit this buffer "
+                f"(capacity {self.capacity}, fields {sorted(self.storage)})"
+            )
+        self.size, self.position = int(state["size"]), int(state["position"])
+        for name, value in state["storage"].items():
+            self.storage[name][: self.size] = value

@@ -93,6 +93,69 @@ class PidConfig:
 
 
 @dataclass
+class GeometricConfig:
+    """Geometric tracking controller on SE(3) (Lee, Leok and McClamroch 2010), the
+    classical baseline ``mission.controller=geometric`` (also evaluated by the motion stage
+    beside the learned policy, on the same circle).
+
+    Position loop: ``a = -kx e_x - kv e_v - ki int(e_x) + a_d + g e3``, with
+    ``kx = w_p^2``, ``kv = 2 z_p w_p`` (per unit mass). Attitude loop: ``M = J(-kR e_R -
+    kW e_W) + W x JW - J(hat(W) R^T R_d W_d)`` with ``kR = w_a^2``, ``kW = 2 z_a w_a`` (per
+    unit inertia; yaw with its own frequency), ``e_W = W - R^T R_d W_d``. The controller
+    sees what the policy sees (target position and velocity, no acceleration): ``a_d`` and
+    ``W_d`` come from finite differences of the target velocity and of ``R_d`` over one
+    control step, and the ``dW_d/dt`` term of the paper is left out. The z integral (an
+    extension, after Goodarzi, Lee and Lee 2015) takes up a payload's weight. The thrust
+    vector's tilt is bounded, and rotor speeds are clipped to the cf2x's range.
+    Defaults were picked by ``bench/tune_geometric.py`` (its docstring says how).
+    """
+
+    pos_freq: float = 6.0
+    """Natural frequency of the position loop, w_p (rad/s)."""
+    pos_damping: float = 0.9
+    """Damping ratio of the position loop, z_p."""
+    ki_z: float = 20.0
+    """Integral gain on the height error ((m/s^2) / (m s)); 0: Lee's original law."""
+    integral_limit: float = 0.2
+    """Bound on the integrated height error (m s)."""
+    att_freq: float = 25.0
+    """Natural frequency of the roll/pitch loop, w_a (rad/s)."""
+    att_damping: float = 0.9
+    """Damping ratio of the attitude loop, z_a."""
+    yaw_freq: float = 8.0
+    """Natural frequency of the yaw loop (rad/s); lower, since yaw authority is small."""
+    feedforward: bool = True
+    """Use the reference acceleration and angular velocity (finite differences)."""
+    max_tilt_deg: float = 65.0
+    """Largest tilt of the commanded thrust vector from vertical (deg)."""
+    max_pos_error: float = 1.0
+    """A target farther than this is approached as if it were this far (m): the demand
+    stays within what the airframe can do."""
+    thrust_share: float = 0.95
+    """Fraction of the rotors' full thrust the position loop may command; the rest is
+    left for the attitude torques."""
+
+    def __post_init__(self) -> None:
+        """Frequencies positive, damping and integral non-negative, tilt in (0, 90)."""
+        require("mission.geometric", self, "positive", "pos_freq", "att_freq", "yaw_freq")
+        require(
+            "mission.geometric",
+            self,
+            ">= 0",
+            "pos_damping",
+            "att_damping",
+            "ki_z",
+            "integral_limit",
+        )
+        require("mission.geometric", self, "positive", "max_pos_error")
+        require("mission.geometric", self, "in (0, 1]", "thrust_share")
+        if not 0 < self.max_tilt_deg < 90:
+            raise ValueError(
+                f"mission.geometric.max_tilt_deg must be in (0, 90), got {self.max_tilt_deg}"
+            )
+
+
+@dataclass
 class TrimConfig:
     """Slow reference trim around the learned motion policy (``mission.controller=policy``).
 

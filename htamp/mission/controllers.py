@@ -90,12 +90,26 @@ class PolicyController:
         return np.clip(out.double().numpy(), -1.0, 1.0)
 
 
-def _rotation_matrices(quat: np.ndarray) -> np.ndarray:
+def rotation_matrices(quat: np.ndarray) -> np.ndarray:
     """(N, 3, 3) body-to-world rotations of (N, 4) quaternions (x, y, z, w)."""
     eye = np.eye(3)
     return np.stack(
         [quat_rotate(quat, np.broadcast_to(eye[k], quat[:, :3].shape)) for k in range(3)], -1
     )
+
+
+def vee(skew: np.ndarray) -> np.ndarray:
+    """(N, 3) vectors of (N, 3, 3) skew-symmetric matrices (the inverse of the hat map)."""
+    return np.stack([skew[:, 2, 1], skew[:, 0, 2], skew[:, 1, 0]], -1)
+
+
+def wrench_to_action(params: QuadParams, thrust: np.ndarray, torque: np.ndarray) -> np.ndarray:
+    """(N, 4) actions in [-1, 1] for (N,) collective thrusts and (N, 3) body torques: rotor
+    speeds solve ``wrench = rpm^2 @ mixer`` by the mixer's pseudo-inverse, clipped to the
+    rotors' range."""
+    wrench = np.concatenate([thrust[:, None], torque], 1)
+    rpm_sq = np.clip(wrench @ np.linalg.pinv(params.mixer), params.min_rpm**2, params.max_rpm**2)
+    return np.clip(params.rpm_to_action(np.sqrt(rpm_sq)), -1.0, 1.0)
 
 
 class PidController:
@@ -128,7 +142,6 @@ class PidController:
         c = self.cfg
         self._k_att = np.array([c.kp_att, c.kp_att, c.kp_yaw])
         self._k_rate = np.array([c.kd_att, c.kd_att, c.kd_yaw])
-        self._unmix = np.linalg.pinv(params.mixer)  # (4, R): rpm^2 = wrench @ unmix
         self._tan_tilt = math.tan(math.radians(c.max_tilt_deg))
 
     def reset(self, robots: np.ndarray | None = None) -> None:
@@ -158,13 +171,13 @@ class PidController:
         horiz = np.linalg.norm(acc[:, :2], axis=1)
         acc[:, :2] *= (np.minimum(1.0, limit / np.maximum(horiz, 1e-9)))[:, None]
         force = prm.mass * (acc + np.array([0.0, 0.0, prm.gravity]))
-        rot = _rotation_matrices(np.asarray(state.quat, float))
+        rot = rotation_matrices(np.asarray(state.quat, float))
         b3 = force / np.linalg.norm(force, axis=1, keepdims=True)
         b2 = np.cross(b3, np.array([1.0, 0.0, 0.0]))  # yaw 0: body x stays in the world x-z plane
         b2 /= np.linalg.norm(b2, axis=1, keepdims=True)
         desired = np.stack([np.cross(b2, b3), b2, b3], -1)
         e_mat = np.einsum("nji,njk->nik", desired, rot) - np.einsum("nji,njk->nik", rot, desired)
-        e_rot = 0.5 * np.stack([e_mat[:, 2, 1], e_mat[:, 0, 2], e_mat[:, 1, 0]], -1)
+        e_rot = 0.5 * vee(e_mat)
         omega = quat_rotate_inverse(np.asarray(state.quat, float), np.asarray(state.angvel, float))
         lim = cfg.att_integral_limit
         self.att_integral[:, :2] = np.clip(
@@ -173,6 +186,4 @@ class PidController:
         alpha = -self._k_att * e_rot - self._k_rate * omega - cfg.ki_att * self.att_integral
         torque = prm.inertia * alpha
         thrust = (force * rot[:, :, 2]).sum(1)
-        wrench = np.concatenate([thrust[:, None], torque], 1)
-        rpm_sq = np.clip(wrench @ self._unmix, prm.min_rpm**2, prm.max_rpm**2)
-        return np.clip(prm.rpm_to_action(np.sqrt(rpm_sq)), -1.0, 1.0)
+        return wrench_to_action(prm, thrust, torque)

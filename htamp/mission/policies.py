@@ -98,9 +98,15 @@ def resolve_actor(motion: Any) -> nn.Module:
 def make_controller(
     cfg: MissionConfig, params: QuadParams, num_robots: int, motion: Any = None
 ) -> Controller:
-    """The controller ``cfg.controller`` names: the motion policy (from ``motion``) or the PID."""
-    if ControllerKind(cfg.controller) is ControllerKind.pid:
+    """The controller ``cfg.controller`` names: the motion policy (from ``motion``), the PID
+    or the geometric controller."""
+    kind = ControllerKind(cfg.controller)
+    if kind is ControllerKind.pid:
         return PidController(params, cfg.pid, num_robots)
+    if kind is ControllerKind.geometric:
+        from htamp.mission.geometric import GeometricController
+
+        return GeometricController(params, cfg.geometric, num_robots)
     return PolicyController(
         resolve_actor(motion), trim=cfg.trim, control_dt=params.control_dt, num_robots=num_robots
     )

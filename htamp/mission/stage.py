@@ -9,6 +9,7 @@ model's probabilities by flying the controller (``uncertainty=measured``).
 
 from __future__ import annotations
 
+import json
 from pathlib import Path
 from typing import Any
 
@@ -148,3 +149,19 @@ def measure_uncertainty(ctx: StageContext) -> TransitionProbabilities:
     out_dir.mkdir(parents=True, exist_ok=True)
     atomic.write_json(out_dir / UNCERTAINTY_FILE, report)
     return probs
+
+
+def restore_mission_stage(ctx: StageContext) -> None:
+    """Put the result of a finished mission stage, read back from ``ctx.out_dir``, into
+    ``ctx.results["mission"]`` (a resume does this for a stage that finished before)."""
+    try:
+        summary = json.loads((Path(ctx.out_dir) / SUMMARY_FILE).read_text(encoding="utf-8"))
+    except (OSError, ValueError) as err:
+        raise UserError(
+            f"resume: the finished mission stage's summary is unreadable: {err}"
+        ) from err
+    ctx.results["mission"] = {
+        "metrics": summary["metrics"],
+        "artifacts": {"summary": Path(ctx.out_dir) / SUMMARY_FILE},
+        "info": {"missions": summary["missions"], "wall_s_total": summary["wall_s_total"]},
+    }

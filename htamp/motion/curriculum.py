@@ -8,17 +8,28 @@ rate is promoted at or above the threshold, an RMSE at or below it. A stage hand
 the best policy its checks saw (DDPG's policy keeps moving after it is good: the one at
 the end of a budget can be worse than one a few checks earlier); the learner itself
 carries on from its current weights.
+
+With a :class:`Checkpointer` the runner saves its whole state (finished stages, learner
+weights and optimisers, the current stage's checks, and, for learners that resume within
+a stage, the training loop's counters, generator and replay buffer) whenever one is due
+and at every stage end; ``resume`` continues from such a state.
 """
 
 from __future__ import annotations
 
+import dataclasses
 from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Any, Protocol
 
+import torch
+
 from htamp.config.schema import CurriculumStage, PromotionMetric
 from htamp.learn.off_policy import MetricsCallback, TrainResult
-from htamp.learn.policy import MotionPolicy
+from htamp.learn.policy import MotionPolicy, policy_from_data
+
+#: Version of the curriculum state :func:`run_curriculum` checkpoints.
+STATE_VERSION = 1
 
 #: Stage environment -> the metric promoted on when the stage names none.
 DEFAULT_METRICS = {
@@ -38,6 +49,22 @@ class Learner(Protocol):
 
     def policy(self, meta: dict | None = None) -> MotionPolicy:
         """A frozen copy of the current policy."""
+
+    def state_dict(self) -> dict:
+        """Weights and optimiser states."""
+
+    def load_state_dict(self, state: dict) -> None:
+        """Restore :meth:`state_dict`."""
+
+
+class Checkpointer(Protocol):
+    """Where and how often the curriculum's state is saved."""
+
+    def due(self) -> bool:
+        """Whether a checkpoint should be written now."""
+
+    def save(self, state: dict) -> None:
+        """Write ``state`` (whole or not at all)."""
 
 
 def stage_metric(stage: CurriculumStage) -> PromotionMetric:
@@ -100,6 +127,41 @@ Score = Callable[[CurriculumStage, MotionPolicy], float]
 """(stage, current policy) -> promotion score."""
 
 
+def outcome_to_data(outcome: StageOutcome) -> dict[str, Any]:
+    """A stage outcome as plain data (for a checkpoint loaded with ``weights_only``)."""
+    data = {f.name: getattr(outcome, f.name) for f in dataclasses.fields(outcome)}
+    return {
+        **data,
+        "checks": [list(c) for c in outcome.checks],
+        "train": dataclasses.asdict(outcome.train),
+        "policy": outcome.policy.to_data(),
+    }
+
+
+def outcome_from_data(data: dict[str, Any]) -> StageOutcome:
+    """The inverse of :func:`outcome_to_data`."""
+    return StageOutcome(
+        **{
+            **data,
+            "checks": [(int(e), float(v)) for e, v in data["checks"]],
+            "train": TrainResult(**data["train"]),
+            "policy": policy_from_data(data["policy"], f"checkpoint of stage {data['name']}"),
+        }
+    )
+
+
+def check_resumable(state: dict, names: list[str], algo: str) -> None:
+    """Raise ValueError unless ``state`` was saved by the curriculum of stages ``names``
+    trained with ``algo``."""
+    if state.get("version") != STATE_VERSION:
+        raise ValueError(f"checkpoint version {state.get('version')}, expected {STATE_VERSION}")
+    if state.get("stages") != names or state.get("algo") != algo:
+        raise ValueError(
+            f"the checkpoint is of curriculum {state.get('stages')} with {state.get('algo')}, "
+            f"not of {names} with {algo}"
+        )
+
+
 def run_curriculum(
     stages: list[CurriculumStage],
     learner: Learner,
@@ -111,6 +173,8 @@ def run_curriculum(
     seed: int = 0,
     on_stage_end: Callable[[StageOutcome], None] | None = None,
     on_check: Callable[[str, int, float], None] | None = None,
+    checkpointer: Checkpointer | None = None,
+    resume: dict | None = None,
 ) -> list[StageOutcome]:
     """Train ``learner`` through ``stages`` in order.
 
@@ -124,12 +188,46 @@ def run_curriculum(
         seed: base seed (stage k uses ``seed + k``).
         on_stage_end: called with each stage's outcome as soon as it ends (e.g. to save it).
         on_check: called with (stage name, episodes so far, score) after every check.
+        checkpointer: saves the runner's state when due and after every stage.
+        resume: a state a checkpointer saved: finished stages are not trained again, and
+            the stage it was saved in continues (from its start for learners that do not
+            resume within a stage).
     """
     outcomes: list[StageOutcome] = []
+    current: dict | None = None
+    if resume is not None:
+        check_resumable(resume, [s.name for s in stages], learner.algo)
+        outcomes = [outcome_from_data(d) for d in resume["completed"]]
+        learner.load_state_dict(resume["learner"])
+        torch.set_rng_state(resume["torch_rng"])
+        current = resume["current"] if learner_resumes(learner) else None
+
+    def snapshot(k: int, stage_state: dict | None) -> dict:
+        return {
+            "version": STATE_VERSION,
+            "stages": [s.name for s in stages],
+            "algo": learner.algo,
+            "completed": [outcome_to_data(o) for o in outcomes],
+            "learner": learner.state_dict(),
+            "current": stage_state,
+            "torch_rng": torch.get_rng_state(),
+        }
+
     for k, stage in enumerate(stages):
+        if k < len(outcomes):
+            continue  # finished before the resume
         metric = stage_metric(stage)
         checks: list[tuple[int, float]] = []
         best: dict[str, Any] = {"score": None, "policy": None}
+        loop_state = None
+        if current is not None:
+            checks = [(int(e), float(v)) for e, v in current["checks"]]
+            if current["best_policy"] is not None:
+                best.update(
+                    score=current["best_score"],
+                    policy=policy_from_data(current["best_policy"], f"checkpoint of {stage.name}"),
+                )
+            loop_state, current = current["loop"], None
 
         def should_stop(
             episodes: int, stage: CurriculumStage = stage, metric=metric, checks=checks, best=best
@@ -143,6 +241,20 @@ def run_curriculum(
                 on_check(stage.name, episodes, value)
             return promoted(metric, value, stage.promotion_threshold)
 
+        def checkpoint(loop: Callable[[], dict], k: int = k, checks=checks, best=best) -> None:
+            if checkpointer is not None and checkpointer.due():
+                policy = best["policy"]
+                stage_state = {
+                    "checks": [list(c) for c in checks],
+                    "best_score": best["score"],
+                    "best_policy": policy.to_data() if policy is not None else None,
+                    "loop": loop(),
+                }
+                checkpointer.save(snapshot(k, stage_state))
+
+        within = (
+            {"resume": loop_state, "checkpoint": checkpoint} if learner_resumes(learner) else {}
+        )
         env = make_env(stage)
         try:
             result = learner.train(
@@ -154,6 +266,7 @@ def run_curriculum(
                 check_every=stage.check_every,
                 progress=progress,
                 seed=seed + k,
+                **within,
             )
         finally:
             if hasattr(env, "close"):
@@ -177,4 +290,11 @@ def run_curriculum(
         outcomes.append(outcome)
         if on_stage_end is not None:
             on_stage_end(outcome)
+        if checkpointer is not None:
+            checkpointer.save(snapshot(k + 1, None))
     return outcomes
+
+
+def learner_resumes(learner: Learner) -> bool:
+    """Whether ``learner`` continues a stage from where a checkpoint left it."""
+    return bool(getattr(learner, "resumes_within_stage", False))

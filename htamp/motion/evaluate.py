@@ -46,6 +46,37 @@ Policy = Callable[[Any], Any]
 
 
 @dataclass
+class ControllerSpec:
+    """A mission controller (:class:`htamp.mission.controllers.Controller`) to evaluate in
+    place of a policy: it sees the robots' states and their targets, not the error state."""
+
+    make: Callable[[int], Any]
+    """Builds the controller of N robots."""
+    name: str = "controller"
+    """What the reports call it."""
+
+
+def _actor(policy: Policy | ControllerSpec, quads: Any, task: MotionTaskRunner) -> Policy:
+    """``policy`` itself, or the controller of a spec bound to the robots' states and targets."""
+    if not isinstance(policy, ControllerSpec):
+        return policy
+    controller = policy.make(quads.num_robots)
+
+    def act(obs: Any) -> Any:
+        state = quads.state()
+        action = controller.act(
+            type(state)(*(_numpy(x) for x in state)),
+            _numpy(task.target_pos),
+            _numpy(task.target_vel),
+        )
+        if isinstance(obs, torch.Tensor):
+            action = torch.as_tensor(action, dtype=obs.dtype)
+        return action - task.action_offset()  # the controller commands the rotors whole
+
+    return act
+
+
+@dataclass
 class HoverResult:
     """Outcome of a hover evaluation."""
 
@@ -130,13 +161,14 @@ def evaluate_hover(
                 attach_payloads(quads, robot, payload_kg, cfg.payload_size)
             else:
                 quads.set_payload(ids, payload_kg)
+        act = _actor(policy, quads, task)
         hold = max(1, round(cfg.hold_s / quads.params.control_dt))
         alive = np.ones(n, dtype=bool)
         inside = np.ones(n, dtype=bool)
         final = np.zeros(n)
         obs = task.observe()
         for t in range(task.max_steps):
-            obs, out, _ = task.step(policy(obs))
+            obs, out, _ = task.step(act(obs))
             distance, crashed = _numpy(out.distance), _numpy(out.terminated)
             final = np.where(alive, distance, final)
             alive &= ~crashed
@@ -189,9 +221,10 @@ def evaluate_track(
         positions = [_numpy(quads.state().pos).copy()]
         targets = [_numpy(task.target_pos).copy()]
         crashed = np.zeros(n, dtype=bool)
+        act = _actor(policy, quads, task)
         obs = task.observe()
         for _ in range(steps):
-            obs, out, _ = task.step(policy(obs))
+            obs, out, _ = task.step(act(obs))
             crashed |= _numpy(out.terminated)
             positions.append(_numpy(quads.state().pos).copy())
             targets.append(_numpy(task.target_pos).copy())

@@ -13,6 +13,7 @@ from htamp.config.robot import RobotConfig
 from htamp.config.sim import SimConfig
 from htamp.learn.policy import MotionPolicy
 from htamp.motion.evaluate import (
+    ControllerSpec,
     HoverResult,
     TrackResult,
     circle_phases,
@@ -80,6 +81,39 @@ class MotionReport:
             if base is not None:
                 out[f"track/eval/rmse_hover_only_at_{speed:g}ms_m"] = base.rmse_m[0]
         return out
+
+
+GEOMETRIC_PREFIX = "baseline/geometric/"
+"""Prefix of the geometric controller's metrics (the same names as the policy's after it)."""
+
+
+def baseline_metrics(
+    spec: ControllerSpec,
+    env: MotionEnvConfig,
+    robot: RobotConfig,
+    sim: SimConfig,
+    cfg: MotionEvalConfig,
+    prefix: str = GEOMETRIC_PREFIX,
+) -> dict[str, float]:
+    """A controller through the policy's reported evaluation (hover with and without the
+    payload, the tracking starts, the extra speeds), as ``<prefix><metric>``."""
+    hover = evaluate_hover(spec, env, robot, sim, cfg)
+    payload = evaluate_hover(spec, env, robot, sim, cfg, payload_kg=cfg.payload_kg)
+    track = evaluate_track(spec, env, robot, sim, cfg, phases=circle_phases(cfg.track_phases))
+    out = {
+        HOVER_SUCCESS: hover.success_rate,
+        HOVER_ERROR: hover.final_error_m,
+        HOVER_PAYLOAD_SUCCESS: payload.success_rate,
+        HOVER_PAYLOAD_ERROR: payload.final_error_m,
+        TRACK_RMSE: track.rmse_m[0],
+        TRACK_RMSE_PHASES: track.mean_rmse_m,
+    }
+    for speed in cfg.extra_track_speeds:
+        at = dataclasses.replace(env, track=dataclasses.replace(env.track, speed=float(speed)))
+        out[f"track/eval/rmse_at_{speed:g}ms_m"] = evaluate_track(spec, at, robot, sim, cfg).rmse_m[
+            0
+        ]
+    return {prefix + k: v for k, v in out.items()}
 
 
 def evaluate_policy(

@@ -11,11 +11,13 @@ its threshold or at its budget. ``ctx.results["motion"]`` hands later stages the
 from __future__ import annotations
 
 import dataclasses
+import json
 from typing import TYPE_CHECKING, Any
 
 from omegaconf import OmegaConf
 
 from htamp import atomic
+from htamp.config.motion import MotionAlgo
 from htamp.config.store import typed_group
 from htamp.pipeline.context import StageContext, UserError
 
@@ -25,6 +27,8 @@ if TYPE_CHECKING:
 
 METRICS_FILE = "motion_metrics.json"
 """Summary written next to the policy."""
+CHECKPOINT_FILE = "motion.pt"
+"""The curriculum's resume file in the stage's state directory."""
 
 
 def _summary(outcomes: list[StageOutcome]) -> list[dict[str, Any]]:
@@ -48,6 +52,24 @@ def _summary(outcomes: list[StageOutcome]) -> list[dict[str, Any]]:
     ]
 
 
+def _checkpoints(ctx: StageContext, motion, curriculum) -> tuple[Any, dict | None]:
+    """The checkpointer of this stage's resume file, and the state to resume from (if any)."""
+    from htamp.motion.checkpoint import FileCheckpointer, load_checkpoint
+    from htamp.motion.curriculum import check_resumable
+
+    if ctx.state_dir is None:
+        return None, None
+    path = ctx.state_dir / CHECKPOINT_FILE
+    try:
+        resume = load_checkpoint(path) if ctx.resuming else None
+        if resume is not None:
+            names = [s.name for s in curriculum.resolved_stages()]
+            check_resumable(resume, names, MotionAlgo(motion.algo).value)
+    except ValueError as err:
+        raise UserError(f"resume: {err}; delete it to train this stage from the start") from err
+    return FileCheckpointer(path, motion.checkpoint_every_s), resume
+
+
 def _train(
     ctx: StageContext, motion, curriculum, env, robot, sim
 ) -> tuple[MotionPolicy, dict[str, Any]]:
@@ -56,6 +78,7 @@ def _train(
 
     rec = ctx.recorder
     motion = dataclasses.replace(motion, progress=motion.progress and ctx.progress)
+    checkpointer, resume = _checkpoints(ctx, motion, curriculum)
     outcomes = train_curriculum(
         motion,
         curriculum,
@@ -69,6 +92,8 @@ def _train(
             {f"{name}/train/promotion_score": score}, episodes
         ),
         scalar_sink=lambda tag, value, step: rec.log_metrics({tag: value}, step),
+        checkpointer=checkpointer,
+        resume=resume,
     )
     wall = env_steps = 0.0
     for k, o in enumerate(outcomes):
@@ -129,6 +154,10 @@ def run_motion(ctx: StageContext) -> None:
     hover_only = policy.stage(hover_stage) if hover_stage is not None else None
     report = rep.evaluate_policy(policy, env, robot, sim, motion.eval, hover_only)
     metrics = report.metrics
+    if motion.eval.compare_geometric:
+        metrics.update(
+            rep.baseline_metrics(_geometric(ctx, robot, sim), env, robot, sim, motion.eval)
+        )
     ctx.recorder.log_metrics(metrics, 0)
     figures = rep.write_figures(
         report, info.get("curves", {}), env, ctx.out_dir, motion.eval.pair_speed
@@ -153,4 +182,36 @@ def run_motion(ctx: StageContext) -> None:
         "metrics": metrics,
         "train": train,
         "figures": figures,
+    }
+
+
+def _geometric(ctx: StageContext, robot, sim):
+    """The geometric tracking controller of ``mission.geometric``, for the evaluation."""
+    from htamp.mission.geometric import GeometricController
+    from htamp.motion.evaluate import ControllerSpec
+    from htamp.sim.params import QuadParams
+
+    gains = typed_group(ctx.cfg, "mission").geometric
+    params = QuadParams.from_config(robot, sim)
+    return ControllerSpec(lambda n: GeometricController(params, gains, n), "geometric")
+
+
+def restore_motion(ctx: StageContext) -> None:
+    """Put the result of a finished motion stage, read back from ``ctx.out_dir``, into
+    ``ctx.results["motion"]`` (a resume does this for a stage that finished before)."""
+    from htamp.learn.policy import load_policy
+    from htamp.motion.pretrained import POLICY_ARTIFACT
+
+    path = ctx.out_dir / POLICY_ARTIFACT
+    try:
+        policy = load_policy(path)
+        summary = json.loads((ctx.out_dir / METRICS_FILE).read_text(encoding="utf-8"))
+    except (OSError, ValueError) as err:
+        raise UserError(f"resume: the finished motion stage's files are unreadable: {err}") from err
+    ctx.results["motion"] = {
+        "policy": policy,
+        "policy_path": path,
+        "metrics": summary["metrics"],
+        "train": summary["train"],
+        "figures": {},
     }

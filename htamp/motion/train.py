@@ -25,7 +25,13 @@ from htamp.config.sim import SimConfig
 from htamp.learn.actor_critic import ActorCritic
 from htamp.learn.off_policy import MetricsCallback, OffPolicyLearner
 from htamp.learn.policy import MotionPolicy
-from htamp.motion.curriculum import Learner, StageOutcome, run_curriculum, stage_metric
+from htamp.motion.curriculum import (
+    Checkpointer,
+    Learner,
+    StageOutcome,
+    run_curriculum,
+    stage_metric,
+)
 from htamp.motion.evaluate import circle_phases, evaluate_hover, evaluate_track
 from htamp.motion.training_env import make_training_env, stage_env_config
 
@@ -139,8 +145,10 @@ def train_curriculum(
     checkpoint_dir: Path | None = None,
     on_check: Callable[[str, int, float], None] | None = None,
     scalar_sink: Callable[[str, float, int], None] | None = None,
+    checkpointer: Checkpointer | None = None,
+    resume: dict | None = None,
 ) -> list[StageOutcome]:
-    """Train a policy from scratch through ``curriculum.stages``.
+    """Train a policy through ``curriculum.stages``, from scratch or from ``resume``.
 
     Args:
         motion: algorithm, networks, batch of robots, evaluation settings.
@@ -152,6 +160,8 @@ def train_curriculum(
         checkpoint_dir: where each stage's learner state is saved (``<stage>.pt``).
         on_check: ``(stage name, episodes, score)`` after each promotion check.
         scalar_sink: ``(tag, value, iteration)`` of PPO's own scalars (rsl-rl's logger).
+        checkpointer: saves the curriculum's state for a resume (see :func:`run_curriculum`).
+        resume: a state the checkpointer saved, to continue from.
     """
     if not curriculum.stages:
         raise ValueError(
@@ -198,4 +208,6 @@ def train_curriculum(
         seed=seed,
         on_stage_end=saved,
         on_check=on_check,
+        checkpointer=checkpointer,
+        resume=resume,
     )

@@ -35,3 +35,9 @@ class StageContext:
     """Seed of the invocation."""
     progress: bool = False
     """Show progress bars (on when stderr is a terminal)."""
+    state_dir: Path | None = None
+    """Where the stage keeps what a resume needs (e.g. the motion checkpoint); not an
+    artifact, and cleared once the stage has finished. None: nothing is kept."""
+    resuming: bool = False
+    """The stage ran before in this invocation and did not finish: continue from what it
+    left in ``state_dir``."""

@@ -11,7 +11,7 @@ from htamp.config.scenario import Scenario
 
 def describe_plan(cfg: DictConfig, scenario: Scenario, stages: list[str], out_dir: Path) -> str:
     """A human-readable summary of an invocation, without running anything."""
-    from htamp.tracking.runs import resolve_uri
+    from htamp.tracking.locations import resolve_uri
 
     lines = [
         f"htamp plan (dry run): scenario '{scenario.name}' from {scenario.source}",

@@ -4,12 +4,14 @@ from __future__ import annotations
 
 import json
 import random
+import shutil
 import sys
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
 import numpy as np
+from filelock import FileLock, Timeout
 from hydra.core.hydra_config import HydraConfig
 from hydra.types import RunMode
 from omegaconf import DictConfig, OmegaConf
@@ -17,10 +19,16 @@ from omegaconf import DictConfig, OmegaConf
 from htamp.config.scenario import Scenario
 from htamp.config.scenario_file import scenario_from_config
 from htamp.config.store import validate_groups
-from htamp.pipeline.context import StageContext
+from htamp.pipeline.context import StageContext, UserError
 from htamp.pipeline.plan import describe_plan
-from htamp.pipeline.stages import check_inputs, check_task_size, stage_function, stage_names
-from htamp.tracking import NullRecorder, open_tracking
+from htamp.pipeline.resume import FINISHED, LOCK_FILE, STATE_DIR, RunRecord
+from htamp.pipeline.stages import (
+    check_inputs,
+    check_task_size,
+    restore_function,
+    stage_function,
+    stage_names,
+)
 from htamp.tracking.provenance import git_tags, owner_tags
 from htamp.tracking.sweep import read_sweep_run_id
 
@@ -62,7 +70,10 @@ def run_invocation(cfg: DictConfig) -> Invocation:
     """Validate ``cfg``, then run its stages, recording into MLflow.
 
     Raises ScenarioError or UserError for bad input before any run is created; a failing
-    stage marks its run, the invocation run and any sweep run FAILED and re-raises.
+    stage marks its run, the invocation run and any sweep run FAILED and re-raises. With
+    ``cfg.resume`` the invocation of the run directory continues (see
+    :mod:`htamp.pipeline.resume`): the same MLflow runs are reopened, finished stages are
+    restored from their files and the rest continue.
     """
     scenario = scenario_from_config(cfg.scenario)
     validate_groups(cfg)
@@ -74,19 +85,47 @@ def run_invocation(cfg: DictConfig) -> Invocation:
     if cfg.dry_run:
         print(describe_plan(cfg, scenario, stages, out_dir))
         return Invocation()
+    multirun = hc is not None and hc.mode == RunMode.MULTIRUN
+    if cfg.resume and multirun:
+        raise UserError("resume: continues one invocation; run it without -m/--multirun")
+    record = RunRecord.read(out_dir) if cfg.resume else RunRecord(cwd=str(Path.cwd()))
+    if record.status == FINISHED:
+        print(
+            f"htamp: resume: the invocation in {out_dir} has finished; nothing to do",
+            file=sys.stderr,
+        )
+        return Invocation(run_id=record.run_id)
+    out_dir.mkdir(parents=True, exist_ok=True)
+    lock = FileLock(out_dir / LOCK_FILE)
+    try:
+        lock.acquire(timeout=0)
+    except Timeout as err:
+        raise UserError(
+            f"resume: the invocation in {out_dir} is running in another process"
+        ) from err
+    try:
+        return _run(cfg, scenario, stages, hc, out_dir, record, multirun)
+    finally:
+        lock.release()
 
+
+def _run(cfg, scenario, stages, hc, out_dir: Path, record: RunRecord, multirun: bool) -> Invocation:
     seed_everything(cfg.seed, cfg.torch_threads)
     resolved = OmegaConf.to_container(cfg, resolve=True, enum_to_str=True)
+    resolved.pop("resume", None)  # params stay those of the first start
+    # mlflow (seconds to import) loads here, after validation and dry runs.
+    from htamp.tracking.recorder import NullRecorder
+    from htamp.tracking.runs import open_tracking
+
     tr = cfg.tracking
     # The default store lies where the command started, also for a job a launcher runs elsewhere.
     base = Path(hc.runtime.cwd) if hc else None
     tracking = open_tracking(tr.enabled, tr.uri, tr.artifact_root, tr.metric_flush_every, base)
-    sweep_id = None
-    if hc is not None and hc.mode == RunMode.MULTIRUN:
-        sweep_id = read_sweep_run_id(hc.sweep.dir)
+    sweep_id = read_sweep_run_id(hc.sweep.dir) if multirun else None
     if tracking is not None:
         tracking.reconcile()
-    overrides = list(hc.overrides.task) if hc else []
+        record.tracking_uri = tracking.uri
+    overrides = [o for o in (hc.overrides.task if hc else []) if not o.startswith("resume=")]
     tags = {
         "htamp.scenario": scenario.name,
         "htamp.seed": cfg.seed,
@@ -97,50 +136,77 @@ def run_invocation(cfg: DictConfig) -> Invocation:
         **git_tags(),
     }
 
-    def start(name: str, stage: str, parent: str | None):
+    def open_run(run_id: str | None, name: str, stage: str, parent: str | None):
+        """A recorder of a new run, or of ``run_id`` reopened (a resume)."""
         if tracking is None:
             return NullRecorder()
+        if run_id is not None:
+            return tracking.reopen_run(run_id, owner_tags())
         return tracking.start_run(scenario.name, name, {**tags, "htamp.stage": stage}, parent)
 
-    parent = start(_run_name(scenario, hc), "pipeline", sweep_id)
+    resumed = record.run_id is not None
+    parent = open_run(record.run_id, _run_name(scenario, hc), "pipeline", sweep_id)
+    record.run_id, record.status = parent.run_id, "RUNNING"
+    record.write(out_dir)
     outcome = Invocation(run_id=parent.run_id)
     results = outcome.results
+    state_root = out_dir / STATE_DIR
     status = "FAILED"
     try:
-        parent.log_params(resolved)
+        if resumed:
+            parent.set_tags({"htamp.resumed": "true"})
+        else:
+            parent.log_params(resolved)
         parent.log_artifacts(out_dir / ".hydra", ".hydra")
         for name in stages:
-            child = start(name, name, parent.run_id)
+            stage_dir = out_dir / name
+            ctx = StageContext(
+                name,
+                cfg,
+                scenario,
+                stage_dir,
+                NullRecorder(),
+                results,
+                cfg.seed,
+                progress=sys.stderr.isatty(),
+                state_dir=state_root / name,
+                resuming=record.stage_status(name) is not None,
+            )
+            if record.stage_status(name) == FINISHED:
+                restore_function(name)(ctx)  # finished before the resume: its files hand on
+                outcome.metrics.update(results[name].get("metrics", {}))
+                continue
+            entry = record.stages.get(name) or {}
+            child = open_run(entry.get("run_id"), name, name, parent.run_id)
+            record.stages[name] = {"run_id": child.run_id, "status": "RUNNING"}
+            record.write(out_dir)
             child_status = "FAILED"
             try:
-                child.log_params(resolved)
-                stage_dir = out_dir / name
+                if not entry:
+                    child.log_params(resolved)
                 stage_dir.mkdir(parents=True, exist_ok=True)
-                ctx = StageContext(
-                    name,
-                    cfg,
-                    scenario,
-                    stage_dir,
-                    child,
-                    results,
-                    cfg.seed,
-                    progress=sys.stderr.isatty(),
-                )
+                ctx.recorder = child
                 stage_function(name)(ctx)
                 child.log_artifacts(stage_dir)
-                child_status = "FINISHED"
+                child_status = FINISHED
                 outcome.metrics.update(child.latest)
             except KeyboardInterrupt:  # Ctrl-C, or SIGTERM (htamp.cli turns it into Terminated)
                 child_status = "KILLED"
                 raise
             finally:
                 child.end(child_status)
-        status = "FINISHED"
+                record.stages[name]["status"] = child_status
+                record.write(out_dir)
+            shutil.rmtree(state_root / name, ignore_errors=True)
+        status = FINISHED
+        shutil.rmtree(state_root, ignore_errors=True)
     except KeyboardInterrupt:
         status = "KILLED"
         raise
     finally:
         parent.end(status)
-        if tracking is not None and sweep_id and status != "FINISHED":
+        record.status = status
+        record.write(out_dir)
+        if tracking is not None and sweep_id and status != FINISHED:
             tracking.client.set_terminated(sweep_id, status)
     return outcome

@@ -21,10 +21,28 @@ STAGES: dict[str, str] = {
 }
 
 
+#: Stages by name -> the function that puts a finished stage's result (read back from its
+#: directory) into ``ctx.results``, as a resume does for the stages that finished before.
+RESTORES: dict[str, str] = {
+    "motion": "htamp.motion.stage:restore_motion",
+    "task": "htamp.pipeline.task_stage:restore_task_stage",
+    "mission": "htamp.mission.stage:restore_mission_stage",
+}
+
+
+def _load(spec: str) -> StageFn:
+    module, _, attr = spec.partition(":")
+    return getattr(import_module(module), attr)
+
+
 def stage_function(name: str) -> StageFn:
     """The function that runs stage ``name``."""
-    module, _, attr = STAGES[name].partition(":")
-    return getattr(import_module(module), attr)
+    return _load(STAGES[name])
+
+
+def restore_function(name: str) -> StageFn:
+    """The function that restores the result of stage ``name`` from its directory."""
+    return _load(RESTORES[name])
 
 
 def stage_names(cfg) -> list[str]:

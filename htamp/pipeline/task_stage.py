@@ -2,9 +2,11 @@
 
 from __future__ import annotations
 
+import json
+
 from htamp.config.store import typed_group
 from htamp.config.task import UncertaintyKind
-from htamp.pipeline.context import StageContext
+from htamp.pipeline.context import StageContext, UserError
 
 
 def run_task_stage(ctx: StageContext) -> None:
@@ -34,3 +36,23 @@ def run_task_stage(ctx: StageContext) -> None:
     info = {k: v for k, v in result["info"].items() if not isinstance(v, dict)}
     ctx.recorder.log_params({"info": info})
     ctx.results["task"] = result
+
+
+def restore_task_stage(ctx: StageContext) -> None:
+    """Put the result of a finished task stage, read back from ``ctx.out_dir``, into
+    ``ctx.results["task"]`` (a resume does this for a stage that finished before)."""
+    from htamp.plan.task_stage import PLOT_FILE, ROLLOUT_FILE, SUMMARY_FILE, WEIGHTS_FILE
+
+    files = {"plot": PLOT_FILE, "rollout": ROLLOUT_FILE, "weights": WEIGHTS_FILE}
+    try:
+        summary = json.loads((ctx.out_dir / SUMMARY_FILE).read_text(encoding="utf-8"))
+    except (OSError, ValueError) as err:
+        raise UserError(f"resume: the finished task stage's summary is unreadable: {err}") from err
+    ctx.results["task"] = {
+        "metrics": summary["metrics"],
+        "info": summary["info"],
+        "artifacts": {
+            **{k: ctx.out_dir / f for k, f in files.items()},
+            "summary": ctx.out_dir / SUMMARY_FILE,
+        },
+    }

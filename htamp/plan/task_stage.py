@@ -122,7 +122,7 @@ def run_task_planning(
     emit: Callable[[dict[str, float], int], None] = on_metrics or (lambda m, s: None)
     probs = uncertainty_cfg.effective(measured)
     t0 = time.perf_counter()
-    table = build_table(TaskMMDP(scenario, probs, task_cfg.rewards), task_cfg.max_states)
+    table = build_table(TaskMMDP(scenario, probs, task_cfg.rewards), task_cfg.max_states, progress)
     build_s = time.perf_counter() - t0
     vi = value_iteration(table, task_cfg.gamma, task_cfg.vi_tolerance, task_cfg.vi_max_iterations)
     optimal_steps = float(

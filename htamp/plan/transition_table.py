@@ -14,6 +14,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 import scipy.sparse as sp
+from tqdm import tqdm
 
 from htamp.plan.mmdp import StateBatch, TaskMMDP, pack_flags
 
@@ -112,8 +113,11 @@ class TransitionTable:
         return np.clip(rec, self.pair_start[pair], self.pair_start[pair + 1] - 1)
 
 
-def build_table(mmdp: TaskMMDP, max_states: int = 5_000_000) -> TransitionTable:
-    """Enumerate the states reachable from the start state and all their outcomes.
+def build_table(
+    mmdp: TaskMMDP, max_states: int = 5_000_000, progress: bool = False
+) -> TransitionTable:
+    """Enumerate the states reachable from the start state and all their outcomes, layer
+    by layer (breadth first); ``progress`` shows the states found and the layer's pairs.
 
     Raises:
         ValueError: more than ``max_states`` states are reachable.
@@ -123,11 +127,16 @@ def build_table(mmdp: TaskMMDP, max_states: int = 5_000_000) -> TransitionTable:
     seen = start.copy()
     frontier = start
     parts: list[tuple[np.ndarray, ...]] = []
+    bar = tqdm(desc="task states", unit=" states", disable=not progress, dynamic_ncols=True)
+    bar.update(len(seen))
+    layer = 0
     while len(frontier):
         layer_start = len(parts)
         batch = mmdp.decode(frontier)
         frontier = frontier[~mmdp.is_terminal(batch)]  # terminal states are absorbing
-        for lo in range(0, len(frontier) * n_act, _CHUNK_ROWS):
+        total = len(frontier) * n_act
+        for lo in range(0, total, _CHUNK_ROWS):
+            bar.set_postfix_str(f"layer {layer}: {lo:,}/{total:,} state-action pairs")
             pairs = np.arange(lo, min(lo + _CHUNK_ROWS, len(frontier) * n_act))
             src = frontier[pairs // n_act]
             act = mmdp.joint_actions[pairs % n_act]
@@ -149,12 +158,16 @@ def build_table(mmdp: TaskMMDP, max_states: int = 5_000_000) -> TransitionTable:
         reached = [p[2] for p in parts[layer_start:]]
         new = np.setdiff1d(np.concatenate(reached), seen) if reached else seen[:0]
         seen = np.union1d(seen, new)
+        bar.update(len(new))
+        layer += 1
         if len(seen) > max_states:
+            bar.close()
             raise ValueError(
                 f"more than {max_states:,} task states are reachable (task.max_states); "
                 "shrink the scenario or raise task.max_states"
             )
         frontier = new
+    bar.close()
     codes = np.sort(seen)
     terminal = mmdp.is_terminal(mmdp.decode(codes))
     term_idx = np.nonzero(terminal)[0]

@@ -10,46 +10,23 @@ import time
 from collections.abc import Callable, Mapping
 from pathlib import Path
 from typing import Any
-from urllib.parse import urlparse
 
 from filelock import FileLock
 from mlflow.exceptions import MlflowException
 from mlflow.tracking import MlflowClient
 from mlflow.utils.mlflow_tags import MLFLOW_PARENT_RUN_ID, MLFLOW_RUN_NAME
 
+from htamp.tracking.errors import StoreError
+from htamp.tracking.locations import DEFAULT_ARTIFACTS, resolve_uri, sqlite_path
 from htamp.tracking.provenance import owner_alive
 from htamp.tracking.recorder import Recorder
 
 log = logging.getLogger(__name__)
 
-#: Store used when neither ``tracking.uri`` nor ``MLFLOW_TRACKING_URI`` is set.
-DEFAULT_DB = Path("outputs") / "mlflow.db"
-DEFAULT_ARTIFACTS = Path("outputs") / "artifacts"
-
 # Alembic logs every schema migration at INFO when a new SQLite store is created.
 # MLflow logs its own table creation at INFO; neither is news to an htamp user.
 for _name in ("alembic", "mlflow.store.db.utils"):
     logging.getLogger(_name).setLevel(logging.WARNING)
-
-
-def resolve_uri(uri: str | None, base: Path | None = None) -> str:
-    """``uri``, else ``$MLFLOW_TRACKING_URI``, else SQLite under ``<base>/outputs``."""
-    if uri:
-        return uri
-    if os.environ.get("MLFLOW_TRACKING_URI"):
-        return os.environ["MLFLOW_TRACKING_URI"]
-    db = (base or Path.cwd()).resolve() / DEFAULT_DB
-    db.parent.mkdir(parents=True, exist_ok=True)
-    return f"sqlite:///{db}"
-
-
-def sqlite_path(uri: str) -> Path | None:
-    """The database file of a ``sqlite:///`` URI (None for any other store)."""
-    if not uri.startswith("sqlite:"):
-        return None
-    path = urlparse(uri).path
-    return Path(path) if path and path != "/:memory:" else None
-
 
 #: Tries of one store call while SQLite answers "database is locked" (a writer held the file
 #: past MLflow's 20 s busy timeout), with jittered exponential waits from 0.2 s.
@@ -94,10 +71,6 @@ def retry_locked(
                 raise
             time.sleep(first_wait_s * 2**attempt * (0.5 + random.random()))
     raise AssertionError("unreachable")
-
-
-class StoreError(RuntimeError):
-    """The tracking store cannot be used (e.g. a corrupt SQLite file); the message says what to do."""
 
 
 def open_client(uri: str) -> MlflowClient:
@@ -176,6 +149,16 @@ class Tracking:
             self.experiment_id(experiment), tags=all_tags, run_name=run_name
         )
         return Recorder(self.client, run.info.run_id, self.flush_every)
+
+    def reopen_run(self, run_id: str, tags: Mapping[str, object] | None = None) -> Recorder:
+        """Set an ended run RUNNING again (a resume records into the same run), with ``tags``
+        (the new owner's) and without the reason it ended."""
+        self.client.update_run(run_id, status="RUNNING")
+        if "htamp.end_reason" in self.client.get_run(run_id).data.tags:
+            self.client.delete_tag(run_id, "htamp.end_reason")
+        recorder = Recorder(self.client, run_id, self.flush_every)
+        recorder.set_tags(tags or {})
+        return recorder
 
     def reconcile(self) -> list[str]:
         """Mark FAILED every RUNNING run whose owning process on this host is gone (SIGKILL,

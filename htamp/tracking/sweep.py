@@ -12,22 +12,20 @@ from __future__ import annotations
 
 import math
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from hydra.core.override_parser.overrides_parser import OverridesParser
 from hydra.experimental.callback import Callback
 from omegaconf import DictConfig
 
 from htamp import atomic
-from htamp.tracking.comparison import (
-    JobRow,
-    seed_statistics,
-    statistics_metrics,
-    sweep_rows,
-    write_comparison,
-)
 from htamp.tracking.provenance import git_tags, owner_tags
-from htamp.tracking.runs import open_tracking
+
+if TYPE_CHECKING:
+    from htamp.tracking.comparison import JobRow
+
+# mlflow (seconds to import) loads only when a sweep records: Hydra builds this callback
+# for every invocation, dry runs and refused inputs included.
 
 SWEEP_ID_FILE = "mlflow_sweep_run_id"
 #: Experiment for sweeps whose jobs span several scenarios.
@@ -75,6 +73,8 @@ class SweepRunCallback(Callback):
     def on_multirun_start(self, config: DictConfig, **kwargs: Any) -> None:
         if not config.tracking.enabled or config.get("dry_run"):
             return
+        from htamp.tracking.runs import open_tracking
+
         self.tracking = open_tracking(True, config.tracking.uri, config.tracking.artifact_root)
         self.tracking.reconcile()
         sweep_dir = Path(config.hydra.sweep.dir)
@@ -109,6 +109,13 @@ class SweepRunCallback(Callback):
 
     def _summarise(self, config: DictConfig) -> None:
         """Log the sweep's files, its statistics over seeds and its best job."""
+        from htamp.tracking.comparison import (
+            seed_statistics,
+            statistics_metrics,
+            sweep_rows,
+            write_comparison,
+        )
+
         sweep_dir = Path(config.hydra.sweep.dir)
         multirun_yaml = sweep_dir / "multirun.yaml"
         if multirun_yaml.is_file():
@@ -154,6 +161,8 @@ def fail_sweep(config: DictConfig) -> None:
     hc = HydraConfig.get()
     run_id = read_sweep_run_id(hc.sweep.dir) if hc.mode == RunMode.MULTIRUN else None
     if run_id:
+        from htamp.tracking.runs import open_tracking
+
         tracking = open_tracking(
             True, config.tracking.uri, config.tracking.artifact_root, base=Path(hc.runtime.cwd)
         )

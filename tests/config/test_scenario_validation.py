@@ -112,29 +112,6 @@ def test_missing_file_and_unknown_name(htamp) -> None:
         assert proc.returncode == 2 and words in proc.stderr and "Traceback" not in proc.stderr
 
 
-@pytest.mark.parametrize("case", ["alias_bomb", "deep_nesting", "huge_list", "binary"])
-def test_hostile_files_are_refused_quickly_in_one_line(case: str, htamp, tmp_path: Path) -> None:
-    import time
-
-    if case in ("alias_bomb", "deep_nesting"):
-        path = Path(__file__).parent / "bad_scenarios" / f"{case}.yaml"
-    elif case == "huge_list":  # 50 MB of one list
-        path = tmp_path / "huge.yaml"
-        with path.open("w") as f:
-            f.write("name: huge\nobjects:\n")
-            f.write("  - {name: r, color: red, table: table_1, slot: 0}\n" * 1_000_000)
-    else:
-        path = tmp_path / "binary.yaml"
-        path.write_bytes(bytes(range(256)) * 64)
-    start = time.perf_counter()
-    proc = htamp(f"scenario={path}", "dry_run=true", timeout=60)
-    took = time.perf_counter() - start
-    assert proc.returncode == 2, proc.stderr
-    lines = [line for line in proc.stderr.splitlines() if line.strip()]
-    assert len(lines) == 1 and path.name in lines[0] and "Traceback" not in proc.stderr, proc.stderr
-    assert took < 10.0
-
-
 @pytest.mark.parametrize(
     "content", [b"root:x:0:0:root:/root:/bin/bash\n", b"solid empty\nendsolid empty\n"]
 )

@@ -18,10 +18,9 @@ class _Unpicklable:
 def test_failed_write_keeps_previous_file(tmp_path):
     target = tmp_path / "summary.json"
     atomic.write_json(target, {"a": 1})
-    with pytest.raises(RuntimeError, match="disk full"):
-        with atomic.atomic_path(target) as tmp:
-            tmp.write_text('{"a": 2, "trunc')
-            raise RuntimeError("disk full")
+    with pytest.raises(RuntimeError, match="disk full"), atomic.atomic_path(target) as tmp:
+        tmp.write_text('{"a": 2, "trunc')
+        raise RuntimeError("disk full")
     assert json.loads(target.read_text()) == {"a": 1}
     assert sorted(p.name for p in tmp_path.iterdir()) == ["summary.json"]
 

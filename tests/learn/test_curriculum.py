@@ -96,3 +96,69 @@ def test_budgets_replace_stage_budgets_by_name() -> None:
     assert [s.max_episodes for s in cfg.resolved_stages()] == [5, 1100]
     with pytest.raises(ValueError, match="unique"):
         CurriculumConfig([_stage("hover", 0.9, 1), _stage("hover", 0.9, 1)])
+
+
+class _Kill(Exception):
+    """Stands in for the process dying: raised by the checkpointer after some saves."""
+
+
+class _MemoryCheckpointer:
+    """Keeps every saved state (deep-copied through torch's own serialisation)."""
+
+    def __init__(self, kill_after: int | None = None) -> None:
+        self.states: list[dict] = []
+        self.kill_after = kill_after
+
+    def due(self) -> bool:
+        return True
+
+    def save(self, state: dict) -> None:
+        import io
+
+        buf = io.BytesIO()
+        torch.save(state, buf)
+        buf.seek(0)
+        self.states.append(torch.load(buf, weights_only=True))  # what a resume file holds
+        if self.kill_after is not None and len(self.states) >= self.kill_after:
+            raise _Kill
+
+
+def test_resume_continues_the_stage_it_was_killed_in() -> None:
+    stages = [_stage("hover", 0.95, 48), _stage("track", 0.15, 96)]
+    scores = {"hover": 0.97, "track": 1.0}  # hover passes at its first check; track never
+
+    def make_env(stage):
+        return PointMassVecEnv(num_envs=16, horizon=10, seed=3)
+
+    def run(learner, checkpointer, resume=None):
+        return run_curriculum(
+            stages,
+            learner,
+            make_env,
+            lambda stage, policy: scores[stage.name],
+            checkpointer=checkpointer,
+            resume=resume,
+        )
+
+    torch.manual_seed(0)
+    killed = _MemoryCheckpointer(kill_after=40)
+    with pytest.raises(_Kill):
+        run(_learner(), killed)
+    saved = killed.states[-1]
+    assert len(saved["completed"]) == 1 and saved["current"] is not None  # died inside track
+    done_before = len(saved["current"]["loop"]["result"]["episode_returns"])
+    assert 0 < done_before < 96
+
+    learner = _learner()  # a fresh process: other initial weights
+    resumed = _MemoryCheckpointer()
+    hover, track = run(learner, resumed, resume=saved)
+    assert hover.checks == [tuple(c) for c in saved["completed"][0]["checks"]]  # not retrained
+    returns = track.train.episode_returns
+    assert returns[:done_before] == saved["current"]["loop"]["result"]["episode_returns"]
+    assert 96 <= len(returns) < 96 + 16  # the budget counts the episodes before the kill
+    assert track.train.updates > saved["current"]["loop"]["result"]["updates"]
+    # the learner, its optimisers' counters and the replay buffer came back: the first step
+    # after the resume makes one more update (no refill of an empty buffer first)
+    assert resumed.states[0]["learner"]["updates"] == saved["learner"]["updates"] + 1
+    assert resumed.states[0]["current"]["loop"]["buffer"]["size"] > 256
+    assert resumed.states[-1]["current"] is None and len(resumed.states[-1]["completed"]) == 2

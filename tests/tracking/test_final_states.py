@@ -5,30 +5,15 @@ from __future__ import annotations
 
 import os
 import signal
-import subprocess
 import time
 from pathlib import Path
 
 import pytest
 
-from tests.helpers import all_runs, htamp_cmd, htamp_env
+from tests.helpers import all_runs, start_htamp
 
 #: A task stage of about 20 s: long enough to be interrupted in the middle.
 TASK = ("stages=[task]", "uncertainty=none")
-
-
-def _start(tmp_path: Path, *args: str) -> subprocess.Popen:
-    # As from a terminal: a shell's background jobs (CI, nohup) inherit SIGINT ignored.
-    return subprocess.Popen(
-        htamp_cmd(*args),
-        cwd=tmp_path,
-        env=htamp_env(),
-        stdout=subprocess.PIPE,
-        stderr=subprocess.PIPE,
-        text=True,
-        start_new_session=True,
-        preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL),
-    )
 
 
 def _runs(tmp_path: Path) -> list:
@@ -56,7 +41,7 @@ def _statuses(tmp_path: Path) -> list[tuple[str, str]]:
 
 
 def test_sigterm_marks_a_single_run_killed(tmp_path: Path) -> None:
-    proc = _start(tmp_path, *TASK)
+    proc = start_htamp(tmp_path, *TASK)
     _wait_for_running(tmp_path, "task")
     proc.send_signal(signal.SIGTERM)
     _, err = proc.communicate(timeout=120)
@@ -66,12 +51,12 @@ def test_sigterm_marks_a_single_run_killed(tmp_path: Path) -> None:
 
 
 def test_a_sigkilled_run_is_reconciled_by_the_next_invocation(tmp_path: Path) -> None:
-    proc = _start(tmp_path, *TASK)
+    proc = start_htamp(tmp_path, *TASK)
     _wait_for_running(tmp_path, "task")
     proc.kill()
     proc.wait(timeout=60)
     assert ("task", "RUNNING") in _statuses(tmp_path)
-    after = _start(tmp_path, "stages=[]")
+    after = start_htamp(tmp_path, "stages=[]")
     after.communicate(timeout=180)
     assert after.returncode == 0
     runs = _runs(tmp_path)
@@ -83,7 +68,7 @@ def test_a_sigkilled_run_is_reconciled_by_the_next_invocation(tmp_path: Path) ->
 
 @pytest.mark.parametrize("how", ["sigint_group", "sigterm_launcher"])
 def test_an_interrupted_joblib_sweep_leaves_nothing_running(tmp_path: Path, how: str) -> None:
-    proc = _start(
+    proc = start_htamp(
         tmp_path, "-m", "hydra/launcher=joblib", "hydra.launcher.n_jobs=2", "seed=0,1,2", *TASK
     )
     _wait_for_running(tmp_path, "task", count=2)
@@ -104,7 +89,7 @@ def test_a_corrupt_store_is_one_line(tmp_path: Path) -> None:
     db = tmp_path / "outputs" / "mlflow.db"
     db.parent.mkdir()
     db.write_bytes(b"SQLite format 3\x00" + os.urandom(4096))
-    proc = _start(tmp_path, "stages=[]")
+    proc = start_htamp(tmp_path, "stages=[]")
     _, err = proc.communicate(timeout=180)
     assert proc.returncode == 2
     (line,) = [x for x in err.splitlines() if x.strip()]

@@ -1,0 +1,148 @@
+"""Tune the geometric controller's loop frequencies, then report it beside the learned policy.
+
+How the defaults of ``mission.geometric`` were chosen: a grid over the position and
+attitude loops' natural frequencies (damping 0.9) is flown on the torch backend at the
+contract's 4 m/s circle from 24 start angles that lie between the 8 reported ones (as the
+learned policy's promotion checks do), plus a 64-episode hover check; the pair with the
+lowest tracking RMSE among those that hover >= 95 % wins. The winner and the learned
+policy (``--policy``, default the shipped one) are then evaluated the reported way, in
+PyBullet: tracking RMSE at 4 and 2 m/s (angle 0, the contract's robot, and 8 start
+angles), hover success and final error over 100 episodes, with and without the 5 g
+payload.
+
+    .venv/bin/python bench/tune_geometric.py            # grid, then the comparison table
+    .venv/bin/python bench/tune_geometric.py --no-grid  # the configured gains only
+"""
+
+from __future__ import annotations
+
+import argparse
+import dataclasses
+import time
+
+from table import print_table
+
+from htamp.config.motion import MotionConfig
+from htamp.config.robot import RobotConfig
+from htamp.config.sim import SimConfig
+from htamp.learn.policy import load_policy
+from htamp.mission.config import GeometricConfig
+from htamp.mission.geometric import GeometricController
+from htamp.motion.evaluate import (
+    ControllerSpec,
+    circle_phases,
+    evaluate_hover,
+    evaluate_track,
+)
+from htamp.motion.pretrained import PACKAGED_POLICY
+from htamp.sim.params import QuadParams
+
+POS_FREQS = (3.0, 4.0, 6.0, 8.0, 10.0, 12.0)
+ATT_FREQS = (15.0, 20.0, 25.0, 30.0, 40.0, 50.0)
+
+
+def composed(overrides: list[str]) -> tuple:
+    """The motion, robot, sim and mission groups of ``htamp``'s config (as the motion stage
+    sees them: the scenario's workspace)."""
+    from hydra import compose, initialize_config_dir
+
+    from htamp.cli import CONF_DIR
+    from htamp.config.scenario_file import scenario_from_config
+    from htamp.config.store import typed_group
+
+    with initialize_config_dir(config_dir=str(CONF_DIR), version_base="1.3"):
+        cfg = compose(config_name="config", overrides=overrides)
+    motion = typed_group(cfg, "motion")
+    size = list(scenario_from_config(cfg.scenario).workspace.size)
+    termination = dataclasses.replace(motion.env.termination, workspace_size=size)
+    motion = dataclasses.replace(
+        motion, env=dataclasses.replace(motion.env, termination=termination)
+    )
+    return motion, typed_group(cfg, "robot"), typed_group(cfg, "sim"), typed_group(cfg, "mission")
+
+
+def _spec(cfg: GeometricConfig, robot: RobotConfig, sim: SimConfig) -> ControllerSpec:
+    params = QuadParams.from_config(robot, sim)
+    return ControllerSpec(lambda n: GeometricController(params, cfg, n), "geometric")
+
+
+def _at_speed(env, speed: float):
+    return dataclasses.replace(env, track=dataclasses.replace(env.track, speed=speed))
+
+
+def grid(motion: MotionConfig, robot: RobotConfig, sim: SimConfig) -> GeometricConfig:
+    """The grid search of the module docstring; prints every point."""
+    env, ev = motion.env, motion.eval
+    held_out = [a for o in (0.25, 0.5, 0.75) for a in circle_phases(ev.track_phases, o)]
+    rows, best = [], None
+    for wp in POS_FREQS:
+        for wa in ATT_FREQS:
+            cfg = GeometricConfig(pos_freq=wp, att_freq=wa)
+            spec = _spec(cfg, robot, sim)
+            hover = evaluate_hover(spec, env, robot, sim, ev, episodes=64, backend="torch", seed=7)
+            rmse = evaluate_track(spec, env, robot, sim, ev, phases=held_out, backend="torch")
+            rows.append([wp, wa, f"{hover.success_rate:.2f}", f"{rmse.mean_rmse_m:.3f}"])
+            if hover.success_rate >= 0.95 and (best is None or rmse.mean_rmse_m < best[0]):
+                best = (rmse.mean_rmse_m, cfg)
+    print_table(["w_pos", "w_att", "hover (torch)", "4 m/s RMSE, 24 held-out starts"], rows)
+    if best is None:
+        raise SystemExit("no grid point hovers >= 95 %")
+    print(f"chosen: pos_freq={best[1].pos_freq}, att_freq={best[1].att_freq}\n")
+    return best[1]
+
+
+def report(name: str, policy, motion: MotionConfig, robot: RobotConfig, sim: SimConfig) -> list:
+    """The reported evaluation (PyBullet) of one controller or policy."""
+    env, ev = motion.env, motion.eval
+    start = time.perf_counter()
+    row = [name]
+    for speed in (4.0, 2.0):
+        at = _at_speed(env, speed)
+        one = evaluate_track(policy, at, robot, sim, ev)
+        eight = evaluate_track(policy, at, robot, sim, ev, phases=circle_phases(ev.track_phases))
+        row += [f"{one.mean_rmse_m:.3f}", f"{eight.mean_rmse_m:.3f}"]
+    for kg in (0.0, ev.payload_kg):
+        hover = evaluate_hover(policy, env, robot, sim, ev, payload_kg=kg)
+        row += [f"{hover.success_rate:.2f}", f"{100 * hover.final_error_m:.1f}"]
+    return [*row, f"{time.perf_counter() - start:.0f}"]
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--no-grid", action="store_true", help="evaluate mission.geometric as set")
+    parser.add_argument("--policy", default=str(PACKAGED_POLICY), help="learned policy file")
+    parser.add_argument(
+        "overrides", nargs="*", help="htamp overrides, e.g. motion.env.track.radius=1.0"
+    )
+    opts = parser.parse_args()
+    motion, robot, sim, mission = composed(opts.overrides)
+    cfg = mission.geometric if opts.no_grid else grid(motion, robot, sim)
+    rows = [
+        report(
+            f"geometric ({cfg.pos_freq:g}/{cfg.att_freq:g} rad/s)",
+            _spec(cfg, robot, sim),
+            motion,
+            robot,
+            sim,
+        ),
+        report("learned policy", load_policy(opts.policy), motion, robot, sim),
+    ]
+    print_table(
+        [
+            "controller",
+            "4 m/s RMSE m",
+            "4 m/s, 8 starts",
+            "2 m/s RMSE m",
+            "2 m/s, 8 starts",
+            "hover",
+            "final err cm",
+            "hover 5 g",
+            "final err 5 g cm",
+            "wall s",
+        ],
+        rows,
+    )
+
+
+if __name__ == "__main__":
+    main()

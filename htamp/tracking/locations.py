@@ -1,0 +1,30 @@
+"""Where the tracking store is: the URI in use and a SQLite store's file (no mlflow needed)."""
+
+from __future__ import annotations
+
+import os
+from pathlib import Path
+from urllib.parse import urlparse
+
+#: Store used when neither ``tracking.uri`` nor ``MLFLOW_TRACKING_URI`` is set.
+DEFAULT_DB = Path("outputs") / "mlflow.db"
+DEFAULT_ARTIFACTS = Path("outputs") / "artifacts"
+
+
+def resolve_uri(uri: str | None, base: Path | None = None) -> str:
+    """``uri``, else ``$MLFLOW_TRACKING_URI``, else SQLite under ``<base>/outputs``."""
+    if uri:
+        return uri
+    if os.environ.get("MLFLOW_TRACKING_URI"):
+        return os.environ["MLFLOW_TRACKING_URI"]
+    db = (base or Path.cwd()).resolve() / DEFAULT_DB
+    db.parent.mkdir(parents=True, exist_ok=True)
+    return f"sqlite:///{db}"
+
+
+def sqlite_path(uri: str) -> Path | None:
+    """The database file of a ``sqlite:///`` URI (None for any other store)."""
+    if not uri.startswith("sqlite:"):
+        return None
+    path = urlparse(uri).path
+    return Path(path) if path and path != "/:memory:" else None

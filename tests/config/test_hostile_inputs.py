@@ -1,0 +1,98 @@
+"""The hostile-input corpus through the shipped CLI: each file refused by ``htamp ...
+dry_run=true`` in one line, exit 2, no traceback, in under 10 s and 500 MB."""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+import torch
+
+from tests.helpers import htamp_cmd, htamp_env
+
+BAD = Path(__file__).parent / "bad_scenarios"
+SHIPPED_A = Path(__file__).parents[2] / "scenarios" / "paper_setting_a.yaml"
+
+# Runs the command and reports the peak resident memory of it and its children.
+_MEASURE = (
+    "import resource, subprocess, sys\n"
+    "code = subprocess.run(sys.argv[1:]).returncode\n"
+    "sys.stderr.write(f'PEAK_KB={resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss}')\n"
+    "sys.exit(code)\n"
+)
+
+
+def _policy(tmp_path: Path, **edits) -> Path:
+    from htamp.motion.pretrained import PACKAGED_POLICY
+
+    data = torch.load(PACKAGED_POLICY, weights_only=True)
+    data.update(edits)
+    path = tmp_path / "policy.pt"
+    torch.save(data, path)
+    return path
+
+
+def _case(case: str, tmp_path: Path) -> tuple[list[str], str]:
+    """The arguments of one hostile case, and the file name its error must name."""
+    if case == "huge_list":  # 50 MB of one list
+        path = tmp_path / "huge.yaml"
+        with path.open("w") as f:
+            f.write("name: huge\nobjects:\n")
+            f.write("  - {name: r, color: red, table: table_1, slot: 0}\n" * 1_000_000)
+    elif case == "binary":
+        path = tmp_path / "binary.yaml"
+        path.write_bytes(bytes(range(256)) * 64)
+    elif case == "not_a_mesh":
+        (tmp_path / "passwd.stl").write_bytes(b"root:x:0:0:root:/root:/bin/bash\n")
+        path = tmp_path / "mesh.yaml"
+        path.write_text(
+            SHIPPED_A.read_text().replace(
+                "{name: r1, color: red, table: table_1, slot: 0}",
+                "{name: r1, color: red, table: table_1, slot: 0, mesh: passwd.stl}",
+            )
+        )
+    elif case in ("oversized_policy", "mismatched_policy"):
+        hidden = [60000, 60000] if case == "oversized_policy" else [64, 64]
+        path = _policy(tmp_path, hidden=hidden)
+        return ["stages=[motion,task,mission]", f"motion.pretrained={path}"], path.name
+    else:
+        path = BAD / f"{case}.yaml"
+    return [f"scenario={path}"], path.name
+
+
+@pytest.mark.parametrize(
+    "case",
+    [
+        "alias_bomb",
+        "huge_list",
+        "deep_nesting",
+        "binary",
+        "infinite_workspace",
+        "slots_cannot_fit",
+        "not_a_mesh",
+        "oversized_policy",
+        "mismatched_policy",
+    ],
+)
+def test_hostile_input_is_refused_fast_small_and_in_one_line(case: str, tmp_path: Path) -> None:
+    args, name = _case(case, tmp_path)
+    start = time.perf_counter()
+    proc = subprocess.run(
+        [sys.executable, "-c", _MEASURE, *htamp_cmd(*args, "dry_run=true")],
+        cwd=tmp_path,
+        env=htamp_env(),
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
+    took = time.perf_counter() - start
+    err, _, peak = proc.stderr.rpartition("PEAK_KB=")
+    assert proc.returncode == 2, proc.stderr
+    lines = [line for line in err.splitlines() if line.strip()]
+    assert len(lines) == 1 and name in lines[0] and "Traceback" not in err, err
+    assert took < 10.0
+    assert int(peak) < 500 * 1024, f"peak {int(peak) / 1024:.0f} MB"
+    assert not (tmp_path / "outputs" / "mlflow.db").exists()  # nothing recorded
