@@ -1,10 +1,11 @@
 """Tune the geometric controller's loop frequencies, then report it beside the learned policy.
 
 How the defaults of ``mission.geometric`` were chosen: a grid over the position and
-attitude loops' natural frequencies (damping 0.9) is flown on the torch backend at the
+attitude loops' natural frequencies and the position loop's damping ratio is flown on the torch backend at the
 contract's 4 m/s circle from 24 start angles that lie between the 8 reported ones (as the
 learned policy's promotion checks do), plus a 64-episode hover check; the pair with the
-lowest tracking RMSE among those that hover >= 95 % wins. The winner and the learned
+lowest tracking RMSE among those that hover >= 98 % wins (a robot that drops from a
+tenth of its hovers misses picks; the learned policy and the PID hover >= 99 %). The winner and the learned
 policy (``--policy``, default the shipped one) are then evaluated the reported way, in
 PyBullet: tracking RMSE at 4 and 2 m/s (angle 0, the contract's robot, and 8 start
 angles), hover success and final error over 100 episodes, with and without the 5 g
@@ -37,8 +38,10 @@ from htamp.motion.evaluate import (
 from htamp.motion.pretrained import PACKAGED_POLICY
 from htamp.sim.params import QuadParams
 
-POS_FREQS = (3.0, 4.0, 6.0, 8.0, 10.0, 12.0)
-ATT_FREQS = (15.0, 20.0, 25.0, 30.0, 40.0, 50.0)
+POS_FREQS = (3.0, 4.0, 5.0, 6.0, 7.0, 8.0, 10.0)
+ATT_FREQS = (20.0, 25.0, 30.0, 40.0)
+DAMPINGS = (0.7, 0.9, 1.2)
+HOVER_FLOOR = 0.98
 
 
 def composed(overrides: list[str]) -> tuple:
@@ -75,19 +78,22 @@ def grid(motion: MotionConfig, robot: RobotConfig, sim: SimConfig) -> GeometricC
     env, ev = motion.env, motion.eval
     held_out = [a for o in (0.25, 0.5, 0.75) for a in circle_phases(ev.track_phases, o)]
     rows, best = [], None
-    for wp in POS_FREQS:
-        for wa in ATT_FREQS:
-            cfg = GeometricConfig(pos_freq=wp, att_freq=wa)
-            spec = _spec(cfg, robot, sim)
-            hover = evaluate_hover(spec, env, robot, sim, ev, episodes=64, backend="torch", seed=7)
-            rmse = evaluate_track(spec, env, robot, sim, ev, phases=held_out, backend="torch")
-            rows.append([wp, wa, f"{hover.success_rate:.2f}", f"{rmse.mean_rmse_m:.3f}"])
-            if hover.success_rate >= 0.95 and (best is None or rmse.mean_rmse_m < best[0]):
-                best = (rmse.mean_rmse_m, cfg)
-    print_table(["w_pos", "w_att", "hover (torch)", "4 m/s RMSE, 24 held-out starts"], rows)
+    points = [(wp, wa, zp) for wp in POS_FREQS for wa in ATT_FREQS for zp in DAMPINGS]
+    for wp, wa, zp in points:
+        cfg = GeometricConfig(pos_freq=wp, att_freq=wa, pos_damping=zp)
+        spec = _spec(cfg, robot, sim)
+        hover = evaluate_hover(spec, env, robot, sim, ev, episodes=64, backend="torch", seed=7)
+        rmse = evaluate_track(spec, env, robot, sim, ev, phases=held_out, backend="torch")
+        rows.append([wp, wa, zp, f"{hover.success_rate:.2f}", f"{rmse.mean_rmse_m:.3f}"])
+        if hover.success_rate >= HOVER_FLOOR and (best is None or rmse.mean_rmse_m < best[0]):
+            best = (rmse.mean_rmse_m, cfg)
+    print_table(
+        ["w_pos", "w_att", "z_pos", "hover (torch)", "4 m/s RMSE, 24 held-out starts"], rows
+    )
     if best is None:
-        raise SystemExit("no grid point hovers >= 95 %")
-    print(f"chosen: pos_freq={best[1].pos_freq}, att_freq={best[1].att_freq}\n")
+        raise SystemExit(f"no grid point hovers >= {HOVER_FLOOR:.0%}")
+    c = best[1]
+    print(f"chosen: pos_freq={c.pos_freq}, att_freq={c.att_freq}, pos_damping={c.pos_damping}\n")
     return best[1]
 
 
@@ -119,7 +125,7 @@ def main() -> None:
     cfg = mission.geometric if opts.no_grid else grid(motion, robot, sim)
     rows = [
         report(
-            f"geometric ({cfg.pos_freq:g}/{cfg.att_freq:g} rad/s)",
+            f"geometric ({cfg.pos_freq:g}/{cfg.att_freq:g} rad/s, {cfg.pos_damping:g})",
             _spec(cfg, robot, sim),
             motion,
             robot,

@@ -1,7 +1,7 @@
 # Hierarchical mission execution in PyBullet (paper figure 7); schema: htamp/config/schema.py MissionConfig.
 missions: 20
 time_limit_s: 120.0
-controller: policy          # policy: the learned motion policy; pid: the PID baseline (mission.pid)
+controller: policy          # policy: the learned motion policy; pid: the PID baseline (mission.pid); geometric: Lee et al. (mission.geometric)
 cruise_height: 1.0
 video: true
 snapshots: true
@@ -57,3 +57,15 @@ pid:                        # the mission.controller=pid baseline (htamp/mission
   att_integral_limit: 0.05
   kp_yaw: 60.0
   kd_yaw: 12.0
+geometric:                  # the mission.controller=geometric baseline (htamp/mission/geometric.py),
+  pos_freq: 5.0             # gains from bench/tune_geometric.py's grid (htamp/mission/config.py GeometricConfig)
+  pos_damping: 0.7
+  ki_z: 20.0
+  integral_limit: 0.2
+  att_freq: 40.0
+  att_damping: 0.9
+  yaw_freq: 8.0
+  feedforward: true
+  max_tilt_deg: 65.0
+  max_pos_error: 1.0
+  thrust_share: 0.95

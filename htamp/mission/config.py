@@ -110,15 +110,15 @@ class GeometricConfig:
     Defaults were picked by ``bench/tune_geometric.py`` (its docstring says how).
     """
 
-    pos_freq: float = 6.0
+    pos_freq: float = 5.0
     """Natural frequency of the position loop, w_p (rad/s)."""
-    pos_damping: float = 0.9
+    pos_damping: float = 0.7
     """Damping ratio of the position loop, z_p."""
     ki_z: float = 20.0
     """Integral gain on the height error ((m/s^2) / (m s)); 0: Lee's original law."""
     integral_limit: float = 0.2
     """Bound on the integrated height error (m s)."""
-    att_freq: float = 25.0
+    att_freq: float = 40.0
     """Natural frequency of the roll/pitch loop, w_a (rad/s)."""
     att_damping: float = 0.9
     """Damping ratio of the attitude loop, z_a."""

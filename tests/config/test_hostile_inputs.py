@@ -25,6 +25,20 @@ _MEASURE = (
 )
 
 
+#: The corpus (files under bad_scenarios/, or built by :func:`_case`).
+CASES = [
+    "alias_bomb",
+    "huge_list",
+    "deep_nesting",
+    "binary",
+    "infinite_workspace",
+    "slots_cannot_fit",
+    "not_a_mesh",
+    "oversized_policy",
+    "mismatched_policy",
+]
+
+
 def _policy(tmp_path: Path, **edits) -> Path:
     from htamp.motion.pretrained import PACKAGED_POLICY
 
@@ -63,20 +77,7 @@ def _case(case: str, tmp_path: Path) -> tuple[list[str], str]:
     return [f"scenario={path}"], path.name
 
 
-@pytest.mark.parametrize(
-    "case",
-    [
-        "alias_bomb",
-        "huge_list",
-        "deep_nesting",
-        "binary",
-        "infinite_workspace",
-        "slots_cannot_fit",
-        "not_a_mesh",
-        "oversized_policy",
-        "mismatched_policy",
-    ],
-)
+@pytest.mark.parametrize("case", CASES)
 def test_hostile_input_is_refused_fast_small_and_in_one_line(case: str, tmp_path: Path) -> None:
     args, name = _case(case, tmp_path)
     start = time.perf_counter()
