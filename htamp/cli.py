@@ -74,7 +74,7 @@ def _expand_home(arg: str) -> str:
 
 def _fail(message: str) -> None:
     """Report a user error in one line and exit 2; HYDRA_FULL_ERROR=1 keeps the traceback."""
-    if os.environ.get("HYDRA_FULL_ERROR") == "1":
+    if os.environ.get("HYDRA_FULL_ERROR") == "1" and sys.exc_info()[0] is not None:
         raise
     print(f"htamp: error: {message}", file=sys.stderr)
     sys.exit(2)

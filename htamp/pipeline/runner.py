@@ -88,7 +88,8 @@ def run_invocation(cfg: DictConfig) -> Invocation:
     multirun = hc is not None and hc.mode == RunMode.MULTIRUN
     if cfg.resume and multirun:
         raise UserError("resume: continues one invocation; run it without -m/--multirun")
-    record = RunRecord.read(out_dir) if cfg.resume else RunRecord(cwd=str(Path.cwd()))
+    start_dir = hc.runtime.cwd if hc else str(Path.cwd())  # a launcher's job runs elsewhere
+    record = RunRecord.read(out_dir) if cfg.resume else RunRecord(cwd=str(start_dir))
     if record.status == FINISHED:
         print(
             f"htamp: resume: the invocation in {out_dir} has finished; nothing to do",
