@@ -10,10 +10,8 @@ whose peak resident memory (children included) is read from ``getrusage``.
 
 from __future__ import annotations
 
-import subprocess
 import sys
 import tempfile
-import time
 from pathlib import Path
 
 from table import print_table
@@ -22,15 +20,7 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
 from tests.config.test_hostile_inputs import CASES, _case  # noqa: E402
-from tests.helpers import htamp_cmd, htamp_env  # noqa: E402
-
-_MEASURE = (
-    "import resource, subprocess, sys\n"
-    "code = subprocess.run(sys.argv[1:], capture_output=True, text=True)\n"
-    "sys.stderr.write(code.stderr)\n"
-    "sys.stderr.write(f'PEAK_KB={resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss}')\n"
-    "sys.exit(code.returncode)\n"
-)
+from tests.helpers import run_measured  # noqa: E402
 
 
 def main() -> None:
@@ -38,18 +28,9 @@ def main() -> None:
     for case in CASES:
         tmp = Path(tempfile.mkdtemp(prefix=f"htamp-hostile-{case}-"))
         args, _ = _case(case, tmp)
-        start = time.perf_counter()
-        proc = subprocess.run(
-            [sys.executable, "-c", _MEASURE, *htamp_cmd(*args, "dry_run=true")],
-            cwd=tmp,
-            env=htamp_env(),
-            capture_output=True,
-            text=True,
-        )
-        took = time.perf_counter() - start
-        err, _, peak = proc.stderr.rpartition("PEAK_KB=")
+        code, err, took, peak_mb = run_measured(tmp, *args, "dry_run=true")
         line = next((x for x in err.splitlines() if x.strip()), "")
-        rows.append([case, proc.returncode, f"{took:.1f}", f"{int(peak) / 1024:.0f}", line[:90]])
+        rows.append([case, code, f"{took:.1f}", f"{peak_mb:.0f}", line[:90]])
     print_table(["case", "exit", "wall s", "peak MB", "message"], rows)
 
 

@@ -64,3 +64,31 @@ def reap_started() -> None:
             with contextlib.suppress(ProcessLookupError):
                 os.killpg(proc.pid, signal.SIGKILL)
             proc.wait(timeout=30)
+
+
+# Runs a command and reports the peak resident memory of it and its children.
+_MEASURE = (
+    "import resource, subprocess, sys\n"
+    "code = subprocess.run(sys.argv[1:]).returncode\n"
+    "sys.stderr.write(f'PEAK_KB={resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss}')\n"
+    "sys.exit(code)\n"
+)
+
+
+def run_measured(cwd: Path, *args: str, timeout: float = 120) -> tuple[int, str, float, float]:
+    """``htamp args`` in a fresh process in ``cwd``: (exit code, stderr, wall seconds, peak
+    resident memory of the process and its children in MB)."""
+    import time
+
+    start = time.perf_counter()
+    proc = subprocess.run(
+        [sys.executable, "-c", _MEASURE, *htamp_cmd(*args)],
+        cwd=cwd,
+        env=htamp_env(),
+        capture_output=True,
+        text=True,
+        timeout=timeout,
+    )
+    took = time.perf_counter() - start
+    err, _, peak = proc.stderr.rpartition("PEAK_KB=")
+    return proc.returncode, err, took, int(peak) / 1024

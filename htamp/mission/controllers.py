@@ -103,12 +103,15 @@ def vee(skew: np.ndarray) -> np.ndarray:
     return np.stack([skew[:, 2, 1], skew[:, 0, 2], skew[:, 1, 0]], -1)
 
 
-def wrench_to_action(params: QuadParams, thrust: np.ndarray, torque: np.ndarray) -> np.ndarray:
+def wrench_to_action(
+    params: QuadParams, unmix: np.ndarray, thrust: np.ndarray, torque: np.ndarray
+) -> np.ndarray:
     """(N, 4) actions in [-1, 1] for (N,) collective thrusts and (N, 3) body torques: rotor
-    speeds solve ``wrench = rpm^2 @ mixer`` by the mixer's pseudo-inverse, clipped to the
+    speeds solve ``wrench = rpm^2 @ mixer`` by the mixer's pseudo-inverse ``unmix``
+    (``np.linalg.pinv(params.mixer)``, computed once by the controller), clipped to the
     rotors' range."""
     wrench = np.concatenate([thrust[:, None], torque], 1)
-    rpm_sq = np.clip(wrench @ np.linalg.pinv(params.mixer), params.min_rpm**2, params.max_rpm**2)
+    rpm_sq = np.clip(wrench @ unmix, params.min_rpm**2, params.max_rpm**2)
     return np.clip(params.rpm_to_action(np.sqrt(rpm_sq)), -1.0, 1.0)
 
 
@@ -143,6 +146,7 @@ class PidController:
         self._k_att = np.array([c.kp_att, c.kp_att, c.kp_yaw])
         self._k_rate = np.array([c.kd_att, c.kd_att, c.kd_yaw])
         self._tan_tilt = math.tan(math.radians(c.max_tilt_deg))
+        self._unmix = np.linalg.pinv(params.mixer)  # (4, R): rpm^2 = wrench @ unmix
 
     def reset(self, robots: np.ndarray | None = None) -> None:
         """Zero the integrators of ``robots`` (all when None)."""
@@ -186,4 +190,4 @@ class PidController:
         alpha = -self._k_att * e_rot - self._k_rate * omega - cfg.ki_att * self.att_integral
         torque = prm.inertia * alpha
         thrust = (force * rot[:, :, 2]).sum(1)
-        return wrench_to_action(prm, thrust, torque)
+        return wrench_to_action(prm, self._unmix, thrust, torque)

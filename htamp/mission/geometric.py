@@ -36,6 +36,7 @@ class GeometricController:
         freq = np.array([c.att_freq, c.att_freq, c.yaw_freq])
         self._kr, self._kw = freq**2, 2.0 * c.att_damping * freq
         self._tan_tilt = math.tan(math.radians(c.max_tilt_deg))
+        self._unmix = np.linalg.pinv(params.mixer)  # (4, R): rpm^2 = wrench @ unmix
         max_thrust = float(np.sum(params.mixer[:, 0])) * params.max_rpm**2
         self._acc_max = c.thrust_share * max_thrust / params.mass
         """Largest commanded acceleration, gravity's share included (m/s^2)."""
@@ -99,4 +100,4 @@ class GeometricController:
             - inertia * np.cross(omega, omega_d_body)
         )
         thrust = (force * rot[:, :, 2]).sum(1)
-        return wrench_to_action(prm, thrust, torque)
+        return wrench_to_action(prm, self._unmix, thrust, torque)

@@ -3,27 +3,15 @@ dry_run=true`` in one line, exit 2, no traceback, in under 10 s and 500 MB."""
 
 from __future__ import annotations
 
-import subprocess
-import sys
-import time
 from pathlib import Path
 
 import pytest
 import torch
 
-from tests.helpers import htamp_cmd, htamp_env
+from tests.helpers import run_measured
 
 BAD = Path(__file__).parent / "bad_scenarios"
 SHIPPED_A = Path(__file__).parents[2] / "scenarios" / "paper_setting_a.yaml"
-
-# Runs the command and reports the peak resident memory of it and its children.
-_MEASURE = (
-    "import resource, subprocess, sys\n"
-    "code = subprocess.run(sys.argv[1:]).returncode\n"
-    "sys.stderr.write(f'PEAK_KB={resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss}')\n"
-    "sys.exit(code)\n"
-)
-
 
 #: The corpus (files under bad_scenarios/, or built by :func:`_case`).
 CASES = [
@@ -80,20 +68,10 @@ def _case(case: str, tmp_path: Path) -> tuple[list[str], str]:
 @pytest.mark.parametrize("case", CASES)
 def test_hostile_input_is_refused_fast_small_and_in_one_line(case: str, tmp_path: Path) -> None:
     args, name = _case(case, tmp_path)
-    start = time.perf_counter()
-    proc = subprocess.run(
-        [sys.executable, "-c", _MEASURE, *htamp_cmd(*args, "dry_run=true")],
-        cwd=tmp_path,
-        env=htamp_env(),
-        capture_output=True,
-        text=True,
-        timeout=120,
-    )
-    took = time.perf_counter() - start
-    err, _, peak = proc.stderr.rpartition("PEAK_KB=")
-    assert proc.returncode == 2, proc.stderr
+    code, err, took, peak_mb = run_measured(tmp_path, *args, "dry_run=true")
+    assert code == 2, err
     lines = [line for line in err.splitlines() if line.strip()]
     assert len(lines) == 1 and name in lines[0] and "Traceback" not in err, err
     assert took < 10.0
-    assert int(peak) < 500 * 1024, f"peak {int(peak) / 1024:.0f} MB"
+    assert peak_mb < 500, f"peak {peak_mb:.0f} MB"
     assert not (tmp_path / "outputs" / "mlflow.db").exists()  # nothing recorded
