@@ -111,7 +111,11 @@ def main() -> None:
             "",
         ]
     )
-    rows.append(_row("resumed", resumed_s, cwd, f"total {killed_s + resumed_s:.0f} s"))
+    extra = f"total {killed_s + resumed_s:.0f} s"
+    if opts.reference:  # the target: no more than the time the run had left, plus 30 s
+        left = float(rows[0][1]) - killed_s
+        extra += f"; uninterrupted had {left:.0f} s left (+30 s: {left + 30:.0f})"
+    rows.append(_row("resumed", resumed_s, cwd, extra))
     print_table(["run", "wall s", "", "status", *METRICS], rows)
 
 

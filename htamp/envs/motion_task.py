@@ -106,6 +106,31 @@ class MotionTaskRunner:
         self._thrust_ratio = math.hypot(self._acc, g) / g if feedforward else 0.0  # thrust / weight
         self._thrust_dir = kit.zeros(n, 3) if feedforward else None  # unit a* + g z
 
+    # ------------------------------------------------------------------ checkpoints
+    _STATE = ("steps", "anchor", "phase", "target_pos", "target_vel")
+    _OPTIONAL = ("target_att", "target_att_rate", "_thrust_dir")
+
+    def state_dict(self) -> dict:
+        """Episode clocks, targets and the draw generator (torch tensors, copies), so that a
+        restored runner draws the same next starts and targets."""
+        arrays = {
+            name: torch.as_tensor(getattr(self, name)).clone()
+            for name in self._STATE + self._OPTIONAL
+            if getattr(self, name) is not None
+        }
+        rng = self.kit.rng
+        draws = rng.get_state() if self.kit.torch else rng.bit_generator.state
+        return {"arrays": arrays, "rng": draws}
+
+    def load_state_dict(self, state: dict) -> None:
+        """Restore :meth:`state_dict` (same config and N)."""
+        for name, value in state["arrays"].items():
+            getattr(self, name)[:] = value if self.kit.torch else value.numpy()
+        if self.kit.torch:
+            self.kit.rng.set_state(state["rng"])
+        else:
+            self.kit.rng.bit_generator.state = state["rng"]
+
     # ------------------------------------------------------------------ targets
     def _update_targets(self) -> None:
         if self.cfg.task is MotionTask.HOVER:

@@ -172,6 +172,21 @@ class MotionVecEnv(VecEnv):
             }
             return self.get_observations(), self._tensor(out.reward), dones.float(), extras
 
+    def state_dict(self) -> dict:
+        """The robots, their episodes and targets, the draw generator and the current
+        observations, for checkpoints: a restored env continues the same trajectories."""
+        return {
+            "quads": self.quads.state_dict(),
+            "task": self.task.state_dict(),
+            "obs": self._obs.clone(),
+        }
+
+    def load_state_dict(self, state: dict) -> None:
+        """Restore :meth:`state_dict` (an env built with the same arguments)."""
+        self.quads.load_state_dict(state["quads"])
+        self.task.load_state_dict(state["task"])
+        self._obs = state["obs"].to(self.device).clone()
+
     def close(self) -> None:
         """Release the PyBullet client, if any."""
         if self._client is not None:

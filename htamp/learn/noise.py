@@ -24,6 +24,13 @@ class GaussianNoise:
     def reset(self, done: torch.Tensor) -> None:
         """Stateless: nothing to reset."""
 
+    def state_dict(self) -> dict:
+        """Stateless (its draws come from the caller's generator)."""
+        return {}
+
+    def load_state_dict(self, state: dict) -> None:
+        """Stateless."""
+
 
 class OUNoise:
     """Ornstein-Uhlenbeck noise x <- x - theta x + sigma eps, one process per env,
@@ -56,3 +63,11 @@ class OUNoise:
     def reset(self, done: torch.Tensor) -> None:
         """Restart the processes of the envs whose episode ended (``done`` (N,) bool)."""
         self.state[done] = 0.0
+
+    def state_dict(self) -> dict:
+        """The processes' current values, for checkpoints."""
+        return {"state": self.state.clone()}
+
+    def load_state_dict(self, state: dict) -> None:
+        """Restore :meth:`state_dict`."""
+        self.state = state["state"].clone()

@@ -75,3 +75,21 @@ class NStepAccumulator:
         self._count[full] = n - 1
         self._count[done] = 0
         return {k: torch.cat(v) for k, v in parts.items()} if parts["obs"] else {}
+
+    def state_dict(self) -> dict:
+        """The open windows, for checkpoints."""
+        return {
+            "obs": self._obs.clone(),
+            "action": self._action.clone(),
+            "reward": self._reward.clone(),
+            "count": self._count.clone(),
+            "t": self._t,
+        }
+
+    def load_state_dict(self, state: dict) -> None:
+        """Restore :meth:`state_dict` (same n and sizes)."""
+        self._obs.copy_(state["obs"])
+        self._action.copy_(state["action"])
+        self._reward.copy_(state["reward"])
+        self._count.copy_(state["count"])
+        self._t = int(state["t"])

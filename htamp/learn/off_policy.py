@@ -90,9 +90,12 @@ def train_off_policy(
     experience over from an earlier call (it must match ``cfg.n_step``).
 
     ``checkpoint`` is called after every batched step with a function that returns the
-    loop's state (episodes, counters, generator, replay buffer); it calls it when a
-    checkpoint is due. ``resume`` is such a state: the loop continues from it (with the
-    environment's robots starting new episodes, and fresh exploration noise).
+    loop's state (episodes, counters, generator, replay buffer, the open n-step windows,
+    exploration noise, running returns, observations and, for an env with
+    ``state_dict``/``load_state_dict``, the env's own state); it calls it when a
+    checkpoint is due. ``resume`` is such a state: the loop continues from it, and with
+    the env's state restored it takes exactly the steps and updates the uninterrupted
+    loop would have taken (an env without one starts new episodes instead).
     """
     gen = torch.Generator().manual_seed(seed)
     obs = env.get_observations()["policy"].clone()
@@ -110,6 +113,12 @@ def train_off_policy(
         steps = int(resume["steps"])
         gen.set_state(resume["generator"])
         buffer.load_state_dict(resume["buffer"])
+        nstep.load_state_dict(resume["nstep"])
+        noise.load_state_dict(resume["noise"])
+        running = resume["running"].clone()
+        if resume.get("env") is not None and hasattr(env, "load_state_dict"):
+            env.load_state_dict(resume["env"])
+            obs = resume["obs"].clone()
     start = time.perf_counter() - result.wall_s
 
     def state() -> dict:
@@ -119,6 +128,11 @@ def train_off_policy(
             "steps": steps,
             "generator": gen.get_state(),
             "buffer": buffer.state_dict(),
+            "nstep": nstep.state_dict(),
+            "noise": noise.state_dict(),
+            "running": running.clone(),
+            "obs": obs.clone(),
+            "env": env.state_dict() if hasattr(env, "state_dict") else None,
         }
 
     bar = tqdm(

@@ -73,6 +73,19 @@ class ConcatEnv(VecEnv):
             extras,
         )
 
+    def state_dict(self) -> dict:
+        """Every part's state, for checkpoints."""
+        return {"parts": [env.state_dict() for env in self.envs]}
+
+    def load_state_dict(self, state: dict) -> None:
+        """Restore :meth:`state_dict` (the same parts)."""
+        if len(state["parts"]) != len(self.envs):
+            raise ValueError(
+                f"env state of {len(state['parts'])} parts, this env has {len(self.envs)}"
+            )
+        for env, part in zip(self.envs, state["parts"], strict=True):
+            env.load_state_dict(part)
+
     def close(self) -> None:
         """Close every part."""
         for env in self.envs:

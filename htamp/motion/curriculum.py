@@ -11,8 +11,9 @@ carries on from its current weights.
 
 With a :class:`Checkpointer` the runner saves its whole state (finished stages, learner
 weights and optimisers, the current stage's checks, and, for learners that resume within
-a stage, the training loop's counters, generator and replay buffer) whenever one is due
-and at every stage end; ``resume`` continues from such a state.
+a stage, the training loop's whole state: counters, generators, replay buffer, noise and
+the environment's robots) whenever one is due and at every stage end; ``resume``
+continues from such a state, on the trajectory the uninterrupted run would have taken.
 """
 
 from __future__ import annotations
@@ -29,7 +30,7 @@ from htamp.learn.off_policy import MetricsCallback, TrainResult
 from htamp.learn.policy import MotionPolicy, policy_from_data
 
 #: Version of the curriculum state :func:`run_curriculum` checkpoints.
-STATE_VERSION = 1
+STATE_VERSION = 2
 
 #: Stage environment -> the metric promoted on when the stage names none.
 DEFAULT_METRICS = {

@@ -102,6 +102,15 @@ class TrainingEnv(VecEnvWrapper):
             self._draw(ids)
         return obs, reward, done, extras
 
+    def state_dict(self) -> dict:
+        """The wrapped env's state and the payload generator, for checkpoints."""
+        return {"env": self.env.state_dict(), "generator": self._gen.get_state()}
+
+    def load_state_dict(self, state: dict) -> None:
+        """Restore :meth:`state_dict`."""
+        self.env.load_state_dict(state["env"])
+        self._gen.set_state(state["generator"])
+
     def close(self) -> None:
         """Close the wrapped env."""
         self.env.close()

@@ -45,3 +45,9 @@ class QuadBackend(Protocol):
 
     def state(self) -> QuadState:
         """The current state (arrays may be views: copy before mutating)."""
+
+    def state_dict(self) -> dict:
+        """Everything that evolves, as torch tensors (copies), for checkpoints."""
+
+    def load_state_dict(self, state: dict) -> None:
+        """Restore :meth:`state_dict` (same N)."""

@@ -181,6 +181,16 @@ class TorchQuads:
         new.addcmul_(perm[0], d[0]).addcmul_(perm[1], d[1]).addcmul_(perm[2], d[2])
         q.copy_(new.mul_((new * new).sum(0).rsqrt_()))
 
+    def state_dict(self) -> dict:
+        """Everything that evolves (state, rotor speeds, payloads), copied, for checkpoints."""
+        return {"x": self._x.clone(), "rpm": self._rpm.clone(), "payload": self.payload.clone()}
+
+    def load_state_dict(self, state: dict) -> None:
+        """Restore :meth:`state_dict` exactly (same N)."""
+        self._x.copy_(state["x"])
+        self._rpm.copy_(state["rpm"])
+        self.payload.copy_(state["payload"])
+
     def state(self) -> QuadState:
         """Current state (views); ``angvel`` is rotated to the world frame."""
         self._angvel_world.copy_(quat_rotate(self.quat, self.angvel_body).T)

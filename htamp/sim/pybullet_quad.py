@@ -20,6 +20,7 @@ from __future__ import annotations
 
 import numpy as np
 import pybullet as p
+import torch
 
 from htamp.config.robot import CollisionShape, RobotConfig
 from htamp.sim.backend import QuadState
@@ -151,6 +152,21 @@ class PyBulletQuads:
         """Body-frame drag ``-drag * v_b`` of every robot at the current state."""
         state = self.state()
         return (-self.params.drag * quat_rotate_inverse(state.quat, state.vel)).tolist()
+
+    def state_dict(self) -> dict:
+        """The robots' poses, velocities and rotor speeds, for checkpoints (as tensors)."""
+        s = self.state()
+        return {
+            "state": torch.from_numpy(np.concatenate(s[:4], axis=1)),
+            "rpm": torch.from_numpy(self.rpm.copy()),
+        }
+
+    def load_state_dict(self, state: dict) -> None:
+        """Put every robot back where :meth:`state_dict` saw it (for a free body PyBullet
+        keeps no other state: the next steps repeat bit for bit)."""
+        s = state["state"].numpy()
+        self.reset(np.arange(self.num_robots), s[:, 0:3], s[:, 3:7], s[:, 7:10], s[:, 10:13])
+        self.rpm[:] = state["rpm"].numpy()
 
     def invalidate(self) -> None:
         """Forget the cached state (call after moving robots by other PyBullet calls)."""

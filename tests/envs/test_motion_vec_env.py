@@ -106,3 +106,32 @@ def test_randomised_episode_lengths_keep_track_targets_in_place():
     env.episode_length_buf = torch.tensor([0, 10, 100, 200])
     torch.testing.assert_close(env.task.target_pos, before, atol=1e-5, rtol=0)
     assert env.episode_length_buf.tolist() == [0, 10, 100, 200]
+
+
+@pytest.mark.parametrize("backend", BACKENDS)
+def test_a_restored_state_repeats_the_next_steps(backend):
+    """Saved mid-flight (through torch's weights-only loading, as a checkpoint is) and
+    restored into a freshly built env: the same actions give the same observations,
+    rewards, resets and new draws, bit for bit (PyBullet too), as the env that was never stopped."""
+    import io
+
+    cfg = MotionEnvConfig(task=MotionTask.TRACK)
+    gen = torch.Generator().manual_seed(0)
+    actions = [torch.rand(6, 4, generator=gen) * 2 - 1 for _ in range(60)]
+    env = MotionVecEnv(6, cfg, backend=backend, seed=2)
+    for a in actions[:20]:
+        env.step(a)
+    buf = io.BytesIO()
+    torch.save(env.state_dict(), buf)
+    buf.seek(0)
+    saved = torch.load(buf, weights_only=True)
+    later = [env.step(a) for a in actions[20:]]
+    assert any(bool(step[2].any()) for step in later)  # some robot crashed and was redrawn
+    env.close()
+    fresh = MotionVecEnv(6, cfg, backend=backend, seed=9)
+    fresh.load_state_dict(saved)
+    again = [fresh.step(a) for a in actions[20:]]
+    fresh.close()
+    for (obs, rew, done, _), (obs2, rew2, done2, _) in zip(later, again, strict=True):
+        assert torch.equal(done, done2) and torch.equal(rew2, rew)
+        assert torch.equal(obs2["policy"], obs["policy"])

@@ -162,3 +162,79 @@ def test_resume_continues_the_stage_it_was_killed_in() -> None:
     assert resumed.states[0]["learner"]["updates"] == saved["learner"]["updates"] + 1
     assert resumed.states[0]["current"]["loop"]["buffer"]["size"] > 256
     assert resumed.states[-1]["current"] is None and len(resumed.states[-1]["completed"]) == 2
+
+
+def _equal(a, b) -> bool:
+    """Nested dicts/lists of tensors and plain values, equal bit for bit (wall-clock times
+    aside)."""
+    if isinstance(a, dict):
+        return a.keys() == b.keys() and all(_equal(a[k], b[k]) for k in a if k != "wall_s")
+    if isinstance(a, list | tuple):
+        return len(a) == len(b) and all(_equal(x, y) for x, y in zip(a, b, strict=True))
+    if isinstance(a, torch.Tensor):
+        return torch.equal(a, b)
+    return a == b
+
+
+def test_resume_takes_the_steps_the_uninterrupted_run_takes() -> None:
+    """On the real batched env (torch physics, payloads redrawn, a rehearsal part and two
+    target speeds, so three envs joined), with n-step windows and OU noise: a run killed
+    inside its second stage and resumed from its last checkpoint ends with the same
+    weights, optimisers and episode returns as the run that was never killed."""
+    import dataclasses
+
+    from htamp.config.motion import MotionConfig, NoiseKind
+    from htamp.config.motion_env import MotionEnvConfig
+    from htamp.config.robot import RobotConfig
+    from htamp.config.sim import SimConfig
+    from htamp.motion.training_env import make_training_env, stage_env_config
+
+    cfg = OffPolicyConfig(
+        batch_size=32, learning_starts=64, updates_per_step=1, noise=NoiseKind.ou, n_step=3
+    )
+    motion, base = MotionConfig(num_envs=12), MotionEnvConfig()
+    hover = _stage("hover", 2.0, 24)  # never promoted: every stage runs its budget
+    track = dataclasses.replace(
+        _stage("track", 0.0, 36), rehearsal=0.25, speeds=[1.0, 2.0], check_every=10
+    )
+
+    def make_env(stage):
+        previous = stage_env_config(base, hover.env) if stage is track else None
+        return make_training_env(
+            motion,
+            stage_env_config(base, stage.env),
+            RobotConfig(),
+            SimConfig(),
+            5,
+            rehearse=previous,
+            rehearsal=stage.rehearsal,
+            speeds=stage.speeds,
+        )
+
+    def run(checkpointer, resume=None, process_seed=0):
+        torch.manual_seed(process_seed)  # a resumed process starts from other weights
+        learner = OffPolicyLearner(ActorCritic(12, 4, [16], [16], cfg))
+        out = run_curriculum(
+            [hover, track],
+            learner,
+            make_env,
+            lambda stage, policy: 0.5,
+            checkpointer=checkpointer,
+            resume=resume,
+        )
+        return learner, out
+
+    whole = _MemoryCheckpointer()
+    learner, out = run(whole)
+    in_track = [k for k, st in enumerate(whole.states) if st["completed"] and st["current"]]
+    kill_at = in_track[len(in_track) // 2]  # well inside the track stage
+    killed = _MemoryCheckpointer(kill_after=kill_at + 1)
+    with pytest.raises(_Kill):
+        run(killed)
+    assert _equal(killed.states[-1], whole.states[kill_at])  # the file a kill leaves
+
+    resumed_learner, resumed_out = run(_MemoryCheckpointer(), killed.states[-1], process_seed=7)
+    assert _equal(resumed_learner.state_dict(), learner.state_dict())
+    assert resumed_out[1].train.episode_returns == out[1].train.episode_returns
+    assert resumed_out[1].train.updates == out[1].train.updates > 0
+    assert resumed_out[1].checks == out[1].checks
