@@ -1,10 +1,10 @@
 # Two commands on a fresh machine:  make run  (the default pipeline)  and  make test.
-# Both install exactly the tested versions of requirements.txt into .venv first.
+# Both install exactly the tested versions of requirements.lock (the lock) into .venv first.
 VENV    ?= .venv
 PYTHON  ?= python3
 PY      := $(VENV)/bin/python
 STAMP   := $(VENV)/.htamp-installed
-LOCK    := requirements.txt
+LOCK    := requirements.lock
 # The default pipeline; `make run RUN_STAGES=[task]` runs less, RUN_ARGS adds overrides.
 RUN_STAGES ?= [motion,task,mission]
 RUN_ARGS   ?=

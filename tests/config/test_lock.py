@@ -17,7 +17,7 @@ REPO = Path(__file__).resolve().parents[2]
 
 def _pins() -> dict[str, Version]:
     pins = {}
-    for line in (REPO / "requirements.txt").read_text().splitlines():
+    for line in (REPO / "requirements.lock").read_text().splitlines():
         line = line.split("#")[0].strip()
         if line and not line.startswith("-"):
             name, _, version = line.partition("==")
@@ -37,7 +37,7 @@ def test_every_declared_dependency_is_pinned_within_its_range() -> None:
     pins = _pins()
     for req in _declared():
         name = canonicalize_name(req.name)
-        assert name in pins, f"{req.name} is not in requirements.txt (run make lock)"
+        assert name in pins, f"{req.name} is not in requirements.lock (run make lock)"
         assert req.specifier.contains(pins[name], prereleases=True), (
             f"{req.name}=={pins[name]} outside {req.specifier}"
         )
@@ -60,4 +60,4 @@ def test_installed_versions_are_the_locked_ones() -> None:
             continue
         if installed.public != version.public:
             drift.append(f"{name} {installed} != {version}")
-    assert not drift, "environment differs from requirements.txt: " + ", ".join(drift)
+    assert not drift, "environment differs from requirements.lock: " + ", ".join(drift)
