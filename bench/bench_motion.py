@@ -5,9 +5,12 @@ with a quick torch-backend success check every few seconds (the stage's promotio
 the lower success rate of flights without and with the 5 g payload), stops at the first
 check >= ``--threshold`` (or at ``--seconds``), and evaluates that policy exactly
 as DESIGN section 4 says, in PyBullet: 100 hover episodes without and with a 5 g payload
-held by suction. Fixed seeds; one row per seed.
+held by suction. Fixed seeds; one row per algorithm and seed, then one per algorithm:
+the seeds' median time to the passing check, its IQR and 95 % interval (a seed that
+never passes counts as the time limit, so the median is then a lower bound, marked >=).
 
-    .venv/bin/python bench/bench_motion.py                      # seeds 0, 1, 2
+    .venv/bin/python bench/bench_motion.py                      # ddpg, seeds 0, 1, 2
+    .venv/bin/python bench/bench_motion.py --algos ddpg td3 sac ppo --seeds 0 1 2 3 4
     .venv/bin/python bench/bench_motion.py --seeds 0 --seconds 120 off_policy.n_step=3 num_envs=512
 
 Trailing ``key=value`` arguments override :class:`htamp.config.motion.MotionConfig`
@@ -20,7 +23,9 @@ thread is used on purpose (see bench/bench_physics.py).
 from __future__ import annotations
 
 import argparse
+import math
 import resource
+import statistics
 import time
 
 import torch
@@ -32,9 +37,11 @@ from htamp.config.sim import SimConfig
 from htamp.motion.evaluate import evaluate_hover
 from htamp.motion.train import build_learner, hover_score
 from htamp.motion.training_env import make_training_env, stage_env_config
+from htamp.stats.seeds import summarize
 
 
 def run(
+    algo: str,
     seed: int,
     motion: MotionConfig,
     threshold: float,
@@ -57,7 +64,7 @@ def run(
             return False
         state["next"] = now + every_s
         t0 = time.perf_counter()
-        score = hover_score(learner.agent.act, env_cfg, robot, sim, motion, seed + 1000)
+        score = hover_score(learner.policy(), env_cfg, robot, sim, motion, seed + 1000)
         state["checks_s"] += time.perf_counter() - t0
         state["score"] = score
         print(f"  seed {seed}  t={now:6.1f}s  success={score:.3f}", flush=True)
@@ -71,6 +78,7 @@ def run(
     )
     policy = learner.policy(meta={"bench": "bench_motion", "seed": seed})
     row = {
+        "algo": algo,
         "seed": seed,
         "time s": state["time"],
         "checks s": state["checks_s"],
@@ -85,7 +93,7 @@ def run(
         row[f"final err m{label}"] = res.final_error_m
     if save:
         policy.spec["meta"]["row"] = row
-        policy.save(f"{save}_seed{seed}.pt")
+        policy.save(f"{save}_{algo}_seed{seed}.pt")
     return row
 
 
@@ -93,6 +101,9 @@ def main() -> None:
     """Parse arguments, run every seed, print the table."""
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--seeds", type=int, nargs="+", default=[0, 1, 2])
+    parser.add_argument(
+        "--algos", nargs="+", default=["ddpg"], help="motion.algo values (ddpg td3 sac ppo)"
+    )
     parser.add_argument(
         "--threshold", type=float, default=0.95, help="torch-check success to stop at"
     )
@@ -110,8 +121,14 @@ def main() -> None:
     base = OmegaConf.merge(
         OmegaConf.structured(MotionConfig), OmegaConf.from_dotlist(args.overrides)
     )
-    motion: MotionConfig = OmegaConf.to_object(base)  # type: ignore[assignment]
-    rows = [run(s, motion, args.threshold, args.seconds, args.every, args.save) for s in args.seeds]
+    rows = []
+    for algo in args.algos:
+        cfg = OmegaConf.merge(base, {"algo": algo})
+        motion: MotionConfig = OmegaConf.to_object(cfg)  # type: ignore[assignment]
+        rows += [
+            run(algo, s, motion, args.threshold, args.seconds, args.every, args.save)
+            for s in args.seeds
+        ]
     keys = list(rows[0])
     print("\n| " + " | ".join(keys) + " |\n|" + "---|" * len(keys))
     for r in rows:
@@ -119,6 +136,22 @@ def main() -> None:
             "| "
             + " | ".join(f"{v:.3g}" if isinstance(v, float) else str(v) for v in r.values())
             + " |"
+        )
+    print(
+        "\n| algo | seeds passed | time s: median | IQR | 95 % CI of the mean | PyBullet success (5 g): median |"
+    )
+    print("|---|---|---|---|---|---|")
+    for algo in args.algos:
+        mine = [r for r in rows if r["algo"] == algo]
+        times = [r["time s"] for r in mine]
+        passed = sum(not math.isnan(t) for t in times)
+        spread = summarize([args.seconds if math.isnan(t) else t for t in times])
+        bound = "" if passed == len(mine) else ">= "
+        ci = f"{spread.ci95_low:.0f}-{spread.ci95_high:.0f}" if passed == len(mine) else "-"
+        low = statistics.median(min(r["PyBullet success"], r["PyBullet success 5 g"]) for r in mine)
+        print(
+            f"| {algo} | {passed}/{len(mine)} | {bound}{spread.median:.0f} | "
+            f"{spread.q25:.0f}-{spread.q75:.0f} | {ci} | {low:.2f} |"
         )
     print(
         f"\npeak RSS {resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024:.0f} MB; "

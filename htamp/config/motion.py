@@ -19,6 +19,7 @@ class MotionAlgo(str, Enum):
     ddpg = "ddpg"
     td3 = "td3"
     ppo = "ppo"
+    sac = "sac"
 
 
 class SimBackend(str, Enum):
@@ -130,6 +131,71 @@ class PPOConfig:
     """Gradient-norm clip."""
     init_noise_std: float = 0.2
     """Initial std of the Gaussian policy (action units)."""
+
+
+@dataclass
+class SACConfig:
+    """SAC through rsl-rl-lib 6's OffPolicyRunner (``motion.algo=sac``), sized for a CPU:
+    the library's defaults (16 updates of batch 2048 per iteration, 100,000 warm-up
+    transitions, a 101-bin categorical critic) are made for a GPU."""
+
+    num_steps_per_env: int = 1
+    """Batched environment steps per iteration (then ``num_updates`` gradient steps)."""
+    num_updates: int = 4
+    """Critic updates per iteration."""
+    batch_size: int = 256
+    """Transitions per gradient step."""
+    n_step: int = 3
+    """Steps summed into each TD target."""
+    gamma: float = 0.97
+    """Discount (as DDPG's)."""
+    tau: float = 0.01
+    """Polyak weight of the target critics."""
+    actor_update_interval: int = 2
+    """Critic updates per actor update."""
+    learning_starts: int = 10_000
+    """Uniform-random transitions collected before the first update (a stage that starts
+    from a previous stage's actor skips them)."""
+    actor_lr: float = 3e-4
+    """Adam step size of the actor."""
+    critic_lr: float = 1e-3
+    """Adam step size of the critics."""
+    alpha_lr: float = 3e-4
+    """Adam step size of the entropy temperature."""
+    init_alpha: float = 0.01
+    """Initial entropy temperature."""
+    init_std: float = 0.05
+    """Initial std of the actor's Gaussian before the tanh (action units near 0)."""
+    critic_loss: str = "mse"
+    """``mse`` or rsl-rl's ``categorical`` critic."""
+    reward_normalization: bool = False
+    """rsl-rl's return-based reward scaling."""
+    exploration: str = "gaussian"
+    """``gaussian`` or rsl-rl's ``held`` (noise repeated over several steps)."""
+    buffer_size: int = 1_000_000
+    """Replay capacity in transitions."""
+
+    def __post_init__(self) -> None:
+        """Reject values rsl-rl's SAC cannot use, naming the key."""
+        require(
+            "motion.sac",
+            self,
+            ">= 1",
+            "num_steps_per_env",
+            "num_updates",
+            "batch_size",
+            "n_step",
+            "actor_update_interval",
+            "buffer_size",
+        )
+        if self.critic_loss not in ("mse", "categorical"):
+            raise ValueError(
+                f"motion.sac.critic_loss must be mse or categorical, got {self.critic_loss!r}"
+            )
+        if self.exploration not in ("gaussian", "held"):
+            raise ValueError(
+                f"motion.sac.exploration must be gaussian or held, got {self.exploration!r}"
+            )
 
 
 @dataclass
@@ -247,7 +313,7 @@ class MotionConfig:
     """Low-level motion learning (paper section IV-A)."""
 
     algo: MotionAlgo = MotionAlgo.ddpg
-    """Learning algorithm: the paper's DDPG, TD3 (its standard fix) or PPO (rsl-rl)."""
+    """Learning algorithm: the paper's DDPG, TD3 (its standard fix), or rsl-rl's PPO or SAC."""
     actor_hidden: list[int] = field(default_factory=lambda: [64, 64])
     """Hidden layer widths of the actor (paper: two layers of 64, ReLU, tanh output)."""
     critic_hidden: list[int] = field(default_factory=lambda: [64, 64])
@@ -273,6 +339,8 @@ class MotionConfig:
     """DDPG / TD3 settings."""
     ppo: PPOConfig = field(default_factory=PPOConfig)
     """PPO settings."""
+    sac: SACConfig = field(default_factory=SACConfig)
+    """SAC settings."""
     eval: MotionEvalConfig = field(default_factory=MotionEvalConfig)
     """Evaluation protocol."""
     progress: bool = True

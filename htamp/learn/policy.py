@@ -3,10 +3,10 @@
 File format (``torch.save`` of a dict, loaded with ``weights_only=True``)::
 
     {"format": "htamp.motion_policy/1",
-     "algo": "ddpg" | "td3" | "ppo",
+     "algo": "ddpg" | "td3" | "ppo" | "sac",
      "obs_dim": 12, "action_dim": 4, "hidden": [64, 64],
      "obs_scale": [12 floats], "obs_clip": float,
-     "output": "tanh" | "clip",          # tanh actor (DDPG/TD3) or clipped Gaussian mean (PPO)
+     "output": "tanh" | "clip",          # tanh actor (DDPG/TD3, SAC's squashed mean) or clipped Gaussian mean (PPO)
      "actor": state_dict of the nn.Sequential,
      "stages": {name: state_dict},       # optional: the actor after each curriculum stage
      "meta": {...}}                      # plain data: config, metrics, curves, ...

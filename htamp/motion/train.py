@@ -1,7 +1,7 @@
 """Training a motion policy through the curriculum: learner, environments, promotion checks.
 
 The learner (DDPG/TD3: :class:`~htamp.learn.off_policy.OffPolicyLearner`; PPO:
-:class:`~htamp.learn.ppo.PPOLearner`) is built once and trained stage after stage, so
+:class:`~htamp.learn.rsl_runner.PPOLearner`) is built once and trained stage after stage, so
 each stage starts from its predecessor's weights. Promotion checks run the evaluation
 of DESIGN section 4 on the torch backend (same equations as PyBullet, ~10x faster);
 the reported evaluation afterwards runs in PyBullet.
@@ -44,11 +44,13 @@ def build_learner(
     """The learner ``motion.algo`` names, with the paper's sizes unless configured otherwise
     (``scalar_sink`` receives PPO's own rsl-rl scalars)."""
     torch.manual_seed(seed)
-    if MotionAlgo(motion.algo) is MotionAlgo.ppo:
-        from htamp.learn.ppo import PPOLearner
+    algo = MotionAlgo(motion.algo)
+    if algo in (MotionAlgo.ppo, MotionAlgo.sac):
+        from htamp.learn.rsl_runner import PPOLearner, SACLearner
 
-        return PPOLearner(
-            motion.ppo,
+        make, cfg = (PPOLearner, motion.ppo) if algo is MotionAlgo.ppo else (SACLearner, motion.sac)
+        return make(
+            cfg,
             motion.actor_hidden,
             motion.critic_hidden,
             motion.obs_scale,

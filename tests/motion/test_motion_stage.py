@@ -127,15 +127,22 @@ def test_bad_pretrained_value_is_one_line(compose_cfg, store: Path) -> None:
         run_invocation(compose_cfg(*TINY, "motion.pretrained=" + "0" * 32))
 
 
-def test_ppo_runs_through_the_same_stage(compose_cfg, store: Path) -> None:
-    motion = run_invocation(
-        compose_cfg(*TINY, "motion=ppo", "motion.ppo.num_steps_per_env=8")
-    ).results["motion"]
-    assert motion["policy"].spec["algo"] == "ppo" and motion["policy"].spec["output"] == "clip"
+@pytest.mark.parametrize(
+    ("algo", "output", "extra"),
+    [
+        ("ppo", "clip", "motion.ppo.num_steps_per_env=8"),
+        ("sac", "tanh", "motion.sac.learning_starts=512"),
+    ],
+)
+def test_rsl_rl_algorithms_run_through_the_same_stage(
+    compose_cfg, store: Path, algo: str, output: str, extra: str
+) -> None:
+    motion = run_invocation(compose_cfg(*TINY, f"motion={algo}", extra)).results["motion"]
+    assert motion["policy"].spec["algo"] == algo and motion["policy"].spec["output"] == output
     child = _runs(store)["motion"]
     assert set(child.data.metrics) >= DESIGN_METRICS
     assert any(
-        k.startswith("hover/ppo/") for k in child.data.metrics
+        k.startswith(f"hover/{algo}/") for k in child.data.metrics
     )  # rsl-rl's own scalars, via its writer
 
 

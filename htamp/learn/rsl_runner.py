@@ -1,6 +1,7 @@
-"""PPO through rsl-rl-lib's OnPolicyRunner on the same batched motion environment.
+"""PPO and SAC through rsl-rl-lib's runners (OnPolicyRunner, OffPolicyRunner) on the
+same batched motion environment.
 
-rsl-rl owns the loop (rollout -> returns -> update); htamp adds around it what the
+rsl-rl owns the loop (rollout -> returns -> update); htamp adds around it what its own
 off-policy loop does itself: the fixed input scaling of the error state, per-episode
 returns and episode budgets, promotion checks, and logging. rsl-rl's scalars reach the
 stage's recorder through its logger plug-in (``cfg["logger"] = {"class_name": ...}``,
@@ -8,7 +9,8 @@ resolved by name and built with the remaining keys): :class:`RecorderLogWriter` 
 every ``add_scalar`` as ``<stage>/ppo/<tag>`` at step = iteration. Each curriculum stage
 builds a fresh runner on its environment and loads the previous stage's actor, critic and
 optimiser, so weights carry over as with DDPG. The deterministic policy exported is the
-Gaussian mean, clipped to [-1, 1], behind the same input scaling.
+Gaussian mean behind the same input scaling: clipped to [-1, 1] for PPO, squashed by
+tanh for SAC (its squashed Gaussian's mean action).
 """
 
 from __future__ import annotations
@@ -23,12 +25,12 @@ from typing import Any
 
 import torch
 from rsl_rl.env import VecEnv
-from rsl_rl.runners import OnPolicyRunner
+from rsl_rl.runners import OffPolicyRunner, OnPolicyRunner
 from rsl_rl.utils.log_writer import LogWriter
 from tensordict import TensorDict
 from torch import nn
 
-from htamp.config.motion import PPOConfig
+from htamp.config.motion import PPOConfig, SACConfig
 from htamp.envs.wrapper import VecEnvWrapper
 from htamp.learn.networks import InputScaling
 from htamp.learn.off_policy import MetricsCallback, TrainResult
@@ -88,6 +90,10 @@ class _EpisodeEnv(VecEnvWrapper):
 
     def step(self, actions: torch.Tensor):
         obs, reward, done, extras = self.env.step(actions)
+        final = TensorDict(
+            {"policy": extras["final_observation"]}, batch_size=obs.batch_size, device=obs.device
+        )
+        extras = {**extras, "final_obs": self._scaled(final)}  # what rsl-rl's SAC bootstraps from
         self._returns += reward.float()
         ended = done.bool()
         if ended.any():
@@ -97,17 +103,23 @@ class _EpisodeEnv(VecEnvWrapper):
         return self._scaled(obs), reward, done, extras
 
 
-class PPOLearner:
-    """PPO as a curriculum learner (the same interface as the off-policy one)."""
+class RunnerLearner:
+    """An rsl-rl algorithm as a curriculum learner (the interface of the off-policy one);
+    subclasses give the algorithm's config and how its actor becomes a policy file."""
 
-    algo = "ppo"
+    algo = ""
+    """Algorithm name, for policy files."""
     resumes_within_stage = False
-    """A resumed curriculum restarts a PPO stage from its start (rsl-rl's runner keeps its
-    rollout state to itself)."""
+    """A resumed curriculum restarts an rsl-rl stage from its start (rsl-rl's runner keeps
+    its rollout state to itself)."""
+    runner_class: type = OnPolicyRunner
+    """The rsl-rl runner that owns the loop."""
+    output = "clip"
+    """How the exported actor bounds its mean action (see :func:`build_actor`)."""
 
     def __init__(
         self,
-        cfg: PPOConfig,
+        cfg: Any,
         actor_hidden: list[int],
         critic_hidden: list[int],
         obs_scale: list[float] | None,
@@ -116,55 +128,36 @@ class PPOLearner:
     ) -> None:
         """Settings; the runner is built per stage, on that stage's environment."""
         self.cfg = cfg
-        """PPO hyperparameters."""
+        """The algorithm's hyperparameters."""
         self.actor_hidden, self.critic_hidden = list(actor_hidden), list(critic_hidden)
         self.obs_scale, self.obs_clip = obs_scale, obs_clip
         self.scalar_sink = scalar_sink
-        """Receives rsl-rl's scalars (``<stage>/ppo/<tag>``, iteration)."""
+        """Receives rsl-rl's scalars (``<stage>/<algo>/<tag>``, iteration)."""
         self._state: dict[str, Any] | None = None  # rsl-rl's alg.save() after the last stage
         self._mlp: nn.Module | None = None
         self._dims = (12, 4)  # state and action sizes, taken from the first env trained on
 
+    def _algorithm_cfg(self) -> dict[str, Any]:
+        """rsl-rl's ``algorithm``, ``actor`` and ``critic`` entries."""
+        raise NotImplementedError
+
+    def _updates(self, runner: Any) -> int:
+        """Gradient steps (or, for PPO, learning iterations) the runner has made."""
+        return int(runner.current_learning_iteration or 0)
+
     def _train_cfg(self, prefix: str) -> dict[str, Any]:
-        c = self.cfg
         sink = self.scalar_sink
         # A plain closure: rsl-rl deep-copies this dict, and a closure survives that intact.
         forward = (lambda tag, value, step: sink(tag, value, step)) if sink is not None else None
         return {
-            "num_steps_per_env": c.num_steps_per_env,
+            "num_steps_per_env": self.cfg.num_steps_per_env,
             "save_interval": 10**9,
             "obs_groups": {"actor": ["policy"], "critic": ["policy"]},
-            "algorithm": {
-                "class_name": "PPO",
-                "num_learning_epochs": c.num_learning_epochs,
-                "num_mini_batches": c.num_mini_batches,
-                "clip_param": c.clip_param,
-                "gamma": c.gamma,
-                "lam": c.lam,
-                "entropy_coef": c.entropy_coef,
-                "learning_rate": c.learning_rate,
-                "max_grad_norm": c.max_grad_norm,
-                "desired_kl": c.desired_kl,
-                "schedule": "adaptive",
-            },
-            "actor": {
-                "class_name": "MLPModel",
-                "hidden_dims": self.actor_hidden,
-                "activation": "relu",
-                "distribution_cfg": {
-                    "class_name": "GaussianDistribution",
-                    "init_std": c.init_noise_std,
-                },
-            },
-            "critic": {
-                "class_name": "MLPModel",
-                "hidden_dims": self.critic_hidden,
-                "activation": "relu",
-            },
+            **self._algorithm_cfg(),
             "logger": {
-                "class_name": "htamp.learn.ppo:RecorderLogWriter",
+                "class_name": "htamp.learn.rsl_runner:RecorderLogWriter",
                 "sink": forward,
-                "prefix": f"{prefix}/ppo",
+                "prefix": f"{prefix}/{self.algo}",
             },
         }
 
@@ -180,7 +173,7 @@ class PPOLearner:
         progress: bool = False,
         seed: int = 0,
     ) -> TrainResult:
-        """Run rsl-rl's PPO on ``env`` until ``max_episodes`` episodes or ``should_stop``."""
+        """Run the rsl-rl algorithm on ``env`` until ``max_episodes`` episodes or ``should_stop``."""
         torch.manual_seed(seed)
         self._dims = (env.get_observations()["policy"].shape[-1], env.num_actions)
         result = TrainResult()
@@ -214,7 +207,7 @@ class PPOLearner:
         log_dir = tempfile.mkdtemp(prefix="htamp-ppo-")
         console = io.StringIO()  # rsl-rl prints a block per iteration; keep the console to tqdm
         with contextlib.redirect_stdout(console):
-            runner = OnPolicyRunner(
+            runner = self.runner_class(
                 wrapped, self._train_cfg(metric_prefix), log_dir=log_dir, device="cpu"
             )
             if self._state is not None:
@@ -226,19 +219,22 @@ class PPOLearner:
             with contextlib.suppress(_Stop):
                 runner.learn(iterations, init_at_random_ep_len=True)
         result.wall_s = time.perf_counter() - start
-        result.updates = runner.current_learning_iteration
+        result.updates = self._updates(runner)
         self._state = runner.alg.save()
         return result
 
     def policy(self, meta: dict | None = None) -> MotionPolicy:
-        """The deterministic policy (the Gaussian mean, clipped) behind the input scaling."""
-        actor = build_actor(*self._dims, self.actor_hidden, self.obs_scale, self.obs_clip, "clip")
+        """The deterministic policy (the mean action) behind the input scaling."""
+        actor = build_actor(
+            *self._dims, self.actor_hidden, self.obs_scale, self.obs_clip, self.output
+        )
         if self._mlp is not None:
             ours = [m for m in actor if isinstance(m, nn.Linear)]
             theirs = [m for m in self._mlp if isinstance(m, nn.Linear)]
             for a, b in zip(ours, theirs, strict=True):
-                a.load_state_dict(b.state_dict())
-        return MotionPolicy.from_actor(actor, "ppo", meta)
+                rows = a.out_features  # a squashed Gaussian's head: the mean's rows come first
+                a.load_state_dict({"weight": b.weight[:rows], "bias": b.bias[:rows]})
+        return MotionPolicy.from_actor(actor, self.algo, meta)
 
     def state_dict(self) -> dict:
         """rsl-rl's saved state (actor, critic, optimiser) after the last stage."""
@@ -247,3 +243,98 @@ class PPOLearner:
     def load_state_dict(self, state: dict) -> None:
         """Resume from :meth:`state_dict`."""
         self._state = dict(state)
+
+
+class PPOLearner(RunnerLearner):
+    """PPO through rsl-rl's OnPolicyRunner (``motion.algo=ppo``)."""
+
+    algo = "ppo"
+
+    def __init__(self, cfg: PPOConfig, *args: Any, **kwargs: Any) -> None:
+        """``cfg``, then :class:`RunnerLearner`'s arguments."""
+        super().__init__(cfg, *args, **kwargs)
+
+    def _algorithm_cfg(self) -> dict[str, Any]:
+        c = self.cfg
+        return {
+            "algorithm": {
+                "class_name": "PPO",
+                "num_learning_epochs": c.num_learning_epochs,
+                "num_mini_batches": c.num_mini_batches,
+                "clip_param": c.clip_param,
+                "gamma": c.gamma,
+                "lam": c.lam,
+                "entropy_coef": c.entropy_coef,
+                "learning_rate": c.learning_rate,
+                "max_grad_norm": c.max_grad_norm,
+                "desired_kl": c.desired_kl,
+                "schedule": "adaptive",
+            },
+            "actor": {
+                "class_name": "MLPModel",
+                "hidden_dims": self.actor_hidden,
+                "activation": "relu",
+                "distribution_cfg": {
+                    "class_name": "GaussianDistribution",
+                    "init_std": c.init_noise_std,
+                },
+            },
+            "critic": {
+                "class_name": "MLPModel",
+                "hidden_dims": self.critic_hidden,
+                "activation": "relu",
+            },
+        }
+
+
+class SACLearner(RunnerLearner):
+    """SAC through rsl-rl-lib 6's OffPolicyRunner (``motion.algo=sac``): the library's
+    algorithm and replay, plain MLPs of the configured widths, a squashed Gaussian actor."""
+
+    algo = "sac"
+    runner_class = OffPolicyRunner
+    output = "tanh"
+
+    def __init__(self, cfg: SACConfig, *args: Any, **kwargs: Any) -> None:
+        """``cfg``, then :class:`RunnerLearner`'s arguments."""
+        super().__init__(cfg, *args, **kwargs)
+
+    def _algorithm_cfg(self) -> dict[str, Any]:
+        c = self.cfg
+        return {
+            "algorithm": {
+                "class_name": "SAC",
+                "num_updates": c.num_updates,
+                "batch_size": c.batch_size,
+                "num_return_steps": c.n_step,
+                "gamma": c.gamma,
+                "tau": c.tau,
+                "actor_update_interval": c.actor_update_interval,
+                "num_warmup_transitions": c.learning_starts,
+                "actor_learning_rate": c.actor_lr,
+                "critic_learning_rate": c.critic_lr,
+                "alpha_learning_rate": c.alpha_lr,
+                "init_alpha": c.init_alpha,
+                "critic_loss_type": c.critic_loss,
+                "reward_normalization": c.reward_normalization,
+                "exploration_type": c.exploration,
+                "replay_buffer_capacity": c.buffer_size,
+            },
+            "actor": {
+                "class_name": "MLPModel",
+                "hidden_dims": self.actor_hidden,
+                "activation": "relu",
+                "distribution_cfg": {
+                    "class_name": "SquashedGaussianDistribution",
+                    "init_std": c.init_std,
+                },
+            },
+            "critic": {
+                "class_name": "QMLPModel",
+                "hidden_dims": self.critic_hidden,
+                "activation": "relu",
+            },
+        }
+
+    def _updates(self, runner: Any) -> int:
+        return int(runner.alg.num_critic_updates)

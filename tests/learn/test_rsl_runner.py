@@ -1,11 +1,11 @@
-"""PPO through rsl-rl's OnPolicyRunner: learns the toy task, logs through the writer hook."""
+"""PPO and SAC through rsl-rl's runners: each learns the toy task; logs through the writer hook."""
 
 from __future__ import annotations
 
 import torch
 
 from htamp.config.motion import PPOConfig
-from htamp.learn.ppo import PPOLearner, RecorderLogWriter
+from htamp.learn.rsl_runner import PPOLearner, RecorderLogWriter, SACLearner
 from tests.learn.toy_vec_env import PointMassVecEnv, greedy_return
 
 
@@ -49,3 +49,23 @@ def test_ppo_learns_the_toy_task_and_carries_weights_over() -> None:
     )
     assert stop.stopped_by == "threshold"
     assert greedy_return(PointMassVecEnv(256, 50, seed=1), learner.policy()) > 25.0
+
+
+def test_sac_learns_the_toy_task_and_exports_its_squashed_mean() -> None:
+    from htamp.config.motion import SACConfig
+
+    torch.manual_seed(0)
+    scalars: list[tuple[str, float, int]] = []
+    cfg = SACConfig(learning_starts=1000, batch_size=128, num_updates=2)
+    learner = SACLearner(cfg, [32, 32], [32, 32], None, 0.0, lambda *a: scalars.append(a))
+    idle = greedy_return(PointMassVecEnv(256, 50, seed=1), lambda obs: torch.zeros(len(obs), 1))
+    result = learner.train(PointMassVecEnv(64, 50, seed=0), max_episodes=600, metric_prefix="hover")
+    policy = learner.policy()
+    after = greedy_return(PointMassVecEnv(256, 50, seed=1), policy)
+    print(f"sac: greedy return {after:.1f} (no action: {idle:.1f}), {result.wall_s:.1f} s")
+    assert after > 25.0 > idle and result.updates > 500
+    assert {"hover/sac/Loss/critic", "hover/sac/Model/alpha"} <= {t for t, _, _ in scalars}
+    # the exported actor is rsl-rl's deterministic action: tanh of the Gaussian's mean
+    obs = torch.randn(32, 2)
+    theirs = learner._mlp(obs)[..., 0, :].tanh()
+    assert torch.allclose(policy.actor(obs), theirs, atol=1e-6)
