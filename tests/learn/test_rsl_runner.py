@@ -38,7 +38,7 @@ def test_ppo_learns_the_toy_task_and_carries_weights_over() -> None:
     tags = {t for t, _, _ in scalars}
     # rsl-rl-lib 5 logs the mean episode reward as Train/..., 6 as Training/...
     assert "hover/ppo/Loss/surrogate" in tags
-    assert tags & {"hover/ppo/Train/mean_reward", "hover/ppo/Training/mean_reward"}
+    assert "hover/ppo/Training/mean_reward" in tags
     # a second stage starts from the first one's weights: its policy is as good before training more
     stop = learner.train(
         PointMassVecEnv(64, 50, seed=2),
