@@ -36,7 +36,6 @@ def test_ppo_learns_the_toy_task_and_carries_weights_over() -> None:
     )
     assert after > 25.0 and len(result.episode_returns) >= 2500 and returns[:3] == [0, 1, 2]
     tags = {t for t, _, _ in scalars}
-    # rsl-rl-lib 5 logs the mean episode reward as Train/..., 6 as Training/...
     assert "hover/ppo/Loss/surrogate" in tags
     assert "hover/ppo/Training/mean_reward" in tags
     # a second stage starts from the first one's weights: its policy is as good before training more
