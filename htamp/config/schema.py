@@ -44,6 +44,10 @@ class PromotionMetric(str, Enum):
     """Hover success rate (DESIGN section 4); promoted at or above the threshold."""
     rmse_m = "rmse_m"
     """Tracking RMSE on the circle (m); promoted at or below the threshold."""
+    hover_error_m = "hover_error_m"
+    """Hover final error (m): the mean distance to the target at the episode end, the
+    larger of without and with the payload (as ``motion.eval.promote_with_payload``
+    says), +inf below ``motion.eval.track_hover_floor`` success; at or below the threshold."""
 
 
 @dataclass
@@ -79,6 +83,9 @@ class CurriculumStage:
     check_every: int = 500
     """Steps of the batched environment between promotion checks (a quick evaluation in
     the torch backend; 500 steps of 1024 robots are ~2000 full episodes, ~4 s of training)."""
+    noise_sigma: float | None = None
+    """DDPG/TD3: this stage's exploration noise std (action units); null:
+    ``motion.off_policy.noise_sigma``. A last stage at low noise fine-tunes precision."""
 
     def __post_init__(self) -> None:
         """Budgets must be positive."""
@@ -93,6 +100,10 @@ class CurriculumStage:
         if self.check_every < 1:
             raise ValueError(
                 f"curriculum stage {self.name}: check_every must be >= 1, got {self.check_every}"
+            )
+        if self.noise_sigma is not None and not self.noise_sigma >= 0:
+            raise ValueError(
+                f"curriculum stage {self.name}: noise_sigma must be >= 0, got {self.noise_sigma}"
             )
 
 

@@ -204,9 +204,13 @@ class OffPolicyLearner:
         self.algo = agent.algo.value
         """``ddpg`` or ``td3``."""
 
-    def train(self, env, **kwargs) -> TrainResult:
-        """:func:`train_off_policy` on ``env`` (keyword arguments as there)."""
-        return train_off_policy(env, self.agent, self.agent.cfg, **kwargs)
+    def train(self, env, noise_sigma: float | None = None, **kwargs) -> TrainResult:
+        """:func:`train_off_policy` on ``env`` (keyword arguments as there), with the
+        exploration noise ``noise_sigma`` instead of the config's when given."""
+        cfg = self.agent.cfg
+        if noise_sigma is not None:
+            cfg = dataclasses.replace(cfg, noise_sigma=noise_sigma)
+        return train_off_policy(env, self.agent, cfg, **kwargs)
 
     def policy(self, meta: dict | None = None) -> MotionPolicy:
         """A frozen copy of the current actor."""

@@ -256,6 +256,8 @@ def run_curriculum(
         within = (
             {"resume": loop_state, "checkpoint": checkpoint} if learner_resumes(learner) else {}
         )
+        if stage.noise_sigma is not None:
+            within["noise_sigma"] = stage.noise_sigma
         env = make_env(stage)
         try:
             result = learner.train(

@@ -80,9 +80,29 @@ def hover_score(
 ) -> float:
     """Quick (torch) hover success; the lower of without and with the payload when
     ``motion.eval.promote_with_payload``."""
+    return min(r.success_rate for r in _quick_hovers(policy, env, robot, sim, motion, seed))
+
+
+def hover_error_score(
+    policy: MotionPolicy,
+    env: MotionEnvConfig,
+    robot: RobotConfig,
+    sim: SimConfig,
+    motion: MotionConfig,
+    seed: int,
+) -> float:
+    """Quick (torch) hover final error (m), the larger of without and with the payload
+    when ``motion.eval.promote_with_payload``; +inf below the hover floor's success rate."""
+    results = _quick_hovers(policy, env, robot, sim, motion, seed)
+    if min(r.success_rate for r in results) < motion.eval.track_hover_floor:
+        return math.inf
+    return max(r.final_error_m for r in results)
+
+
+def _quick_hovers(policy, env, robot, sim, motion: MotionConfig, seed: int) -> list:
     cfg = motion.eval
     payloads = [0.0, cfg.payload_kg] if cfg.promote_with_payload else [0.0]
-    return min(
+    return [
         evaluate_hover(
             policy,
             env,
@@ -93,9 +113,9 @@ def hover_score(
             payload_kg=kg,
             episodes=cfg.promotion_episodes,
             seed=seed,
-        ).success_rate
+        )
         for kg in payloads
-    )
+    ]
 
 
 def promotion_score(
@@ -110,8 +130,12 @@ def promotion_score(
     """The quick (torch-backend) score of ``policy`` on ``stage``'s metric (hover: other
     random starts than the reported evaluation's; track: other start angles)."""
     stage_env = stage_env_config(env, stage.env)
-    if stage_metric(stage) is PromotionMetric.success_rate:
+    metric = stage_metric(stage)
+    if metric is PromotionMetric.success_rate:
         return hover_score(policy, stage_env, robot, sim, motion, seed)
+    if metric is PromotionMetric.hover_error_m:
+        hover = stage_env_config(env, "htamp/QuadHover-v0")
+        return hover_error_score(policy, hover, robot, sim, motion, seed)
     if stage.speeds:  # a stage of a speed curriculum is judged at its top speed
         track = dataclasses.replace(stage_env.track, speed=float(max(stage.speeds)))
         stage_env = dataclasses.replace(stage_env, track=track)
@@ -169,9 +193,14 @@ def train_curriculum(
         raise ValueError(
             "curriculum.stages is empty: nothing to train (pick curriculum=hover_track)"
         )
-    learner = build_learner(motion, seed, scalar_sink)
-
     stages = curriculum.resolved_stages()
+    noisy = [s.name for s in stages if s.noise_sigma is not None]
+    if noisy and MotionAlgo(motion.algo) not in (MotionAlgo.ddpg, MotionAlgo.td3):
+        raise ValueError(
+            f"curriculum stage {noisy[0]}: noise_sigma is DDPG/TD3 exploration, "
+            f"not {MotionAlgo(motion.algo).value}'s"
+        )
+    learner = build_learner(motion, seed, scalar_sink)
 
     def make_env(stage: CurriculumStage):
         k = stages.index(stage)

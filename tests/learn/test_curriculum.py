@@ -238,3 +238,18 @@ def test_resume_takes_the_steps_the_uninterrupted_run_takes() -> None:
     assert resumed_out[1].train.episode_returns == out[1].train.episode_returns
     assert resumed_out[1].train.updates == out[1].train.updates > 0
     assert resumed_out[1].checks == out[1].checks
+
+
+@pytest.mark.parametrize("sigma", [0.0, 0.3])
+def test_a_stage_noise_replaces_the_configs(sigma: float) -> None:
+    from htamp.learn.off_policy import make_buffer
+
+    cfg = OffPolicyConfig(learning_starts=10**6, noise_sigma=0.1)  # no updates: the actor stays
+    learner = OffPolicyLearner(ActorCritic(2, 1, [8], [8], cfg))
+    buffer = make_buffer(cfg, 2, 1)
+    learner.train(
+        PointMassVecEnv(16, 10, seed=0), max_episodes=32, buffer=buffer, noise_sigma=sigma
+    )
+    obs, action = buffer.storage["obs"][: len(buffer)], buffer.storage["action"][: len(buffer)]
+    spread = float((action - learner.agent.act(obs).clamp(-1, 1)).std())
+    assert spread == 0.0 if sigma == 0.0 else 0.2 < spread < 0.4

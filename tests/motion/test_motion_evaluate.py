@@ -102,3 +102,19 @@ def test_report_flies_the_contract_robot_among_robots_around_the_circle() -> Non
     )
     with pytest.raises(ValueError, match="motion.eval.track_phases"):
         MotionEvalConfig(track_phases=0)
+
+
+def test_the_hover_error_score_is_the_final_distance_and_inf_below_the_floor() -> None:
+    from htamp.config.motion import MotionConfig
+    from htamp.motion.train import hover_error_score
+
+    env, robot, sim = _tight_hover(), RobotConfig(), SimConfig()
+    quick = MotionEvalConfig(
+        promotion_episodes=64, promote_with_payload=False, track_hover_floor=0.0
+    )
+    score = hover_error_score(_zero, env, robot, sim, MotionConfig(eval=quick), seed=3)
+    direct = evaluate_hover(_zero, env, robot, sim, quick, backend="torch", episodes=64, seed=3)
+    assert score == direct.final_error_m and 0.0 < score < 0.15  # a robot at rest stays put
+    # with the 5 g payload the zero policy falls out of the workspace: below the floor
+    floor = dataclasses.replace(quick, promote_with_payload=True, track_hover_floor=0.5)
+    assert hover_error_score(_zero, env, robot, sim, MotionConfig(eval=floor), seed=3) == math.inf
