@@ -354,6 +354,12 @@ class MotionConfig:
     run id (its ``motion/policy.pt`` artifact), or ``package`` (the policy shipped in
     ``htamp/assets``)."""
 
+    def input_scale(self) -> list[float]:
+        """The networks' input scaling: ``obs_scale``, and with the error integral
+        (``env.observation.integral_limit`` L > 0) 1/L for each of its three inputs."""
+        limit = self.env.observation.integral_limit
+        return list(self.obs_scale) + ([1.0 / limit] * 3 if limit > 0 else [])
+
     def __post_init__(self) -> None:
         """Check sizes, naming the key."""
         if len(self.obs_scale) != 12:

@@ -5,6 +5,7 @@ The formulas these fields enter are written out in :mod:`htamp.envs.motion_terms
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 from enum import Enum
 
@@ -31,11 +32,25 @@ class ObservationConfig:
     min_cos_pitch: float = 0.05
     """Floor on |cos(pitch)| in the Euler-rate formula, which is singular at a pitch of
     +-90 deg (a flip ends the episode there anyway)."""
+    integral_limit: float = 0.0
+    """0: the paper's 12-D state. > 0: three more inputs, the time integral of the
+    position error ``p* - p`` since the episode began (m s), each component clipped to
+    +-this (anti-windup): what a robot needs to find the thrust of a mass it was not
+    trained at, which the 12-D state cannot show (a steady offset looks like a target)."""
 
     def __post_init__(self) -> None:
         """Check the scale covers the 12 components."""
         if len(self.scale) != 12:
             raise ValueError(f"observation.scale needs 12 numbers, got {len(self.scale)}")
+        if not 0.0 <= self.integral_limit < math.inf:
+            raise ValueError(
+                f"observation.integral_limit must be a finite number >= 0, got {self.integral_limit}"
+            )
+
+    @property
+    def dim(self) -> int:
+        """Inputs of the observation: 12, or 15 with the integral."""
+        return 15 if self.integral_limit > 0 else 12
 
 
 @dataclass

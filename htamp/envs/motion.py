@@ -76,7 +76,8 @@ class QuadMotionEnv(gym.Env):
             else None
         )
         bound = self.cfg.observation.clip if self.cfg.observation.clip > 0 else np.inf
-        self.observation_space = gym.spaces.Box(-bound, bound, (12,), np.float32)
+        dim = self.cfg.observation.dim
+        self.observation_space = gym.spaces.Box(-bound, bound, (dim,), np.float32)
         self.action_space = gym.spaces.Box(-1.0, 1.0, (self.params.num_rotors,), np.float32)
 
     @property

@@ -16,7 +16,13 @@ import numpy as np
 import torch
 
 from htamp.config.motion_env import MotionEnvConfig, MotionTask
-from htamp.envs.motion_terms import Outcome, error_state, outcome, workspace_bounds
+from htamp.envs.motion_terms import (
+    Outcome,
+    error_state,
+    integrate_error,
+    outcome,
+    workspace_bounds,
+)
 from htamp.sim.backend import QuadBackend, QuadState
 from htamp.sim.rotations import Array, body_z, euler_to_quat
 
@@ -98,6 +104,8 @@ class MotionTaskRunner:
         """(N, 3) track with ``attitude_reference``: the target's roll, pitch, yaw (rad); else None (level)."""
         self.target_att_rate: Array | None = kit.zeros(n, 3) if reference else None
         """(N, 3) their rates (rad/s)."""
+        self.integral: Array | None = kit.zeros(n, 3) if cfg.observation.integral_limit else None
+        """(N, 3) with ``observation.integral_limit``: the position-error integral (m s)."""
         track = cfg.track
         self._omega = (-1.0 if track.clockwise else 1.0) * track.speed / track.radius
         self._acc = track.radius * self._omega * self._omega  # centripetal acceleration (m/s^2)
@@ -108,7 +116,7 @@ class MotionTaskRunner:
 
     # ------------------------------------------------------------------ checkpoints
     _STATE = ("steps", "anchor", "phase", "target_pos", "target_vel")
-    _OPTIONAL = ("target_att", "target_att_rate", "_thrust_dir")
+    _OPTIONAL = ("target_att", "target_att_rate", "_thrust_dir", "integral")
 
     def state_dict(self) -> dict:
         """Episode clocks, targets and the draw generator (torch tensors, copies), so that a
@@ -215,6 +223,8 @@ class MotionTaskRunner:
             self.phase[ids] = phase
             self.anchor[ids] = target - self._circle_offset(phase)
         self.steps[ids] = 0
+        if self.integral is not None:
+            self.integral[ids] = 0.0
         self.backend.reset(ids, pos, quat, vel, zeros)
         self._update_targets()
 
@@ -243,7 +253,7 @@ class MotionTaskRunner:
 
     # ------------------------------------------------------------------ step
     def observe(self, ids: Array | None = None) -> Array:
-        """(N, 12) current observations, or (k, 12) for robots ``ids``."""
+        """(N, D) current observations (D = ``cfg.observation.dim``), or (k, D) for robots ``ids``."""
         state = self.backend.state()
         if ids is None:
             return error_state(
@@ -254,6 +264,7 @@ class MotionTaskRunner:
                 self._scale,
                 self.target_att,
                 self.target_att_rate,
+                self.integral,
             )
         state = QuadState(*(x[ids] for x in state))
         att = None if self.target_att is None else self.target_att[ids]
@@ -266,6 +277,7 @@ class MotionTaskRunner:
             self._scale,
             att,
             rate,
+            None if self.integral is None else self.integral[ids],
         )
 
     def action_offset(self) -> Array | float:
@@ -292,6 +304,14 @@ class MotionTaskRunner:
         self.steps += 1
         self._update_targets()
         state = self.backend.state()
+        if self.integral is not None:
+            self.integral[:] = integrate_error(
+                self.integral,
+                self.target_pos,
+                state.pos,
+                self.params.control_dt,
+                self.cfg.observation.integral_limit,
+            )
         obs = error_state(
             state,
             self.target_pos,
@@ -300,6 +320,7 @@ class MotionTaskRunner:
             self._scale,
             self.target_att,
             self.target_att_rate,
+            self.integral,
         )
         result = outcome(
             state,

@@ -10,6 +10,11 @@ Observation (paper eq. 5), world frame, target minus robot::
                                                      d(rpy)/dt from the angular velocity
     obs   = clip(scale * (e, e_dot), -clip, clip)    (no clipping when clip = 0)
 
+With ``observation.integral_limit`` L > 0 the observation has three more inputs, the
+integral of the position error since the episode began, clipped per component and
+step (``I <- clip(I + (p* - p) dt, -L, L)``, raw m s; the networks' input scaling
+divides it by L). Off by default: the paper's 12-D state.
+
 Reward per control step, with d = |p* - p| (m), tilt the angle between body z and world z
 (rad), omega the angular velocity (rad/s) and a the action::
 
@@ -70,10 +75,12 @@ def error_state(
     scale: Array,
     target_att: Array | None = None,
     target_att_rate: Array | None = None,
+    integral: Array | None = None,
 ) -> Array:
     """(N, 12) observation of paper eq. (5); ``scale`` is ``cfg.scale`` as an array;
     ``target_att`` / ``target_att_rate``: the target's (N, 3) roll, pitch, yaw and their
-    rates (None: level and still)."""
+    rates (None: level and still); with the (N, 3) position-error ``integral`` appended,
+    (N, 15)."""
     xp = array_module(state.pos)
     rpy = quat_to_euler(state.quat)
     rates = euler_rates(rpy, state.angvel, cfg.min_cos_pitch)
@@ -83,7 +90,34 @@ def error_state(
         xp.concatenate([target_pos - state.pos, att_err, target_vel - state.vel, rate_err], -1)
         * scale
     )
-    return obs.clip(-cfg.clip, cfg.clip) if cfg.clip > 0 else obs
+    obs = obs.clip(-cfg.clip, cfg.clip) if cfg.clip > 0 else obs
+    return obs if integral is None else xp.concatenate([obs, integral], -1)
+
+
+def integrate_error(
+    integral: Array, target_pos: Array, pos: Array, dt: float, limit: float
+) -> Array:
+    """The position-error integral after one control step of ``dt`` seconds (module
+    docstring), clipped to ``+-limit`` per component."""
+    return (integral + (target_pos - pos) * dt).clip(-limit, limit)
+
+
+def integral_limit_of(obs_dim: int, obs_scale: list[float] | None) -> float:
+    """The integral limit a policy was trained with, read off its input layer: 0 for the
+    12-D state; for 15 inputs the input scaling maps the clipped integral to [-1, 1], so
+    the limit is the inverse of its factor.
+
+    Raises:
+        ValueError: an input size that is neither.
+    """
+    if obs_dim == 12:
+        return 0.0
+    if obs_dim == 15 and obs_scale is not None and len(obs_scale) == 15 and obs_scale[12] > 0:
+        return 1.0 / float(obs_scale[12])
+    raise ValueError(
+        f"a motion policy observes the 12-D error state, or 15 inputs with the error "
+        f"integral behind its input scaling; this one has {obs_dim} inputs"
+    )
 
 
 def outcome(

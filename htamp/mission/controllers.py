@@ -16,7 +16,8 @@ import torch
 from torch import nn
 
 from htamp.config.motion_env import ObservationConfig
-from htamp.envs.motion_terms import error_state
+from htamp.envs.motion_terms import error_state, integral_limit_of, integrate_error
+from htamp.learn.networks import InputScaling
 from htamp.mission.config import PidConfig, TrimConfig
 from htamp.sim.backend import QuadState
 from htamp.sim.params import QuadParams
@@ -45,7 +46,8 @@ class PolicyController:
         control_dt: float = 1.0 / 48.0,
         num_robots: int = 1,
     ) -> None:
-        """Wrap ``actor`` ((N, 12) -> (N, 4) in [-1, 1]).
+        """Wrap ``actor`` ((N, 12) -> (N, 4) in [-1, 1]; an actor of 15 inputs also sees
+        each robot's position-error integral, kept here and zeroed by :meth:`reset`).
 
         Args:
             actor: the motion policy's network; any fixed input scaling it was trained with
@@ -67,10 +69,21 @@ class PolicyController:
         self.offset = np.zeros((num_robots, 3))
         """(N, 3) current reference offsets (m)."""
         self._scale = np.asarray(self.observation.scale, dtype=np.float64)
+        linears = [m for m in actor.modules() if isinstance(m, nn.Linear)]
+        scaling = next((m for m in actor.modules() if isinstance(m, InputScaling)), None)
+        inputs = linears[0].in_features if linears else 12  # an opaque module: the 12-D state
+        self.integral_limit = integral_limit_of(
+            inputs, scaling.factors if scaling is not None else None
+        )
+        """The error integral's limit the actor was trained with (m s); 0: the 12-D state."""
+        self.integral = np.zeros((num_robots, 3))
+        """(N, 3) position-error integrals (m s), for an actor that observes them."""
 
     def reset(self, robots: np.ndarray | None = None) -> None:
-        """Zero the reference offsets of ``robots`` (all when None)."""
-        self.offset[slice(None) if robots is None else np.asarray(robots)] = 0.0
+        """Zero the reference offsets and error integrals of ``robots`` (all when None)."""
+        rows = slice(None) if robots is None else np.asarray(robots)
+        self.offset[rows] = 0.0
+        self.integral[rows] = 0.0
 
     def act(self, state: QuadState, target_pos: np.ndarray, target_vel: np.ndarray) -> np.ndarray:
         """Run the actor on the error state to the trimmed reference; float64 actions in [-1, 1]."""
@@ -82,8 +95,19 @@ class PolicyController:
             offset = self.offset + np.where(slow, trim.gain * err * self.control_dt, 0.0)
             norm = np.linalg.norm(offset, axis=1, keepdims=True)
             self.offset = offset * np.minimum(1.0, trim.limit / np.maximum(norm, 1e-12))
+        reference = target_pos + self.offset
+        integral = None
+        if self.integral_limit > 0:
+            self.integral = integrate_error(
+                self.integral,
+                reference,
+                np.asarray(state.pos, float),
+                self.control_dt,
+                self.integral_limit,
+            )
+            integral = self.integral
         obs = error_state(
-            state, target_pos + self.offset, target_vel, self.observation, self._scale
+            state, reference, target_vel, self.observation, self._scale, integral=integral
         )
         with torch.no_grad():
             out = self.actor(torch.as_tensor(obs, dtype=torch.float32))

@@ -35,6 +35,7 @@ from htamp.config.motion_env import MotionEnvConfig, MotionTask
 from htamp.config.robot import RobotConfig
 from htamp.config.sim import SimConfig
 from htamp.envs.motion_task import ArrayKit, MotionTaskRunner
+from htamp.envs.motion_terms import integral_limit_of
 from htamp.motion.payload import attach_payloads
 from htamp.sim.bullet import connect_direct, disconnect
 from htamp.sim.dynamics import TorchQuads
@@ -42,7 +43,8 @@ from htamp.sim.params import QuadParams
 from htamp.sim.pybullet_quad import PyBulletQuads
 
 Policy = Callable[[Any], Any]
-"""(N, 12) error states -> (N, 4) actions, numpy (PyBullet) or torch (torch backend)."""
+"""(N, 12) error states (15 with the error integral) -> (N, 4) actions, numpy (PyBullet)
+or torch (torch backend)."""
 
 
 @dataclass
@@ -74,6 +76,17 @@ def _actor(policy: Policy | ControllerSpec, quads: Any, task: MotionTaskRunner) 
         return action - task.action_offset()  # the controller commands the rotors whole
 
     return act
+
+
+def _observing(env: MotionEnvConfig, policy: Any) -> MotionEnvConfig:
+    """``env`` observing what a policy file's actor was trained on (the 12-D state, or
+    with the error integral); other policies and controllers get ``env`` as it is."""
+    spec = getattr(policy, "spec", None)
+    if not isinstance(spec, dict):
+        return env
+    limit = integral_limit_of(spec["obs_dim"], spec.get("obs_scale"))
+    observation = dataclasses.replace(env.observation, integral_limit=limit)
+    return dataclasses.replace(env, observation=observation)
 
 
 @dataclass
@@ -151,7 +164,7 @@ def evaluate_hover(
 ) -> HoverResult:
     """Hover success rate and final error (module docstring), ``episodes`` robots at once."""
     n = episodes or cfg.hover_episodes
-    env = dataclasses.replace(env, task=MotionTask.HOVER)
+    env = dataclasses.replace(_observing(env, policy), task=MotionTask.HOVER)
     with _world(backend, n, robot, sim, cfg.seed if seed is None else seed) as (quads, kit):
         task = MotionTaskRunner(env, quads, kit)
         ids = np.arange(n) if backend == "pybullet" else torch.arange(n)
@@ -213,7 +226,7 @@ def evaluate_track(
     track = dataclasses.replace(
         env.track, random_phase=False, start_jitter=0.0, episode_s=(steps + 1) * params.control_dt
     )
-    env = dataclasses.replace(env, task=MotionTask.TRACK, track=track)
+    env = dataclasses.replace(_observing(env, policy), task=MotionTask.TRACK, track=track)
     with _world(backend, n, robot, sim, cfg.seed) as (quads, kit):
         task = MotionTaskRunner(env, quads, kit)
         ids = np.arange(n) if backend == "pybullet" else torch.arange(n)

@@ -53,18 +53,18 @@ def build_learner(
             cfg,
             motion.actor_hidden,
             motion.critic_hidden,
-            motion.obs_scale,
+            motion.input_scale(),
             motion.obs_clip,
             scalar_sink,
         )
     agent = ActorCritic(
-        12,
+        motion.env.observation.dim,
         4,
         motion.actor_hidden,
         motion.critic_hidden,
         motion.off_policy,
         motion.algo,
-        motion.obs_scale,
+        motion.input_scale(),
         motion.obs_clip,
     )
     return OffPolicyLearner(agent)

@@ -257,3 +257,32 @@ def test_thrust_feedforward_holds_the_circle_with_zero_action(feedforward):
     else:  # hover thrust along the tilted axis: too little to hold height or bend the path
         assert task.action_offset() == 0.0
         assert acc[2].item() < -3.0 and -acc[0].item() < 0.7 * centripetal
+
+
+def test_the_error_integral_accumulates_clips_and_restarts_with_the_episode():
+    """With ``observation.integral_limit`` the state has three more inputs: the position
+    error integrated over the control steps, clipped per component, zero after a reset."""
+    from htamp.config.motion_env import ObservationConfig
+
+    cfg = MotionEnvConfig(observation=ObservationConfig(integral_limit=0.05))
+    env = QuadHover(cfg)
+    try:
+        assert env.observation_space.shape == (15,)
+        obs, _ = env.reset(
+            seed=0, options={"position": [0.0, 0.0, 1.0], "target": [0.02, -0.5, 1.0]}
+        )
+        np.testing.assert_array_equal(obs[12:], 0.0)
+        dt = env.params.control_dt
+        total = np.zeros(3)
+        for _ in range(3):
+            obs, *_ = env.step(np.zeros(4, dtype=np.float32))
+            total = np.clip(total + obs[:3] * dt, -0.05, 0.05)  # obs[:3]: the error after the step
+        np.testing.assert_allclose(obs[12:], total, atol=1e-6)
+        assert obs[13] == pytest.approx(-3 * 0.5 * dt, rel=1e-2) and 0 < obs[12] < 0.05
+        for _ in range(20):
+            obs, *_ = env.step(np.zeros(4, dtype=np.float32))
+        assert obs[13] == pytest.approx(-0.05)  # clipped
+        obs, _ = env.reset(seed=1)
+        np.testing.assert_array_equal(obs[12:], 0.0)
+    finally:
+        env.close()

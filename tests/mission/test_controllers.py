@@ -96,3 +96,21 @@ def test_policy_controller_feeds_the_error_state_and_clips(quad):
     np.testing.assert_allclose(
         obs[6:9], [0.1, 0.0, 0.0], atol=1e-6
     )  # target velocity minus robot's
+
+
+def test_policy_controller_gives_an_actor_of_15_inputs_the_error_integral(quad):
+    from htamp.learn.policy import build_actor
+
+    actor = build_actor(15, 4, [8], [1.0] * 12 + [10.0] * 3, 0.0)  # integral limit 0.1 m s
+    seen = []
+    actor.register_forward_hook(lambda m, inp, out: seen.append(inp[0].clone()))
+    ctrl = PolicyController(actor, control_dt=0.02)
+    assert ctrl.integral_limit == pytest.approx(0.1)
+    target = quad.state().pos + np.array([[0.5, 0.0, -2.0]])
+    for _ in range(3):
+        ctrl.act(quad.state(), target, np.zeros((1, 3)))
+    # the robot does not move between the calls: 3 steps of 0.02 s, clipped at 0.1 m s
+    np.testing.assert_allclose(seen[-1][0, 12:].numpy(), [0.03, 0.0, -0.1], atol=1e-6)
+    ctrl.reset()
+    ctrl.act(quad.state(), target, np.zeros((1, 3)))
+    np.testing.assert_allclose(seen[-1][0, 12:].numpy(), [0.01, 0.0, -0.04], atol=1e-6)
