@@ -1,7 +1,15 @@
-# Hover, then a fine-tuning stage at a fifth of the exploration noise, promoted on the
-# hover's final error (the mean distance to the target at the episode end, the larger
-# of without and with the 5 g payload) and handing on its most precise check.
-stages:
-  - {name: hover, env: htamp/QuadHover-v0, promotion_threshold: 0.95, max_episodes: 1000}
-  - {name: hover_fine, env: htamp/QuadHover-v0, promotion_threshold: 0.01, max_episodes: 20000,
-     metric: hover_error_m, noise_sigma: 0.01, check_every: 200}
+# @package _global_
+# Hover precisely from the policy itself (no mission trim): the error state gets the
+# position-error integral (motion.env.observation.integral_limit, 3 more inputs), and
+# after the hover stage passes, a second hover stage keeps training and hands on its most
+# precise check (metric hover_error_m: the final distance to the target, the larger of
+# without and with the 5 g payload, on other starts than the reported evaluation's).
+# Measured in docs/motion_experiments.md ("Precise hover"); seed 0 so far.
+curriculum:
+  stages:
+    - {name: hover, env: htamp/QuadHover-v0, promotion_threshold: 0.95, max_episodes: 1000}
+    - {name: hover_fine, env: htamp/QuadHover-v0, promotion_threshold: 0.01, max_episodes: 20000,
+       metric: hover_error_m, check_every: 200}
+motion:
+  env:
+    observation: {integral_limit: 0.1}
