@@ -6,7 +6,7 @@ off-policy loop does itself: the fixed input scaling of the error state, per-epi
 returns and episode budgets, promotion checks, and logging. rsl-rl's scalars reach the
 stage's recorder through its logger plug-in (``cfg["logger"] = {"class_name": ...}``,
 resolved by name and built with the remaining keys): :class:`RecorderLogWriter` forwards
-every ``add_scalar`` as ``<stage>/ppo/<tag>`` at step = iteration. Each curriculum stage
+every ``add_scalar`` as ``<stage>/<algo>/<tag>`` at step = iteration. Each curriculum stage
 builds a fresh runner on its environment and loads the previous stage's actor, critic and
 optimiser, so weights carry over as with DDPG. The deterministic policy exported is the
 Gaussian mean behind the same input scaling: clipped to [-1, 1] for PPO, squashed by
@@ -135,7 +135,8 @@ class RunnerLearner:
         """Receives rsl-rl's scalars (``<stage>/<algo>/<tag>``, iteration)."""
         self._state: dict[str, Any] | None = None  # rsl-rl's alg.save() after the last stage
         self._mlp: nn.Module | None = None
-        self._dims = (12, 4)  # state and action sizes, taken from the first env trained on
+        # state and action sizes, until the first env trained on gives them
+        self._dims = (len(obs_scale) if obs_scale is not None else 12, 4)
 
     def _algorithm_cfg(self) -> dict[str, Any]:
         """rsl-rl's ``algorithm``, ``actor`` and ``critic`` entries."""

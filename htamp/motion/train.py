@@ -1,7 +1,7 @@
 """Training a motion policy through the curriculum: learner, environments, promotion checks.
 
-The learner (DDPG/TD3: :class:`~htamp.learn.off_policy.OffPolicyLearner`; PPO:
-:class:`~htamp.learn.rsl_runner.PPOLearner`) is built once and trained stage after stage, so
+The learner (DDPG/TD3: :class:`~htamp.learn.off_policy.OffPolicyLearner`; PPO and SAC:
+:class:`~htamp.learn.rsl_runner.RunnerLearner`) is built once and trained stage after stage, so
 each stage starts from its predecessor's weights. Promotion checks run the evaluation
 of DESIGN section 4 on the torch backend (same equations as PyBullet, ~10x faster);
 the reported evaluation afterwards runs in PyBullet.
