@@ -115,15 +115,16 @@ class MotionTaskRunner:
         self._thrust_dir = kit.zeros(n, 3) if feedforward else None  # unit a* + g z
 
     # ------------------------------------------------------------------ checkpoints
-    _STATE = ("steps", "anchor", "phase", "target_pos", "target_vel")
-    _OPTIONAL = ("target_att", "target_att_rate", "_thrust_dir", "integral")
+    # what the targets are computed from (see _update_targets), and the error integral
+    _STATE = ("steps", "anchor", "phase", "integral")
 
     def state_dict(self) -> dict:
-        """Episode clocks, targets and the draw generator (torch tensors, copies), so that a
-        restored runner draws the same next starts and targets."""
+        """Episode clocks, the targets' anchors and phases, the error integral and the draw
+        generator (torch tensors, copies), so that a restored runner has the same targets
+        and draws the same next starts."""
         arrays = {
             name: torch.as_tensor(getattr(self, name)).clone()
-            for name in self._STATE + self._OPTIONAL
+            for name in self._STATE
             if getattr(self, name) is not None
         }
         rng = self.kit.rng
@@ -138,6 +139,7 @@ class MotionTaskRunner:
             self.kit.rng.set_state(state["rng"])
         else:
             self.kit.rng.bit_generator.state = state["rng"]
+        self._update_targets()
 
     # ------------------------------------------------------------------ targets
     def _update_targets(self) -> None:

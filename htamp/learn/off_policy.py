@@ -91,8 +91,8 @@ def train_off_policy(
 
     ``checkpoint`` is called after every batched step with a function that returns the
     loop's state (episodes, counters, generator, replay buffer, the open n-step windows,
-    exploration noise, running returns, observations and, for an env with
-    ``state_dict``/``load_state_dict``, the env's own state); it calls it when a
+    exploration noise, running returns and, for an env with
+    ``state_dict``/``load_state_dict``, the env's own state, observations included); it calls it when a
     checkpoint is due. ``resume`` is such a state: the loop continues from it, and with
     the env's state restored it takes exactly the steps and updates the uninterrupted
     loop would have taken (an env without one starts new episodes instead).
@@ -118,7 +118,7 @@ def train_off_policy(
         running = resume["running"].clone()
         if resume.get("env") is not None and hasattr(env, "load_state_dict"):
             env.load_state_dict(resume["env"])
-            obs = resume["obs"].clone()
+            obs = env.get_observations()["policy"].clone()
     start = time.perf_counter() - result.wall_s
 
     def state() -> dict:
@@ -131,7 +131,6 @@ def train_off_policy(
             "nstep": nstep.state_dict(),
             "noise": noise.state_dict(),
             "running": running.clone(),
-            "obs": obs.clone(),
             "env": env.state_dict() if hasattr(env, "state_dict") else None,
         }
 
