@@ -53,6 +53,13 @@ class DQNConfig:
     """Exploration rate after the decay."""
     epsilon_decay_steps: int = 50_000
     """Environment steps over which epsilon falls linearly from start to end."""
+    guided_exploration: float = 0.0
+    """Share of the exploratory actions taken from the heuristic planner
+    (:mod:`htamp.plan.heuristic`) instead of uniformly at random (0: the paper's epsilon-greedy)."""
+    scale_to_model: bool = True
+    """Derive the budget, exploration, width and target period from the model's size
+    (:func:`htamp.plan.size.dqn_for_model`); the values here are then those of the
+    paper's size (2 robots, 2 tables, 6 objects), which keeps them as they are."""
     double_dqn: bool = True
     """Select the next action with the online network and value it with the target (Double DQN)."""
     loss: LossKind = LossKind.huber
@@ -93,7 +100,7 @@ class DQNConfig:
             )
         require("task.dqn", self, "in (0, 1]", "tau")
         require("task.dqn", self, "in [0, 1)", "gamma")
-        for name in ("epsilon_start", "epsilon_end"):
+        for name in ("epsilon_start", "epsilon_end", "guided_exploration"):
             _check_probability(f"task.dqn.{name}", getattr(self, name))
 
 
@@ -111,6 +118,14 @@ class TaskRewardConfig:
     """Each invalid robot action (pick with nothing to pick, drop with nothing held or no slot)."""
     finish: float = 100.0
     """The step that puts every object on its goal table (terminal)."""
+
+
+class TaskModelKind(str, Enum):
+    """How the task stage reads the MMDP."""
+
+    auto = "auto"
+    exact = "exact"
+    sampled = "sampled"
 
 
 @dataclass
@@ -137,6 +152,11 @@ class TaskConfig:
     """Largest task model enumerated: the scenario's bound on reachable states
     (:func:`htamp.plan.size.model_size`) is checked against it before any work, and the
     enumeration stops when more states than this are reached."""
+    model: TaskModelKind = TaskModelKind.auto
+    """``exact``: enumerate the model (V*, exact evaluation; refused above ``max_states``);
+    ``sampled``: train and evaluate on the sampled simulator, against the heuristic
+    planner, without enumerating; ``auto``: exact when the state bound is at most
+    ``max_states``, else sampled."""
 
     def __post_init__(self) -> None:
         require("task", self, ">= 1", "horizon", "eval_episodes", "max_states")

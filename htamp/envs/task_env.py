@@ -11,9 +11,10 @@ per robot the paper's (isCollision, isPicked, isDropped, isFinished) of the last
 
 from __future__ import annotations
 
+import math
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass
-from typing import Any
+from typing import Any, Protocol
 
 import gymnasium as gym
 import numpy as np
@@ -22,36 +23,53 @@ import torch
 from htamp.config.scenario import Scenario, parse_scenario
 from htamp.config.task import TaskConfig, UncertaintyConfig
 from htamp.learn.dqn import VecStep
-from htamp.plan.mmdp import FLAG_NAMES, TaskMMDP, unpack_flags
+from htamp.plan.mmdp import FLAG_NAMES, StateBatch, TaskMMDP, unpack_flags
 from htamp.plan.transition_table import TransitionTable, build_table
+from htamp.stats.rates import wilson_interval
+
+
+def state_features(mmdp: TaskMMDP, batch: StateBatch) -> np.ndarray:
+    """(B, F) float32 features of B states: robot table and hold one-hots, object shares."""
+    rows = len(batch.loc)
+    eye_loc, eye_hold = np.eye(mmdp.n_tables), np.eye(mmdp.n_colors + 1)
+    parts = [
+        eye_loc[batch.loc].reshape(rows, -1),
+        eye_hold[batch.hold + 1].reshape(rows, -1),
+        (batch.counts / np.maximum(mmdp.totals, 1)).reshape(rows, -1),
+    ]
+    return np.concatenate(parts, axis=1).astype(np.float32)
+
+
+def observation_dim(mmdp: TaskMMDP, observe_flags: bool = True) -> int:
+    """Length of the observation of :func:`observe`."""
+    n, k, c = mmdp.n_robots, mmdp.n_tables, mmdp.n_colors
+    return n * k + n * (c + 1) + k * c + (4 * n if observe_flags else 0)
+
+
+def observe(
+    mmdp: TaskMMDP, features: np.ndarray, flags: np.ndarray, observe_flags: bool = True
+) -> np.ndarray:
+    """State features with the packed flags of the last step appended (when observed)."""
+    if not observe_flags:
+        return features
+    bits = unpack_flags(flags, mmdp.n_robots).reshape(len(features), -1)
+    return np.concatenate([features, bits.astype(np.float32)], axis=1)
 
 
 class TaskObservation:
     """Maps (state index, packed flags) to the network's float observation."""
 
     def __init__(self, table: TransitionTable, observe_flags: bool = True) -> None:
-        m = table.mmdp
-        s = table.states()
-        eye_loc, eye_hold = np.eye(m.n_tables), np.eye(m.n_colors + 1)
-        parts = [
-            eye_loc[s.loc].reshape(table.n_states, -1),
-            eye_hold[s.hold + 1].reshape(table.n_states, -1),
-            (s.counts / np.maximum(m.totals, 1)).reshape(table.n_states, -1),
-        ]
-        self._state_features = np.concatenate(parts, axis=1).astype(np.float32)
-        self._n_robots = m.n_robots
+        self._mmdp = table.mmdp
+        self._state_features = state_features(table.mmdp, table.states())
         self.observe_flags = observe_flags
         """Whether the packed flags are part of the observation."""
-        self.dim = self._state_features.shape[1] + (4 * m.n_robots if observe_flags else 0)
+        self.dim = observation_dim(table.mmdp, observe_flags)
         """Observation length."""
 
     def __call__(self, state: np.ndarray, flags: np.ndarray) -> np.ndarray:
         """(B, dim) observations of (B,) state indices with (B,) packed flags."""
-        features = self._state_features[state]
-        if not self.observe_flags:
-            return features
-        bits = unpack_flags(flags, self._n_robots).reshape(len(features), -1)
-        return np.concatenate([features, bits.astype(np.float32)], axis=1)
+        return observe(self._mmdp, self._state_features[state], flags, self.observe_flags)
 
 
 def make_table(
@@ -105,9 +123,24 @@ class TaskVecEnv:
         """(N,) packed flags of the last step."""
         self.steps = np.zeros(num_envs, dtype=np.int64)
         """(N,) steps taken in the current episode."""
+        self.final_state, self.final_flags = self.state.copy(), self.flags.copy()
+        """State indices and packed flags the last step reached, before any reset."""
 
     def _obs(self) -> torch.Tensor:
         return torch.from_numpy(self.encoder(self.state, self.flags)).to(self.device)
+
+    @property
+    def mmdp(self) -> TaskMMDP:
+        """The model's rules."""
+        return self.table.mmdp
+
+    def states(self) -> StateBatch:
+        """The (N) current states."""
+        return self.table.states(self.state)
+
+    def final_states(self) -> StateBatch:
+        """The (N) states the last step reached, before any reset."""
+        return self.table.states(self.final_state)
 
     def reset(self) -> torch.Tensor:
         """Start every episode afresh; returns (N, obs_dim)."""
@@ -128,6 +161,7 @@ class TaskVecEnv:
         terminated = self.table.done[rec]
         truncated = ~terminated & (self.steps >= self.horizon)
         final_obs = self._obs()
+        self.final_state, self.final_flags = self.state.copy(), self.flags.copy()
         ended = terminated | truncated
         self.state[ended], self.flags[ended], self.steps[ended] = self.table.initial, 0, 0
         reward = torch.from_numpy(self.table.reward[rec]).to(self.device, torch.float32)
@@ -142,7 +176,7 @@ class TaskVecEnv:
 
 @dataclass
 class SimulationStats:
-    """Monte Carlo results of a policy over truncated episodes."""
+    """Monte Carlo results of a policy over truncated episodes, with 95 % intervals."""
 
     success_rate: float
     """Fraction of episodes that put every object home within the horizon."""
@@ -152,23 +186,47 @@ class SimulationStats:
     """Mean episode length (horizon for the unfinished ones)."""
     episodes: int
     """Episodes simulated."""
+    success_ci95: tuple[float, float] = (0.0, 1.0)
+    """Wilson interval of the success rate."""
+    return_ci95: tuple[float, float] = (-math.inf, math.inf)
+    """Normal interval of the mean return."""
+    steps_ci95: tuple[float, float] = (0.0, math.inf)
+    """Normal interval of the mean episode length."""
+
+
+def _mean_interval(values: np.ndarray) -> tuple[float, float]:
+    half = 1.96 * float(values.std(ddof=1)) / math.sqrt(len(values)) if len(values) > 1 else 0.0
+    return float(values.mean()) - half, float(values.mean()) + half
+
+
+class SteppedTaskEnv(Protocol):
+    """What :func:`simulate` and :func:`~htamp.plan.rollout.rollout` step: an
+    auto-resetting batch of task episodes (:class:`TaskVecEnv` or a sampled one)."""
+
+    num_envs: int
+    horizon: int
+    mmdp: TaskMMDP
+    final_flags: np.ndarray
+
+    def reset(self) -> torch.Tensor: ...
+
+    def step(self, actions: torch.Tensor | np.ndarray) -> VecStep: ...
+
+    def states(self) -> StateBatch: ...
+
+    def final_states(self) -> StateBatch: ...
 
 
 def simulate(
-    table: TransitionTable,
-    act: Callable[[torch.Tensor], torch.Tensor],
-    episodes: int,
-    horizon: int,
-    gamma: float,
-    seed: int = 0,
-    observe_flags: bool = True,
+    env: SteppedTaskEnv, act: Callable[[torch.Tensor], torch.Tensor], gamma: float
 ) -> SimulationStats:
-    """Run ``episodes`` episodes of ``act`` (observations -> joint actions) in parallel."""
-    env = TaskVecEnv(table, episodes, horizon, seed, observe_flags)
+    """One episode of ``act`` (observations -> joint actions) in each of ``env``'s
+    ``num_envs`` slots, all in parallel, truncated at the env's horizon."""
+    episodes = env.num_envs
     obs = env.reset()
     ret, steps = np.zeros(episodes), np.zeros(episodes, dtype=np.int64)
     success, live = np.zeros(episodes, dtype=bool), np.ones(episodes, dtype=bool)
-    for t in range(horizon):
+    for t in range(env.horizon):
         out = env.step(act(obs))
         ret[live] += gamma**t * out.reward.numpy()[live]
         steps[live] += 1
@@ -177,7 +235,15 @@ def simulate(
         obs = out.obs
         if not live.any():
             break
-    return SimulationStats(float(success.mean()), float(ret.mean()), float(steps.mean()), episodes)
+    return SimulationStats(
+        float(success.mean()),
+        float(ret.mean()),
+        float(steps.mean()),
+        episodes,
+        wilson_interval(int(success.sum()), episodes),
+        _mean_interval(ret),
+        _mean_interval(steps.astype(np.float64)),
+    )
 
 
 class TaskEnv(gym.Env):

@@ -10,6 +10,7 @@ from __future__ import annotations
 import copy
 import math
 import time
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from typing import NamedTuple, Protocol
 
@@ -64,6 +65,8 @@ class QNetwork(nn.Module):
 
     def __init__(self, obs_dim: int, num_actions: int, hidden_sizes: list[int]) -> None:
         super().__init__()
+        self.hidden_sizes = list(hidden_sizes)
+        """Widths of the hidden layers."""
         self.net = mlp(obs_dim, list(hidden_sizes), num_actions)
 
     def forward(self, obs: torch.Tensor) -> torch.Tensor:
@@ -152,8 +155,13 @@ def train_dqn(
     seed: int = 0,
     on_metrics: MetricsCallback | None = None,
     progress: bool = False,
+    guide: Callable[[], torch.Tensor] | None = None,
 ) -> DQNResult:
     """Train a DQN on ``env`` for ``cfg.total_env_steps`` transitions.
+
+    ``guide`` (with ``cfg.guided_exploration`` > 0) returns a planner's (N,) actions in
+    the env's current states: that share of the exploratory actions follows it instead
+    of a uniform draw, so a large joint-action space is explored along sensible paths.
 
     Reports ``task/dqn/episode_return`` (mean discounted return of the training
     episodes that ended in the last ``cfg.log_interval`` env steps) through
@@ -193,6 +201,9 @@ def train_dqn(
         actions = greedy_actions(q, obs)
         explore = (torch.rand(n, generator=gen) < epsilon_at(cfg, it * n)).to(device)
         random = torch.randint(0, env.num_actions, (n,), generator=gen).to(device)
+        if guide is not None and cfg.guided_exploration > 0:
+            guided = torch.rand(n, generator=gen) < cfg.guided_exploration
+            random = torch.where(guided.to(device), guide().to(device), random)
         actions = torch.where(explore, random, actions)
         out = env.step(actions)
         buffer.add(

@@ -61,7 +61,8 @@ def dqn_policy(weights: Path | str, table: TransitionTable) -> FlagPolicy:
             f"but scenario {table.mmdp.scenario.name!r} has {encoder.dim} and {table.n_actions}; "
             "train the task stage on this scenario"
         )
-    q = QNetwork(ckpt["obs_dim"], ckpt["num_actions"], list(task["dqn"]["hidden_sizes"]))
+    widths = ckpt.get("hidden_sizes", task["dqn"]["hidden_sizes"])  # the trained widths
+    q = QNetwork(ckpt["obs_dim"], ckpt["num_actions"], list(widths))
     q.load_state_dict(ckpt["state_dict"])
     return network_policy(q.eval(), encoder)
 

@@ -51,18 +51,24 @@ def stage_names(cfg) -> list[str]:
 
 
 def check_task_size(cfg, scenario) -> None:
-    """Raise UserError when a stage would enumerate a task model larger than ``task.max_states``."""
+    """Raise UserError when a stage would enumerate a task model larger than
+    ``task.max_states``: the mission stage (its executor follows the enumerated model) or
+    the task stage under ``task.model=exact`` (``auto`` samples a model that large)."""
     from htamp.plan.size import model_size
 
-    if not {"task", "mission"} & set(stage_names(cfg)):
+    stages = set(stage_names(cfg))
+    exact = str(getattr(cfg.task.model, "value", cfg.task.model)) == "exact"
+    if not ("mission" in stages or ("task" in stages and exact)):
         return
     size = model_size(scenario)
     if size.states_bound > cfg.task.max_states:
+        needs = "the mission stage follows" if "mission" in stages else "task.model=exact asks for"
         raise UserError(
             f"task.max_states: the task model of scenario '{scenario.name}' may reach up to "
             f"{size.states_bound:,} states ({len(scenario.robots)} robots, {len(scenario.tables)} tables, "
             f"{len(scenario.objects)} objects; {size.joint_actions:,} joint actions), more than "
-            f"task.max_states={cfg.task.max_states:,}: use fewer robots, tables or objects, or raise task.max_states"
+            f"task.max_states={cfg.task.max_states:,}, and {needs} the enumerated model: use fewer robots, "
+            "tables or objects, raise task.max_states, or run stages=[task] (it samples a model this large)"
         )
 
 

@@ -2,13 +2,16 @@
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
-import numpy as np
+import torch
 
-from htamp.plan.evaluation import FlagPolicy
 from htamp.plan.mmdp import FLAG_NAMES, TaskMMDP, TaskState, unpack_flags
-from htamp.plan.transition_table import TransitionTable
+
+if TYPE_CHECKING:
+    from htamp.envs.task_env import SteppedTaskEnv
 
 
 @dataclass
@@ -29,30 +32,29 @@ class RolloutStep:
     """Every object is home."""
 
 
-def rollout(
-    table: TransitionTable, act: FlagPolicy, horizon: int, seed: int = 0
-) -> list[RolloutStep]:
-    """Sample one episode of ``act`` from the start state, truncated at ``horizon``."""
-    rng = np.random.default_rng(seed)
-    mmdp = table.mmdp
-    state, flags, steps = table.initial, 0, []
-    for _ in range(horizon):
-        if table.terminal[state]:
-            break
-        action = int(act(np.array([state]), np.array([flags]))[0])
-        rec = int(table.sample(np.array([state]), np.array([action]), rng.random(1))[0])
-        nxt = int(table.next_state[rec])
+def rollout(env: SteppedTaskEnv, act: Callable[[torch.Tensor], torch.Tensor]) -> list[RolloutStep]:
+    """One episode of ``act`` (observations -> joint actions) in a one-episode ``env``
+    (enumerated or sampled), from the start state to the end or the env's horizon."""
+    mmdp = env.mmdp
+    obs, steps = env.reset(), []
+    for _ in range(env.horizon):
+        state = mmdp.state(env.states())
+        action = int(act(obs)[0])
+        out = env.step(torch.tensor([action]))
+        terminal = bool(out.terminated[0])
         steps.append(
             RolloutStep(
-                mmdp.state(table.states(np.array([state]))),
+                state,
                 action,
-                float(table.reward[rec]),
-                int(table.flags[rec]),
-                mmdp.state(table.states(np.array([nxt]))),
-                bool(table.done[rec]),
+                float(out.reward[0]),
+                int(env.final_flags[0]),
+                mmdp.state(env.final_states()),
+                terminal,
             )
         )
-        state, flags = nxt, int(table.flags[rec])
+        if terminal or bool(out.truncated[0]):
+            break
+        obs = out.obs
     return steps
 
 

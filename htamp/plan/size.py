@@ -8,10 +8,12 @@ three-table test scenario: 144,000 and 11,204). Table capacities, which only shr
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+import math
+from dataclasses import dataclass, replace
 from math import comb, prod
 
 from htamp.config.scenario import Scenario
+from htamp.config.task import DQNConfig, TaskConfig, TaskModelKind
 
 
 @dataclass(frozen=True)
@@ -33,3 +35,34 @@ def model_size(scenario: Scenario) -> ModelSize:
     objects = prod(sum(comb(m - h + k - 1, k - 1) for h in range(min(n, m) + 1)) for m in per_color)
     moves = 1 if k == 2 else k
     return ModelSize(robots * objects, (moves + 3) ** n)
+
+
+def enumerates(task: TaskConfig, scenario: Scenario) -> bool:
+    """Whether the task stage enumerates ``scenario``'s model under ``task.model``."""
+    kind = TaskModelKind(task.model)
+    if kind is TaskModelKind.auto:
+        return model_size(scenario).states_bound <= task.max_states
+    return kind is TaskModelKind.exact
+
+
+#: The model size the DQN defaults are tuned for: the paper's 2 robots, 2 tables, 6 objects.
+PAPER_JOINT_ACTIONS, PAPER_OBJECTS = 16, 6
+
+
+def dqn_for_model(cfg: DQNConfig, joint_actions: int, objects: int) -> DQNConfig:
+    """The DQN settings for a model of this size, from ``cfg``'s values for the paper's.
+
+    One rule (README "Task planning"): hidden widths at least the next power of two of
+    ``4 * sqrt(joint_actions)`` (16 for the paper's 16 joint actions, 32 for 36-64, 64
+    for 216); the step budget, the exploration decay and the replay buffer grow with the
+    objects to deliver (x objects / 6). A model no larger than the paper's keeps ``cfg``.
+    """
+    width = 2 ** math.ceil(math.log2(4 * math.sqrt(joint_actions)))
+    grow = max(1.0, objects / PAPER_OBJECTS)
+    return replace(
+        cfg,
+        hidden_sizes=[max(h, width) for h in cfg.hidden_sizes],
+        total_env_steps=round(cfg.total_env_steps * grow),
+        epsilon_decay_steps=round(cfg.epsilon_decay_steps * grow),
+        buffer_size=round(cfg.buffer_size * grow),
+    )

@@ -1,4 +1,11 @@
-"""The task-planning stage: exact optimum, DQN training, exact comparison, artifacts.
+"""The task-planning stage: exact optimum, DQN training, comparison, artifacts.
+
+A model small enough to enumerate (``task.model``, :func:`htamp.plan.size.enumerates`)
+is solved by value iteration, and the greedy DQN and the heuristic planner are
+evaluated exactly against V*; a larger one is sampled (:mod:`htamp.envs.task_sampled`):
+the DQN trains on the sampled simulator and both policies are compared by simulation.
+Both ways, both policies are also simulated over ``task.eval_episodes`` episodes
+(success rate, return and steps with 95 % intervals).
 
 :func:`run_task_planning` is what the CLI's ``task`` stage calls. It logs nothing
 itself: metrics go to ``on_metrics(metrics, step)`` and come back in the result, files
@@ -20,12 +27,15 @@ import torch
 from htamp import atomic
 from htamp.config.scenario import Scenario
 from htamp.config.task import TaskConfig, TransitionProbabilities, UncertaintyConfig
-from htamp.envs.task_env import TaskObservation, TaskVecEnv, simulate
+from htamp.envs.task_env import SteppedTaskEnv, TaskObservation, TaskVecEnv, simulate
+from htamp.envs.task_sampled import SampledTaskVecEnv
 from htamp.learn.dqn import MetricsCallback, QNetwork, greedy_actions, train_dqn
 from htamp.plan.evaluation import FlagPolicy, evaluate_flag_policy, expected_steps
+from htamp.plan.heuristic import heuristic_actions, heuristic_policy
 from htamp.plan.mmdp import TaskMMDP
-from htamp.plan.rollout import rollout, rollout_markdown
-from htamp.plan.transition_table import TransitionTable, build_table
+from htamp.plan.rollout import RolloutStep, rollout, rollout_markdown
+from htamp.plan.size import dqn_for_model, enumerates
+from htamp.plan.transition_table import build_table
 from htamp.plan.value_iteration import value_iteration
 from htamp.viz.task_plots import plot_learning_curve
 
@@ -58,6 +68,10 @@ def _finite(value: Any) -> Any:
     return None if isinstance(value, float) and not np.isfinite(value) else value
 
 
+#: The DQN settings :func:`dqn_for_model` derives, recorded in the summary.
+_SCALED = ("hidden_sizes", "total_env_steps", "epsilon_decay_steps", "buffer_size")
+
+
 def network_policy(q: QNetwork, encoder: TaskObservation) -> FlagPolicy:
     """The greedy policy of ``q`` as a function of (state index, packed flags)."""
 
@@ -82,7 +96,8 @@ def run_task_planning(
     progress: bool = False,
     measured: TransitionProbabilities | None = None,
 ) -> dict[str, Any]:
-    """Solve the scenario's task MMDP exactly, train the DQN, and compare them.
+    """Solve the scenario's task MMDP (exactly when it is enumerated), train the DQN, and
+    compare it with the optimum and the heuristic planner.
 
     Args:
         scenario: the validated warehouse.
@@ -96,7 +111,8 @@ def run_task_planning(
 
     Returns:
         ``{"metrics": {name: value}, "artifacts": {name: Path}, "info": {...}}``; metric names are
-        DESIGN section 8's ``task/vi/*``, ``task/dqn/*`` and ``uncertainty/*``.
+        DESIGN section 8's ``task/vi/*``, ``task/dqn/*`` (``task/vi/*``, ``greedy_return``
+        and ``optimality_gap`` only when enumerated), ``task/heuristic/*`` and ``uncertainty/*``.
 
     Raises:
         TypeError: a config is not the dataclass (e.g. a ``DictConfig``).
@@ -121,76 +137,131 @@ def run_task_planning(
     out_dir.mkdir(parents=True, exist_ok=True)
     emit: Callable[[dict[str, float], int], None] = on_metrics or (lambda m, s: None)
     probs = uncertainty_cfg.effective(measured)
-    t0 = time.perf_counter()
-    table = build_table(TaskMMDP(scenario, probs, task_cfg.rewards), task_cfg.max_states, progress)
-    build_s = time.perf_counter() - t0
-    vi = value_iteration(table, task_cfg.gamma, task_cfg.vi_tolerance, task_cfg.vi_max_iterations)
-    optimal_steps = float(
-        expected_steps(table, vi.policy)[table.initial]
-    )  # V* itself comes from VI
+    mmdp = TaskMMDP(scenario, probs, task_cfg.rewards)
     metrics: dict[str, float] = {
         "uncertainty/p_pick": probs.p_pick,
         "uncertainty/p_collision": probs.p_collision,
-        "task/vi/optimal_return": vi.start_value(table),
     }
-    if np.isfinite(optimal_steps):  # infinite when the optimum may never finish (p_pick = 0):
-        metrics["task/vi/expected_steps"] = optimal_steps  # not logged (MLflow would store 1.8e308)
+    info: dict[str, Any] = {"joint_actions": mmdp.n_joint_actions, "model": "sampled"}
+    table, optimal = None, None
+    if enumerates(task_cfg, scenario):
+        t0 = time.perf_counter()
+        table = build_table(mmdp, task_cfg.max_states, progress)
+        info["build_s"] = time.perf_counter() - t0
+        vi = value_iteration(
+            table, task_cfg.gamma, task_cfg.vi_tolerance, task_cfg.vi_max_iterations
+        )
+        optimal = vi.policy
+        optimal_steps = float(expected_steps(table, vi.policy)[table.initial])
+        metrics["task/vi/optimal_return"] = vi.start_value(table)
+        if np.isfinite(optimal_steps):  # infinite when the optimum may never finish (p_pick = 0):
+            metrics["task/vi/expected_steps"] = optimal_steps  # not logged (MLflow: 1.8e308)
+        info.update(
+            model="exact",
+            states=table.n_states,
+            optimal_expected_steps=optimal_steps,
+            outcomes=len(table.prob),
+            vi_s=vi.seconds,
+            vi_iterations=vi.iterations,
+        )
     emit(dict(metrics), 0)
 
+    def make_env(episodes: int, env_seed: int, device: str = "cpu") -> SteppedTaskEnv:
+        if table is not None:
+            return TaskVecEnv(
+                table, episodes, task_cfg.horizon, env_seed, task_cfg.observe_flags, device
+            )
+        return SampledTaskVecEnv(
+            mmdp, episodes, task_cfg.horizon, env_seed, task_cfg.observe_flags, device
+        )
+
     dqn_cfg = task_cfg.dqn
-    env = TaskVecEnv(
-        table, dqn_cfg.num_envs, task_cfg.horizon, seed, task_cfg.observe_flags, dqn_cfg.device
+    if dqn_cfg.scale_to_model:
+        dqn_cfg = dqn_for_model(dqn_cfg, mmdp.n_joint_actions, len(scenario.objects))
+    info["dqn"] = {k: plain(getattr(dqn_cfg, k)) for k in _SCALED}
+    env = make_env(dqn_cfg.num_envs, seed, dqn_cfg.device)
+    result = train_dqn(
+        env, dqn_cfg, seed, on_metrics, progress, guide=lambda: _heuristic_act(env, None)
     )
-    result = train_dqn(env, dqn_cfg, seed, on_metrics, progress)
     q = result.q_network.cpu().eval()
-    policy = network_policy(q, env.encoder)
-    greedy = evaluate_flag_policy(table, policy, task_cfg.gamma)
-    sim = simulate(
-        table,
-        lambda obs: greedy_actions(q, obs),
-        task_cfg.eval_episodes,
-        task_cfg.horizon,
-        task_cfg.gamma,
-        seed + 1,
-        task_cfg.observe_flags,
-    )
-    final = {
-        "task/dqn/greedy_return": greedy.value,
-        "task/dqn/optimality_gap": optimality_gap(metrics["task/vi/optimal_return"], greedy.value),
-        "task/dqn/success_rate": sim.success_rate,
+    greedy = make_env(task_cfg.eval_episodes, seed + 1)
+    sims = {
+        "dqn": simulate(greedy, lambda obs: greedy_actions(q, obs), task_cfg.gamma),
+        "heuristic": simulate(
+            *_heuristic_on(make_env(task_cfg.eval_episodes, seed + 1)), task_cfg.gamma
+        ),
     }
+    final: dict[str, float] = {}
+    for name, sim in sims.items():
+        final[f"task/{name}/success_rate"] = sim.success_rate
+        final[f"task/{name}/sim_return"] = sim.mean_return
+        final[f"task/{name}/sim_return_ci95_low"] = sim.return_ci95[0]
+        final[f"task/{name}/sim_return_ci95_high"] = sim.return_ci95[1]
+        final[f"task/{name}/sim_steps"] = sim.mean_steps
+        info[f"{name}_success_ci95"] = list(sim.success_ci95)
+        info[f"{name}_steps_ci95"] = list(sim.steps_ci95)
+    final["task/dqn/return_over_heuristic"] = (
+        sims["dqn"].mean_return - sims["heuristic"].mean_return
+    )
+    policy = None
+    if table is not None:
+        policy = network_policy(q, TaskObservation(table, task_cfg.observe_flags))
+        v_star = metrics["task/vi/optimal_return"]
+        for name, act in (("dqn", policy), ("heuristic", heuristic_policy(table))):
+            exact = evaluate_flag_policy(table, act, task_cfg.gamma)
+            prefix = "task/dqn/greedy" if name == "dqn" else "task/heuristic/exact"
+            final[f"{prefix}_return"] = exact.value
+            gap = "task/dqn/optimality_gap" if name == "dqn" else "task/heuristic/optimality_gap"
+            final[gap] = optimality_gap(v_star, exact.value)
+            info[f"{name}_expected_steps"] = exact.expected_steps
+            info[f"{name}_success_probability"] = exact.success_probability
     metrics.update(final)
     emit(
         final,
         int(result.episode_steps[-1]) if len(result.episode_steps) else dqn_cfg.total_env_steps,
     )
-
-    info = {
-        "states": table.n_states,
-        "optimal_expected_steps": optimal_steps,
-        "joint_actions": table.n_actions,
-        "outcomes": len(table.prob),
-        "build_s": build_s,
-        "vi_s": vi.seconds,
-        "vi_iterations": vi.iterations,
-        "dqn_wall_s": result.wall_s,
-        "dqn_gradient_steps": result.gradient_steps,
-        "greedy_expected_steps": greedy.expected_steps,
-        "greedy_success_probability": greedy.success_probability,
-        "sim_mean_steps": sim.mean_steps,
-        "probabilities": asdict(probs),
+    info.update(
+        dqn_wall_s=result.wall_s,
+        dqn_gradient_steps=result.gradient_steps,
+        probabilities=asdict(probs),
+    )
+    rollouts = {
+        "Greedy DQN policy": _rollout(make_env(1, seed), lambda env, obs: greedy_actions(q, obs)),
+        "Heuristic planner": _rollout(make_env(1, seed), _heuristic_act),
     }
+    if table is not None:
+        rollouts["Optimal policy (value iteration)"] = _rollout(
+            make_env(1, seed), lambda env, obs: torch.from_numpy(optimal[env.state])
+        )
     artifacts = _write_artifacts(
-        out_dir, table, vi.policy, policy, q, result, metrics, info, task_cfg, uncertainty_cfg, seed
+        out_dir, mmdp, rollouts, q, result, metrics, info, task_cfg, uncertainty_cfg, seed
     )
     return {"metrics": metrics, "artifacts": artifacts, "info": info}
 
 
+def _heuristic_act(env: SteppedTaskEnv, obs: torch.Tensor | None) -> torch.Tensor:
+    """The heuristic planner's joint actions in ``env``'s current states."""
+    return torch.from_numpy(heuristic_actions(env.mmdp, env.states()))
+
+
+def _heuristic_on(
+    env: SteppedTaskEnv,
+) -> tuple[SteppedTaskEnv, Callable[[torch.Tensor], torch.Tensor]]:
+    """``env`` and the heuristic acting in it, as :func:`simulate` takes them."""
+    return env, lambda obs: _heuristic_act(env, obs)
+
+
+def _rollout(
+    env: SteppedTaskEnv, act: Callable[[SteppedTaskEnv, torch.Tensor], torch.Tensor]
+) -> list[RolloutStep]:
+    """One sampled episode of a policy that may read the env's states."""
+    return rollout(env, lambda obs: act(env, obs))
+
+
 def _write_artifacts(
     out_dir: Path,
-    table: TransitionTable,
-    optimal: np.ndarray,
-    policy: FlagPolicy,
+    mmdp: TaskMMDP,
+    rollouts: dict[str, list[RolloutStep]],
     q: QNetwork,
     result: Any,
     metrics: dict[str, float],
@@ -200,31 +271,42 @@ def _write_artifacts(
     seed: int,
 ) -> dict[str, Path]:
     """Plot, rollout markdown, weights and summary; returns their paths by name."""
-    mmdp = table.mmdp
+    exact = "task/vi/optimal_return" in metrics
+    lines = (
+        (("V*", "task/vi/optimal_return"), ("greedy DQN", "task/dqn/greedy_return"))
+        + (("heuristic", "task/heuristic/exact_return"),)
+        if exact
+        else (
+            ("greedy DQN, simulated", "task/dqn/sim_return"),
+            ("heuristic, simulated", "task/heuristic/sim_return"),
+        )
+    )
+    references = {label: metrics[key] for label, key in lines}
     plot = plot_learning_curve(
         result.episode_steps,
         result.episode_returns,
-        metrics["task/vi/optimal_return"],
+        references,
         out_dir / PLOT_FILE,
-        metrics["task/dqn/greedy_return"],
         f"Task DQN on {mmdp.scenario.name}",
     )
     gamma = task_cfg.gamma
+    if exact:
+        against = (
+            f"V* = {metrics['task/vi/optimal_return']:.3f}, greedy DQN = "
+            f"{metrics['task/dqn/greedy_return']:.3f} (exact, discounted)"
+        )
+    else:
+        against = (
+            f"the model is sampled, not enumerated: greedy DQN {metrics['task/dqn/sim_return']:.3f}, "
+            f"heuristic {metrics['task/heuristic/sim_return']:.3f} (mean discounted return over "
+            f"{task_cfg.eval_episodes} simulated episodes)"
+        )
     text = [
         f"# Task rollouts: {mmdp.scenario.name}",
         "",
-        f"One sampled episode per policy (seed {seed}); V* = {metrics['task/vi/optimal_return']:.3f}, "
-        f"greedy DQN = {metrics['task/dqn/greedy_return']:.3f} (exact, discounted).",
+        f"One sampled episode per policy (seed {seed}); {against}.",
         "",
-        rollout_markdown(
-            mmdp, rollout(table, policy, task_cfg.horizon, seed), "Greedy DQN policy", gamma
-        ),
-        rollout_markdown(
-            mmdp,
-            rollout(table, lambda s, f: optimal[s], task_cfg.horizon, seed),
-            "Optimal policy (value iteration)",
-            gamma,
-        ),
+        *(rollout_markdown(mmdp, steps, title, gamma) for title, steps in rollouts.items()),
     ]
     rollout_path = out_dir / ROLLOUT_FILE
     atomic.write_text(rollout_path, "\n".join(text))
@@ -233,8 +315,9 @@ def _write_artifacts(
         {
             "state_dict": q.state_dict(),
             "obs_dim": q.net[0].in_features,
-            "num_actions": table.n_actions,
-            "joint_actions": [mmdp.joint_name(a) for a in range(table.n_actions)],
+            "hidden_sizes": q.hidden_sizes,
+            "num_actions": mmdp.n_joint_actions,
+            "joint_actions": [mmdp.joint_name(a) for a in range(mmdp.n_joint_actions)],
             "task": plain(task_cfg),
             "uncertainty": plain(uncertainty_cfg),
             "seed": seed,

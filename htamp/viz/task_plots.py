@@ -1,4 +1,4 @@
-"""Plots of the task level: the DQN's learning curve against the exact optimum."""
+"""Plots of the task level: the DQN's learning curve against the optimum and the baselines."""
 
 from __future__ import annotations
 
@@ -13,12 +13,12 @@ from htamp.viz.figure import new_figure, save_figure
 def plot_learning_curve(
     episode_steps: np.ndarray,
     episode_returns: np.ndarray,
-    optimal_return: float,
+    references: dict[str, float],
     path: Path,
-    greedy_return: float | None = None,
     title: str = "Task DQN",
 ) -> Path:
-    """Save the training episodes' discounted returns, their moving average and V* as a PNG.
+    """Save the training episodes' discounted returns, their moving average and reference
+    returns (``{"V*": ..., "greedy DQN": ..., "heuristic": ...}``) as lines, as a PNG.
 
     Uses matplotlib's Agg canvas directly, so no display or pyplot state is involved.
     """
@@ -37,15 +37,9 @@ def plot_learning_curve(
             lw=1.5,
             label=f"mean of {window} episodes",
         )
-    ax.axhline(optimal_return, color="black", ls="--", lw=1.2, label=f"V* = {optimal_return:.2f}")
-    if greedy_return is not None:
-        ax.axhline(
-            greedy_return,
-            color="tab:green",
-            ls=":",
-            lw=1.2,
-            label=f"greedy DQN = {greedy_return:.2f}",
-        )
+    styles = (("black", "--"), ("tab:green", ":"), ("tab:orange", "-."), ("tab:red", ":"))
+    for (label, value), (color, ls) in zip(references.items(), styles, strict=False):
+        ax.axhline(value, color=color, ls=ls, lw=1.2, label=f"{label} = {value:.2f}")
     ax.set_xlabel("environment steps")
     ax.set_ylabel("discounted episode return")
     ax.set_title(title)

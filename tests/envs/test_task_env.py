@@ -124,9 +124,8 @@ def test_simulate_counts_successes(tables):
     def act(obs):
         return torch.tensor([policy[lookup[tuple(o[:14].tolist())]] for o in obs.numpy()])
 
-    stats = simulate(table, act, episodes=20, horizon=60, gamma=0.99)
+    stats = simulate(TaskVecEnv(table, 20, 60), act, gamma=0.99)
     assert stats.success_rate == 1.0 and stats.mean_steps == 9
-    wait = simulate(
-        table, lambda obs: torch.full((len(obs),), 15), episodes=5, horizon=60, gamma=0.99
-    )
+    assert stats.steps_ci95 == (9.0, 9.0) and stats.success_ci95[0] > 0.8
+    wait = simulate(TaskVecEnv(table, 5, 60), lambda obs: torch.full((len(obs),), 15), gamma=0.99)
     assert wait.success_rate == 0.0 and wait.mean_steps == 60

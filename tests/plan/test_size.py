@@ -6,8 +6,10 @@ import time
 from pathlib import Path
 
 import pytest
+import yaml
 
 from htamp.config.scenario_file import load_scenario_file, resolve_scenario
+from htamp.config.scenario_grid import ring_scenario
 from htamp.config.task import CERTAIN
 from htamp.plan.mmdp import TaskMMDP
 from htamp.plan.size import model_size
@@ -42,32 +44,44 @@ def test_enumeration_stops_at_the_cap() -> None:
 
 
 def _big(tmp_path: Path) -> Path:
-    lines = ["name: big_3x3", "workspace: {size: [3.0, 3.0, 3.0]}", "tables:"]
-    spots = [(-0.9, -0.6), (0.9, -0.6), (0.0, 0.8)]
-    lines += [
-        f"  - {{name: t{i}, position: [{x}, {y}], size: [0.5, 1.0, 0.4], slots: 8}}"
-        for i, (x, y) in enumerate(spots)
-    ]
-    lines.append("objects:")
-    lines += [
-        f"  - {{name: o{c}{j}, color: c{c}, table: t{(c + 1) % 3}, slot: {j + 4 * (c == 2)}}}"
-        for c in range(3)
-        for j in range(4)
-    ]
-    lines.append("goals: {c0: t0, c1: t1, c2: t2}")
-    lines += ["robots:"] + [f"  - {{name: q{r}, start_table: t{r}}}" for r in range(3)]
     path = tmp_path / "big.yaml"
-    path.write_text("\n".join(lines) + "\n")
+    path.write_text(yaml.safe_dump(ring_scenario(3, 3, 12)))
     return path
 
 
-def test_a_model_too_large_is_refused_before_any_work(htamp, tmp_path: Path) -> None:
+def test_a_model_too_large_to_enumerate_is_refused_before_any_work(htamp, tmp_path: Path) -> None:
     path = _big(tmp_path)
     start = time.perf_counter()
-    proc = htamp(f"scenario={path}", "stages=[task]", "uncertainty=none")
+    proc = htamp(f"scenario={path}", "stages=[task]", "uncertainty=none", "task.model=exact")
     assert proc.returncode == 2 and time.perf_counter() - start < 30
     (line,) = [x for x in proc.stderr.splitlines() if x.strip()]
     assert line.startswith("htamp: error: task.max_states:") and "67,917,312 states" in line
     assert not (tmp_path / "outputs" / "mlflow.db").exists()
     plan = htamp(f"scenario={path}", "stages=[]", "dry_run=true")
     assert plan.returncode == 0 and "at most 67,917,312 states" in plan.stdout
+    mission = htamp(
+        f"scenario={path}", "stages=[task,mission]", "uncertainty=none", "motion=pretrained"
+    )
+    assert mission.returncode == 2 and "the mission stage follows" in mission.stderr
+
+
+def test_a_model_too_large_to_enumerate_is_sampled(htamp, tmp_path: Path, mlflow_runs) -> None:
+    path = _big(tmp_path)
+    proc = htamp(
+        f"scenario={path}",
+        "stages=[task]",
+        "uncertainty=none",
+        "task.dqn.total_env_steps=3000",
+        "task.dqn.learning_starts=500",
+        "task.eval_episodes=50",
+    )
+    assert proc.returncode == 0, proc.stderr[-2000:]
+    (run,) = [
+        r
+        for r in mlflow_runs(tmp_path / "outputs" / "mlflow.db")
+        if r.data.tags.get("htamp.stage") == "task"
+    ]
+    m = run.data.metrics
+    assert "task/vi/optimal_return" not in m and "task/dqn/optimality_gap" not in m
+    assert m["task/heuristic/success_rate"] == 1.0  # the baseline finishes the ring warehouse
+    assert 0.0 <= m["task/dqn/success_rate"] <= 1.0 and "task/dqn/return_over_heuristic" in m

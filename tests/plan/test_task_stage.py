@@ -26,9 +26,22 @@ METRICS = {
     "task/dqn/greedy_return",
     "task/dqn/optimality_gap",
     "task/dqn/success_rate",
+    "task/heuristic/exact_return",
+    "task/heuristic/optimality_gap",
     "uncertainty/p_pick",
     "uncertainty/p_collision",
 }
+SIMULATED = {
+    f"task/{who}/{what}"
+    for who in ("dqn", "heuristic")
+    for what in (
+        "success_rate",
+        "sim_return",
+        "sim_return_ci95_low",
+        "sim_return_ci95_high",
+        "sim_steps",
+    )
+} | {"task/dqn/return_over_heuristic"}
 
 
 @pytest.fixture(scope="module")
@@ -55,7 +68,7 @@ def test_stage_reports_metrics_and_writes_artifacts(scenario, tmp_path):
         on_metrics=lambda m, s: calls.append((m, s)),
     )
     m = out["metrics"]
-    assert set(m) == METRICS
+    assert set(m) == METRICS | SIMULATED
     assert m["uncertainty/p_pick"] == 0.9 and m["uncertainty/p_collision"] == 0.3
     gap = (m["task/vi/optimal_return"] - m["task/dqn/greedy_return"]) / abs(
         m["task/vi/optimal_return"]
@@ -64,7 +77,10 @@ def test_stage_reports_metrics_and_writes_artifacts(scenario, tmp_path):
     assert m["task/dqn/greedy_return"] <= m["task/vi/optimal_return"] + 1e-6
     assert 0.0 <= m["task/dqn/success_rate"] <= 1.0
     logged = set().union(*(c[0] for c in calls))
-    assert METRICS | {"task/dqn/episode_return"} == logged
+    assert METRICS | SIMULATED | {"task/dqn/episode_return"} == logged
+    low, high = m["task/dqn/sim_return_ci95_low"], m["task/dqn/sim_return_ci95_high"]
+    assert low <= m["task/dqn/sim_return"] <= high
+    assert m["task/heuristic/exact_return"] <= m["task/vi/optimal_return"] + 1e-6
     assert out["info"]["states"] == 392 and out["info"]["joint_actions"] == 16
 
     paths = out["artifacts"]
@@ -72,9 +88,10 @@ def test_stage_reports_metrics_and_writes_artifacts(scenario, tmp_path):
     assert paths["plot"].read_bytes()[:4] == b"\x89PNG"
     text = paths["rollout"].read_text()
     assert "Greedy DQN policy" in text and "Optimal policy" in text and "quad_1: pick" in text
+    assert "Heuristic planner" in text
     assert "table_1: red" in text
     saved = torch.load(paths["weights"], weights_only=True)
-    q = QNetwork(saved["obs_dim"], saved["num_actions"], saved["task"]["dqn"]["hidden_sizes"])
+    q = QNetwork(saved["obs_dim"], saved["num_actions"], saved["hidden_sizes"])
     q.load_state_dict(saved["state_dict"])
     assert saved["uncertainty"]["kind"] == "fixed" and len(saved["joint_actions"]) == 16
 
@@ -121,3 +138,18 @@ def test_an_optimum_that_never_finishes_logs_no_expected_steps(scenario, tmp_pat
     assert out["info"]["optimal_expected_steps"] == float("inf")
     summary = (tmp_path / "task_summary.json").read_text()
     assert '"optimal_expected_steps": null' in summary
+
+
+def test_a_sampled_model_trains_the_dqn_and_compares_it_with_the_heuristic(scenario, tmp_path):
+    task = TaskConfig(model="sampled", eval_episodes=200)  # the budget of tests/learn/test_dqn.py
+    task.dqn.total_env_steps = 60_000
+    task.dqn.epsilon_decay_steps = 20_000
+    out = run_task_planning(scenario, task, UncertaintyConfig(), seed=0, out_dir=tmp_path)
+    m = out["metrics"]
+    assert set(m) == SIMULATED | {"uncertainty/p_pick", "uncertainty/p_collision"}
+    assert out["info"]["model"] == "sampled" and "states" not in out["info"]
+    # the heuristic is optimal without uncertainty (9 steps); the DQN learnt the task
+    assert m["task/heuristic/success_rate"] == 1.0 and m["task/heuristic/sim_steps"] == 9
+    assert m["task/dqn/success_rate"] == 1.0 and m["task/dqn/sim_steps"] <= 10
+    text = out["artifacts"]["rollout"].read_text()
+    assert "sampled, not enumerated" in text and "Optimal policy" not in text
