@@ -3,7 +3,7 @@
 For each (robots, tables, objects) a ring warehouse (:func:`htamp.config.scenario_grid.ring_scenario`)
 goes through the task stage with the default ``TaskConfig`` (``uncertainty=none`` or
 ``fixed``): enumerated and solved by value iteration where its state bound is at most
-``--max-states``, else sampled. One row each, run in its own process so that its peak
+``max_states`` (5,000,000), else sampled. One row each, run in its own process so that its peak
 memory is its own: states (exact, or the bound ``<= N``), value-iteration seconds, DQN
 training seconds, the greedy DQN's and the heuristic's return (exact against V* where
 enumerated, else the mean of ``task.eval_episodes`` simulated episodes with its 95 %
@@ -12,6 +12,9 @@ interval), the DQN's simulated success rate, and the task policy's decision late
 
     .venv/bin/python bench/bench_task_scale.py                        # the default grid
     .venv/bin/python bench/bench_task_scale.py --sizes 3x3x12 4x4x16 --uncertainty fixed
+    .venv/bin/python bench/bench_task_scale.py --sizes 3x3x12 dqn.guided_exploration=0.5
+
+Trailing ``key=value`` arguments override :class:`htamp.config.task.TaskConfig`.
 """
 
 from __future__ import annotations
@@ -26,6 +29,7 @@ import time
 from pathlib import Path
 
 import torch
+from omegaconf import OmegaConf
 from table import print_table
 
 from htamp.config.scenario import parse_scenario
@@ -53,11 +57,12 @@ COLUMNS = (
 )
 
 
-def one(size: str, kind: str, seed: int, max_states: int) -> dict:
+def one(size: str, kind: str, seed: int, overrides: list[str]) -> dict:
     """The task stage on one warehouse; returns the row's values."""
     robots, tables, objects = map(int, size.split("x"))
     scenario = parse_scenario(ring_scenario(robots, tables, objects), size)
-    task = TaskConfig(max_states=max_states)
+    merged = OmegaConf.merge(OmegaConf.structured(TaskConfig), OmegaConf.from_dotlist(overrides))
+    task: TaskConfig = OmegaConf.to_object(merged)  # type: ignore[assignment]
     start = time.perf_counter()
     with tempfile.TemporaryDirectory() as tmp:
         res = run_task_planning(
@@ -107,19 +112,19 @@ def main() -> None:
     parser.add_argument("--sizes", nargs="+", default=SIZES, help="ROBOTSxTABLESxOBJECTS")
     parser.add_argument("--uncertainty", nargs="+", default=["none", "fixed"])
     parser.add_argument("--seed", type=int, default=0)
-    parser.add_argument("--max-states", type=int, default=TaskConfig().max_states)
     parser.add_argument("--one", default=None, help=argparse.SUPPRESS)
+    parser.add_argument("overrides", nargs="*", help="TaskConfig dot-list, e.g. max_states=1000000")
     args = parser.parse_args()
     torch.set_num_threads(1)
     if args.one:
         size, kind = args.one.split(",")
-        print(json.dumps(one(size, kind, args.seed, args.max_states)))
+        print(json.dumps(one(size, kind, args.seed, args.overrides)))
         return
     rows = []
     for size in args.sizes:
         for kind in args.uncertainty:
             cmd = [sys.executable, __file__, "--one", f"{size},{kind}", "--seed", str(args.seed)]
-            cmd += ["--max-states", str(args.max_states)]
+            cmd += args.overrides
             out = subprocess.run(cmd, capture_output=True, text=True, check=False)
             if out.returncode:
                 print(out.stderr[-2000:], file=sys.stderr)
@@ -129,6 +134,7 @@ def main() -> None:
             print("done:", " ".join(map(str, rows[-1])), flush=True)
     print()
     print_table(COLUMNS, rows)
+    print(f"\noverrides: {' '.join(args.overrides) or 'none'}")
 
 
 if __name__ == "__main__":
