@@ -12,9 +12,9 @@ interval), the DQN's simulated success rate, and the task policy's decision late
 
     .venv/bin/python bench/bench_task_scale.py                        # the default grid
     .venv/bin/python bench/bench_task_scale.py --sizes 3x3x12 4x4x16 --uncertainty fixed
-    .venv/bin/python bench/bench_task_scale.py --sizes 3x3x12 dqn.guided_exploration=0.5
+    .venv/bin/python bench/bench_task_scale.py --sizes 3x3x12 --set dqn.guided_exploration=0.5
 
-Trailing ``key=value`` arguments override :class:`htamp.config.task.TaskConfig`.
+``--set key=value ...`` overrides :class:`htamp.config.task.TaskConfig`.
 """
 
 from __future__ import annotations
@@ -113,7 +113,13 @@ def main() -> None:
     parser.add_argument("--uncertainty", nargs="+", default=["none", "fixed"])
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--one", default=None, help=argparse.SUPPRESS)
-    parser.add_argument("overrides", nargs="*", help="TaskConfig dot-list, e.g. max_states=1000000")
+    parser.add_argument(
+        "--set",
+        dest="overrides",
+        nargs="+",
+        default=[],
+        help="TaskConfig dot-list, e.g. max_states=1000000",
+    )
     args = parser.parse_args()
     torch.set_num_threads(1)
     if args.one:
@@ -124,7 +130,7 @@ def main() -> None:
     for size in args.sizes:
         for kind in args.uncertainty:
             cmd = [sys.executable, __file__, "--one", f"{size},{kind}", "--seed", str(args.seed)]
-            cmd += args.overrides
+            cmd += ["--set", *args.overrides] if args.overrides else []
             out = subprocess.run(cmd, capture_output=True, text=True, check=False)
             if out.returncode:
                 print(out.stderr[-2000:], file=sys.stderr)

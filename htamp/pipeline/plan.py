@@ -30,12 +30,14 @@ def describe_plan(cfg: DictConfig, scenario: Scenario, stages: list[str], out_di
     lines.append(
         f"  stages      {' -> '.join(stages) if stages else '(none: record the invocation only)'}"
     )
-    from htamp.plan.size import model_size
+    from htamp.config.store import typed_group
+    from htamp.plan.size import enumerates, model_size
 
     size = model_size(scenario)
+    how = "enumerated" if enumerates(typed_group(cfg, "task"), scenario) else "sampled"
     lines.append(
         f"  task model  at most {size.states_bound:,} states (bound; task.max_states "
-        f"{cfg.task.max_states:,}), {size.joint_actions:,} joint actions"
+        f"{cfg.task.max_states:,}), {size.joint_actions:,} joint actions; {how} (task.model={getattr(cfg.task.model, 'value', cfg.task.model)})"
     )
     lines.append(f"  seed        {cfg.seed}, preset {cfg.preset.name}")
     where = resolve_uri(cfg.tracking.uri) if cfg.tracking.enabled else "off (tracking=none)"

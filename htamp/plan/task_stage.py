@@ -69,7 +69,13 @@ def _finite(value: Any) -> Any:
 
 
 #: The DQN settings :func:`dqn_for_model` derives, recorded in the summary.
-_SCALED = ("hidden_sizes", "total_env_steps", "epsilon_decay_steps", "buffer_size")
+_SCALED = (
+    "hidden_sizes",
+    "total_env_steps",
+    "epsilon_decay_steps",
+    "buffer_size",
+    "guided_exploration",
+)
 
 
 def network_policy(q: QNetwork, encoder: TaskObservation) -> FlagPolicy:

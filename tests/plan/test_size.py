@@ -10,9 +10,9 @@ import yaml
 
 from htamp.config.scenario_file import load_scenario_file, resolve_scenario
 from htamp.config.scenario_grid import ring_scenario
-from htamp.config.task import CERTAIN
+from htamp.config.task import CERTAIN, DQNConfig
 from htamp.plan.mmdp import TaskMMDP
-from htamp.plan.size import model_size
+from htamp.plan.size import dqn_for_model, model_size
 from htamp.plan.transition_table import build_table
 
 DATA = Path(__file__).resolve().parents[1] / "data"
@@ -59,6 +59,7 @@ def test_a_model_too_large_to_enumerate_is_refused_before_any_work(htamp, tmp_pa
     assert not (tmp_path / "outputs" / "mlflow.db").exists()
     plan = htamp(f"scenario={path}", "stages=[]", "dry_run=true")
     assert plan.returncode == 0 and "at most 67,917,312 states" in plan.stdout
+    assert "sampled (task.model=auto)" in plan.stdout
     mission = htamp(
         f"scenario={path}", "stages=[task,mission]", "uncertainty=none", "motion=pretrained"
     )
@@ -85,3 +86,17 @@ def test_a_model_too_large_to_enumerate_is_sampled(htamp, tmp_path: Path, mlflow
     assert "task/vi/optimal_return" not in m and "task/dqn/optimality_gap" not in m
     assert m["task/heuristic/success_rate"] == 1.0  # the baseline finishes the ring warehouse
     assert 0.0 <= m["task/dqn/success_rate"] <= 1.0 and "task/dqn/return_over_heuristic" in m
+
+
+def test_the_dqn_settings_grow_with_the_model_and_keep_the_papers() -> None:
+    base = DQNConfig()
+    assert dqn_for_model(base, 16, 6) == base  # the paper's size: the paper's 3 x 16 network
+    three_tables = dqn_for_model(base, 36, 6)
+    assert (
+        three_tables.hidden_sizes == [32, 32, 32]
+        and three_tables.total_env_steps == base.total_env_steps
+    )
+    big = dqn_for_model(base, 216, 12)
+    assert big.hidden_sizes == [64, 64, 64] and big.guided_exploration == 0.5
+    assert big.total_env_steps == 2 * base.total_env_steps
+    assert big.epsilon_decay_steps == 2 * base.epsilon_decay_steps
