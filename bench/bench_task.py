@@ -1,8 +1,10 @@
 """Task-level benchmark: model size, value iteration, DQN training time and optimality gap.
 
 Runs the whole task stage (:func:`htamp.plan.task_stage.run_task_planning`) with the
-default ``TaskConfig`` on both paper settings with and without uncertainty, plus a
-three-robot and a three-table scenario, and prints one row per run. Targets for the
+default ``TaskConfig`` (its DQN settings scaled to each model by
+:func:`htamp.plan.size.dqn_for_model`) on both paper settings with and without uncertainty, plus a
+three-robot and a three-table scenario, and prints one row per run, with the
+heuristic planner's gap beside the DQN's. Targets for the
 paper settings: greedy DQN within 1 % of V*, trained in at most 60 s on a 2-core CPU.
 
     .venv/bin/python bench/bench_task.py                 # seed 0, artifacts in a temp dir
@@ -39,6 +41,7 @@ COLUMNS = (
     "greedy",
     "gap %",
     "success",
+    "heuristic gap %",
 )
 
 
@@ -67,6 +70,7 @@ def run(path: Path, kind: str, seed: int, out: Path) -> tuple:
         f"{m['task/dqn/greedy_return']:.3f}",
         f"{100 * m['task/dqn/optimality_gap']:.3f}",
         f"{m['task/dqn/success_rate']:.3f}",
+        f"{100 * m['task/heuristic/optimality_gap']:.3f}",
     )
 
 
