@@ -45,13 +45,8 @@ def enumerates(task: TaskConfig, scenario: Scenario) -> bool:
     return kind is TaskModelKind.exact
 
 
-#: Objects of the paper's settings, the size the DQN defaults are tuned for (2 robots, 2 tables).
-PAPER_OBJECTS = 6
-
-#: Joint actions up to which uniform epsilon-greedy exploration was measured to reach V*
-#: (the 3-robot test scenario's 64; on a 3-robot, 3-table warehouse with 216 it never
-#: completed an episode with the greedy policy: bench/bench_task_scale.py).
-UNIFORM_EXPLORATION_LIMIT = 64
+#: The paper's settings' size, the one the DQN defaults are tuned for (2 robots, 2 tables).
+PAPER_JOINT_ACTIONS, PAPER_OBJECTS = 16, 6
 
 
 def dqn_for_model(cfg: DQNConfig, joint_actions: int, objects: int) -> DQNConfig:
@@ -60,15 +55,16 @@ def dqn_for_model(cfg: DQNConfig, joint_actions: int, objects: int) -> DQNConfig
     One rule (README "Task planning"): hidden widths at least the next power of two of
     ``4 * sqrt(joint_actions)`` (16 for the paper's 16 joint actions, 32 for 36-64, 64
     for 216); the step budget, the exploration decay and the replay buffer grow with the
-    objects to deliver (x objects / 6); above :data:`UNIFORM_EXPLORATION_LIMIT` joint
-    actions, half of the exploratory actions follow the heuristic planner (at least;
-    uniform draws almost never complete a delivery there). A model no larger than the
-    paper's keeps ``cfg``.
+    objects to deliver (x objects / 6); with more joint actions than the paper's 16, half
+    of the exploratory actions follow the heuristic planner (at least): uniform draws
+    left a 1-3 % gap on the 3-robot and 3-table test scenarios and never completed an
+    episode of a 3-robot, 3-table, 12-object warehouse (README "Measured"). A model no
+    larger than the paper's keeps ``cfg``.
     """
     width = 2 ** math.ceil(math.log2(4 * math.sqrt(joint_actions)))
     grow = max(1.0, objects / PAPER_OBJECTS)
     guided = cfg.guided_exploration
-    if joint_actions > UNIFORM_EXPLORATION_LIMIT:
+    if joint_actions > PAPER_JOINT_ACTIONS:
         guided = max(guided, 0.5)
     return replace(
         cfg,
