@@ -49,20 +49,39 @@ def enumerates(task: TaskConfig, scenario: Scenario) -> bool:
 PAPER_JOINT_ACTIONS, PAPER_OBJECTS = 16, 6
 
 
+#: Joint actions above which the Q-network's output layer dominates an update's cost
+#: (one update at batch 256: 8 ms with 16 outputs, 14 ms with 216, 64 ms with 2401 at
+#: width 128 on the 2-core machine), so the rule trades updates for parallel episodes.
+WIDE_OUTPUT = 256
+
+#: Widest hidden layer the rule picks (256 would cost 1.7x per update at 2401 outputs).
+MAX_WIDTH = 128
+
+
 def dqn_for_model(cfg: DQNConfig, joint_actions: int, objects: int) -> DQNConfig:
     """The DQN settings for a model of this size, from ``cfg``'s values for the paper's.
 
-    One rule (README "Task planning"): hidden widths at least the next power of two of
-    ``4 * sqrt(joint_actions)`` (16 for the paper's 16 joint actions, 32 for 36-64, 64
-    for 216); the step budget, the exploration decay and the replay buffer grow with the
-    objects to deliver (x objects / 6); with more joint actions than the paper's 16, half
-    of the exploratory actions follow the heuristic planner (at least): uniform draws
-    left a 1-3 % gap on the 3-robot and 3-table test scenarios and never completed an
-    episode of a 3-robot, 3-table, 12-object warehouse (README "Measured"). A model no
-    larger than the paper's keeps ``cfg``.
+    One rule (README "Task planning"; a model no larger than the paper's keeps ``cfg``):
+
+    - hidden widths at least the next power of two of ``4 * sqrt(joint_actions)``, at
+      most :data:`MAX_WIDTH` (16 for the paper's 16 joint actions, 32 for 36-64, 64 for
+      216, 128 beyond);
+    - the step budget, the exploration decay, the replay buffer and the parallel
+      episodes grow with the objects to deliver (x objects / 6), so the number of
+      gradient steps stays the paper's; above :data:`WIDE_OUTPUT` joint actions the
+      gradient steps per vector step halve and the parallel episodes double again;
+    - with more joint actions than the paper's 16, half of the exploratory actions
+      follow the heuristic planner (at least): uniform draws left a 1-3 % gap on the
+      3-robot and 3-table test scenarios and never completed an episode of a 3-robot,
+      3-table, 12-object warehouse (README "Measured").
     """
-    width = 2 ** math.ceil(math.log2(4 * math.sqrt(joint_actions)))
+    if joint_actions <= PAPER_JOINT_ACTIONS and objects <= PAPER_OBJECTS:
+        return cfg
+    width = min(MAX_WIDTH, 2 ** math.ceil(math.log2(4 * math.sqrt(joint_actions))))
     grow = max(1.0, objects / PAPER_OBJECTS)
+    envs, grad_steps = cfg.num_envs * grow, cfg.gradient_steps
+    if joint_actions > WIDE_OUTPUT:
+        envs, grad_steps = envs * 2, max(1, grad_steps // 2)
     guided = cfg.guided_exploration
     if joint_actions > PAPER_JOINT_ACTIONS:
         guided = max(guided, 0.5)
@@ -73,4 +92,6 @@ def dqn_for_model(cfg: DQNConfig, joint_actions: int, objects: int) -> DQNConfig
         total_env_steps=round(cfg.total_env_steps * grow),
         epsilon_decay_steps=round(cfg.epsilon_decay_steps * grow),
         buffer_size=round(cfg.buffer_size * grow),
+        num_envs=round(envs),
+        gradient_steps=grad_steps,
     )

@@ -75,6 +75,8 @@ _SCALED = (
     "epsilon_decay_steps",
     "buffer_size",
     "guided_exploration",
+    "num_envs",
+    "gradient_steps",
 )
 
 
