@@ -38,6 +38,12 @@ class StepView:
     """Objects a lower-index robot's pick means to take this step."""
     filled: set[tuple[int, int]] = field(default_factory=set)
     """(table, slot) a lower-index robot's drop means to fill this step."""
+    arriving: dict[tuple[int, bool], int] = field(default_factory=dict)
+    """(table, loaded) -> robots planned so far to fly there this step, loaded or empty."""
+    arrivals: list[np.ndarray] = field(default_factory=list)
+    """xy where the robots planned so far end their moves this step."""
+    bound: set[tuple[int, int]] = field(default_factory=set)
+    """(table, slot) a loaded robot planned so far flies to this step."""
 
 
 class PrimitivePlanner:
@@ -162,7 +168,7 @@ class PrimitivePlanner:
         slots = self.free_slots(table, view) if slot is None else [slot]
         if name is None or not slots:
             return self.hold("drop", valid=False)
-        slot = slots[0]
+        slot = self._under(robot, table, slots)
         view.filled.add((table, slot))
         fl, w = self.flight, self.w
         pos, obj = w.state().pos[robot], w.object_position(name)
@@ -186,24 +192,56 @@ class PrimitivePlanner:
         )
         return Primitive("drop", segs, target=name)
 
+    def _under(self, robot: int, table: int, slots: list[int]) -> int:
+        """The slot of ``slots`` the robot hovers over (where its move ended), else the first."""
+        xy = self.w.state().pos[robot][:2]
+        dist = np.linalg.norm(self._slots[table][slots][:, :2] - xy, axis=1)
+        near = int(np.argmin(dist))
+        return slots[near] if dist[near] <= 2 * self.flight.waypoint_tolerance else slots[0]
+
     def arrival(self, robot: int, ref: np.ndarray, table: int, view: StepView) -> np.ndarray:
         """Where a move to ``table`` ends (xy): over the slot a loaded robot will drop into,
         over the object an empty one will pick, else over the slot farthest from the other
-        robots (an idle robot must not park on top of a working one)."""
-        if self.w.suction.held(robot) is not None:
-            slots = self.free_slots(table, view)
-            if slots:
-                return self._slots[table][slots[0]][:2]
+        robots (an idle robot must not park on top of a working one).
+
+        Several robots flying to one table in one step end over different spots: the
+        k-th empty one over the k-th object in pick order (the one it gets when they pick
+        together), the first loaded one over the first free slot, later loaded ones over
+        the free slot farthest from the spots already chosen (a drop takes the free slot
+        the robot hovers over, :meth:`drop`)."""
+        loaded = self.w.suction.held(robot) is not None
+        k = view.arriving.get((table, loaded), 0)
+        view.arriving[(table, loaded)] = k + 1
+        xy = None
+        if loaded:
+            free = [s for s in self.free_slots(table, view) if (table, s) not in view.bound]
+            if free:
+                spots = self._slots[table][free][:, :2]
+                pick = (
+                    0
+                    if not view.arrivals
+                    else int(np.argmax(self._clearance(spots, view.arrivals)))
+                )
+                view.bound.add((table, free[pick]))
+                xy = spots[pick]
         else:
             targets = self.misplaced_on(table, view)
-            if targets:
-                return self.w.object_position(targets[0])[:2]
-        spots = self._slots[table][:, :2]
-        others = np.delete(view.refs, robot, axis=0)[:, :2]
-        if not len(others):
-            return spots[int(np.argmin(np.linalg.norm(spots - ref[:2], axis=1)))]
-        clearance = np.linalg.norm(spots[:, None] - others[None], axis=2).min(1)
-        return spots[int(np.argmax(clearance))]
+            if len(targets) > k:
+                xy = self.w.object_position(targets[k])[:2]
+        if xy is None:
+            slots = self._slots[table][:, :2]
+            others = [r[:2] for i, r in enumerate(view.refs) if i != robot] + view.arrivals
+            if others:
+                xy = slots[int(np.argmax(self._clearance(slots, others)))]
+            else:
+                xy = slots[int(np.argmin(np.linalg.norm(slots - ref[:2], axis=1)))]
+        view.arrivals.append(np.asarray(xy, dtype=float))
+        return xy
+
+    @staticmethod
+    def _clearance(spots: np.ndarray, others: list[np.ndarray]) -> np.ndarray:
+        """(S,) distance from each spot (xy) to the nearest of ``others``."""
+        return np.linalg.norm(spots[:, None] - np.array(others)[None], axis=2).min(1)
 
     def move(
         self,

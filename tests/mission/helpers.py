@@ -15,11 +15,14 @@ from htamp.plan.transition_table import TransitionTable, build_table
 from htamp.plan.value_iteration import value_iteration
 
 SCENARIOS = Path(__file__).resolve().parents[2] / "scenarios"
+TEST_DATA = Path(__file__).resolve().parents[1] / "data"
 
 
 def load_scenario(name: str) -> Scenario:
-    """A shipped scenario by name."""
-    return parse_scenario(yaml.safe_load((SCENARIOS / f"{name}.yaml").read_text()), f"{name}.yaml")
+    """A shipped scenario (or one of ``tests/data``) by name."""
+    path = SCENARIOS / f"{name}.yaml"
+    path = path if path.exists() else TEST_DATA / f"{name}.yaml"
+    return parse_scenario(yaml.safe_load(path.read_text()), f"{name}.yaml")
 
 
 def vi_policy(scenario: Scenario, p_collision: float = 0.0) -> tuple[Callable, TransitionTable]:

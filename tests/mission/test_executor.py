@@ -47,6 +47,22 @@ def test_move_ends_over_the_destination_table(make_executor):
     assert step.t_end - step.t_start < 6.0  # 1.8 m at 0.8 m/s plus a climb
 
 
+def test_robots_flying_to_one_table_end_over_the_slots_they_will_drop_into(make_executor):
+    ex = make_executor("three_tables")
+    ex.joint_step(actions(ex, "pick", "pick"))  # quad_1 holds red, quad_2 yellow
+    # both fly to table_3 loaded: the first to its first free slot, the second to the free
+    # slot farthest from it
+    moves = ex.plan(actions(ex, "move_table_3", "move_table_3"))
+    ends = [prim.segments[-1].goal[:2] for prim in moves]
+    table_3 = ex.w.scenario.tables[2]
+    assert np.allclose(ends[0], table_3.slot_position(0)[:2])
+    assert np.allclose(ends[1], table_3.slot_position(table_3.slots - 1)[:2])
+    ex.fly(moves, ex.time + 20.0)
+    drops = ex.plan(actions(ex, "drop", "drop"))  # each drops into the slot it hovers over
+    landed = [d.segments[-3].goal[:2] for d in drops]
+    assert all(np.linalg.norm(x - e) < 0.02 for x, e in zip(landed, ends, strict=True))
+
+
 def test_head_on_moves_in_one_lane_collide_and_retreat(make_executor):
     ex = make_executor("paper_setting_a")
     lane = np.array([[-0.9, -0.5, ex.cfg.cruise_height], [0.9, -0.5, ex.cfg.cruise_height]])
