@@ -69,7 +69,9 @@ def dqn_for_model(cfg: DQNConfig, joint_actions: int, objects: int) -> DQNConfig
     - the step budget, the exploration decay, the replay buffer and the parallel
       episodes grow with the objects to deliver (x objects / 6), so the number of
       gradient steps stays the paper's; above :data:`WIDE_OUTPUT` joint actions the
-      gradient steps per vector step halve and the parallel episodes double again;
+      gradient steps per vector step halve and the parallel episodes grow 1.5 times
+      more (a third of the paper's updates: at 171 episodes, a quarter, the 4-robot,
+      4-table, 16-object warehouse was not learnt);
     - with more joint actions than the paper's 16, half of the exploratory actions
       follow the heuristic planner (at least): uniform draws left a 1-3 % gap on the
       3-robot and 3-table test scenarios and never completed an episode of a 3-robot,
@@ -81,7 +83,7 @@ def dqn_for_model(cfg: DQNConfig, joint_actions: int, objects: int) -> DQNConfig
     grow = max(1.0, objects / PAPER_OBJECTS)
     envs, grad_steps = cfg.num_envs * grow, cfg.gradient_steps
     if joint_actions > WIDE_OUTPUT:
-        envs, grad_steps = envs * 2, max(1, grad_steps // 2)
+        envs, grad_steps = envs * 1.5, max(1, grad_steps // 2)
     guided = cfg.guided_exploration
     if joint_actions > PAPER_JOINT_ACTIONS:
         guided = max(guided, 0.5)
