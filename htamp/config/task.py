@@ -56,6 +56,10 @@ class DQNConfig:
     guided_exploration: float = 0.0
     """Share of the exploratory actions taken from the heuristic planner
     (:mod:`htamp.plan.heuristic`) instead of uniformly at random (0: the paper's epsilon-greedy)."""
+    checks: int = 0
+    """Held-out simulated checks of the greedy network over the second half of the run
+    (``eval_episodes // 4`` episodes each, their own seed); the best one is kept. 0: the
+    final network."""
     scale_to_model: bool = True
     """Derive the budget, exploration, width and target period from the model's size
     (:func:`htamp.plan.size.dqn_for_model`); the values here are then those of the

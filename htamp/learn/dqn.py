@@ -156,12 +156,16 @@ def train_dqn(
     on_metrics: MetricsCallback | None = None,
     progress: bool = False,
     guide: Callable[[], torch.Tensor] | None = None,
+    check: Callable[[QNetwork], float] | None = None,
 ) -> DQNResult:
     """Train a DQN on ``env`` for ``cfg.total_env_steps`` transitions.
 
     ``guide`` (with ``cfg.guided_exploration`` > 0) returns a planner's (N,) actions in
     the env's current states: that share of the exploratory actions follows it instead
     of a uniform draw, so a large joint-action space is explored along sensible paths.
+    ``check`` (with ``cfg.checks`` > 0) scores the greedy network on held-out episodes
+    ``cfg.checks`` times over the second half of the run and at its end; the best
+    scoring network is returned (checkpoint selection, never on the reported episodes).
 
     Reports ``task/dqn/episode_return`` (mean discounted return of the training
     episodes that ended in the last ``cfg.log_interval`` env steps) through
@@ -192,6 +196,12 @@ def train_dqn(
     obs = env.reset().to(device)
     next_log, updates = cfg.log_interval, 0
     iterations = math.ceil(cfg.total_env_steps / n)
+    checks = sorted(
+        {iterations - 1 - round(k * iterations / (2 * cfg.checks)) for k in range(cfg.checks)}
+        if check is not None and cfg.checks > 0
+        else set()
+    )
+    best: tuple[float, dict] | None = None
     bar = tqdm(
         total=iterations * n, desc="task DQN", unit="step", disable=not progress, dynamic_ncols=True
     )
@@ -232,6 +242,11 @@ def train_dqn(
                 updates += 1
                 if updates % cfg.target_update_period == 0:
                     _update_target(q, target, cfg.tau)
+        if checks and it == checks[0]:
+            checks.pop(0)
+            score = check(q)
+            if best is None or score > best[0]:
+                best = (score, copy.deepcopy(q.state_dict()))
         # report
         if env_step >= next_log:
             next_log += cfg.log_interval
@@ -243,6 +258,8 @@ def train_dqn(
             )
         bar.update(n)
     bar.close()
+    if best is not None:
+        q.load_state_dict(best[1])
     empty = np.zeros(0)
     return DQNResult(
         q,

@@ -71,7 +71,9 @@ def dqn_for_model(cfg: DQNConfig, joint_actions: int, objects: int) -> DQNConfig
       gradient steps stays the paper's; above :data:`WIDE_OUTPUT` joint actions the
       gradient steps per vector step halve and the parallel episodes grow 1.5 times
       more (a third of the paper's updates: at 171 episodes, a quarter, the 4-robot,
-      4-table, 16-object warehouse was not learnt);
+      4-table, 16-object warehouse was not learnt), and the greedy network is checked
+      8 times on held-out episodes over the second half, the best one kept (its final
+      network was learnt in one run of three with nearly the same settings);
     - with more joint actions than the paper's 16, half of the exploratory actions
       follow the heuristic planner (at least): uniform draws left a 1-3 % gap on the
       3-robot and 3-table test scenarios and never completed an episode of a 3-robot,
@@ -84,11 +86,14 @@ def dqn_for_model(cfg: DQNConfig, joint_actions: int, objects: int) -> DQNConfig
     envs, grad_steps = cfg.num_envs * grow, cfg.gradient_steps
     if joint_actions > WIDE_OUTPUT:
         envs, grad_steps = envs * 1.5, max(1, grad_steps // 2)
-    guided = cfg.guided_exploration
+    guided, checks = cfg.guided_exploration, cfg.checks
     if joint_actions > PAPER_JOINT_ACTIONS:
         guided = max(guided, 0.5)
+    if joint_actions > WIDE_OUTPUT:
+        checks = max(checks, 8)
     return replace(
         cfg,
+        checks=checks,
         guided_exploration=guided,
         hidden_sizes=[max(h, width) for h in cfg.hidden_sizes],
         total_env_steps=round(cfg.total_env_steps * grow),

@@ -77,6 +77,7 @@ _SCALED = (
     "guided_exploration",
     "num_envs",
     "gradient_steps",
+    "checks",
 )
 
 
@@ -188,8 +189,21 @@ def run_task_planning(
         dqn_cfg = dqn_for_model(dqn_cfg, mmdp.n_joint_actions, len(scenario.objects))
     info["dqn"] = {k: plain(getattr(dqn_cfg, k)) for k in _SCALED}
     env = make_env(dqn_cfg.num_envs, seed, dqn_cfg.device)
+    held_out = make_env(max(1, task_cfg.eval_episodes // 4), seed + 2)
+
+    def check(net: QNetwork) -> float:
+        device = next(net.parameters()).device
+        act = lambda obs: greedy_actions(net, obs.to(device))  # noqa: E731
+        return simulate(held_out, act, task_cfg.gamma).mean_return
+
     result = train_dqn(
-        env, dqn_cfg, seed, on_metrics, progress, guide=lambda: _heuristic_act(env, None)
+        env,
+        dqn_cfg,
+        seed,
+        on_metrics,
+        progress,
+        guide=lambda: _heuristic_act(env, None),
+        check=check,
     )
     q = result.q_network.cpu().eval()
     greedy = make_env(task_cfg.eval_episodes, seed + 1)

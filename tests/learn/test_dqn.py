@@ -89,6 +89,21 @@ def test_reports_only_the_episode_return_metric(table):
     assert result.gradient_steps > 0
 
 
+def test_held_out_checks_keep_the_best_network(table):
+    cfg = DQNConfig(total_env_steps=4_000, num_envs=8, learning_starts=500, checks=3)
+    seen: list[dict] = []
+
+    def check(q) -> float:  # the first check scores best
+        seen.append({k: v.clone() for k, v in q.state_dict().items()})
+        return -float(len(seen))
+
+    result = train_dqn(TaskVecEnv(table, 8, 60, 0), cfg, seed=0, check=check)
+    assert len(seen) == 3
+    kept = result.q_network.state_dict()
+    assert all(torch.equal(kept[k], seen[0][k]) for k in kept)
+    assert not all(torch.equal(kept[k], seen[-1][k]) for k in kept)
+
+
 def test_training_is_reproducible(table):
     cfg = DQNConfig(total_env_steps=2_000, num_envs=8, learning_starts=500)
     a = train_dqn(TaskVecEnv(table, 8, 60, 1), cfg, seed=1)
