@@ -40,8 +40,8 @@ class StepView:
     """(table, slot) a lower-index robot's drop means to fill this step."""
     arriving: dict[tuple[int, bool], int] = field(default_factory=dict)
     """(table, loaded) -> robots planned so far to fly there this step, loaded or empty."""
-    arrivals: list[np.ndarray] = field(default_factory=list)
-    """xy where the robots planned so far end their moves this step."""
+    arrivals: list[tuple[int, np.ndarray]] = field(default_factory=list)
+    """(table, xy) where the robots planned so far end their moves this step."""
     bound: set[tuple[int, int]] = field(default_factory=set)
     """(table, slot) a loaded robot planned so far flies to this step."""
 
@@ -212,16 +212,13 @@ class PrimitivePlanner:
         loaded = self.w.suction.held(robot) is not None
         k = view.arriving.get((table, loaded), 0)
         view.arriving[(table, loaded)] = k + 1
+        here = [xy for t, xy in view.arrivals if t == table]  # spots chosen at this table
         xy = None
         if loaded:
             free = [s for s in self.free_slots(table, view) if (table, s) not in view.bound]
             if free:
                 spots = self._slots[table][free][:, :2]
-                pick = (
-                    0
-                    if not view.arrivals
-                    else int(np.argmax(self._clearance(spots, view.arrivals)))
-                )
+                pick = int(np.argmax(self._clearance(spots, here))) if here else 0
                 view.bound.add((table, free[pick]))
                 xy = spots[pick]
         else:
@@ -230,12 +227,12 @@ class PrimitivePlanner:
                 xy = self.w.object_position(targets[k])[:2]
         if xy is None:
             slots = self._slots[table][:, :2]
-            others = [r[:2] for i, r in enumerate(view.refs) if i != robot] + view.arrivals
+            others = [r[:2] for i, r in enumerate(view.refs) if i != robot] + here
             if others:
                 xy = slots[int(np.argmax(self._clearance(slots, others)))]
             else:
                 xy = slots[int(np.argmin(np.linalg.norm(slots - ref[:2], axis=1)))]
-        view.arrivals.append(np.asarray(xy, dtype=float))
+        view.arrivals.append((table, np.asarray(xy, dtype=float)))
         return xy
 
     @staticmethod
