@@ -42,8 +42,8 @@ def state_features(mmdp: TaskMMDP, batch: StateBatch) -> np.ndarray:
 
 def observation_dim(mmdp: TaskMMDP, observe_flags: bool = True) -> int:
     """Length of the observation of :func:`observe`."""
-    n, k, c = mmdp.n_robots, mmdp.n_tables, mmdp.n_colors
-    return n * k + n * (c + 1) + k * c + (4 * n if observe_flags else 0)
+    features = state_features(mmdp, mmdp.batch([mmdp.initial_state])).shape[1]
+    return features + (4 * mmdp.n_robots if observe_flags else 0)
 
 
 def observe(
@@ -144,8 +144,8 @@ class TaskVecEnv:
 
     def reset(self) -> torch.Tensor:
         """Start every episode afresh; returns (N, obs_dim)."""
-        self.state[:] = self.table.initial
-        self.flags[:] = 0
+        self.state = np.full(self.num_envs, self.table.initial)  # the final arrays stay
+        self.flags = np.zeros(self.num_envs, dtype=np.int64)
         self.steps[:] = 0
         return self._obs()
 
@@ -155,15 +155,17 @@ class TaskVecEnv:
             actions.cpu().numpy() if isinstance(actions, torch.Tensor) else np.asarray(actions)
         )
         rec = self.table.sample(self.state, actions, self.rng.random(self.num_envs))
-        self.state = self.table.next_state[rec]
-        self.flags = self.table.flags[rec]
+        self.state = self.final_state = self.table.next_state[rec]
+        self.flags = self.final_flags = self.table.flags[rec]
         self.steps += 1
         terminated = self.table.done[rec]
         truncated = ~terminated & (self.steps >= self.horizon)
         final_obs = self._obs()
-        self.final_state, self.final_flags = self.state.copy(), self.flags.copy()
         ended = terminated | truncated
-        self.state[ended], self.flags[ended], self.steps[ended] = self.table.initial, 0, 0
+        if ended.any():  # new arrays: the final ones stay as the step left them
+            self.state = np.where(ended, self.table.initial, self.state)
+            self.flags = np.where(ended, 0, self.flags)
+            self.steps[ended] = 0
         reward = torch.from_numpy(self.table.reward[rec]).to(self.device, torch.float32)
         return VecStep(
             self._obs() if ended.any() else final_obs,

@@ -55,7 +55,7 @@ class SampledTaskVecEnv:
         """(N,) packed flags of the last step."""
         self.steps = np.zeros(num_envs, dtype=np.int64)
         """(N,) steps taken in the current episode."""
-        self.final_state, self.final_flags = self.state, self.flags.copy()
+        self.final_state, self.final_flags = self.state, self.flags
         """States and packed flags the last step reached, before any reset."""
 
     def states(self) -> StateBatch:
@@ -72,9 +72,8 @@ class SampledTaskVecEnv:
 
     def reset(self) -> torch.Tensor:
         """Start every episode afresh; returns (N, obs_dim)."""
-        for now, start in zip(self.state, self._start, strict=True):
-            now[:] = start
-        self.flags[:] = 0
+        self.state = StateBatch(*(np.repeat(a, self.num_envs, axis=0) for a in self._start))
+        self.flags = np.zeros(self.num_envs, dtype=np.int64)
         self.steps[:] = 0
         return self._obs(self.state, self.flags)
 
@@ -96,11 +95,17 @@ class SampledTaskVecEnv:
         truncated = ~terminated & (self.steps >= self.horizon)
         final_obs = self._obs(res.states, self.flags)
         ended = terminated | truncated
-        self.final_state, self.final_flags = res.states, self.flags.copy()
-        self.state = StateBatch(*(a.copy() for a in res.states))
-        for now, start in zip(self.state, self._start, strict=True):
-            now[ended] = start
-        self.flags[ended], self.steps[ended] = 0, 0
+        self.state = self.final_state = res.states
+        self.final_flags = self.flags
+        if ended.any():  # new arrays: the final ones stay as the step left them
+            self.state = StateBatch(
+                *(
+                    np.where(ended.reshape(-1, *[1] * (now.ndim - 1)), start, now)
+                    for now, start in zip(res.states, self._start, strict=True)
+                )
+            )
+            self.flags = np.where(ended, 0, self.flags)
+            self.steps[ended] = 0
         return VecStep(
             self._obs(self.state, self.flags) if ended.any() else final_obs,
             torch.from_numpy(res.reward).to(self.device, torch.float32),

@@ -213,7 +213,8 @@ def train_dqn(
         random = torch.randint(0, env.num_actions, (n,), generator=gen).to(device)
         if guide is not None and cfg.guided_exploration > 0:
             guided = torch.rand(n, generator=gen) < cfg.guided_exploration
-            random = torch.where(guided.to(device), guide().to(device), random)
+            if (guided & explore.cpu()).any():  # the planner only where it is followed
+                random = torch.where(guided.to(device), guide().to(device), random)
         actions = torch.where(explore, random, actions)
         out = env.step(actions)
         buffer.add(

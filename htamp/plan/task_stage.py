@@ -225,7 +225,6 @@ def run_task_planning(
     final["task/dqn/return_over_heuristic"] = (
         sims["dqn"].mean_return - sims["heuristic"].mean_return
     )
-    policy = None
     if table is not None:
         policy = network_policy(q, TaskObservation(table, task_cfg.observe_flags))
         v_star = metrics["task/vi/optimal_return"]
