@@ -34,13 +34,14 @@ class DropSlotRule(str, Enum):
 
 
 class CollisionCombine(str, Enum):
-    """How the measured collision rates of the two at-risk situations become one p_collision."""
+    """How the measured collision rates of the at-risk situations (opposite moves, converging
+    moves, two robots at one table) become one p_collision."""
 
     max = "max"
-    """The larger of the two rates (conservative: the task level avoids both situations
-    if either is dangerous)."""
+    """The largest of the rates (conservative: the task level avoids every situation if
+    one is dangerous)."""
     pooled = "pooled"
-    """Collisions over trials, both situations together."""
+    """Collisions over trials, the situations together."""
 
 
 @dataclass
@@ -269,13 +270,14 @@ class EstimateConfig:
 
     trials: int = 8
     """The budget: trials per measured case, i.e. per delivery (a pick, the move and the drop
-    of one misplaced object), per pair of opposite delivery lanes and per table where two
+    of one misplaced object), per pair of deliveries flown at once (every pair of delivery
+    lanes, :func:`htamp.mission.estimate.move_pairs`) and per table where two
     robots pick at once. Paper setting A or B at 8: 120 trials, ~770 s simulated, ~25 s wall."""
     start_jitter: float = 0.03
     """Each trial starts the robots uniformly within +-this of their nominal start, per
     axis (m): the spread a previous primitive leaves; without it PyBullet repeats itself."""
     collision_combine: CollisionCombine = CollisionCombine.max
-    """How the opposite-move and same-table collision rates make ``p_collision``."""
+    """How the at-risk situations' collision rates make ``p_collision``."""
     confidence: float = 0.95
     """Level of the Wilson score intervals in the report."""
     seed: int = 0

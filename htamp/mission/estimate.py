@@ -8,9 +8,14 @@ DESIGN section 5, ``uncertainty=measured``. With the mission's controller and pr
   table in ``flight.drop_slots`` order for the k-th object bound there); the other
   robots are parked at the aisle's end. A move counts only after a successful pick, a
   drop only after a successful move (as in the task model, where each is attempted alone).
-- **opposite moves** (p_collision): the k-th delivery from table a to b and the k-th from
-  b to a fly at the same time, each robot holding its object, on the scenario's own
-  lanes; setting A's paths cross mid-aisle, setting B's run in parallel lanes.
+- **pairs of moves** (p_collision): two deliveries fly their moves at the same time, each
+  robot holding its object, on the scenario's own lanes, for every pair of delivery
+  lanes the layout has (:func:`move_pairs`). The pairs the task model puts at risk
+  (:meth:`TaskMMDP.at_risk`) make p_collision: *opposite* moves (setting A's paths cross
+  mid-aisle, setting B's run in parallel lanes) and, with more than two tables,
+  *converging* ones (two tables' robots arriving over neighbouring slots of a third). The
+  others (*same lane*, *diverging*, *chained*, *crossing*) are measured and reported too,
+  so that a collision the model does not know shows in the report (and in a warning).
 - **one table** (p_collision): two robots start over a table holding two misplaced
   objects, spread along it, and pick at the same time.
 
@@ -21,6 +26,7 @@ times; rates carry Wilson intervals.
 
 from __future__ import annotations
 
+import logging
 import time
 from dataclasses import dataclass
 from typing import Any
@@ -33,12 +39,20 @@ from htamp.mission.config import CollisionCombine
 from htamp.mission.controllers import Controller
 from htamp.mission.executor import MissionExecutor
 from htamp.mission.outcome import RobotCrash
-from htamp.mission.planning import StepView
+from htamp.mission.planning import StepView, least_travel
 from htamp.mission.primitives import Primitive
-from htamp.mission.world import attach, nearest_table, place_robots, read_placements
-from htamp.plan.mmdp import TaskMMDP
+from htamp.mission.world import (
+    attach,
+    nearest_table,
+    place_object,
+    place_robots,
+    read_placements,
+)
+from htamp.plan.mmdp import StateBatch, TaskMMDP
 from htamp.sim.warehouse import Warehouse
 from htamp.stats.rates import Rate, pooled
+
+log = logging.getLogger(__name__)
 
 
 @dataclass(frozen=True)
@@ -73,6 +87,49 @@ def deliveries(ex: MissionExecutor) -> list[Delivery]:
     return out
 
 
+MODELLED_KINDS = ("opposite", "converging")
+"""The kinds of move pairs :meth:`TaskMMDP.at_risk` can put at risk (the others never are)."""
+
+
+def move_kind(a: Delivery, b: Delivery) -> str:
+    """How the lanes of two deliveries flown at once meet: ``opposite``, ``converging``,
+    ``same lane``, ``diverging``, ``chained`` (one arrives where the other leaves) or
+    ``crossing`` (four different tables)."""
+    (a0, a1), (b0, b1) = (a.source[0], a.target[0]), (b.source[0], b.target[0])
+    if (a0, a1) == (b1, b0):
+        return "opposite"
+    if a1 == b1:
+        return "same lane" if a0 == b0 else "converging"
+    if a0 == b0:
+        return "diverging"
+    return "chained" if a1 == b0 or b1 == a0 else "crossing"
+
+
+def move_pairs(trips: list[Delivery]) -> list[tuple[Delivery, Delivery]]:
+    """The pairs of deliveries whose moves are flown at once, one list for every pair of lanes.
+
+    Opposite lanes pair their k-th deliveries (the lockstep in which a plan that moves
+    both robots at once flies them); one lane pairs its consecutive deliveries; any other
+    two lanes pair every delivery of one with every delivery of the other, since which
+    of them meet depends on the plan (two robots converging on a table meet over
+    neighbouring slots, not over the k-th ones)."""
+    lanes: dict[tuple[int, int], list[Delivery]] = {}
+    for d in trips:
+        lanes.setdefault((d.source[0], d.target[0]), []).append(d)
+    keys = sorted(lanes)
+    out: list[tuple[Delivery, Delivery]] = []
+    for x, first in enumerate(keys):
+        for second in keys[x:]:
+            ab, ba = lanes[first], lanes[second]
+            if first == second:
+                out += zip(ab, ab[1:], strict=False)
+            elif first == second[::-1]:
+                out += zip(ab, ba, strict=False)
+            else:
+                out += [(a, b) for a in ab for b in ba]
+    return out
+
+
 class UncertaintyEstimator:
     """Flies the measurement trials in one warehouse."""
 
@@ -99,11 +156,23 @@ class UncertaintyEstimator:
         )
         self.sim_time_s = 0.0
         """Simulated time flown so far (s)."""
+        self.trips = {d.name: d for d in deliveries(self.ex)}
+        """Each misplaced object's delivery."""
+        self.occupant = {(sc.table_index(o.table), o.slot): o.name for o in sc.objects}
+        """(table, slot) -> the object standing there when the mission starts."""
 
-    def _start(self, starts: dict[int, np.ndarray], holding: dict[int, str]) -> None:
-        """A fresh world; robots in ``starts`` there (jittered), the others parked; grips made."""
+    def _start(
+        self, starts: dict[int, np.ndarray], holding: dict[int, str], trial: list[Delivery]
+    ) -> None:
+        """A fresh world; robots in ``starts`` there (jittered), the others parked; grips made.
+
+        An object standing in a slot a delivery of ``trial`` drops into stands where its own
+        delivery puts it (a goal table fills its slots only after its misplaced objects left).
+        """
         ex, jit = self.ex, self.cfg.estimate.start_jitter
         ex.reset()
+        for name, (table, slot) in self._cleared(trial).items():
+            place_object(ex.w, name, table, slot)
         pos = self.park.copy()
         for i, p in starts.items():
             pos[i] = np.asarray(p, float) + self.rng.uniform(-jit, jit, 3)
@@ -111,6 +180,17 @@ class UncertaintyEstimator:
         for i, name in holding.items():
             attach(ex.w, i, name, self.cfg.flight.engage_gap)
         ex.refs = pos.copy()
+
+    def _cleared(self, trial: list[Delivery]) -> dict[str, tuple[int, int]]:
+        """Objects to move out of the way of ``trial``, each to its own delivery's slot."""
+        moved: dict[str, tuple[int, int]] = {}
+        flying = {d.name for d in trial}
+        for d in trial:
+            name = self.occupant.get(d.target)
+            while name is not None and name not in flying and name not in moved:
+                moved[name] = self.trips[name].target
+                name = self.occupant.get(moved[name])
+        return moved
 
     def _over(self, table: int, slot: int) -> np.ndarray:
         x, y, _ = self.ex.w.scenario.tables[table].slot_position(slot)
@@ -138,7 +218,7 @@ class UncertaintyEstimator:
     def delivery(self, d: Delivery, pick: Rate, move: Rate, drop: Rate) -> None:
         """One trial of pick -> move -> drop of ``d`` by robot 0."""
         ex, planner = self.ex, self.ex.planner
-        self._start({0: self._over(*d.source)}, {})
+        self._start({0: self._over(*d.source)}, {}, [d])
         crashed, _, busy = self._fly([planner.pick(0, ex.refs[0], self._view(), target=d.name)])
         pick.add(ok := not crashed and ex.w.suction.held(0) == d.name)
         if not ok:
@@ -158,14 +238,30 @@ class UncertaintyEstimator:
         where = read_placements(ex.w, self.cfg.rest_tolerance).get(d.name) if not crashed else None
         drop.add(where is not None and where.table == d.target[0])
 
-    def opposite_moves(self, a: Delivery, b: Delivery) -> bool:
-        """One trial of two loaded robots flying ``a`` and ``b`` (opposite ways) at once; True on a collision."""
+    def modelled(self, a: Delivery, b: Delivery) -> bool:
+        """Whether the task model puts the moves of ``a`` and ``b`` at once at risk."""
+        m = self.ex.mmdp
+        loc = np.zeros((1, m.n_robots), dtype=np.int64)  # the others wait wherever they are
+        loc[0, :2] = a.source[0], b.source[0]
+        hold = np.zeros_like(loc)  # moves carry their objects; what is held is not read
+        batch = StateBatch(loc, hold, np.zeros((1, m.n_tables, m.n_colors), dtype=np.int64))
+        actions = np.full_like(loc, m.n_moves + 2)  # wait
+        actions[0, :2] = [0 if m.n_moves == 1 else d.target[0] for d in (a, b)]
+        return bool(m.at_risk(batch, actions)[0, 0])
+
+    def two_moves(self, a: Delivery, b: Delivery) -> bool:
+        """One trial of two loaded robots flying the moves of ``a`` and ``b`` at once; True on a collision."""
         ex, planner = self.ex, self.ex.planner
-        self._start({0: self._over(*a.source), 1: self._over(*b.source)}, {0: a.name, 1: b.name})
+        self._start(
+            {0: self._over(*a.source), 1: self._over(*b.source)}, {0: a.name, 1: b.name}, [a, b]
+        )
         view = self._view()
+        ends = [self._over(*a.target)[:2], self._over(*b.target)[:2]]
+        if a.target[0] == b.target[0]:  # the executor's rule for two robots flying to one table
+            ends = [ends[k] for k in least_travel(ex.refs[:2, :2], np.array(ends))]
         prims = [
-            planner.move(0, ex.refs[0], a.target[0], view, self._over(*a.target)[:2]),
-            planner.move(1, ex.refs[1], b.target[0], view, self._over(*b.target)[:2]),
+            planner.move(0, ex.refs[0], a.target[0], view, ends[0]),
+            planner.move(1, ex.refs[1], b.target[0], view, ends[1]),
         ]
         crashed, pairs, _ = self._fly(prims)
         return crashed or bool(pairs)
@@ -180,7 +276,7 @@ class UncertaintyEstimator:
             p = np.array([*t.position, self.cfg.cruise_height])
             p[along] += frac * t.size[along]
             starts[i] = p
-        self._start(starts, {})
+        self._start(starts, {}, [])
         view = self._view()
         prims = [planner.pick(0, ex.refs[0], view), planner.pick(1, ex.refs[1], view)]
         crashed, pairs, _ = self._fly(prims)
@@ -199,31 +295,33 @@ def estimate_uncertainty(
     est = UncertaintyEstimator(w, controller, cfg, seed)
     sc, n_trials, conf = w.scenario, cfg.estimate.trials, cfg.estimate.confidence
     names = [t.name for t in sc.tables]
-    trips = deliveries(est.ex)
+    trips = list(est.trips.values())
     pick = {d: Rate() for d in trips}
     move = {(d.source[0], d.target[0]): Rate() for d in trips}
     drop = {d: Rate() for d in trips}
     for d in trips:
         for _ in range(n_trials):
             est.delivery(d, pick[d], move[d.source[0], d.target[0]], drop[d])
-    head_on: dict[tuple[str, str], Rate] = {}
+    pairs: dict[str, dict[tuple[str, str], Rate]] = {}  # kind -> lane pair -> rate
+    at_risk: set[str] = set()  # kinds the task model puts at risk
     same_table: dict[int, Rate] = {}
     if len(sc.robots) >= 2:
-        for a_, b_ in {tuple(sorted(k)) for k in move if k[::-1] in move}:
-            ab = [d for d in trips if (d.source[0], d.target[0]) == (a_, b_)]
-            ba = [d for d in trips if (d.source[0], d.target[0]) == (b_, a_)]
-            for a, b in zip(ab, ba, strict=False):
-                rate = head_on.setdefault((a.name, b.name), Rate())
-                for _ in range(n_trials):
-                    rate.add(est.opposite_moves(a, b))
+        for a, b in move_pairs(trips):
+            kind = move_kind(a, b)
+            rate = pairs.setdefault(kind, {}).setdefault((a.name, b.name), Rate())
+            if est.modelled(a, b):
+                at_risk.add(kind)
+            for _ in range(n_trials):
+                rate.add(est.two_moves(a, b))
         for t in sorted({d.source[0] for d in trips}):
             if sum(d.source[0] == t for d in trips) >= 2:
                 same_table[t] = Rate()
                 for _ in range(n_trials):
                     same_table[t].add(est.one_table(t))
     p_pick, p_move, p_drop = pooled(pick.values()), pooled(move.values()), pooled(drop.values())
-    moves, tables = pooled(head_on.values()), pooled(same_table.values())
-    measured = [r for r in (moves, tables) if r.trials]
+    rates = {kind: pooled(by_pair.values()) for kind, by_pair in pairs.items()}
+    tables = pooled(same_table.values())
+    measured = [r for r in (*(rates[k] for k in sorted(at_risk)), tables) if r.trials]
     combine = CollisionCombine(cfg.estimate.collision_combine)
     if not measured:
         p_col = 0.0
@@ -245,6 +343,25 @@ def estimate_uncertainty(
         d = next(d for d in trips if d.name == name)
         return f"{name} {slot(d.source)}->{slot(d.target)}"
 
+    def moves_report(kind: str) -> dict[str, Any]:
+        by_pair = pairs.get(kind, {})
+        return {
+            **pooled(by_pair.values()).report(conf),
+            "in_task_model": kind in at_risk if by_pair else kind in MODELLED_KINDS,
+            "per_lane_pair": {
+                f"{lane(a)} vs {lane(b)}": r.report(conf) for (a, b), r in by_pair.items()
+            },
+        }
+
+    unknown = [k for k, r in rates.items() if k not in at_risk and r.successes]
+    if unknown:
+        log.warning(
+            "%s: robots collided in move pairs the task model does not put at risk (%s); "
+            "see p_collision.other_moves in %s",
+            sc.name,
+            ", ".join(unknown),
+            "the measured-uncertainty report",
+        )
     report = {
         "scenario": sc.name,
         "controller": type(controller).__name__,
@@ -275,12 +392,12 @@ def estimate_uncertainty(
         "p_collision": {
             "value": p_col,
             "combine": combine.value,
-            "opposite_moves": {
-                **moves.report(conf),
-                "per_lane_pair": {
-                    f"{lane(a)} vs {lane(b)}": r.report(conf) for (a, b), r in head_on.items()
-                },
+            **{
+                f"{kind}_moves": moves_report(kind)
+                for kind in MODELLED_KINDS
+                if kind in pairs or kind == "opposite"
             },
+            "other_moves": {k: moves_report(k) for k in sorted(pairs) if k not in MODELLED_KINDS},
             "one_table": {
                 **tables.report(conf),
                 "per_table": {names[t]: r.report(conf) for t, r in same_table.items()},

@@ -132,12 +132,14 @@ class MissionExecutor:
 
         Picks, drops and waits are planned first, in robot index order (the task model's
         rule for who gets which object or slot), then moves, so that a robot flying to a
-        table arrives over an object or slot nobody is working on this step.
+        table arrives over an object or slot nobody is working on this step; the robots
+        flying to one table are planned together (:meth:`PrimitivePlanner.arrivals`).
         """
         names = self.mmdp.robot_action_names()
         view = StepView(read_placements(self.w, self.cfg.rest_tolerance), self.refs.copy())
         out: dict[int, Primitive] = {}
         order = sorted(range(len(actions)), key=lambda i: (names[actions[i]].startswith("move"), i))
+        flying: dict[int, list[int]] = {}  # destination table -> robots flying there
         for i in order:
             a = actions[i]
             name, ref = names[a], self.refs[i]
@@ -150,7 +152,14 @@ class MissionExecutor:
             else:  # "move" with two tables, "move_<table>" with more (DESIGN section 5)
                 here = self.planner.robot_table(i)
                 dest = (1 - here) if self.mmdp.n_moves == 1 else int(a)
-                out[i] = self.planner.move(i, ref, dest, view)
+                if dest == here:
+                    out[i] = self.planner.move(i, ref, dest, view)
+                else:
+                    flying.setdefault(dest, []).append(i)
+        for dest, robots in flying.items():
+            ends = self.planner.arrivals(robots, self.refs, dest, view)
+            for i in robots:
+                out[i] = self.planner.move(i, self.refs[i], dest, view, ends[i])
         return [out[i] for i in range(len(actions))]
 
     def fly(

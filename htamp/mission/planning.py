@@ -18,6 +18,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 import pybullet as p
+from scipy.optimize import linear_sum_assignment
 
 from htamp.config.schema import MissionConfig
 from htamp.mission.config import DropSlotRule
@@ -44,6 +45,15 @@ class StepView:
     """(table, xy) where the robots planned so far end their moves this step."""
     bound: set[tuple[int, int]] = field(default_factory=set)
     """(table, slot) a loaded robot planned so far flies to this step."""
+
+
+def least_travel(starts: np.ndarray, ends: np.ndarray) -> list[int]:
+    """For robots at ``starts`` ((k, 2) m) and spots ``ends`` ((k, 2)), the spot index of each
+    robot in the assignment of least total straight-line travel (whose paths never cross)."""
+    if len(starts) < 2:
+        return list(range(len(starts)))
+    cost = np.linalg.norm(starts[:, None] - ends[None], axis=2)
+    return [int(c) for c in linear_sum_assignment(cost)[1]]
 
 
 class PrimitivePlanner:
@@ -234,6 +244,23 @@ class PrimitivePlanner:
                 xy = slots[int(np.argmin(np.linalg.norm(slots - ref[:2], axis=1)))]
         view.arrivals.append((table, np.asarray(xy, dtype=float)))
         return xy
+
+    def arrivals(
+        self, robots: list[int], refs: np.ndarray, table: int, view: StepView
+    ) -> dict[int, np.ndarray]:
+        """Where the moves of ``robots`` (index order) to ``table`` in one step end (xy).
+
+        The spots are chosen as :meth:`arrival` chooses them; the loaded robots among them
+        then trade their drop spots for the assignment of least total travel
+        (:func:`least_travel`), so their paths do not cross: two robots leaving one table
+        for the same other table would otherwise swap sides on the way."""
+        spots = {i: self.arrival(i, refs[i], table, view) for i in robots}
+        loaded = [i for i in robots if self.w.suction.held(i) is not None]
+        order = least_travel(
+            np.array([refs[i][:2] for i in loaded]), np.array([spots[i] for i in loaded])
+        )
+        spots.update({i: spots[loaded[k]] for i, k in zip(loaded, order, strict=True)})
+        return spots
 
     @staticmethod
     def _clearance(spots: np.ndarray, others: list[np.ndarray]) -> np.ndarray:

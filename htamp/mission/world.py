@@ -112,17 +112,19 @@ def reset_world(w: Warehouse, robot_positions: np.ndarray) -> None:
     for i in range(len(w.scenario.robots)):
         w.suction.release(i)
     for obj in w.scenario.objects:
-        table = next(t for t in w.scenario.tables if t.name == obj.table)
-        x, y, top = table.slot_position(obj.slot)
-        body = w.object_ids[obj.name]
-        # Rest the object on the top whatever its shape: shift by its current bottom offset.
-        p.resetBasePositionAndOrientation(body, [x, y, top], _LEVEL, physicsClientId=w.client)
-        lift = top - object_bottom(w, obj.name)
-        p.resetBasePositionAndOrientation(
-            body, [x, y, top + lift], _LEVEL, physicsClientId=w.client
-        )
-        p.resetBaseVelocity(body, [0.0] * 3, [0.0] * 3, physicsClientId=w.client)
+        place_object(w, obj.name, w.scenario.table_index(obj.table), obj.slot)
     place_robots(w, np.arange(len(w.scenario.robots)), robot_positions)
+
+
+def place_object(w: Warehouse, name: str, table: int, slot: int) -> None:
+    """Put object ``name`` level and at rest on slot ``slot`` of table ``table`` (index)."""
+    x, y, top = w.scenario.tables[table].slot_position(slot)
+    body = w.object_ids[name]
+    # Rest the object on the top whatever its shape: shift by its current bottom offset.
+    p.resetBasePositionAndOrientation(body, [x, y, top], _LEVEL, physicsClientId=w.client)
+    lift = top - object_bottom(w, name)
+    p.resetBasePositionAndOrientation(body, [x, y, top + lift], _LEVEL, physicsClientId=w.client)
+    p.resetBaseVelocity(body, [0.0] * 3, [0.0] * 3, physicsClientId=w.client)
 
 
 def place_robots(w: Warehouse, robots: np.ndarray, positions: np.ndarray) -> None:

@@ -8,9 +8,10 @@ Each robot in index order, given what the robots before it chose this step:
   this step, else fly to the table with the most unclaimed misplaced objects (each
   flying robot claims one, so idle robots spread out), else wait.
 
-With a non-zero collision probability it also avoids the two risks of DESIGN section 5:
-one pick or drop per table and step (a second robot there waits), and no head-on swap
-(a robot that would fly to the table another robot is leaving towards its own waits).
+With a non-zero collision probability it also avoids the risks of DESIGN section 5: one
+pick or drop per table and step (a second robot there waits), no head-on swap (a robot
+that would fly to the table another robot is leaving towards its own waits) and no
+converging moves (a robot that would fly to a table another one flies to from elsewhere waits).
 With ``p_collision = 0`` waiting only costs steps, so it does not.
 
 Vectorised over a batch of states (loops over robots only); :func:`heuristic_policy`
@@ -59,9 +60,10 @@ def heuristic_actions(
         spread = unclaimed.sum(2)  # (B, K)
         target = np.where(holding, goal, spread.argmax(1))
         do_move = (holding & (goal != loc)) | (~holding & ~here & (spread.max(1) > 0))
-        if avoid_collisions:  # someone already flies from `target` to `loc`
+        if avoid_collisions:  # someone already flies from `target` to `loc`, or to `target`
             swap = ((src == target[:, None]) & (dst == loc[:, None])).any(1)
-            do_move &= ~swap
+            converge = ((dst == target[:, None]) & (src != loc[:, None])).any(1)
+            do_move &= ~(swap | converge)
         move = np.where(mmdp.n_tables == 2, 0, target)
         actions[:, i] = np.select([do_drop, do_pick, do_move], [drop, pick, move], wait)
         busy[b, loc] |= do_drop | do_pick

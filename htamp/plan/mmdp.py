@@ -230,21 +230,20 @@ class TaskMMDP:
         return kind, target
 
     def at_risk(self, batch: StateBatch, actions: np.ndarray) -> np.ndarray:
-        """(B, P) pairs that collide with ``p_collision``: head-on moves, or both
-        picking/dropping (any mix, valid or not) at one table."""
+        """(B, P) pairs that collide with ``p_collision``: head-on moves, converging moves
+        (to one table from two others), or both picking/dropping (any mix, valid or not)
+        at one table."""
         loc = batch.loc
         kind, target = self._kinds(loc, actions)
         moving = target != loc
         manip = (kind == _PICK) | (kind == _DROP)
         risk = np.zeros((len(loc), len(self.pairs)), dtype=bool)
         for p, (i, j) in enumerate(self.pairs):
-            head_on = (
-                moving[:, i]
-                & moving[:, j]
-                & (target[:, i] == loc[:, j])
-                & (target[:, j] == loc[:, i])
-            )
-            risk[:, p] = head_on | (manip[:, i] & manip[:, j] & (loc[:, i] == loc[:, j]))
+            both = moving[:, i] & moving[:, j]
+            head_on = both & (target[:, i] == loc[:, j]) & (target[:, j] == loc[:, i])
+            converging = both & (target[:, i] == target[:, j]) & (loc[:, i] != loc[:, j])
+            same_table = manip[:, i] & manip[:, j] & (loc[:, i] == loc[:, j])
+            risk[:, p] = head_on | converging | same_table
         return risk
 
     def success_probability(self, batch: StateBatch, actions: np.ndarray) -> np.ndarray:

@@ -114,12 +114,17 @@ def test_head_on_moves_collide_with_p_collision():
     assert miss.state.loc == (1, 0) and miss.reward == -1 and not any(f[0] for f in miss.flags)
 
 
-def test_moves_that_are_not_opposite_do_not_collide():
+def test_converging_moves_collide_and_chained_or_parallel_ones_do_not():
     m = make_model(["table_1", "table_3", "table_2"], tables=3, p_collision=1.0)
     s = state((0, 2, 1), (NOTHING,) * 3, [[3, 0], [0, 3], [0, 0]])
     wait = m.n_moves + 2
     converging = only(m.transition(s, (1, 1, wait)))  # quad_1 and quad_2 both fly to table_2
-    assert converging.state.loc == (1, 1, 1) and converging.reward == -1
+    assert converging.state == s and converging.reward == -1 - 20
+    assert [f[0] for f in converging.flags] == [True, True, False]
+    two = make_model(["table_1", "table_1", "table_2"], tables=3, p_collision=1.0)
+    together = state((0, 0, 1), (NOTHING,) * 3, [[3, 0], [0, 3], [0, 0]])
+    parallel = only(two.transition(together, (2, 2, wait)))  # both leave table_1 for table_3
+    assert parallel.state.loc == (2, 2, 1) and parallel.reward == -1
     chained = only(
         m.transition(s, (1, wait, 2))
     )  # quad_1 -> table_2 while quad_3 leaves it for table_3
