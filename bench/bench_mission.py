@@ -1,14 +1,16 @@
-"""Mission benchmark: measured uncertainty, task policy and N missions per paper setting.
+"""Mission benchmark: measured uncertainty, task policy and N missions per scenario.
 
 For each scenario runs the real pipeline, ``htamp stages=[task,mission]
 uncertainty=measured`` with the shipped motion policy (or ``--policy``), and prints the
-measured probabilities (p_collision split into its two situations), the task policy's
-gap to V* and the missions' success rate, steps, collisions, pick failures and time.
-Target: success >= 90 % over 20 missions per paper setting.
+measured probabilities (p_collision split into its situations, and the move pairs the
+task model does not put at risk), the task policy's gap to V* and the missions' success
+rate, steps, collisions, pick failures and time.
+Target: success >= 90 % over 20 missions per scenario.
 
     .venv/bin/python bench/bench_mission.py                         # both paper settings, 20 missions
     .venv/bin/python bench/bench_mission.py --controller pid        # the PID baseline
     .venv/bin/python bench/bench_mission.py --policy <run id or policy.pt> --missions 50
+    .venv/bin/python bench/bench_mission.py --scenarios three_tables three_robots
 """
 
 from __future__ import annotations
@@ -29,7 +31,8 @@ COLUMNS = (
     "p_pick",
     "p_drop",
     "p_move",
-    "p_coll (opposite / one table)",
+    "p_coll (opposite / converging / one table)",
+    "other move pairs: collided/trials",
     "estimate s",
     "V*",
     "DQN gap %",
@@ -71,13 +74,18 @@ def run(scenario: str, controller: str, policy: str, missions: int, seed: int, o
     mission = json.loads((run_dir / "mission" / "mission_summary.json").read_text())
     p, m, tm = est["probabilities"], mission["metrics"], task["metrics"]
     coll = est["p_collision"]
+    situations = [
+        f"{coll[k]['value']:.3f}" if k in coll else "-"
+        for k in ("opposite_moves", "converging_moves", "one_table")
+    ]
     return (
         scenario,
         controller,
         f"{p['p_pick']:.3f}",
         f"{p['p_drop']:.3f}",
         f"{p['p_move']:.3f}",
-        f"{p['p_collision']:.3f} ({coll['opposite_moves']['value']:.3f} / {coll['one_table']['value']:.3f})",
+        f"{p['p_collision']:.3f} ({' / '.join(situations)})",
+        ", ".join(f"{k} {v['successes']}/{v['trials']}" for k, v in coll["other_moves"].items()),
         f"{est['wall_s']:.0f}",
         f"{tm['task/vi/optimal_return']:.3f}",
         f"{100 * tm['task/dqn/optimality_gap']:.2f}",

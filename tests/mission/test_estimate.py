@@ -82,3 +82,46 @@ def test_the_shipped_policy_measures_the_same_geometry():
         assert probs.p_pick == probs.p_move == probs.p_drop == 1.0, name
         rates[name] = report["p_collision"]["opposite_moves"]["value"]
     assert rates["paper_setting_a"] >= 0.5 and rates["paper_setting_b"] == 0.0
+
+
+def test_every_pair_of_delivery_lanes_is_flown_and_the_model_knows_converging_moves():
+    from htamp.mission.estimate import MODELLED_KINDS, UncertaintyEstimator, move_kind, move_pairs
+    from htamp.mission.policies import make_controller
+    from htamp.motion.pretrained import PACKAGED_POLICY
+
+    cfg = MissionConfig(estimate=EstimateConfig(trials=1))
+    w = Warehouse(load_scenario("three_tables"))
+    try:
+        est = UncertaintyEstimator(w, PidController(w.params, cfg.pid, 2), cfg)
+        trips = est.trips
+        pairs = move_pairs(list(trips.values()))
+        kinds = {(a.name, b.name): move_kind(a, b) for a, b in pairs}
+        # b1 (table_1 -> table_3) meets every delivery into table_3 from table_2
+        assert {k for k, v in kinds.items() if v == "converging"} == {
+            ("b1", "y1"),
+            ("b1", "y2"),
+            ("b1", "b2"),
+        }
+        assert kinds[("r1", "r2")] == "same lane" and kinds[("r1", "y1")] == "chained"
+        assert kinds[("r1", "b1")] == "diverging"
+        # the estimator asks the task model which pairs it puts at risk
+        assert all(est.modelled(a, b) == (move_kind(a, b) in MODELLED_KINDS) for a, b in pairs)
+        # r2 drops into table_2's slot 0, where y1 stands until its own delivery: the trial
+        # starts with y1 where that delivery puts it
+        assert trips["r2"].target == (1, 0)
+        assert est._cleared([trips["r2"]]) == {"y1": trips["y1"].target}
+        probs, report = estimate_uncertainty(
+            w, make_controller(cfg, w.params, 2, PACKAGED_POLICY), cfg, seed=0
+        )
+    finally:
+        w.close()
+    coll = report["p_collision"]
+    conv = coll["converging_moves"]
+    assert conv["in_task_model"] and conv["trials"] == 3
+    # the shipped policy overshoots its arrival: b1 and b2 meet over neighbouring slots
+    assert (
+        conv["per_lane_pair"]["b1 table_1/2->table_3/2 vs b2 table_2/2->table_3/3"]["value"] == 1.0
+    )
+    assert probs.p_collision == max(conv["value"], coll["one_table"]["value"]) > 0.0
+    assert set(coll["other_moves"]) == {"chained", "diverging", "same lane"}
+    assert not any(k["in_task_model"] for k in coll["other_moves"].values())

@@ -6,7 +6,7 @@ import numpy as np
 import pybullet as p
 
 from htamp.mission.config import FlightConfig
-from htamp.mission.world import place_robots
+from htamp.mission.world import attach, place_robots
 from tests.mission.helpers import actions, load_scenario, vi_policy
 
 PICKED, DROPPED, COLLISION = 1, 2, 0
@@ -154,3 +154,55 @@ def test_an_object_knocked_off_the_tables_fails_the_mission(make_executor):
 
     result = ex.run(knock_then_wait, table)
     assert not result.success and "r1 is off the tables" in result.reason
+
+
+def _crossing(a0, a1, b0, b1) -> bool:
+    """Whether the segments a0-a1 and b0-b1 (xy) cross."""
+
+    def side(p, q, r):
+        return np.sign((q[0] - p[0]) * (r[1] - p[1]) - (q[1] - p[1]) * (r[0] - p[0]))
+
+    return side(a0, a1, b0) != side(a0, a1, b1) and side(b0, b1, a0) != side(b0, b1, a1)
+
+
+def test_loaded_robots_leaving_one_table_for_another_do_not_swap_sides(make_executor):
+    ex = make_executor("paper_setting_a")
+    table_1, fl = ex.w.scenario.tables[0], ex.cfg.flight
+    # quad_1 holds r3 over slot 2, quad_2 holds r1 over slot 0: the first loaded robot's
+    # spot is table_2's first free slot and the second's the one farthest from it, which
+    # sends quad_2 across quad_1's path; the spots of least total travel do not cross.
+    place_robots(
+        ex.w,
+        np.arange(2),
+        np.array([[*table_1.slot_position(k)[:2], ex.cfg.cruise_height] for k in (2, 0)]),
+    )
+    attach(ex.w, 0, "r3", fl.engage_gap)
+    attach(ex.w, 1, "r1", fl.engage_gap)
+    ex.refs = ex.w.state().pos.copy()
+    moves = ex.plan(actions(ex, "move", "move"))
+    starts, ends = ex.refs[:, :2], [prim.segments[-1].goal[:2] for prim in moves]
+    assert not _crossing(starts[0], ends[0], starts[1], ends[1])
+    free = {tuple(np.round(ex.w.scenario.tables[1].slot_position(k)[:2], 6)) for k in (3, 5)}
+    assert {tuple(np.round(e, 6)) for e in ends} == free  # the same two spots, traded
+    _, collided, _, busy = ex.fly(moves, ex.time + 20.0)
+    assert collided == [] and busy == []
+
+
+def test_the_plan_that_fears_converging_moves_gets_three_tables_through(make_executor, rng):
+    # Flown by the shipped policy, two robots flying to table_3 from table_1 and table_2
+    # at once arrive over its neighbouring slots and meet (the PID stops short of that);
+    # the task model puts converging moves at risk, so the plan that fears collisions
+    # (at about the rate measured for them, test_estimate) sends them one after the other.
+    ex = make_executor("three_tables", controller="policy")
+    policy, table = vi_policy(load_scenario("three_tables"), p_collision=0.3)
+    result = ex.run(policy, table, rng)
+    assert result.success, result.reason
+    assert result.collisions == 0
+    converging = [
+        s
+        for before, s in zip(result.timeline, result.timeline[1:], strict=False)
+        if all(a == "move" for a in s.actions)
+        and before.state.loc[0] != before.state.loc[1]
+        and s.state.loc[0] == s.state.loc[1]
+    ]
+    assert converging == []
