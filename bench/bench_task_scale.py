@@ -71,7 +71,9 @@ def one(size: str, kind: str, seed: int, overrides: list[str]) -> dict:
         saved = torch.load(Path(tmp) / "task_dqn.pt", weights_only=True)
     wall = time.perf_counter() - start
     m, info = res["metrics"], res["info"]
-    q = QNetwork(saved["obs_dim"], saved["num_actions"], saved["hidden_sizes"]).eval()
+    q = QNetwork(
+        saved["obs_dim"], saved["num_actions"], saved["hidden_sizes"], saved.get("factors")
+    ).eval()
     q.load_state_dict(saved["state_dict"])
     obs = torch.rand(1, saved["obs_dim"])
     times = []

@@ -21,6 +21,17 @@ class LossKind(str, Enum):
     mse = "mse"
 
 
+class QHead(str, Enum):
+    """How the DQN's outputs make the Q-value of a joint action."""
+
+    joint = "joint"
+    """One output per joint action (the paper): n robots with A actions each need A^n."""
+    factored = "factored"
+    """One head of A outputs per robot, Q(s, a) = sum_i Q_i(s, a_i) (value decomposition,
+    Sunehag et al. 2018): n * A outputs, greedy per robot; it cannot price a pair of
+    actions apart from its parts (a collision risk is learnt as each robot's share)."""
+
+
 @dataclass
 class DQNConfig:
     """The paper's DQN (section IV-C): three ReLU layers of 16, one Q-value per joint action.
@@ -68,6 +79,8 @@ class DQNConfig:
     """Select the next action with the online network and value it with the target (Double DQN)."""
     loss: LossKind = LossKind.huber
     """TD loss: Huber (smooth L1) or mean squared error."""
+    head: QHead = QHead.joint
+    """Output layer: one Q-value per joint action, or one head per robot summed."""
     total_env_steps: int = 150_000
     """Environment transitions collected in all, over all parallel envs."""
     num_envs: int = 32

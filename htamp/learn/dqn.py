@@ -20,7 +20,7 @@ import torch.nn.functional as F
 from torch import nn
 from tqdm.auto import tqdm
 
-from htamp.config.task import DQNConfig, LossKind
+from htamp.config.task import DQNConfig, LossKind, QHead
 from htamp.learn.callbacks import MetricsCallback
 from htamp.learn.networks import mlp
 from htamp.learn.replay import ReplayBuffer
@@ -61,17 +61,42 @@ class DiscreteVecEnv(Protocol):
 
 
 class QNetwork(nn.Module):
-    """MLP with ReLU hidden layers and a linear head: one Q-value per action."""
+    """MLP with ReLU hidden layers and a linear head: one Q-value per action.
 
-    def __init__(self, obs_dim: int, num_actions: int, hidden_sizes: list[int]) -> None:
+    With ``factors`` (the sizes of the parts of a joint action, e.g. each robot's action
+    count, whose mixed-radix number is the action index, first part most significant)
+    the head has ``sum(factors)`` outputs and a joint action's Q-value is the sum of its
+    parts' outputs (:class:`htamp.config.task.QHead` ``factored``).
+    """
+
+    def __init__(
+        self,
+        obs_dim: int,
+        num_actions: int,
+        hidden_sizes: list[int],
+        factors: list[int] | None = None,
+    ) -> None:
         super().__init__()
         self.hidden_sizes = list(hidden_sizes)
         """Widths of the hidden layers."""
-        self.net = mlp(obs_dim, list(hidden_sizes), num_actions)
+        self.factors = list(factors) if factors else None
+        """Sizes of the joint action's parts (None: one output per action)."""
+        if self.factors is None:
+            self.net = mlp(obs_dim, list(hidden_sizes), num_actions)
+            return
+        if math.prod(self.factors) != num_actions:
+            raise ValueError(f"factors {self.factors} do not make {num_actions} actions")
+        self.net = mlp(obs_dim, list(hidden_sizes), sum(self.factors))
+        parts = np.stack(np.unravel_index(np.arange(num_actions), self.factors), 1)
+        offsets = np.cumsum([0, *self.factors[:-1]])
+        self.register_buffer("columns", torch.as_tensor(parts + offsets), persistent=False)
 
     def forward(self, obs: torch.Tensor) -> torch.Tensor:
         """(B, obs_dim) -> (B, num_actions)."""
-        return self.net(obs)
+        out = self.net(obs)
+        if self.factors is None:
+            return out
+        return out[:, self.columns].sum(2)
 
 
 @dataclass
@@ -157,6 +182,7 @@ def train_dqn(
     progress: bool = False,
     guide: Callable[[], torch.Tensor] | None = None,
     check: Callable[[QNetwork], float] | None = None,
+    action_factors: list[int] | None = None,
 ) -> DQNResult:
     """Train a DQN on ``env`` for ``cfg.total_env_steps`` transitions.
 
@@ -166,6 +192,7 @@ def train_dqn(
     ``check`` (with ``cfg.checks`` > 0) scores the greedy network on held-out episodes
     ``cfg.checks`` times over the second half of the run and at its end; the best
     scoring network is returned (checkpoint selection, never on the reported episodes).
+    ``action_factors`` are the sizes of a joint action's parts, for ``cfg.head=factored``.
 
     Reports ``task/dqn/episode_return`` (mean discounted return of the training
     episodes that ended in the last ``cfg.log_interval`` env steps) through
@@ -177,7 +204,10 @@ def train_dqn(
     torch.manual_seed(seed)
     gen = torch.Generator().manual_seed(seed)
     n = env.num_envs
-    q = QNetwork(env.obs_dim, env.num_actions, list(cfg.hidden_sizes)).to(device)
+    if QHead(cfg.head) is QHead.factored and not action_factors:
+        raise ValueError("task.dqn.head=factored needs the sizes of the joint action's parts")
+    factors = action_factors if QHead(cfg.head) is QHead.factored else None
+    q = QNetwork(env.obs_dim, env.num_actions, list(cfg.hidden_sizes), factors).to(device)
     target = copy.deepcopy(q)
     optim = torch.optim.Adam(q.parameters(), lr=cfg.learning_rate, fused=True)
     f32 = torch.float32

@@ -62,7 +62,7 @@ def dqn_policy(weights: Path | str, table: TransitionTable) -> FlagPolicy:
             "train the task stage on this scenario"
         )
     widths = ckpt.get("hidden_sizes", task["dqn"]["hidden_sizes"])  # the trained widths
-    q = QNetwork(ckpt["obs_dim"], ckpt["num_actions"], list(widths))
+    q = QNetwork(ckpt["obs_dim"], ckpt["num_actions"], list(widths), ckpt.get("factors"))
     q.load_state_dict(ckpt["state_dict"])
     return network_policy(q.eval(), encoder)
 

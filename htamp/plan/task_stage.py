@@ -204,6 +204,7 @@ def run_task_planning(
         progress,
         guide=lambda: _heuristic_act(env, None),
         check=check,
+        action_factors=[mmdp.n_robot_actions] * mmdp.n_robots,
     )
     q = result.q_network.cpu().eval()
     greedy = make_env(task_cfg.eval_episodes, seed + 1)
@@ -337,6 +338,7 @@ def _write_artifacts(
             "state_dict": q.state_dict(),
             "obs_dim": q.net[0].in_features,
             "hidden_sizes": q.hidden_sizes,
+            "factors": q.factors,
             "num_actions": mmdp.n_joint_actions,
             "joint_actions": [mmdp.joint_name(a) for a in range(mmdp.n_joint_actions)],
             "task": plain(task_cfg),

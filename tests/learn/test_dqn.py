@@ -44,6 +44,24 @@ def test_network_is_three_relu_layers_of_sixteen_with_a_linear_head():
     assert q(torch.zeros(5, 22)).shape == (5, 16)
 
 
+def test_a_factored_head_sums_one_output_per_robot_action():
+    torch.manual_seed(0)
+    q = QNetwork(22, 7**3, [16], factors=[7, 7, 7])
+    assert q.net[-1].out_features == 21
+    obs = torch.randn(4, 22)
+    parts, joint = q.net(obs), q(obs)
+    # joint action (a0, a1, a2) has index a0 * 49 + a1 * 7 + a2 (mmdp.joint_actions)
+    a = (3, 0, 6)
+    expected = parts[:, a[0]] + parts[:, 7 + a[1]] + parts[:, 14 + a[2]]
+    assert torch.allclose(joint[:, a[0] * 49 + a[1] * 7 + a[2]], expected)
+    # greedy over joint actions is greedy per robot
+    best = joint.argmax(1)
+    per_robot = [parts[:, 7 * k : 7 * (k + 1)].argmax(1) for k in range(3)]
+    assert torch.equal(best, per_robot[0] * 49 + per_robot[1] * 7 + per_robot[2])
+    with pytest.raises(ValueError, match="do not make"):
+        QNetwork(22, 48, [16], factors=[7, 7])
+
+
 def test_epsilon_decays_linearly_then_stays():
     cfg = DQNConfig(epsilon_start=1.0, epsilon_end=0.1, epsilon_decay_steps=100)
     assert epsilon_at(cfg, 0) == 1.0
