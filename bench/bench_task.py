@@ -9,6 +9,7 @@ paper settings: greedy DQN within 1 % of V*, trained in at most 60 s on a 2-core
 
     .venv/bin/python bench/bench_task.py                 # seed 0, artifacts in a temp dir
     .venv/bin/python bench/bench_task.py --seeds 0 1 2 --out outputs/bench_task
+    .venv/bin/python bench/bench_task.py --scenarios three_tables --uncertainty fixed --seeds 0 1 2
 """
 
 from __future__ import annotations
@@ -81,13 +82,20 @@ def main() -> None:
     parser.add_argument(
         "--paper-only", action="store_true", help="skip the 3-robot and 3-table scenarios"
     )
+    parser.add_argument(
+        "--scenarios", nargs="+", default=None, help="run only these (file names without .yaml)"
+    )
+    parser.add_argument("--uncertainty", nargs="+", default=["none", "fixed"])
     args = parser.parse_args()
+    paths = PAPER + ([] if args.paper_only else EXTRA)
+    if args.scenarios:
+        paths = [p for p in paths if p.stem in args.scenarios]
     torch.set_num_threads(1)
     with tempfile.TemporaryDirectory() as tmp:
         out = args.out or Path(tmp)
         rows = []
-        for path in PAPER + ([] if args.paper_only else EXTRA):
-            for kind in ("none", "fixed"):
+        for path in paths:
+            for kind in args.uncertainty:
                 for seed in args.seeds:
                     rows.append(run(path, kind, seed, out))
                     print(f"done: {rows[-1][0]} {kind} seed {seed}", flush=True)
