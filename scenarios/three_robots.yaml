@@ -1,5 +1,5 @@
 # Paper setting A with a third quadrotor: 3 robots, 2 tables, 2 colours (64 joint actions).
-# `htamp scenario=three_robots`; 20 of 20 missions with measured uncertainty (README "Measured").
+# `htamp scenario=three_robots`; 20 of 20 missions with measured uncertainty (docs/missions.md).
 name: three_robots
 workspace: {size: [3.0, 3.0, 3.0]}
 tables:

@@ -20,7 +20,7 @@
 # keep an error to find the extra thrust); angle and velocity inputs scaled 0.5 and 0.2
 # (at 1.0 and 0.5 they stop growing at 57 deg and 2 m/s); a precision reward term; and
 # actor and critic of two 128-unit layers (the paper's 64: 0.41 m instead of 0.26 m at
-# 4 m/s without the feedforward, README "Measured").
+# 4 m/s without the feedforward, docs/motion.md).
 curriculum:
   stages:
     - {name: hover, env: htamp/QuadHover-v0, promotion_threshold: 0.95, max_episodes: 1000}

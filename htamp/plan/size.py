@@ -61,7 +61,7 @@ MAX_WIDTH = 128
 def dqn_for_model(cfg: DQNConfig, joint_actions: int, objects: int) -> DQNConfig:
     """The DQN settings for a model of this size, from ``cfg``'s values for the paper's.
 
-    One rule (README "Task planning"; a model no larger than the paper's keeps ``cfg``):
+    One rule (docs/task_planning.md; a model no larger than the paper's keeps ``cfg``):
 
     - hidden widths at least the next power of two of ``4 * sqrt(joint_actions)``, at
       most :data:`MAX_WIDTH` (16 for the paper's 16 joint actions, 32 for 36-64, 64 for
@@ -77,7 +77,7 @@ def dqn_for_model(cfg: DQNConfig, joint_actions: int, objects: int) -> DQNConfig
     - with more joint actions than the paper's 16, half of the exploratory actions
       follow the heuristic planner (at least): uniform draws left a 1-3 % gap on the
       3-robot and 3-table test scenarios and never completed an episode of a 3-robot,
-      3-table, 12-object warehouse (README "Measured").
+      3-table, 12-object warehouse (docs/task_scaling.md).
     """
     if joint_actions <= PAPER_JOINT_ACTIONS and objects <= PAPER_OBJECTS:
         return cfg
