@@ -90,6 +90,8 @@ class QNetwork(nn.Module):
         parts = np.stack(np.unravel_index(np.arange(num_actions), self.factors), 1)
         offsets = np.cumsum([0, *self.factors[:-1]])
         self.register_buffer("columns", torch.as_tensor(parts + offsets), persistent=False)
+        radix = np.cumprod([1, *self.factors[::-1]])[:-1][::-1].copy()  # place value of each part
+        self.register_buffer("radix", torch.as_tensor(radix), persistent=False)
 
     def forward(self, obs: torch.Tensor) -> torch.Tensor:
         """(B, obs_dim) -> (B, num_actions)."""
@@ -97,6 +99,21 @@ class QNetwork(nn.Module):
         if self.factors is None:
             return out
         return out[:, self.columns].sum(2)
+
+    def value_of(self, out: torch.Tensor, actions: torch.Tensor) -> torch.Tensor:
+        """(B,) Q-values of ``actions`` ((B,) joint indices) from the network's raw ``out``."""
+        if self.factors is None:
+            return out.gather(1, actions.unsqueeze(1)).squeeze(1)
+        return out.gather(1, self.columns[actions]).sum(1)
+
+    def best(self, out: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
+        """(B,) greedy joint actions (ties to the lowest index) and their Q-values, from ``out``."""
+        if self.factors is None:
+            return out.argmax(1), out.max(1).values
+        parts = out.split(self.factors, dim=1)
+        picks = torch.stack([p.argmax(1) for p in parts], 1)
+        value = torch.stack([p.max(1).values for p in parts], 1).sum(1)
+        return (picks * self.radix).sum(1), value
 
 
 @dataclass
@@ -127,14 +144,15 @@ def _td_loss(
     """The TD loss of one replay batch (Double DQN picks a' with the online network)."""
     obs, next_obs = batch["obs"], batch["next_obs"]
     with torch.no_grad():
-        next_target = target(next_obs)
+        next_target = target.net(next_obs)
     if cfg.double_dqn:  # one online pass over obs and next_obs: these nets are overhead-bound
-        both = q(torch.cat([obs, next_obs]))
-        pred_all, best = both[: len(obs)], both[len(obs) :].detach().argmax(1, keepdim=True)
+        both = q.net(torch.cat([obs, next_obs]))
+        pred_all = both[: len(obs)]
+        next_value = target.value_of(next_target, q.best(both[len(obs) :].detach())[0])
     else:
-        pred_all, best = q(obs), next_target.argmax(1, keepdim=True)
-    y = batch["reward"] + cfg.gamma * (1.0 - batch["done"]) * next_target.gather(1, best).squeeze(1)
-    pred = pred_all.gather(1, batch["action"].unsqueeze(1)).squeeze(1)
+        pred_all, next_value = q.net(obs), target.best(next_target)[1]
+    y = batch["reward"] + cfg.gamma * (1.0 - batch["done"]) * next_value
+    pred = q.value_of(pred_all, batch["action"])
     return (
         F.smooth_l1_loss(pred, y) if LossKind(cfg.loss) is LossKind.huber else F.mse_loss(pred, y)
     )
@@ -304,4 +322,4 @@ def train_dqn(
 def greedy_actions(q: QNetwork, obs: torch.Tensor) -> torch.Tensor:
     """(B,) argmax joint action of each observation (ties to the lowest index)."""
     with torch.no_grad():
-        return q(obs).argmax(1)
+        return q.best(q.net(obs))[0]

@@ -58,6 +58,11 @@ def test_a_factored_head_sums_one_output_per_robot_action():
     best = joint.argmax(1)
     per_robot = [parts[:, 7 * k : 7 * (k + 1)].argmax(1) for k in range(3)]
     assert torch.equal(best, per_robot[0] * 49 + per_robot[1] * 7 + per_robot[2])
+    out = q.net(obs)
+    actions = torch.tensor([0, 5, 100, 342])
+    assert torch.allclose(q.value_of(out, actions), joint.gather(1, actions[:, None])[:, 0])
+    greedy, value = q.best(out)
+    assert torch.equal(greedy, best) and torch.allclose(value, joint.max(1).values)
     with pytest.raises(ValueError, match="do not make"):
         QNetwork(22, 48, [16], factors=[7, 7])
 
