@@ -200,3 +200,25 @@ def test_seed_out_of_the_generators_range_is_refused(htamp, tmp_path: Path, seed
     (line,) = [x for x in proc.stderr.splitlines() if x.strip()]
     assert line.startswith("htamp: error: seed:") and "Traceback" not in proc.stderr
     assert not (tmp_path / "outputs" / "mlflow.db").exists()
+
+
+def _options() -> list[tuple[str, str]]:
+    """Every (group, option) under conf/ that a plain run selects (not the launchers,
+    searches and help, which Hydra's plugins and sweeper read; tested above)."""
+    conf = Path(__file__).resolve().parents[2] / "conf"
+    skip = {"hydra", "search"}
+    return sorted(
+        (group.name, option.stem)
+        for group in conf.iterdir()
+        if group.is_dir() and group.name not in skip
+        for option in group.glob("*.yaml")
+    )
+
+
+@pytest.mark.parametrize(("group", "option"), _options(), ids=[f"{g}={o}" for g, o in _options()])
+def test_every_option_of_every_group_composes_and_validates(compose_cfg, group, option) -> None:
+    from htamp.config.store import group_schema, typed_group, validate_groups
+
+    cfg = compose_cfg(f"{group}={option}")
+    validate_groups(cfg)  # every typed group's checks, as before a run
+    assert isinstance(typed_group(cfg, group), group_schema(group))
