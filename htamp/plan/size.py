@@ -13,7 +13,7 @@ from dataclasses import dataclass, replace
 from math import comb, prod
 
 from htamp.config.scenario import Scenario
-from htamp.config.task import DQNConfig, TaskConfig, TaskModelKind
+from htamp.config.task import DQNConfig, QHead, TaskConfig, TaskModelKind
 
 
 @dataclass(frozen=True)
@@ -72,8 +72,12 @@ def dqn_for_model(cfg: DQNConfig, joint_actions: int, objects: int) -> DQNConfig
       gradient steps per vector step halve and the parallel episodes grow 1.5 times
       more (a third of the paper's updates: at 171 episodes, a quarter, the 4-robot,
       4-table, 16-object warehouse was not learnt), and the greedy network is checked
-      8 times on held-out episodes over the second half, the best one kept (its final
-      network was learnt in one run of three with nearly the same settings);
+      8 times on held-out episodes over the second half, the best one kept;
+    - above :data:`WIDE_OUTPUT` joint actions the Q-network is factored, one head per
+      robot summed (``task.dqn.head=factored``): with one output per joint action the
+      4-robot, 4-table, 16-object warehouse (2,401 joint actions) was learnt in one run
+      of four, factored it is learnt with every seed tried, at a fifth of the cost per
+      update (docs/task_scaling.md);
     - with more joint actions than the paper's 16, half of the exploratory actions
       follow the heuristic planner (at least): uniform draws left a 1-3 % gap on the
       3-robot and 3-table test scenarios and never completed an episode of a 3-robot,
@@ -89,10 +93,12 @@ def dqn_for_model(cfg: DQNConfig, joint_actions: int, objects: int) -> DQNConfig
     guided, checks = cfg.guided_exploration, cfg.checks
     if joint_actions > PAPER_JOINT_ACTIONS:
         guided = max(guided, 0.5)
+    head = QHead(cfg.head)
     if joint_actions > WIDE_OUTPUT:
-        checks = max(checks, 8)
+        checks, head = max(checks, 8), QHead.factored
     return replace(
         cfg,
+        head=head,
         checks=checks,
         guided_exploration=guided,
         hidden_sizes=[max(h, width) for h in cfg.hidden_sizes],

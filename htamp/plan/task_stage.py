@@ -70,6 +70,7 @@ def _finite(value: Any) -> Any:
 
 #: The DQN settings :func:`dqn_for_model` derives, recorded in the summary.
 _SCALED = (
+    "head",
     "hidden_sizes",
     "total_env_steps",
     "epsilon_decay_steps",

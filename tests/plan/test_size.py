@@ -104,3 +104,4 @@ def test_the_dqn_settings_grow_with_the_model_and_keep_the_papers() -> None:
     huge = dqn_for_model(base, 2401, 16)  # 4 robots, 4 tables: wide outputs, fewer updates
     assert huge.hidden_sizes == [128, 128, 128] and huge.gradient_steps == base.gradient_steps // 2
     assert huge.num_envs == round(base.num_envs * 16 / 6 * 1.5) and huge.checks == 8
+    assert huge.head == "factored" and big.head == three_tables.head == "joint"
