@@ -64,3 +64,30 @@ def test_the_heuristic_finishes_large_warehouses_without_collision_risk() -> Non
     assert success == 1.0 and risks == 0
     success, risks = _risks(mmdp, avoid=False)
     assert risks > 0  # without the rule, the same planner does take risks
+
+
+def _upper_bound(mmdp: TaskMMDP, gamma: float) -> float:
+    """The best return any policy can reach on a ring warehouse without uncertainty: every
+    object starts one table from its goal, so each delivery takes one robot a pick, a move
+    and a drop in three steps; robot k's j-th drop comes at step 3j - 1 at the earliest,
+    and the last at step 3 * ceil(objects / robots) - 1 ends the episode."""
+    r = mmdp.rewards
+    n, objects = mmdp.n_robots, int(mmdp.totals.sum())
+    drops = [3 * (k // n) + 2 for k in range(objects)]  # the earliest step of each drop
+    end = max(drops)
+    return (
+        sum(r.step * gamma**t for t in range(end + 1))
+        + sum(r.delivery * gamma**t for t in drops)
+        + r.finish * gamma**end
+    )
+
+
+@pytest.mark.parametrize("size", [(3, 3, 12), (4, 4, 16)])
+def test_without_uncertainty_the_heuristic_is_optimal_on_ring_warehouses(size) -> None:
+    # It meets the upper bound above, so no planner (the DQN included) can beat it there.
+    scenario = parse_scenario(ring_scenario(*size), "ring")
+    mmdp = TaskMMDP(scenario, CERTAIN)
+    env = SampledTaskVecEnv(mmdp, 4, 60, seed=0)
+    stats = simulate(env, lambda obs: torch.from_numpy(heuristic_actions(mmdp, env.states())), 0.99)
+    assert stats.success_rate == 1.0
+    assert stats.mean_return == pytest.approx(_upper_bound(mmdp, 0.99), abs=1e-5)  # float32 sums
