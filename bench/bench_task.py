@@ -10,6 +10,7 @@ paper settings: greedy DQN within 1 % of V*, trained in at most 60 s on a 2-core
     .venv/bin/python bench/bench_task.py                 # seed 0, artifacts in a temp dir
     .venv/bin/python bench/bench_task.py --seeds 0 1 2 --out outputs/bench_task
     .venv/bin/python bench/bench_task.py --scenarios three_tables --uncertainty fixed --seeds 0 1 2
+    .venv/bin/python bench/bench_task.py --paper-only --seeds 0 1 2 --set dqn.batch_size=512
 """
 
 from __future__ import annotations
@@ -19,6 +20,7 @@ import tempfile
 from pathlib import Path
 
 import torch
+from omegaconf import OmegaConf
 from table import print_table
 
 from htamp.config.scenario_file import load_scenario_file
@@ -46,12 +48,13 @@ COLUMNS = (
 )
 
 
-def run(path: Path, kind: str, seed: int, out: Path) -> tuple:
+def run(path: Path, kind: str, seed: int, out: Path, overrides: list[str]) -> tuple:
     """One task stage; returns the table row."""
     scenario = load_scenario_file(path).scenario
+    merged = OmegaConf.merge(OmegaConf.structured(TaskConfig), OmegaConf.from_dotlist(overrides))
     res = run_task_planning(
         scenario,
-        TaskConfig(),
+        OmegaConf.to_object(merged),  # type: ignore[arg-type]
         UncertaintyConfig(kind=UncertaintyKind(kind)),
         seed,
         out / f"{scenario.name}_{kind}_{seed}",
@@ -86,6 +89,14 @@ def main() -> None:
         "--scenarios", nargs="+", default=None, help="run only these (file names without .yaml)"
     )
     parser.add_argument("--uncertainty", nargs="+", default=["none", "fixed"])
+    parser.add_argument(
+        "--set",
+        dest="overrides",
+        nargs="+",
+        default=[],
+        metavar="KEY=VALUE",
+        help="override TaskConfig fields, e.g. dqn.batch_size=512",
+    )
     args = parser.parse_args()
     paths = PAPER + ([] if args.paper_only else EXTRA)
     if args.scenarios:
@@ -97,10 +108,11 @@ def main() -> None:
         for path in paths:
             for kind in args.uncertainty:
                 for seed in args.seeds:
-                    rows.append(run(path, kind, seed, out))
+                    rows.append(run(path, kind, seed, out, args.overrides))
                     print(f"done: {rows[-1][0]} {kind} seed {seed}", flush=True)
         print()
         print_table(COLUMNS, rows)
+        print(f"\noverrides: {' '.join(args.overrides) or 'none'}")
 
 
 if __name__ == "__main__":
