@@ -17,3 +17,9 @@ repos:
         language: system
         types: [python]
         files: ^(htamp|tests|bench)/
+      - id: mypy
+        name: mypy (htamp/)
+        entry: .venv/bin/mypy
+        language: system
+        pass_filenames: false
+        files: ^htamp/

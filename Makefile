@@ -73,6 +73,7 @@ mlflow-server: $(STAMP)
 lint: $(STAMP)
 	$(VENV)/bin/ruff check htamp tests bench
 	$(VENV)/bin/ruff format --check htamp tests bench
+	$(VENV)/bin/mypy
 
 format: $(STAMP)
 	$(VENV)/bin/ruff format htamp tests bench

@@ -7,6 +7,7 @@ import signal
 import sys
 import warnings
 from pathlib import Path
+from typing import NoReturn
 
 import hydra
 from hydra.core.override_parser.overrides_parser import OverridesParser
@@ -72,7 +73,7 @@ def _expand_home(arg: str) -> str:
     return "scenario=" + ",".join(os.path.expanduser(p) if p.startswith("~") else p for p in parts)
 
 
-def _fail(message: str) -> None:
+def _fail(message: str) -> NoReturn:
     """Report a user error in one line and exit 2; HYDRA_FULL_ERROR=1 keeps the traceback."""
     if os.environ.get("HYDRA_FULL_ERROR") == "1" and sys.exc_info()[0] is not None:
         raise

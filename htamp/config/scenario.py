@@ -93,7 +93,8 @@ class _Reader:
             raise self.fail(key, f"must be >= {minimum}, got {value}")
         return value
 
-    def vector(self, value: Any, key: str, n: int, positive: bool = False) -> tuple[float, ...]:
+    def vector(self, value: Any, key: str, n: int, positive: bool = False) -> Any:
+        """A tuple of ``n`` numbers (typed Any: its length is the caller's ``n``)."""
         if not isinstance(value, list | tuple) or len(value) != n:
             raise self.fail(key, f"expected a list of {n} numbers, got {value!r}")
         return tuple(self.number(v, f"{key}.{i}", positive) for i, v in enumerate(value))
@@ -252,12 +253,12 @@ def parse_scenario(data: Any, source: str = "<config>") -> Scenario:
         objects.append(obj)
     _check_slots_fit(r, tables, objects)
     _unique(r, [o.name for o in objects], "objects")
-    for color, table in goals.items():
-        bound = sum(1 for o in objects if goals[o.color] == table)
-        if bound > by_name[table].slots:
+    for color, goal in goals.items():
+        bound = sum(1 for o in objects if goals[o.color] == goal)
+        if bound > by_name[goal].slots:
             raise r.fail(
                 f"goals.{color}",
-                f"{bound} objects have goal {table}, which has {by_name[table].slots} slots",
+                f"{bound} objects have goal {goal}, which has {by_name[goal].slots} slots",
             )
     if len(objects) > sum(t.slots for t in tables):
         raise r.fail("objects", "more objects than slots")

@@ -252,6 +252,10 @@ def load_scenario_file(path: Path) -> ScenarioFile:
 
 def scenario_from_config(node: Any) -> Scenario:
     """Validate the composed ``scenario`` node (after command-line overrides)."""
-    data = OmegaConf.to_container(node, resolve=True) if OmegaConf.is_config(node) else dict(node)
+    data: dict = (
+        OmegaConf.to_container(node, resolve=True)  # type: ignore[assignment]  # a mapping node
+        if OmegaConf.is_config(node)
+        else dict(node)
+    )
     source = data.pop(SOURCE_KEY, None)
     return parse_scenario(data, display_path(source) if source else "<config>")

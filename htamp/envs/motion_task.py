@@ -39,10 +39,10 @@ class ArrayKit:
         """numpy when ``device`` is None (``rng`` a numpy Generator), else torch."""
         self.torch = device is not None
         """Whether arrays are torch tensors."""
-        self.rng = rng
+        self.rng: Any = rng
         """The random generator (replaceable, e.g. on a gymnasium reseed)."""
         self.device = device
-        self.dtype = dtype or (torch.float32 if self.torch else np.float64)
+        self.dtype: Any = dtype or (torch.float32 if self.torch else np.float64)
 
     def array(self, values: Any) -> Array:
         """An array of floats from nested lists or arrays."""
@@ -172,6 +172,7 @@ class MotionTaskRunner:
     def _update_attitude_reference(self, fx: Array, fy: Array, c: Array, s: Array) -> None:
         """Roll and pitch pointing body z along ``(fx, fy, g)`` (yaw 0, Z-Y-X Euler angles),
         with their exact rates, for the target at angle cos = ``c``, sin = ``s``."""
+        assert self.target_att is not None and self.target_att_rate is not None
         xp = torch if self.kit.torch else np
         w, g, acc = self._omega, self.params.gravity, self._acc
         dfx, dfy = acc * w * s, -acc * w * c

@@ -207,8 +207,12 @@ class SteppedTaskEnv(Protocol):
 
     num_envs: int
     horizon: int
-    mmdp: TaskMMDP
+    obs_dim: int
+    num_actions: int
     final_flags: np.ndarray
+
+    @property
+    def mmdp(self) -> TaskMMDP: ...
 
     def reset(self) -> torch.Tensor: ...
 

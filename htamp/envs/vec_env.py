@@ -118,8 +118,10 @@ class MotionVecEnv(VecEnv):
     @episode_length_buf.setter
     def episode_length_buf(self, value: torch.Tensor) -> None:
         steps = self.task.steps
-        value = value.to(steps.device) if isinstance(steps, torch.Tensor) else value.cpu().numpy()
-        self.task.set_steps(value)
+        if isinstance(steps, torch.Tensor):
+            self.task.set_steps(value.to(steps.device))
+        else:
+            self.task.set_steps(value.cpu().numpy())
 
     def _tensor(self, x: Any, dtype: torch.dtype = torch.float32) -> torch.Tensor:
         if isinstance(x, np.ndarray):
@@ -143,7 +145,7 @@ class MotionVecEnv(VecEnv):
     def step(self, actions: torch.Tensor) -> tuple[TensorDict, torch.Tensor, torch.Tensor, dict]:
         """Apply (N, 4) actions for one control step; reset robots whose episode ended."""
         with torch.inference_mode():
-            a = actions.detach()
+            a: Any = actions.detach()
             a = (
                 a.cpu().numpy().astype(np.float64)
                 if self._client is not None

@@ -9,6 +9,7 @@ actor updates; here both are one class with those three switches.
 from __future__ import annotations
 
 import copy
+from typing import cast
 
 import torch
 import torch.nn.functional as F
@@ -97,9 +98,9 @@ class ActorCritic:
         self.critic_targets = copy.deepcopy(self.critics).requires_grad_(False)
         self.actor_opt = _adam(self.actor.parameters(), cfg.actor_lr)
         self.critic_opt = _adam(self.critics.parameters(), cfg.critic_lr)
-        self._target_pairs = (
-            list(self.actor_target.parameters()) + list(self.critic_targets.parameters()),
-            list(self.actor.parameters()) + list(self.critics.parameters()),
+        self._target_pairs: tuple[list[torch.Tensor], list[torch.Tensor]] = (
+            [*self.actor_target.parameters(), *self.critic_targets.parameters()],
+            [*self.actor.parameters(), *self.critics.parameters()],
         )
         self.updates = 0
         """Critic updates done so far."""
@@ -137,8 +138,9 @@ class ActorCritic:
         and ``terminal`` (1.0 where the episode truly ended; time limits bootstrap), and
         optionally ``discount`` (the factor of the bootstrap, gamma^k for k-step returns)."""
         target = self._target(batch)
-        critic_loss = sum(
-            F.mse_loss(c(batch["obs"], batch["action"]), target) for c in self.critics
+        critic_loss = cast(
+            torch.Tensor,
+            sum(F.mse_loss(c(batch["obs"], batch["action"]), target) for c in self.critics),
         )
         self._step(self.critic_opt, critic_loss, self.critics.parameters())
         self.updates += 1

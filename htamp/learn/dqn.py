@@ -69,6 +69,11 @@ class QNetwork(nn.Module):
     parts' outputs (:class:`htamp.config.task.QHead` ``factored``).
     """
 
+    columns: torch.Tensor
+    """Factored: (num_actions, parts) output column of each part of each joint action."""
+    radix: torch.Tensor
+    """Factored: (parts,) place value of each part in the joint index."""
+
     def __init__(
         self,
         obs_dim: int,
@@ -292,6 +297,7 @@ def train_dqn(
                 if updates % cfg.target_update_period == 0:
                     _update_target(q, target, cfg.tau)
         if checks and it == checks[0]:
+            assert check is not None  # checks are scheduled only with a check
             checks.pop(0)
             score = check(q)
             if best is None or score > best[0]:

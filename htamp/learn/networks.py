@@ -30,6 +30,9 @@ class InputScaling(nn.Module):
     same direction. It has no parameters, so the networks behind it stay the paper's.
     """
 
+    scale: torch.Tensor
+    """(D,) the factors, a buffer (moves with the module)."""
+
     def __init__(self, scale: list[float], clip: float = 0.0) -> None:
         """``scale``: one factor per input; ``clip`` <= 0 disables clipping."""
         super().__init__()

@@ -121,7 +121,7 @@ class MotionPolicy:
         head are read off the modules."""
         linears = [m for m in actor if isinstance(m, nn.Linear)]
         scaling = actor[0] if isinstance(actor[0], InputScaling) else None
-        spec = {
+        spec: dict[str, Any] = {
             "format": FORMAT,
             "algo": algo,
             "obs_dim": linears[0].in_features,
@@ -156,7 +156,7 @@ class MotionPolicy:
 MAX_UNITS, MAX_LAYERS = 4096, 8
 
 
-def _check_architecture(path: Path, spec: dict[str, Any], weights: list[dict]) -> None:
+def _check_architecture(path: Path | str, spec: dict[str, Any], weights: list[Any]) -> None:
     """Refuse a declared architecture beyond the caps, or tensors that do not match it,
     before anything is allocated for it."""
     dims = [spec.get("obs_dim"), *(spec.get("hidden") or []), spec.get("action_dim")]

@@ -134,7 +134,7 @@ class RunnerLearner:
         self.scalar_sink = scalar_sink
         """Receives rsl-rl's scalars (``<stage>/<algo>/<tag>``, iteration)."""
         self._state: dict[str, Any] | None = None  # rsl-rl's alg.save() after the last stage
-        self._mlp: nn.Module | None = None
+        self._mlp: nn.Sequential | None = None
         # state and action sizes, until the first env trained on gives them
         self._dims = (len(obs_scale) if obs_scale is not None else 12, 4)
 

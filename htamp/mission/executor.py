@@ -269,6 +269,7 @@ class MissionExecutor:
                     self.mmdp.joint_actions[joint], len(timeline), self.cfg.time_limit_s
                 )
                 timeline.append(step)
+                assert step.state is not None  # joint_step reads the state after the step
                 state, flags = step.state, int(pack_flags(step.flags))
             else:
                 reason = f"step limit ({max_steps})"

@@ -59,7 +59,7 @@ class MissionRecorder:
         # Written beside the video and renamed by close(): a failed or killed mission leaves
         # no half-written video to be logged.
         self._tmp = temporary_beside(video) if video is not None else None
-        if video is not None:
+        if video is not None and self._tmp is not None:
             video.parent.mkdir(parents=True, exist_ok=True)
             if video.suffix == ".gif":
                 self._writer = imageio.get_writer(
@@ -103,6 +103,7 @@ class MissionRecorder:
         if not self.frames:
             self.discard()
             return None
+        assert self._tmp is not None and self.path is not None  # a writer means a video path
         os.replace(self._tmp, self.path)
         return self.path
 

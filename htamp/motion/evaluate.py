@@ -151,7 +151,7 @@ def _numpy(x: Any) -> np.ndarray:
 
 
 def evaluate_hover(
-    policy: Policy,
+    policy: Policy | ControllerSpec,
     env: MotionEnvConfig,
     robot: RobotConfig,
     sim: SimConfig,
@@ -207,7 +207,7 @@ def track_steps(env: MotionEnvConfig, cfg: MotionEvalConfig, control_dt: float) 
 
 
 def evaluate_track(
-    policy: Policy,
+    policy: Policy | ControllerSpec,
     env: MotionEnvConfig,
     robot: RobotConfig,
     sim: SimConfig,

@@ -13,6 +13,7 @@ import dataclasses
 import math
 from collections.abc import Callable
 from pathlib import Path
+from typing import Any
 
 import torch
 
@@ -48,6 +49,8 @@ def build_learner(
     if algo in (MotionAlgo.ppo, MotionAlgo.sac):
         from htamp.learn.rsl_runner import PPOLearner, SACLearner
 
+        make: Any
+        cfg: Any
         make, cfg = (PPOLearner, motion.ppo) if algo is MotionAlgo.ppo else (SACLearner, motion.sac)
         return make(
             cfg,

@@ -149,7 +149,7 @@ def make_training_env(
     )
     counts = [n_new // len(variants) + (k < n_new % len(variants)) for k in range(len(variants))]
     parts = [(cfg, n) for cfg, n in zip(variants, counts, strict=True) if n > 0]
-    parts += [(rehearse, n_old)] if n_old > 0 else []
+    parts += [(rehearse, n_old)] if rehearse is not None and n_old > 0 else []
     envs = [
         TrainingEnv(
             MotionVecEnv(n, cfg, robot, sim, backend=backend, seed=seed + 101 * k),

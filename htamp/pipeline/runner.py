@@ -43,7 +43,7 @@ def seed_everything(seed: int, torch_threads: int = 1) -> None:
     torch.set_num_threads(max(1, torch_threads))
 
 
-def _run_name(scenario: Scenario, hc: HydraConfig | None) -> str:
+def _run_name(scenario: Scenario, hc: Any) -> str:
     overrides = hc.job.override_dirname if hc is not None else ""
     return f"{scenario.name} {overrides}".strip() if overrides else scenario.name
 
@@ -112,7 +112,7 @@ def run_invocation(cfg: DictConfig) -> Invocation:
 
 def _run(cfg, scenario, stages, hc, out_dir: Path, record: RunRecord, multirun: bool) -> Invocation:
     seed_everything(cfg.seed, cfg.torch_threads)
-    resolved = OmegaConf.to_container(cfg, resolve=True, enum_to_str=True)
+    resolved: dict = OmegaConf.to_container(cfg, resolve=True, enum_to_str=True)  # type: ignore[assignment]
     resolved.pop("resume", None)  # params stay those of the first start
     # mlflow (seconds to import) loads here, after validation and dry runs.
     from htamp.tracking.recorder import NullRecorder

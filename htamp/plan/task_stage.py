@@ -252,9 +252,11 @@ def run_task_planning(
         "Greedy DQN policy": _rollout(make_env(1, seed), lambda env, obs: greedy_actions(q, obs)),
         "Heuristic planner": _rollout(make_env(1, seed), _heuristic_act),
     }
-    if table is not None:
+    if table is not None and optimal is not None:
+        best_actions = optimal
         rollouts["Optimal policy (value iteration)"] = _rollout(
-            make_env(1, seed), lambda env, obs: torch.from_numpy(optimal[env.state])
+            make_env(1, seed),
+            lambda env, obs: torch.from_numpy(best_actions[table.index_of(env.states())]),
         )
     artifacts = _write_artifacts(
         out_dir, mmdp, rollouts, q, result, metrics, info, task_cfg, uncertainty_cfg, seed

@@ -50,7 +50,7 @@ class TransitionTable:
     """(E,) per-robot flags packed as bits ``4*robot + flag`` (see :data:`FLAG_NAMES`)."""
     done: np.ndarray
     """(E,) the record ends the episode (next state terminal)."""
-    _cum: np.ndarray = field(repr=False, default=None)
+    _cum: np.ndarray = field(repr=False, default=None)  # type: ignore[arg-type]  # set in __post_init__
 
     def __post_init__(self) -> None:
         # A global cumulative distribution: pair p's records span (p, p + 1], so one

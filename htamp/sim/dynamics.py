@@ -25,6 +25,8 @@ form is several times faster.
 
 from __future__ import annotations
 
+from typing import Any
+
 import torch
 
 from htamp.sim.backend import QuadState
@@ -71,7 +73,7 @@ class TorchQuads:
         self.num_robots = num_robots
         self.device = torch.device(device)
         self.dtype = dtype
-        like = {"device": self.device, "dtype": dtype}
+        like: dict[str, Any] = {"device": self.device, "dtype": dtype}
         self._x = torch.zeros(13, num_robots, **like)
         self._x[6] = 1.0
         self._angvel_world = torch.zeros(3, num_robots, **like)

@@ -11,6 +11,7 @@ convex hull.
 from __future__ import annotations
 
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 import pybullet as p
@@ -138,12 +139,12 @@ class Warehouse:
         return body
 
     def _mesh_object(self, obj: SceneObject, slot_top: list[float], rgba: list[float]) -> int:
-        path = Path(obj.mesh).expanduser()
+        path = Path(str(obj.mesh)).expanduser()
         if not path.is_file():
             raise FileNotFoundError(
                 f"{self.scenario.source}: object {obj.name}: mesh file {path} not found"
             )
-        mesh = trimesh.load(path, force="mesh")
+        mesh: Any = trimesh.load(path, force="mesh")
         mesh.apply_scale(obj.size / float(np.max(mesh.extents)))
         hull = mesh.convex_hull  # a closed solid, so its mass properties are defined
         mesh.apply_translation(-hull.center_mass)

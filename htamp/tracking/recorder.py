@@ -5,9 +5,9 @@ from __future__ import annotations
 import time
 from collections.abc import Mapping
 from pathlib import Path
+from typing import Any
 
 from mlflow.entities import Metric, Param, RunTag
-from mlflow.tracking import MlflowClient
 
 from htamp.tracking.params import batches, flatten
 
@@ -16,9 +16,9 @@ class Recorder:
     """Records into one run. Metrics are buffered and sent with ``log_batch``, since one
     call per value into a SQLite store costs milliseconds each."""
 
-    def __init__(self, client: MlflowClient, run_id: str, flush_every: int = 1000) -> None:
+    def __init__(self, client: Any, run_id: str, flush_every: int = 1000) -> None:
         self.client = client
-        """The MLflow client of the store."""
+        """The MLflow client of the store (an ``MlflowClient``, or a retrying wrapper of one)."""
         self.run_id = run_id
         """The run recorded into."""
         self.flush_every = min(flush_every, 1000)

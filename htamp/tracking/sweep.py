@@ -67,8 +67,8 @@ class SweepRunCallback(Callback):
     """Creates and ends the sweep run of a multirun."""
 
     def __init__(self) -> None:
-        self.run = None
-        self.tracking = None
+        self.run: Any = None
+        self.tracking: Any = None
 
     def on_multirun_start(self, config: DictConfig, **kwargs: Any) -> None:
         if not config.tracking.enabled or config.get("dry_run"):
@@ -166,4 +166,5 @@ def fail_sweep(config: DictConfig) -> None:
         tracking = open_tracking(
             True, config.tracking.uri, config.tracking.artifact_root, base=Path(hc.runtime.cwd)
         )
+        assert tracking is not None  # enabled
         tracking.client.set_terminated(run_id, "FAILED")

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 from matplotlib.patches import Patch
@@ -55,7 +56,7 @@ def plot_timeline(
         f"{result.pick_failures} pick failures ({outcome})",
         fontsize=9,
     )
-    handles = [Patch(color=c, label=a) for a, c in ACTION_COLORS.items()]
+    handles: list[Any] = [Patch(color=c, label=a) for a, c in ACTION_COLORS.items()]
     handles += [
         ax.plot([], [], "x", color="red", label="collision")[0],
         ax.plot([], [], "|", color="black", mew=2, label="pick failure")[0],
