@@ -29,7 +29,7 @@ import statistics
 import time
 
 import torch
-from omegaconf import OmegaConf
+from table import with_overrides
 
 from htamp.config.motion import MotionConfig
 from htamp.config.robot import RobotConfig
@@ -118,13 +118,9 @@ def main() -> None:
     )
     args = parser.parse_args()
     torch.set_num_threads(args.threads)
-    base = OmegaConf.merge(
-        OmegaConf.structured(MotionConfig), OmegaConf.from_dotlist(args.overrides)
-    )
     rows = []
     for algo in args.algos:
-        cfg = OmegaConf.merge(base, {"algo": algo})
-        motion: MotionConfig = OmegaConf.to_object(cfg)  # type: ignore[assignment]
+        motion: MotionConfig = with_overrides(MotionConfig, [*args.overrides, f"algo={algo}"])
         rows += [
             run(algo, s, motion, args.threshold, args.seconds, args.every, args.save)
             for s in args.seeds

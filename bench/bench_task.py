@@ -20,8 +20,7 @@ import tempfile
 from pathlib import Path
 
 import torch
-from omegaconf import OmegaConf
-from table import print_table
+from table import print_table, with_overrides
 
 from htamp.config.scenario_file import load_scenario_file
 from htamp.config.task import TaskConfig, UncertaintyConfig, UncertaintyKind
@@ -51,10 +50,9 @@ COLUMNS = (
 def run(path: Path, kind: str, seed: int, out: Path, overrides: list[str]) -> tuple:
     """One task stage; returns the table row."""
     scenario = load_scenario_file(path).scenario
-    merged = OmegaConf.merge(OmegaConf.structured(TaskConfig), OmegaConf.from_dotlist(overrides))
     res = run_task_planning(
         scenario,
-        OmegaConf.to_object(merged),  # type: ignore[arg-type]
+        with_overrides(TaskConfig, overrides),
         UncertaintyConfig(kind=UncertaintyKind(kind)),
         seed,
         out / f"{scenario.name}_{kind}_{seed}",

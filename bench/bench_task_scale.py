@@ -29,8 +29,7 @@ import time
 from pathlib import Path
 
 import torch
-from omegaconf import OmegaConf
-from table import print_table
+from table import print_table, with_overrides
 
 from htamp.config.scenario import parse_scenario
 from htamp.config.scenario_grid import ring_scenario
@@ -61,8 +60,7 @@ def one(size: str, kind: str, seed: int, overrides: list[str]) -> dict:
     """The task stage on one warehouse; returns the row's values."""
     robots, tables, objects = map(int, size.split("x"))
     scenario = parse_scenario(ring_scenario(robots, tables, objects), size)
-    merged = OmegaConf.merge(OmegaConf.structured(TaskConfig), OmegaConf.from_dotlist(overrides))
-    task: TaskConfig = OmegaConf.to_object(merged)  # type: ignore[assignment]
+    task: TaskConfig = with_overrides(TaskConfig, overrides)
     start = time.perf_counter()
     with tempfile.TemporaryDirectory() as tmp:
         res = run_task_planning(

@@ -1,8 +1,17 @@
-"""Aligned plain-text tables for the benchmarks' output."""
+"""What the benchmarks share: aligned plain-text tables, and configs with ``--set`` overrides."""
 
 from __future__ import annotations
 
 from collections.abc import Sequence
+from typing import Any
+
+from omegaconf import OmegaConf
+
+
+def with_overrides(schema: type, overrides: Sequence[str]) -> Any:
+    """An instance of the config dataclass ``schema`` with ``key=value`` dot-list overrides."""
+    merged = OmegaConf.merge(OmegaConf.structured(schema), OmegaConf.from_dotlist(list(overrides)))
+    return OmegaConf.to_object(merged)
 
 
 def print_table(columns: Sequence[str], rows: Sequence[Sequence[object]]) -> None:

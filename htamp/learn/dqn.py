@@ -111,14 +111,18 @@ class QNetwork(nn.Module):
             return out.gather(1, actions.unsqueeze(1)).squeeze(1)
         return out.gather(1, self.columns[actions]).sum(1)
 
-    def best(self, out: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
-        """(B,) greedy joint actions (ties to the lowest index) and their Q-values, from ``out``."""
+    def greedy(self, out: torch.Tensor) -> torch.Tensor:
+        """(B,) greedy joint actions (ties to the lowest index) from the network's raw ``out``."""
         if self.factors is None:
-            return out.argmax(1), out.max(1).values
-        parts = out.split(self.factors, dim=1)
-        picks = torch.stack([p.argmax(1) for p in parts], 1)
-        value = torch.stack([p.max(1).values for p in parts], 1).sum(1)
-        return (picks * self.radix).sum(1), value
+            return out.argmax(1)
+        picks = torch.stack([p.argmax(1) for p in out.split(self.factors, dim=1)], 1)
+        return (picks * self.radix).sum(1)
+
+    def max_value(self, out: torch.Tensor) -> torch.Tensor:
+        """(B,) the greedy joint action's Q-value from the network's raw ``out``."""
+        if self.factors is None:
+            return out.max(1).values
+        return torch.stack([p.max(1).values for p in out.split(self.factors, dim=1)], 1).sum(1)
 
 
 @dataclass
@@ -153,9 +157,9 @@ def _td_loss(
     if cfg.double_dqn:  # one online pass over obs and next_obs: these nets are overhead-bound
         both = q.net(torch.cat([obs, next_obs]))
         pred_all = both[: len(obs)]
-        next_value = target.value_of(next_target, q.best(both[len(obs) :].detach())[0])
+        next_value = target.value_of(next_target, q.greedy(both[len(obs) :].detach()))
     else:
-        pred_all, next_value = q.net(obs), target.best(next_target)[1]
+        pred_all, next_value = q.net(obs), target.max_value(next_target)
     y = batch["reward"] + cfg.gamma * (1.0 - batch["done"]) * next_value
     pred = q.value_of(pred_all, batch["action"])
     return (
@@ -328,4 +332,4 @@ def train_dqn(
 def greedy_actions(q: QNetwork, obs: torch.Tensor) -> torch.Tensor:
     """(B,) argmax joint action of each observation (ties to the lowest index)."""
     with torch.no_grad():
-        return q.best(q.net(obs))[0]
+        return q.greedy(q.net(obs))

@@ -88,13 +88,11 @@ def dqn_for_model(cfg: DQNConfig, joint_actions: int, objects: int) -> DQNConfig
     width = min(MAX_WIDTH, 2 ** math.ceil(math.log2(4 * math.sqrt(joint_actions))))
     grow = max(1.0, objects / PAPER_OBJECTS)
     envs, grad_steps = cfg.num_envs * grow, cfg.gradient_steps
-    if joint_actions > WIDE_OUTPUT:
-        envs, grad_steps = envs * 1.5, max(1, grad_steps // 2)
-    guided, checks = cfg.guided_exploration, cfg.checks
+    guided, checks, head = cfg.guided_exploration, cfg.checks, QHead(cfg.head)
     if joint_actions > PAPER_JOINT_ACTIONS:
         guided = max(guided, 0.5)
-    head = QHead(cfg.head)
     if joint_actions > WIDE_OUTPUT:
+        envs, grad_steps = envs * 1.5, max(1, grad_steps // 2)
         checks, head = max(checks, 8), QHead.factored
     return replace(
         cfg,

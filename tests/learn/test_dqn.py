@@ -61,8 +61,8 @@ def test_a_factored_head_sums_one_output_per_robot_action():
     out = q.net(obs)
     actions = torch.tensor([0, 5, 100, 342])
     assert torch.allclose(q.value_of(out, actions), joint.gather(1, actions[:, None])[:, 0])
-    greedy, value = q.best(out)
-    assert torch.equal(greedy, best) and torch.allclose(value, joint.max(1).values)
+    assert torch.equal(q.greedy(out), best)
+    assert torch.allclose(q.max_value(out), joint.max(1).values)
     with pytest.raises(ValueError, match="do not make"):
         QNetwork(22, 48, [16], factors=[7, 7])
 

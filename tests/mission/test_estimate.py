@@ -85,7 +85,8 @@ def test_the_shipped_policy_measures_the_same_geometry():
 
 
 def test_every_pair_of_delivery_lanes_is_flown_and_the_model_knows_converging_moves():
-    from htamp.mission.estimate import MODELLED_KINDS, UncertaintyEstimator, move_kind, move_pairs
+    from htamp.mission.estimate import UncertaintyEstimator
+    from htamp.mission.lanes import MODELLED_KINDS, move_kind, move_pairs
     from htamp.mission.policies import make_controller
     from htamp.motion.pretrained import PACKAGED_POLICY
 
