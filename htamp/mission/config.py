@@ -271,7 +271,7 @@ class EstimateConfig:
     trials: int = 8
     """The budget: trials per measured case, i.e. per delivery (a pick, the move and the drop
     of one misplaced object), per pair of deliveries flown at once (every pair of delivery
-    lanes, :func:`htamp.mission.estimate.move_pairs`) and per table where two
+    lanes, :func:`htamp.mission.lanes.move_pairs`) and per table where two
     robots pick at once. Paper setting A or B at 8: 120 trials, ~770 s simulated, ~25 s wall."""
     start_jitter: float = 0.03
     """Each trial starts the robots uniformly within +-this of their nominal start, per
