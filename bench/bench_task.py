@@ -1,6 +1,6 @@
 """Task-level benchmark: model size, value iteration, DQN training time and optimality gap.
 
-Runs the whole task stage (:func:`htamp.plan.task_stage.run_task_planning`) with the
+Runs the whole task stage (:func:`htamp.task.solve.run_task_planning`) with the
 default ``TaskConfig`` (its DQN settings scaled to each model by
 :func:`htamp.plan.size.dqn_for_model`) on both paper settings with and without uncertainty, plus a
 three-robot and a three-table scenario, and prints one row per run, with the
@@ -24,7 +24,7 @@ from table import print_table, with_overrides
 
 from htamp.config.scenario_file import load_scenario_file
 from htamp.config.task import TaskConfig, UncertaintyConfig, UncertaintyKind
-from htamp.plan.task_stage import run_task_planning
+from htamp.task.solve import run_task_planning
 
 REPO = Path(__file__).resolve().parents[1]
 PAPER = [REPO / "scenarios/paper_setting_a.yaml", REPO / "scenarios/paper_setting_b.yaml"]

@@ -36,7 +36,7 @@ from htamp.config.scenario_grid import ring_scenario
 from htamp.config.task import TaskConfig, UncertaintyConfig, UncertaintyKind
 from htamp.learn.dqn import QNetwork, greedy_actions
 from htamp.plan.size import model_size
-from htamp.plan.task_stage import run_task_planning
+from htamp.task.solve import run_task_planning
 
 SIZES = ["2x2x6", "3x2x6", "2x3x6", "3x3x6", "2x4x8", "3x3x12", "4x4x16"]
 COLUMNS = (

@@ -23,11 +23,11 @@ import time
 
 from table import print_table
 
+from htamp.config.mission import GeometricConfig
 from htamp.config.motion import MotionConfig
 from htamp.config.robot import RobotConfig
 from htamp.config.sim import SimConfig
 from htamp.learn.policy import load_policy
-from htamp.mission.config import GeometricConfig
 from htamp.mission.geometric import GeometricController
 from htamp.motion.evaluate import (
     ControllerSpec,

@@ -40,7 +40,7 @@ estimate:
   collision_combine: max    # max or pooled
   confidence: 0.95
   seed: 0
-trim:                       # controller=policy: slow integral shift of the reference (htamp/mission/config.py TrimConfig)
+trim:                       # controller=policy: slow integral shift of the reference (htamp/config/mission.py TrimConfig)
   gain: 1.0
   limit: 0.3
   max_ref_speed: 0.2
@@ -58,7 +58,7 @@ pid:                        # the mission.controller=pid baseline (htamp/mission
   kp_yaw: 60.0
   kd_yaw: 12.0
 geometric:                  # the mission.controller=geometric baseline (htamp/mission/geometric.py),
-  pos_freq: 5.0             # gains from bench/tune_geometric.py's grid (htamp/mission/config.py GeometricConfig)
+  pos_freq: 5.0             # gains from bench/tune_geometric.py's grid (htamp/config/mission.py GeometricConfig)
   pos_damping: 0.7
   ki_z: 20.0
   integral_limit: 0.2

@@ -13,20 +13,11 @@ from typing import Any
 
 from omegaconf import MISSING
 
-from htamp.config.checks import require
+from htamp.config.mission import MissionConfig
 from htamp.config.motion import MotionConfig, ShapingConfig
 from htamp.config.robot import RobotConfig
 from htamp.config.sim import SimConfig
 from htamp.config.task import TaskConfig, UncertaintyConfig
-from htamp.mission.config import (
-    EstimateConfig,
-    FlightConfig,
-    GeometricConfig,
-    PidConfig,
-    RecordingConfig,
-    SafetyConfig,
-    TrimConfig,
-)
 
 
 class Stage(str, Enum):
@@ -133,59 +124,6 @@ class CurriculumConfig:
             dataclasses.replace(s, max_episodes=self.budgets.get(s.name, s.max_episodes))
             for s in self.stages
         ]
-
-
-class Controller(str, Enum):
-    """Low-level controller flying the mission."""
-
-    policy = "policy"
-    pid = "pid"
-    geometric = "geometric"
-
-
-@dataclass
-class MissionConfig:
-    """Hierarchical mission execution in PyBullet (paper figure 7)."""
-
-    missions: int = 20
-    """Missions flown per configuration."""
-    time_limit_s: float = 120.0
-    """Simulated time after which a mission counts as failed (s)."""
-    controller: Controller = Controller.policy
-    """``policy`` flies the learned motion policy (all robots share it); ``pid`` flies the
-    cascaded PID baseline of ``mission.pid``; ``geometric`` the SE(3) tracking controller
-    of ``mission.geometric`` (Lee et al. 2010)."""
-    cruise_height: float = 1.0
-    """Height above the floor at which robots fly between tables (m)."""
-    video: bool = True
-    """Record a video of the first mission of each configuration."""
-    snapshots: bool = True
-    """Save frames of the first mission's start, middle and end as a figure."""
-    start_jitter: float = 0.02
-    """Each mission starts every robot uniformly within +-this of its start point, per axis
-    (m), so that repeated missions differ (PyBullet is deterministic)."""
-    rest_tolerance: float = 0.01
-    """An object rests on a table when its lowest point is within this of the top and its
-    centre over the top (m); one neither held nor resting fails the mission."""
-    flight: FlightConfig = field(default_factory=FlightConfig)
-    """Waypoints of the primitives and their tolerances."""
-    safety: SafetyConfig = field(default_factory=SafetyConfig)
-    """Collision and crash detection, per-step time limit."""
-    trim: TrimConfig = field(default_factory=TrimConfig)
-    """Reference trim of the learned policy (``controller=policy``)."""
-    pid: PidConfig = field(default_factory=PidConfig)
-    """Gains of the PID baseline controller."""
-    geometric: GeometricConfig = field(default_factory=GeometricConfig)
-    """Gains of the geometric tracking controller."""
-    recording: RecordingConfig = field(default_factory=RecordingConfig)
-    """Video settings."""
-    estimate: EstimateConfig = field(default_factory=EstimateConfig)
-    """Budget of the measured-uncertainty flights."""
-
-    def __post_init__(self) -> None:
-        """Counts and limits must be positive, naming the key."""
-        require("mission", self, ">= 1", "missions")
-        require("mission", self, "positive", "time_limit_s", "cruise_height")
 
 
 @dataclass

@@ -95,5 +95,3 @@ class WorldConfig:
     """Lateral friction of objects and table tops."""
     suction: SuctionConfig = field(default_factory=SuctionConfig)
     """The grippers."""
-    render: RenderConfig = field(default_factory=RenderConfig)
-    """The video camera."""

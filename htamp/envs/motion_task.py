@@ -17,7 +17,7 @@ import torch
 
 from htamp.config.motion_env import MotionEnvConfig, MotionTask
 from htamp.envs.motion_terms import (
-    Outcome,
+    StepOutcome,
     error_state,
     integrate_error,
     outcome,
@@ -295,7 +295,7 @@ class MotionTaskRunner:
         ratio = (self._thrust_ratio * along).clip(1.0, None)
         return ((ratio**0.5 - 1.0) / self.params.action_range)[:, None]
 
-    def step(self, action: Array) -> tuple[Array, Outcome, Array]:
+    def step(self, action: Array) -> tuple[Array, StepOutcome, Array]:
         """Apply (N, R) actions in [-1, 1] for one control step.
 
         Returns:

@@ -46,7 +46,7 @@ from htamp.sim.rotations import (
 )
 
 
-class Outcome(NamedTuple):
+class StepOutcome(NamedTuple):
     """Reward and termination of one step for N robots."""
 
     reward: Array
@@ -128,7 +128,7 @@ def outcome(
     term_cfg: TerminationConfig,
     low: Array,
     high: Array,
-) -> Outcome:
+) -> StepOutcome:
     """Reward and termination after a step (``low``/``high``: workspace corners as arrays)."""
     xp = array_module(state.pos)
     err = target_pos - state.pos
@@ -149,4 +149,4 @@ def outcome(
         reward = reward - reward_cfg.action_weight * (action * action).sum(-1)
     terminated = flipped | out
     reward = xp.where(terminated, reward_cfg.crash_reward, reward)
-    return Outcome(reward, terminated, flipped, out, distance)
+    return StepOutcome(reward, terminated, flipped, out, distance)

@@ -22,7 +22,7 @@ import torch
 
 from htamp.config.scenario import Scenario, parse_scenario
 from htamp.config.task import TaskConfig, UncertaintyConfig
-from htamp.learn.dqn import VecStep
+from htamp.contracts import VecStep
 from htamp.plan.mmdp import FLAG_NAMES, StateBatch, TaskMMDP, unpack_flags
 from htamp.plan.transition_table import TransitionTable, build_table
 from htamp.stats.rates import wilson_interval
@@ -202,7 +202,7 @@ def _mean_interval(values: np.ndarray) -> tuple[float, float]:
 
 
 class SteppedTaskEnv(Protocol):
-    """What :func:`simulate` and :func:`~htamp.plan.rollout.rollout` step: an
+    """What :func:`simulate` and :func:`~htamp.task.rollout.rollout` step: an
     auto-resetting batch of task episodes (:class:`TaskVecEnv` or a sampled one)."""
 
     num_envs: int
@@ -325,6 +325,6 @@ class TaskEnv(gym.Env):
         """ANSI text: where each robot is, what it holds, what stands on each table."""
         if self.render_mode != "ansi":
             return None
-        from htamp.plan.rollout import describe_state
+        from htamp.plan.describe import describe_state
 
         return describe_state(self.mmdp, self._info()["state"])

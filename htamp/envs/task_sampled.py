@@ -14,8 +14,8 @@ from __future__ import annotations
 import numpy as np
 import torch
 
+from htamp.contracts import VecStep
 from htamp.envs.task_env import observation_dim, observe, state_features
-from htamp.learn.dqn import VecStep
 from htamp.plan.mmdp import StateBatch, TaskMMDP, pack_flags
 
 

@@ -12,7 +12,6 @@ import math
 import time
 from collections.abc import Callable
 from dataclasses import dataclass, field
-from typing import NamedTuple, Protocol
 
 import numpy as np
 import torch
@@ -21,43 +20,9 @@ from torch import nn
 from tqdm.auto import tqdm
 
 from htamp.config.task import DQNConfig, LossKind, QHead
-from htamp.learn.callbacks import MetricsCallback
+from htamp.contracts import DiscreteVecEnv, MetricsCallback
 from htamp.learn.networks import mlp
 from htamp.learn.replay import ReplayBuffer
-
-
-class VecStep(NamedTuple):
-    """What a vectorised env returns from ``step`` (N envs, auto-reset)."""
-
-    obs: torch.Tensor
-    """(N, obs_dim) observation to act on next (after reset where an episode ended)."""
-    reward: torch.Tensor
-    """(N,) float reward."""
-    terminated: torch.Tensor
-    """(N,) bool, the episode reached a terminal state (no bootstrap)."""
-    truncated: torch.Tensor
-    """(N,) bool, the episode hit its time limit (bootstrap from ``final_obs``)."""
-    final_obs: torch.Tensor
-    """(N, obs_dim) the true next observation, before any reset."""
-
-
-class DiscreteVecEnv(Protocol):
-    """The environment contract of :func:`train_dqn`."""
-
-    num_envs: int
-    """Parallel envs N."""
-    obs_dim: int
-    """Observation length."""
-    num_actions: int
-    """Discrete actions."""
-
-    def reset(self) -> torch.Tensor:
-        """(N, obs_dim) first observations."""
-        ...
-
-    def step(self, actions: torch.Tensor) -> VecStep:
-        """Apply (N,) int64 actions."""
-        ...
 
 
 class QNetwork(nn.Module):

@@ -18,8 +18,8 @@ import torch
 from tqdm import tqdm
 
 from htamp.config.motion import NoiseKind, OffPolicyConfig, WarmupKind
+from htamp.contracts import MetricsCallback
 from htamp.learn.actor_critic import ActorCritic
-from htamp.learn.callbacks import MetricsCallback
 from htamp.learn.noise import GaussianNoise, OUNoise
 from htamp.learn.nstep import NStepAccumulator
 from htamp.learn.policy import MotionPolicy

@@ -31,9 +31,9 @@ from tensordict import TensorDict
 from torch import nn
 
 from htamp.config.motion import PPOConfig, SACConfig
-from htamp.envs.wrapper import VecEnvWrapper
+from htamp.contracts import MetricsCallback, VecEnvWrapper
 from htamp.learn.networks import InputScaling
-from htamp.learn.off_policy import MetricsCallback, TrainResult
+from htamp.learn.off_policy import TrainResult
 from htamp.learn.policy import MotionPolicy, build_actor
 
 

@@ -15,10 +15,10 @@ import numpy as np
 import torch
 from torch import nn
 
+from htamp.config.mission import PidConfig, TrimConfig
 from htamp.config.motion_env import ObservationConfig
 from htamp.envs.motion_terms import error_state, integral_limit_of, integrate_error
 from htamp.learn.networks import InputScaling
-from htamp.mission.config import PidConfig, TrimConfig
 from htamp.sim.backend import QuadState
 from htamp.sim.params import QuadParams
 from htamp.sim.rotations import quat_rotate, quat_rotate_inverse
@@ -36,7 +36,7 @@ class Controller(Protocol):
 
 class PolicyController:
     """A torch actor over the 12-D error state (target minus robot, world frame), chasing a
-    trimmed reference (:class:`htamp.mission.config.TrimConfig`)."""
+    trimmed reference (:class:`htamp.config.mission.TrimConfig`)."""
 
     def __init__(
         self,

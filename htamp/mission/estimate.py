@@ -32,15 +32,14 @@ from typing import Any
 
 import numpy as np
 
-from htamp.config.schema import MissionConfig
+from htamp.config.mission import CollisionCombine, MissionConfig
 from htamp.config.task import CERTAIN, TransitionProbabilities
-from htamp.mission.config import CollisionCombine
 from htamp.mission.controllers import Controller
 from htamp.mission.executor import MissionExecutor
 from htamp.mission.lanes import MODELLED_KINDS, Delivery, deliveries, move_kind, move_pairs
-from htamp.mission.outcome import RobotCrash
-from htamp.mission.planning import StepView, least_travel
 from htamp.mission.primitives import Primitive
+from htamp.mission.safety import RobotCrash
+from htamp.mission.waypoints import StepView, least_travel
 from htamp.mission.world import (
     attach,
     nearest_table,

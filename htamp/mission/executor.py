@@ -1,7 +1,7 @@
 """The hierarchical loop of paper figure 7 in PyBullet.
 
 Per task-level step: read the task state from the world -> the task policy picks a joint
-action -> each robot's action becomes a primitive (:mod:`htamp.mission.planning`) -> the
+action -> each robot's action becomes a primitive (:mod:`htamp.mission.waypoints`) -> the
 primitives move reference points -> the controller turns them into rotor commands ->
 ``Warehouse.step``. The step ends when every primitive is done, or at
 ``safety.step_time_limit_s`` (a robot still busy has failed its action). Collisions are
@@ -20,12 +20,11 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from htamp.config.schema import MissionConfig
-from htamp.mission.config import CollisionResponse
+from htamp.config.mission import CollisionResponse, MissionConfig
 from htamp.mission.controllers import Controller
-from htamp.mission.outcome import SafetyMonitor, step_flags
-from htamp.mission.planning import PrimitivePlanner, StepView
 from htamp.mission.primitives import Primitive, PrimitiveRunner
+from htamp.mission.safety import SafetyMonitor, step_flags
+from htamp.mission.waypoints import PrimitivePlanner, StepView
 from htamp.mission.world import abstract_state, read_placements, reset_world
 from htamp.plan.evaluation import FlagPolicy
 from htamp.plan.mmdp import TaskMMDP, TaskState, pack_flags

@@ -3,7 +3,7 @@
 Same contract as every mission controller (:class:`htamp.mission.controllers.Controller`):
 the robots' states and their targets' positions and velocities in, normalised rotor
 commands out. The gains and what the implementation adds or leaves out are documented
-on :class:`htamp.mission.config.GeometricConfig`.
+on :class:`htamp.config.mission.GeometricConfig`.
 """
 
 from __future__ import annotations
@@ -12,7 +12,7 @@ import math
 
 import numpy as np
 
-from htamp.mission.config import GeometricConfig
+from htamp.config.mission import GeometricConfig
 from htamp.mission.controllers import rotation_matrices, vee, wrench_to_action
 from htamp.sim.backend import QuadState
 from htamp.sim.params import QuadParams

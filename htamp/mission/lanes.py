@@ -11,7 +11,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 from htamp.mission.executor import MissionExecutor
-from htamp.mission.planning import StepView
+from htamp.mission.waypoints import StepView
 from htamp.mission.world import read_placements
 
 

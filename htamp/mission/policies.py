@@ -14,16 +14,15 @@ from typing import Any
 import torch
 from torch import nn
 
+from htamp.config.mission import ControllerKind, MissionConfig
 from htamp.config.scenario import Scenario
-from htamp.config.schema import Controller as ControllerKind
-from htamp.config.schema import MissionConfig
 from htamp.envs.task_env import TaskObservation, make_table
 from htamp.learn.dqn import QNetwork
 from htamp.mission.controllers import Controller, PidController, PolicyController
 from htamp.plan.evaluation import FlagPolicy
-from htamp.plan.task_stage import network_policy
 from htamp.plan.transition_table import TransitionTable
 from htamp.sim.params import QuadParams
+from htamp.task.solve import network_policy
 
 
 class MissingPolicyError(RuntimeError):

@@ -20,7 +20,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from htamp.mission.config import FlightConfig
+from htamp.config.mission import FlightConfig
 from htamp.sim.suction import SuctionGrippers
 
 

@@ -17,7 +17,7 @@ import imageio
 import numpy as np
 
 from htamp.atomic import temporary_beside
-from htamp.mission.config import RecordingConfig
+from htamp.config.mission import RecordingConfig
 from htamp.sim.warehouse import Warehouse
 
 

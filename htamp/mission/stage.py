@@ -17,9 +17,9 @@ import numpy as np
 from tqdm.auto import tqdm
 
 from htamp import atomic
+from htamp.config.mission import MissionConfig
 from htamp.config.robot import RobotConfig
-from htamp.config.schema import MissionConfig
-from htamp.config.sim import SimConfig, WorldConfig
+from htamp.config.sim import SimConfig
 from htamp.config.store import typed_group
 from htamp.config.task import TransitionProbabilities
 from htamp.mission.estimate import estimate_uncertainty
@@ -64,7 +64,7 @@ def _motion_policy(ctx: StageContext) -> Any:
 def _warehouse_and_controller(
     ctx: StageContext, cfg: MissionConfig, robot: RobotConfig, sim: SimConfig
 ) -> tuple[Warehouse, Any]:
-    w = Warehouse(ctx.scenario, robot, sim, WorldConfig(render=cfg.recording.camera))
+    w = Warehouse(ctx.scenario, robot, sim, cfg.world, cfg.recording.camera)
     try:
         return w, make_controller(cfg, w.params, len(ctx.scenario.robots), _motion_policy(ctx))
     except MissingPolicyError as err:

@@ -26,7 +26,8 @@ from typing import Any, Protocol
 import torch
 
 from htamp.config.schema import CurriculumStage, PromotionMetric
-from htamp.learn.off_policy import MetricsCallback, TrainResult
+from htamp.contracts import MetricsCallback
+from htamp.learn.off_policy import TrainResult
 from htamp.learn.policy import MotionPolicy, policy_from_data
 
 #: Version of the curriculum state :func:`run_curriculum` checkpoints.
@@ -97,7 +98,7 @@ def promoted(metric: PromotionMetric, score: float, threshold: float) -> bool:
 
 
 @dataclass
-class StageOutcome:
+class CurriculumOutcome:
     """What one curriculum stage did."""
 
     name: str
@@ -128,7 +129,7 @@ Score = Callable[[CurriculumStage, MotionPolicy], float]
 """(stage, current policy) -> promotion score."""
 
 
-def outcome_to_data(outcome: StageOutcome) -> dict[str, Any]:
+def outcome_to_data(outcome: CurriculumOutcome) -> dict[str, Any]:
     """A stage outcome as plain data (for a checkpoint loaded with ``weights_only``)."""
     data = {f.name: getattr(outcome, f.name) for f in dataclasses.fields(outcome)}
     return {
@@ -139,9 +140,9 @@ def outcome_to_data(outcome: StageOutcome) -> dict[str, Any]:
     }
 
 
-def outcome_from_data(data: dict[str, Any]) -> StageOutcome:
+def outcome_from_data(data: dict[str, Any]) -> CurriculumOutcome:
     """The inverse of :func:`outcome_to_data`."""
-    return StageOutcome(
+    return CurriculumOutcome(
         **{
             **data,
             "checks": [(int(e), float(v)) for e, v in data["checks"]],
@@ -172,11 +173,11 @@ def run_curriculum(
     on_metrics: MetricsCallback | None = None,
     progress: bool = False,
     seed: int = 0,
-    on_stage_end: Callable[[StageOutcome], None] | None = None,
+    on_stage_end: Callable[[CurriculumOutcome], None] | None = None,
     on_check: Callable[[str, int, float], None] | None = None,
     checkpointer: Checkpointer | None = None,
     resume: dict | None = None,
-) -> list[StageOutcome]:
+) -> list[CurriculumOutcome]:
     """Train ``learner`` through ``stages`` in order.
 
     Args:
@@ -194,7 +195,7 @@ def run_curriculum(
             the stage it was saved in continues (from its start for learners that do not
             resume within a stage).
     """
-    outcomes: list[StageOutcome] = []
+    outcomes: list[CurriculumOutcome] = []
     current: dict | None = None
     if resume is not None:
         check_resumable(resume, [s.name for s in stages], learner.algo)
@@ -277,7 +278,7 @@ def run_curriculum(
         if result.stopped_by != "threshold":
             should_stop(len(result.episode_returns))  # the score the stage ends with
         final = checks[-1][1]
-        outcome = StageOutcome(
+        outcome = CurriculumOutcome(
             stage.name,
             stage.env,
             metric.value,

@@ -23,7 +23,7 @@ from htamp.pipeline.context import StageContext, UserError
 
 if TYPE_CHECKING:
     from htamp.learn.policy import MotionPolicy
-    from htamp.motion.curriculum import StageOutcome
+    from htamp.motion.curriculum import CurriculumOutcome
 
 METRICS_FILE = "motion_metrics.json"
 """Summary written next to the policy."""
@@ -31,7 +31,7 @@ CHECKPOINT_FILE = "motion.pt"
 """The curriculum's resume file in the stage's state directory."""
 
 
-def _summary(outcomes: list[StageOutcome]) -> list[dict[str, Any]]:
+def _summary(outcomes: list[CurriculumOutcome]) -> list[dict[str, Any]]:
     return [
         {
             "name": o.name,

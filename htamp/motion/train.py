@@ -23,13 +23,14 @@ from htamp.config.motion_env import MotionEnvConfig
 from htamp.config.robot import RobotConfig
 from htamp.config.schema import CurriculumConfig, CurriculumStage, PromotionMetric
 from htamp.config.sim import SimConfig
+from htamp.contracts import MetricsCallback
 from htamp.learn.actor_critic import ActorCritic
-from htamp.learn.off_policy import MetricsCallback, OffPolicyLearner
+from htamp.learn.off_policy import OffPolicyLearner
 from htamp.learn.policy import MotionPolicy
 from htamp.motion.curriculum import (
     Checkpointer,
     Learner,
-    StageOutcome,
+    CurriculumOutcome,
     run_curriculum,
     stage_metric,
 )
@@ -176,7 +177,7 @@ def train_curriculum(
     scalar_sink: Callable[[str, float, int], None] | None = None,
     checkpointer: Checkpointer | None = None,
     resume: dict | None = None,
-) -> list[StageOutcome]:
+) -> list[CurriculumOutcome]:
     """Train a policy through ``curriculum.stages``, from scratch or from ``resume``.
 
     Args:
@@ -224,7 +225,7 @@ def train_curriculum(
     def score(stage: CurriculumStage, policy: MotionPolicy) -> float:
         return promotion_score(stage, policy, env, robot, sim, motion, seed + 1000)
 
-    def saved(outcome: StageOutcome) -> None:
+    def saved(outcome: CurriculumOutcome) -> None:
         if checkpoint_dir is not None:
             checkpoint_dir.mkdir(parents=True, exist_ok=True)
             atomic.torch_save(

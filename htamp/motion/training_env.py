@@ -19,8 +19,8 @@ from htamp.config.motion import MotionConfig, ShapingConfig, SimBackend
 from htamp.config.motion_env import MotionEnvConfig, MotionTask
 from htamp.config.robot import RobotConfig
 from htamp.config.sim import SimConfig
+from htamp.contracts import VecEnvWrapper
 from htamp.envs.vec_env import MotionVecEnv
-from htamp.envs.wrapper import VecEnvWrapper
 from htamp.motion.concat_env import ConcatEnv
 
 #: Gymnasium ids of the motion environments and the task each trains.

@@ -20,7 +20,7 @@ from htamp.config.scenario import Scenario
 from htamp.config.scenario_file import scenario_from_config
 from htamp.config.store import validate_groups
 from htamp.pipeline.context import StageContext, UserError
-from htamp.pipeline.plan import describe_plan
+from htamp.pipeline.dry_run import describe_plan
 from htamp.pipeline.resume import FINISHED, LOCK_FILE, STATE_DIR, RunRecord
 from htamp.pipeline.stages import (
     check_inputs,

@@ -15,7 +15,7 @@ def run_task_stage(ctx: StageContext) -> None:
     With ``uncertainty=measured`` the success probabilities are first estimated by flying
     the motion policy (or the PID baseline) on this scenario's geometry.
     """
-    from htamp.plan.task_stage import run_task_planning
+    from htamp.task.solve import run_task_planning
 
     task = typed_group(ctx.cfg, "task")
     uncertainty = typed_group(ctx.cfg, "uncertainty")
@@ -41,7 +41,7 @@ def run_task_stage(ctx: StageContext) -> None:
 def restore_task_stage(ctx: StageContext) -> None:
     """Put the result of a finished task stage, read back from ``ctx.out_dir``, into
     ``ctx.results["task"]`` (a resume does this for a stage that finished before)."""
-    from htamp.plan.task_stage import PLOT_FILE, ROLLOUT_FILE, SUMMARY_FILE, WEIGHTS_FILE
+    from htamp.task.solve import PLOT_FILE, ROLLOUT_FILE, SUMMARY_FILE, WEIGHTS_FILE
 
     files = {"plot": PLOT_FILE, "rollout": ROLLOUT_FILE, "weights": WEIGHTS_FILE}
     try:

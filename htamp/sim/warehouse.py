@@ -19,7 +19,7 @@ import trimesh
 
 from htamp.config.robot import RobotConfig
 from htamp.config.scenario import Scenario, SceneObject, Table
-from htamp.config.sim import SimConfig, WorldConfig
+from htamp.config.sim import RenderConfig, SimConfig, WorldConfig
 from htamp.sim.backend import QuadState
 from htamp.sim.bullet import connect_direct, convex_collision, disconnect, mesh_visual
 from htamp.sim.contacts import Contacts, report_contacts
@@ -59,12 +59,15 @@ class Warehouse:
         robot: RobotConfig | None = None,
         sim: SimConfig | None = None,
         world: WorldConfig | None = None,
+        camera: RenderConfig | None = None,
     ) -> None:
-        """Build the world in a fresh DIRECT client."""
+        """Build the world in a fresh DIRECT client; ``camera`` films :meth:`render`."""
         self.scenario = scenario
         self.robot = robot or RobotConfig()
         self.sim = sim or SimConfig()
         self.world = world or WorldConfig()
+        self.camera = camera or RenderConfig()
+        """The camera of :meth:`render`."""
         self.params = QuadParams.from_config(self.robot, self.sim)
         self.client = connect_direct(self.sim)
         """The PyBullet client id."""
@@ -184,8 +187,8 @@ class Warehouse:
         return report_contacts(self.client, self.quads.body_ids, self.names, held)
 
     def render(self) -> np.ndarray:
-        """(H, W, 3) uint8 RGB frame from ``world.render``."""
-        return render_rgb(self.client, self.world.render)
+        """(H, W, 3) uint8 RGB frame from :attr:`camera`."""
+        return render_rgb(self.client, self.camera)
 
     def close(self) -> None:
         """Disconnect the PyBullet client."""

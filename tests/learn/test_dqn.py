@@ -14,8 +14,8 @@ from htamp.config.task import DQNConfig, LossKind, TaskConfig, UncertaintyConfig
 from htamp.envs.task_env import TaskObservation, TaskVecEnv, make_table
 from htamp.learn.dqn import QNetwork, _td_loss, epsilon_at, train_dqn
 from htamp.plan.evaluation import evaluate_flag_policy
-from htamp.plan.task_stage import network_policy
 from htamp.plan.value_iteration import value_iteration
+from htamp.task.solve import network_policy
 
 REPO = Path(__file__).resolve().parents[2]
 

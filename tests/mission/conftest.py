@@ -7,7 +7,7 @@ from collections.abc import Callable, Iterator
 import numpy as np
 import pytest
 
-from htamp.config.schema import Controller, MissionConfig
+from htamp.config.mission import ControllerKind, MissionConfig
 from htamp.config.task import TransitionProbabilities
 from htamp.mission.executor import MissionExecutor
 from htamp.mission.policies import make_controller
@@ -25,7 +25,7 @@ def make_executor() -> Iterator[Callable[..., MissionExecutor]]:
 
     def _make(name: str = "paper_setting_a", controller: str = "pid", **fields) -> MissionExecutor:
         scenario = load_scenario(name)
-        cfg = MissionConfig(controller=Controller(controller), **fields)
+        cfg = MissionConfig(controller=ControllerKind(controller), **fields)
         w = Warehouse(scenario)
         made.append(w)
         mmdp = TaskMMDP(scenario, TransitionProbabilities(1.0, 1.0, 1.0, 0.0))

@@ -8,8 +8,7 @@ import pytest
 import yaml
 from omegaconf import OmegaConf
 
-from htamp.config.schema import MissionConfig
-from htamp.mission.config import EstimateConfig, PidConfig, TrimConfig
+from htamp.config.mission import EstimateConfig, MissionConfig, PidConfig, TrimConfig
 
 CONF = Path(__file__).resolve().parents[2] / "conf" / "mission" / "default.yaml"
 

@@ -7,9 +7,9 @@ import pytest
 import torch
 from torch import nn
 
+from htamp.config.mission import FlightConfig, PidConfig
 from htamp.config.robot import RobotConfig
 from htamp.config.sim import SimConfig
-from htamp.mission.config import FlightConfig, PidConfig
 from htamp.mission.controllers import PidController, PolicyController
 from htamp.mission.primitives import Fly, Primitive, PrimitiveRunner
 from htamp.sim.bullet import connect_direct, disconnect

@@ -4,8 +4,7 @@ from __future__ import annotations
 
 import pytest
 
-from htamp.config.schema import MissionConfig
-from htamp.mission.config import CollisionCombine, EstimateConfig
+from htamp.config.mission import CollisionCombine, EstimateConfig, MissionConfig
 from htamp.mission.controllers import PidController
 from htamp.mission.estimate import estimate_uncertainty
 from htamp.sim.warehouse import Warehouse

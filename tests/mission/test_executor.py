@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pybullet as p
 
-from htamp.mission.config import FlightConfig
+from htamp.config.mission import FlightConfig
 from htamp.mission.world import attach, place_robots
 from tests.mission.helpers import actions, load_scenario, vi_policy
 

@@ -8,10 +8,10 @@ import dataclasses
 import numpy as np
 import pytest
 
+from htamp.config.mission import GeometricConfig
 from htamp.config.motion import MotionConfig
 from htamp.config.robot import RobotConfig
 from htamp.config.sim import SimConfig
-from htamp.mission.config import GeometricConfig
 from htamp.mission.geometric import GeometricController
 from htamp.motion.evaluate import ControllerSpec, evaluate_hover, evaluate_track
 from htamp.sim.params import QuadParams

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from htamp.mission.config import TrimConfig
+from htamp.config.mission import TrimConfig
 from htamp.mission.controllers import PolicyController
 from htamp.motion.pretrained import PACKAGED_POLICY
 from tests.mission.helpers import actions, load_scenario, vi_policy

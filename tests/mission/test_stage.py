@@ -16,7 +16,7 @@ from htamp.learn.dqn import QNetwork
 from htamp.mission.policies import task_table
 from htamp.mission.stage import run_mission_stage
 from htamp.pipeline.context import StageContext, UserError
-from htamp.plan.task_stage import plain
+from htamp.task.solve import plain
 from tests.mission.helpers import load_scenario
 
 METRICS = {

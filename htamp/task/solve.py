@@ -27,16 +27,17 @@ import torch
 from htamp import atomic
 from htamp.config.scenario import Scenario
 from htamp.config.task import TaskConfig, TransitionProbabilities, UncertaintyConfig
+from htamp.contracts import MetricsCallback
 from htamp.envs.task_env import SteppedTaskEnv, TaskObservation, TaskVecEnv, simulate
 from htamp.envs.task_sampled import SampledTaskVecEnv
-from htamp.learn.dqn import MetricsCallback, QNetwork, greedy_actions, train_dqn
+from htamp.learn.dqn import QNetwork, greedy_actions, train_dqn
 from htamp.plan.evaluation import FlagPolicy, evaluate_flag_policy, expected_steps
 from htamp.plan.heuristic import heuristic_actions, heuristic_policy
 from htamp.plan.mmdp import TaskMMDP
-from htamp.plan.rollout import RolloutStep, rollout, rollout_markdown
 from htamp.plan.size import dqn_for_model, enumerates
 from htamp.plan.transition_table import build_table
 from htamp.plan.value_iteration import value_iteration
+from htamp.task.rollout import RolloutStep, rollout, rollout_markdown
 from htamp.viz.task_plots import plot_learning_curve
 
 #: Files written into ``out_dir``.

@@ -20,8 +20,7 @@ import numpy as np
 import pybullet as p
 from scipy.optimize import linear_sum_assignment
 
-from htamp.config.schema import MissionConfig
-from htamp.mission.config import DropSlotRule
+from htamp.config.mission import DropSlotRule, MissionConfig
 from htamp.mission.primitives import Fly, Grip, Hold, Primitive, Release, Segment
 from htamp.mission.world import Placement, nearest_table, object_bottom, slot_positions
 from htamp.sim.warehouse import Warehouse

@@ -14,7 +14,7 @@ from itertools import combinations
 
 import numpy as np
 
-from htamp.mission.config import SafetyConfig
+from htamp.config.mission import SafetyConfig
 from htamp.plan.mmdp import FLAG_NAMES, TaskState
 from htamp.sim.rotations import cos_tilt
 from htamp.sim.warehouse import Warehouse

@@ -1,4 +1,4 @@
-"""Typed parts of the ``mission`` config group (composed by :class:`htamp.config.schema.MissionConfig`).
+"""The ``mission`` config group: :class:`MissionConfig` and its typed parts.
 
 Pure dataclasses with OmegaConf-friendly field types, so that Hydra type-checks every value.
 """
@@ -9,7 +9,7 @@ from dataclasses import dataclass, field
 from enum import Enum
 
 from htamp.config.checks import require
-from htamp.config.sim import RenderConfig
+from htamp.config.sim import RenderConfig, WorldConfig
 
 
 class CollisionResponse(str, Enum):
@@ -287,3 +287,59 @@ class EstimateConfig:
         """A budget needs at least one trial."""
         require("mission.estimate", self, ">= 1", "trials")
         require("mission.estimate", self, "in (0, 1)", "confidence")
+
+
+class ControllerKind(str, Enum):
+    """Low-level controller flying the mission."""
+
+    policy = "policy"
+    pid = "pid"
+    geometric = "geometric"
+
+
+@dataclass
+class MissionConfig:
+    """Hierarchical mission execution in PyBullet (paper figure 7)."""
+
+    missions: int = 20
+    """Missions flown per configuration."""
+    time_limit_s: float = 120.0
+    """Simulated time after which a mission counts as failed (s)."""
+    controller: ControllerKind = ControllerKind.policy
+    """``policy`` flies the learned motion policy (all robots share it); ``pid`` flies the
+    cascaded PID baseline of ``mission.pid``; ``geometric`` the SE(3) tracking controller
+    of ``mission.geometric`` (Lee et al. 2010)."""
+    cruise_height: float = 1.0
+    """Height above the floor at which robots fly between tables (m)."""
+    video: bool = True
+    """Record a video of the first mission of each configuration."""
+    snapshots: bool = True
+    """Save frames of the first mission's start, middle and end as a figure."""
+    start_jitter: float = 0.02
+    """Each mission starts every robot uniformly within +-this of its start point, per axis
+    (m), so that repeated missions differ (PyBullet is deterministic)."""
+    rest_tolerance: float = 0.01
+    """An object rests on a table when its lowest point is within this of the top and its
+    centre over the top (m); one neither held nor resting fails the mission."""
+    flight: FlightConfig = field(default_factory=FlightConfig)
+    """Waypoints of the primitives and their tolerances."""
+    safety: SafetyConfig = field(default_factory=SafetyConfig)
+    """Collision and crash detection, per-step time limit."""
+    trim: TrimConfig = field(default_factory=TrimConfig)
+    """Reference trim of the learned policy (``controller=policy``)."""
+    pid: PidConfig = field(default_factory=PidConfig)
+    """Gains of the PID baseline controller."""
+    geometric: GeometricConfig = field(default_factory=GeometricConfig)
+    """Gains of the geometric tracking controller."""
+    recording: RecordingConfig = field(default_factory=RecordingConfig)
+    """Video settings."""
+    estimate: EstimateConfig = field(default_factory=EstimateConfig)
+    """Budget of the measured-uncertainty flights."""
+    world: WorldConfig = field(default_factory=WorldConfig)
+    """How the scenario becomes the PyBullet warehouse the missions fly in (start
+    altitude, colours, friction, the suction grippers)."""
+
+    def __post_init__(self) -> None:
+        """Counts and limits must be positive, naming the key."""
+        require("mission", self, ">= 1", "missions")
+        require("mission", self, "positive", "time_limit_s", "cruise_height")

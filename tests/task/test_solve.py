@@ -17,7 +17,7 @@ from htamp.config.task import (
     UncertaintyKind,
 )
 from htamp.learn.dqn import QNetwork
-from htamp.plan.task_stage import run_task_planning
+from htamp.task.solve import run_task_planning
 
 REPO = Path(__file__).resolve().parents[2]
 METRICS = {
