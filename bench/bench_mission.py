@@ -69,7 +69,7 @@ def run(scenario: str, controller: str, policy: str, missions: int, seed: int, o
     wall = time.perf_counter() - t0
     if proc.returncode != 0:
         raise SystemExit(f"{' '.join(cmd)} failed:\n{proc.stderr[-2000:]}")
-    est = json.loads((run_dir / "task" / "uncertainty_measured.json").read_text())
+    est = json.loads((run_dir / "uncertainty" / "uncertainty_measured.json").read_text())
     task = json.loads((run_dir / "task" / "task_summary.json").read_text())
     mission = json.loads((run_dir / "mission" / "mission_summary.json").read_text())
     p, m, tm = est["probabilities"], mission["metrics"], task["metrics"]

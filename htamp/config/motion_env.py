@@ -23,12 +23,9 @@ class MotionTask(Enum):
 
 @dataclass
 class ObservationConfig:
-    """The 12-D error state of paper eq. (5), target minus robot, world frame."""
+    """The 12-D error state of paper eq. (5), target minus robot, world frame, raw (its
+    scaling, ``motion.obs_scale`` and ``motion.obs_clip``, is the policy's input layer)."""
 
-    scale: list[float] = field(default_factory=lambda: [1.0] * 12)
-    """Per-component factor applied to (e_xyz, e_rpy, de_xyz, de_rpy)."""
-    clip: float = 0.0
-    """Clip each scaled component to [-clip, clip]; 0 disables clipping."""
     min_cos_pitch: float = 0.05
     """Floor on |cos(pitch)| in the Euler-rate formula, which is singular at a pitch of
     +-90 deg (a flip ends the episode there anyway)."""
@@ -39,9 +36,7 @@ class ObservationConfig:
     trained at, which the 12-D state cannot show (a steady offset looks like a target)."""
 
     def __post_init__(self) -> None:
-        """Check the scale covers the 12 components."""
-        if len(self.scale) != 12:
-            raise ValueError(f"observation.scale needs 12 numbers, got {len(self.scale)}")
+        """Check the integral limit, naming the key."""
         if not 0.0 <= self.integral_limit < math.inf:
             raise ValueError(
                 f"observation.integral_limit must be a finite number >= 0, got {self.integral_limit}"
@@ -51,6 +46,24 @@ class ObservationConfig:
     def dim(self) -> int:
         """Inputs of the observation: 12, or 15 with the integral."""
         return 15 if self.integral_limit > 0 else 12
+
+    @staticmethod
+    def integral_limit_of(obs_dim: int, obs_scale: list[float] | None) -> float:
+        """The integral limit a policy was trained with, read off its input layer: 0 for
+        the 12-D state; for 15 inputs the input scaling maps the clipped integral to
+        [-1, 1], so the limit is the inverse of its factor.
+
+        Raises:
+            ValueError: an input size that is neither.
+        """
+        if obs_dim == 12:
+            return 0.0
+        if obs_dim == 15 and obs_scale is not None and len(obs_scale) == 15 and obs_scale[12] > 0:
+            return 1.0 / float(obs_scale[12])
+        raise ValueError(
+            f"a motion policy observes the 12-D error state, or 15 inputs with the error "
+            f"integral behind its input scaling; this one has {obs_dim} inputs"
+        )
 
 
 @dataclass

@@ -24,6 +24,9 @@ class Stage(str, Enum):
     """A pipeline stage, run in the order given by ``stages``."""
 
     motion = "motion"
+    uncertainty = "uncertainty"
+    """Measure the task model's probabilities by flying; runs before ``task`` on its own
+    when ``uncertainty=measured``."""
     task = "task"
     mission = "mission"
 

@@ -249,8 +249,8 @@ class UncertaintyConfig:
         if measured is None:
             raise MeasuredUncertaintyUnavailable(
                 "uncertainty=measured needs PyBullet estimates of the pick, drop, move and "
-                "collision probabilities (htamp.mission.stage.measure_uncertainty, which the task "
-                "stage runs first); pass them as `measured=`"
+                "collision probabilities (the uncertainty stage measures them before the task "
+                "stage); pass them as `measured=`"
             )
         return measured
 

@@ -20,13 +20,12 @@ from typing import Any
 
 import gymnasium as gym
 import numpy as np
-import pybullet as p
 
 from htamp.config.motion_env import MotionEnvConfig, MotionTask
 from htamp.config.robot import RobotConfig
 from htamp.config.sim import RenderConfig, SimConfig
 from htamp.envs.motion_task import ArrayKit, MotionTaskRunner
-from htamp.sim.bullet import connect_direct, disconnect
+from htamp.sim.bullet import connect_direct, disconnect, place_body
 from htamp.sim.params import QuadParams
 from htamp.sim.pybullet_quad import PyBulletQuads
 from htamp.sim.render import marker, render_rgb
@@ -75,9 +74,8 @@ class QuadMotionEnv(gym.Env):
             if render_mode
             else None
         )
-        bound = self.cfg.observation.clip if self.cfg.observation.clip > 0 else np.inf
         dim = self.cfg.observation.dim
-        self.observation_space = gym.spaces.Box(-bound, bound, (dim,), np.float32)
+        self.observation_space = gym.spaces.Box(-np.inf, np.inf, (dim,), np.float32)
         self.action_space = gym.spaces.Box(-1.0, 1.0, (self.params.num_rotors,), np.float32)
 
     @property
@@ -125,14 +123,9 @@ class QuadMotionEnv(gym.Env):
 
     def render(self) -> np.ndarray | None:
         """An RGB frame when ``render_mode == "rgb_array"``, else None."""
-        if self.render_mode is None:
+        if self.render_mode is None or self._marker is None:
             return None
-        p.resetBasePositionAndOrientation(
-            self._marker,
-            self._task.target_pos[0].tolist(),
-            [0.0, 0.0, 0.0, 1.0],
-            physicsClientId=self._client,
-        )
+        place_body(self._client, self._marker, self._task.target_pos[0].tolist())
         cfg = dataclasses.replace(self.render_cfg, target=self._quads.state().pos[0].tolist())
         return render_rgb(self._client, cfg)
 

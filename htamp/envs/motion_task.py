@@ -88,7 +88,6 @@ class MotionTaskRunner:
         """Episode length in control steps."""
         low, high = workspace_bounds(cfg.termination)
         self.low, self.high = kit.array(low), kit.array(high)
-        self._scale = kit.array(cfg.observation.scale)
         self.steps = kit.counters(n)
         """(N,) control steps since each robot's reset."""
         self.anchor = kit.zeros(n, 3)
@@ -264,7 +263,6 @@ class MotionTaskRunner:
                 self.target_pos,
                 self.target_vel,
                 self.cfg.observation,
-                self._scale,
                 self.target_att,
                 self.target_att_rate,
                 self.integral,
@@ -277,7 +275,6 @@ class MotionTaskRunner:
             self.target_pos[ids],
             self.target_vel[ids],
             self.cfg.observation,
-            self._scale,
             att,
             rate,
             None if self.integral is None else self.integral[ids],
@@ -320,7 +317,6 @@ class MotionTaskRunner:
             self.target_pos,
             self.target_vel,
             self.cfg.observation,
-            self._scale,
             self.target_att,
             self.target_att_rate,
             self.integral,

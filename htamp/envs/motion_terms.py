@@ -8,7 +8,7 @@ Observation (paper eq. 5), world frame, target minus robot::
     e     = (p* - p,  wrap(rpy* - rpy))             rpy* = 0 (level, yaw 0), or on a circle
     e_dot = (v* - v,  d(rpy*)/dt - d(rpy)/dt)        the tilt its acceleration needs
                                                      d(rpy)/dt from the angular velocity
-    obs   = clip(scale * (e, e_dot), -clip, clip)    (no clipping when clip = 0)
+    obs   = (e, e_dot)                               raw: the policy's input layer scales it
 
 With ``observation.integral_limit`` L > 0 the observation has three more inputs, the
 integral of the position error since the episode began, clipped per component and
@@ -72,13 +72,11 @@ def error_state(
     target_pos: Array,
     target_vel: Array,
     cfg: ObservationConfig,
-    scale: Array,
     target_att: Array | None = None,
     target_att_rate: Array | None = None,
     integral: Array | None = None,
 ) -> Array:
-    """(N, 12) observation of paper eq. (5); ``scale`` is ``cfg.scale`` as an array;
-    ``target_att`` / ``target_att_rate``: the target's (N, 3) roll, pitch, yaw and their
+    """(N, 12) observation of paper eq. (5); ``target_att`` / ``target_att_rate``: the target's (N, 3) roll, pitch, yaw and their
     rates (None: level and still); with the (N, 3) position-error ``integral`` appended,
     (N, 15)."""
     xp = array_module(state.pos)
@@ -86,11 +84,7 @@ def error_state(
     rates = euler_rates(rpy, state.angvel, cfg.min_cos_pitch)
     att_err = wrap_angle(-rpy) if target_att is None else wrap_angle(target_att - rpy)
     rate_err = -rates if target_att_rate is None else target_att_rate - rates
-    obs = (
-        xp.concatenate([target_pos - state.pos, att_err, target_vel - state.vel, rate_err], -1)
-        * scale
-    )
-    obs = obs.clip(-cfg.clip, cfg.clip) if cfg.clip > 0 else obs
+    obs = xp.concatenate([target_pos - state.pos, att_err, target_vel - state.vel, rate_err], -1)
     return obs if integral is None else xp.concatenate([obs, integral], -1)
 
 
@@ -100,24 +94,6 @@ def integrate_error(
     """The position-error integral after one control step of ``dt`` seconds (module
     docstring), clipped to ``+-limit`` per component."""
     return (integral + (target_pos - pos) * dt).clip(-limit, limit)
-
-
-def integral_limit_of(obs_dim: int, obs_scale: list[float] | None) -> float:
-    """The integral limit a policy was trained with, read off its input layer: 0 for the
-    12-D state; for 15 inputs the input scaling maps the clipped integral to [-1, 1], so
-    the limit is the inverse of its factor.
-
-    Raises:
-        ValueError: an input size that is neither.
-    """
-    if obs_dim == 12:
-        return 0.0
-    if obs_dim == 15 and obs_scale is not None and len(obs_scale) == 15 and obs_scale[12] > 0:
-        return 1.0 / float(obs_scale[12])
-    raise ValueError(
-        f"a motion policy observes the 12-D error state, or 15 inputs with the error "
-        f"integral behind its input scaling; this one has {obs_dim} inputs"
-    )
 
 
 def outcome(

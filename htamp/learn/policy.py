@@ -17,6 +17,7 @@ observes) to four normalised rotor speeds in [-1, 1]; the scaling is inside it.
 
 from __future__ import annotations
 
+import dataclasses
 from pathlib import Path
 from typing import Any
 
@@ -25,6 +26,7 @@ import torch
 from torch import nn
 
 from htamp import atomic
+from htamp.config.motion_env import ObservationConfig
 from htamp.learn.networks import InputScaling, scaled_mlp
 
 FORMAT = "htamp.motion_policy/1"
@@ -99,6 +101,18 @@ class MotionPolicy:
             for name, pol in policies.items()
         }
         return MotionPolicy(self.actor, self.spec, {**self.stages, **stages})
+
+    @property
+    def observation(self) -> ObservationConfig:
+        """The error state this policy was trained on: its motion env's observation
+        settings where the file records them, else what its input layer implies."""
+        limit = ObservationConfig.integral_limit_of(
+            self.spec["obs_dim"], self.spec.get("obs_scale")
+        )
+        trained = self.meta.get("config", {}).get("motion", {}).get("env", {}).get("observation")
+        known = {f.name for f in dataclasses.fields(ObservationConfig)} - {"integral_limit"}
+        kept = {k: v for k, v in (trained or {}).items() if k in known}
+        return ObservationConfig(**kept, integral_limit=limit)
 
     @property
     def meta(self) -> dict[str, Any]:

@@ -17,7 +17,7 @@ from torch import nn
 
 from htamp.config.mission import PidConfig, TrimConfig
 from htamp.config.motion_env import ObservationConfig
-from htamp.envs.motion_terms import error_state, integral_limit_of, integrate_error
+from htamp.envs.motion_terms import error_state, integrate_error
 from htamp.learn.networks import InputScaling
 from htamp.sim.backend import QuadState
 from htamp.sim.params import QuadParams
@@ -32,6 +32,15 @@ class Controller(Protocol):
 
     def act(self, state: QuadState, target_pos: np.ndarray, target_vel: np.ndarray) -> np.ndarray:
         """(N, 4) actions in [-1, 1] for the (N, 3) target positions and velocities (world frame)."""
+
+
+def _observation_of(actor: nn.Module) -> ObservationConfig:
+    """The error state a bare actor observes, read off its input layer."""
+    linears = [m for m in actor.modules() if isinstance(m, nn.Linear)]
+    scaling = next((m for m in actor.modules() if isinstance(m, InputScaling)), None)
+    inputs = linears[0].in_features if linears else 12  # an opaque module: the 12-D state
+    factors = scaling.factors if scaling is not None else None
+    return ObservationConfig(integral_limit=ObservationConfig.integral_limit_of(inputs, factors))
 
 
 class PolicyController:
@@ -52,29 +61,24 @@ class PolicyController:
         Args:
             actor: the motion policy's network; any fixed input scaling it was trained with
                 is part of it (:class:`htamp.learn.networks.InputScaling`).
-            observation: how the error state is built before the actor sees it; the default
-                (scale 1, no clip) is the raw state the motion environments observe.
+            observation: the error state the actor was trained on
+                (:attr:`htamp.learn.policy.MotionPolicy.observation`); None reads it off
+                the actor's input layer (the 12-D state, or 15 inputs with the integral).
             trim: the reference trim; ``None`` or a gain of 0 flies the raw policy.
             control_dt: control period (s), the trim's integration step.
             num_robots: N.
         """
         self.actor = actor.eval()
         """The network."""
-        self.observation = observation or ObservationConfig()
-        """Error-state construction."""
+        self.observation = observation or _observation_of(actor)
+        """Error-state construction (raw state; the actor scales its inputs)."""
         self.trim = trim or TrimConfig(gain=0.0)
         """Reference trim settings."""
         self.control_dt = control_dt
         """Control period (s)."""
         self.offset = np.zeros((num_robots, 3))
         """(N, 3) current reference offsets (m)."""
-        self._scale = np.asarray(self.observation.scale, dtype=np.float64)
-        linears = [m for m in actor.modules() if isinstance(m, nn.Linear)]
-        scaling = next((m for m in actor.modules() if isinstance(m, InputScaling)), None)
-        inputs = linears[0].in_features if linears else 12  # an opaque module: the 12-D state
-        self.integral_limit = integral_limit_of(
-            inputs, scaling.factors if scaling is not None else None
-        )
+        self.integral_limit = self.observation.integral_limit
         """The error integral's limit the actor was trained with (m s); 0: the 12-D state."""
         self.integral = np.zeros((num_robots, 3))
         """(N, 3) position-error integrals (m s), for an actor that observes them."""
@@ -106,9 +110,7 @@ class PolicyController:
                 self.integral_limit,
             )
             integral = self.integral
-        obs = error_state(
-            state, reference, target_vel, self.observation, self._scale, integral=integral
-        )
+        obs = error_state(state, reference, target_vel, self.observation, integral=integral)
         with torch.no_grad():
             out = self.actor(torch.as_tensor(obs, dtype=torch.float32))
         return np.clip(out.double().numpy(), -1.0, 1.0)

@@ -2,22 +2,21 @@
 
 The task policy is a :data:`~htamp.plan.evaluation.FlagPolicy` (state index in the task
 table, packed flags -> joint action), so the DQN and the exact optimum are interchangeable.
-The motion policy is any torch actor over the 12-D error state; :func:`resolve_actor`
-accepts the shapes an earlier stage may leave it in.
+The motion policy is a :class:`~htamp.learn.policy.MotionPolicy`: its actor flies on the
+error state it was trained on.
 """
 
 from __future__ import annotations
 
 from pathlib import Path
-from typing import Any
 
 import torch
-from torch import nn
 
 from htamp.config.mission import ControllerKind, MissionConfig
 from htamp.config.scenario import Scenario
 from htamp.envs.task_env import TaskObservation, make_table
 from htamp.learn.dqn import QNetwork
+from htamp.learn.policy import MotionPolicy
 from htamp.mission.controllers import Controller, PidController, PolicyController
 from htamp.plan.evaluation import FlagPolicy
 from htamp.plan.transition_table import TransitionTable
@@ -66,40 +65,15 @@ def dqn_policy(weights: Path | str, table: TransitionTable) -> FlagPolicy:
     return network_policy(q.eval(), encoder)
 
 
-def resolve_actor(motion: Any) -> nn.Module:
-    """The torch actor inside what the motion stage left: a module, an object with an
-    ``actor`` (e.g. :class:`htamp.learn.policy.MotionPolicy`), a policy file path, or a
-    dict holding one of those under ``policy`` (or ``artifacts["policy"]``).
+def make_controller(
+    cfg: MissionConfig, params: QuadParams, num_robots: int, motion: MotionPolicy | None = None
+) -> Controller:
+    """The controller ``cfg.controller`` names: the motion policy ``motion`` (its actor on
+    the error state it was trained on), the PID or the geometric controller.
 
     Raises:
-        MissingPolicyError: nothing usable was found.
+        MissingPolicyError: ``policy`` is named and ``motion`` is None.
     """
-    if isinstance(motion, dict):
-        inner = motion.get("policy")
-        if inner is None:
-            inner = (motion.get("artifacts") or {}).get("policy")
-        motion = inner
-    if isinstance(motion, str | Path):
-        from htamp.learn.policy import load_policy
-
-        motion = load_policy(motion)
-    if isinstance(motion, nn.Module):
-        return motion
-    actor = getattr(motion, "actor", None)
-    if isinstance(actor, nn.Module):
-        return actor
-    raise MissingPolicyError(
-        "mission.controller=policy needs a trained motion policy, and none is available: run the "
-        "motion stage first (stages=[motion,task,mission]) or load one with motion.pretrained=..., "
-        "or fly the PID baseline with mission.controller=pid"
-    )
-
-
-def make_controller(
-    cfg: MissionConfig, params: QuadParams, num_robots: int, motion: Any = None
-) -> Controller:
-    """The controller ``cfg.controller`` names: the motion policy (from ``motion``), the PID
-    or the geometric controller."""
     kind = ControllerKind(cfg.controller)
     if kind is ControllerKind.pid:
         return PidController(params, cfg.pid, num_robots)
@@ -107,6 +81,16 @@ def make_controller(
         from htamp.mission.geometric import GeometricController
 
         return GeometricController(params, cfg.geometric, num_robots)
+    if motion is None:
+        raise MissingPolicyError(
+            "mission.controller=policy needs a trained motion policy, and none is available: run "
+            "the motion stage first (stages=[motion,task,mission]) or load one with "
+            "motion.pretrained=..., or fly the PID baseline with mission.controller=pid"
+        )
     return PolicyController(
-        resolve_actor(motion), trim=cfg.trim, control_dt=params.control_dt, num_robots=num_robots
+        motion.actor,
+        motion.observation,
+        trim=cfg.trim,
+        control_dt=params.control_dt,
+        num_robots=num_robots,
     )

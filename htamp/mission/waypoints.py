@@ -17,7 +17,6 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 import numpy as np
-import pybullet as p
 from scipy.optimize import linear_sum_assignment
 
 from htamp.config.mission import DropSlotRule, MissionConfig
@@ -153,7 +152,7 @@ class PrimitivePlanner:
         name = targets[0]
         view.taken.add(name)
         fl, w = self.flight, self.w
-        top = p.getAABB(w.object_ids[name], physicsClientId=w.client)[1][2]
+        top = w.object_bounds(name)[1][2]
         centre = w.object_position(name)
         bottom = np.array(
             [centre[0], centre[1], top + w.robot.collision_height / 2 + fl.engage_gap]

@@ -10,13 +10,10 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-import pybullet as p
 
 from htamp.config.scenario import Scenario, Table
 from htamp.plan.mmdp import TaskState
 from htamp.sim.warehouse import Warehouse
-
-_LEVEL = [0.0, 0.0, 0.0, 1.0]
 
 
 @dataclass(frozen=True)
@@ -50,8 +47,7 @@ def nearest_table(scenario: Scenario, xy: np.ndarray) -> int:
 
 def object_bottom(w: Warehouse, name: str) -> float:
     """Lowest point of an object's collision shape (m)."""
-    low, _ = p.getAABB(w.object_ids[name], physicsClientId=w.client)
-    return float(low[2])
+    return float(w.object_bounds(name)[0][2])
 
 
 def placement(w: Warehouse, name: str, rest_tolerance: float) -> Placement:
@@ -119,18 +115,16 @@ def reset_world(w: Warehouse, robot_positions: np.ndarray) -> None:
 def place_object(w: Warehouse, name: str, table: int, slot: int) -> None:
     """Put object ``name`` level and at rest on slot ``slot`` of table ``table`` (index)."""
     x, y, top = w.scenario.tables[table].slot_position(slot)
-    body = w.object_ids[name]
     # Rest the object on the top whatever its shape: shift by its current bottom offset.
-    p.resetBasePositionAndOrientation(body, [x, y, top], _LEVEL, physicsClientId=w.client)
+    w.set_object_position(name, [x, y, top])
     lift = top - object_bottom(w, name)
-    p.resetBasePositionAndOrientation(body, [x, y, top + lift], _LEVEL, physicsClientId=w.client)
-    p.resetBaseVelocity(body, [0.0] * 3, [0.0] * 3, physicsClientId=w.client)
+    w.set_object_position(name, [x, y, top + lift])
 
 
 def place_robots(w: Warehouse, robots: np.ndarray, positions: np.ndarray) -> None:
     """Put ``robots`` level and at rest at ``positions`` ((k, 3), m)."""
     k = len(robots)
-    quat = np.tile(_LEVEL, (k, 1))
+    quat = np.tile([0.0, 0.0, 0.0, 1.0], (k, 1))
     w.quads.reset(
         np.asarray(robots),
         np.asarray(positions, float).reshape(k, 3),
@@ -147,14 +141,10 @@ def attach(w: Warehouse, robot: int, name: str, gap: float) -> None:
         RuntimeError: the gripper did not catch it (``gap`` beyond the suction reach).
     """
     pos = w.state().pos[robot]
-    body = w.object_ids[name]
-    p.resetBasePositionAndOrientation(body, pos.tolist(), _LEVEL, physicsClientId=w.client)
-    top = p.getAABB(body, physicsClientId=w.client)[1][2]
+    w.set_object_position(name, pos)
+    top = w.object_bounds(name)[1][2]
     drop = top - (pos[2] - w.robot.collision_height / 2 - gap)
-    p.resetBasePositionAndOrientation(
-        body, [pos[0], pos[1], pos[2] - drop], _LEVEL, physicsClientId=w.client
-    )
-    p.resetBaseVelocity(body, [0.0] * 3, [0.0] * 3, physicsClientId=w.client)
+    w.set_object_position(name, [pos[0], pos[1], pos[2] - drop])
     if w.suction.engage(robot) != name:
         raise RuntimeError(
             f"could not attach {name} to robot {robot}: gap {gap} m is beyond the suction reach"

@@ -7,7 +7,7 @@
   workspace) and within ``success_radius`` (0.10 m) of the target at every control step
   of the last ``hold_s`` (1 s). Final error: distance to the target at the last step (at
   the crash for a crashed robot), averaged over all episodes. Optionally every robot
-  carries a payload held by a suction constraint (:mod:`htamp.motion.payload`).
+  carries a payload held by a suction constraint (:mod:`htamp.sim.payload`).
 - **Track**: each robot starts at rest on its target, which then moves on the configured
   circle (4 m/s); RMSE of the position error over ``track_laps`` full laps after a
   ``track_transient_s`` (1 s) transient. Robots keep flying after a crash (the error
@@ -31,15 +31,14 @@ import numpy as np
 import torch
 
 from htamp.config.motion import MotionEvalConfig
-from htamp.config.motion_env import MotionEnvConfig, MotionTask
+from htamp.config.motion_env import MotionEnvConfig, MotionTask, ObservationConfig
 from htamp.config.robot import RobotConfig
 from htamp.config.sim import SimConfig
 from htamp.envs.motion_task import ArrayKit, MotionTaskRunner
-from htamp.envs.motion_terms import integral_limit_of
-from htamp.motion.payload import attach_payloads
 from htamp.sim.bullet import connect_direct, disconnect
 from htamp.sim.dynamics import TorchQuads
 from htamp.sim.params import QuadParams
+from htamp.sim.payload import attach_payloads
 from htamp.sim.pybullet_quad import PyBulletQuads
 
 Policy = Callable[[Any], Any]
@@ -84,7 +83,7 @@ def _observing(env: MotionEnvConfig, policy: Any) -> MotionEnvConfig:
     spec = getattr(policy, "spec", None)
     if not isinstance(spec, dict):
         return env
-    limit = integral_limit_of(spec["obs_dim"], spec.get("obs_scale"))
+    limit = ObservationConfig.integral_limit_of(spec["obs_dim"], spec.get("obs_scale"))
     observation = dataclasses.replace(env.observation, integral_limit=limit)
     return dataclasses.replace(env, observation=observation)
 

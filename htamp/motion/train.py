@@ -29,8 +29,8 @@ from htamp.learn.off_policy import OffPolicyLearner
 from htamp.learn.policy import MotionPolicy
 from htamp.motion.curriculum import (
     Checkpointer,
-    Learner,
     CurriculumOutcome,
+    Learner,
     run_curriculum,
     stage_metric,
 )

@@ -9,6 +9,7 @@ from typing import Any
 from omegaconf import DictConfig
 
 from htamp.config.scenario import Scenario
+from htamp.pipeline.results import StageResults
 
 
 class UserError(Exception):
@@ -20,7 +21,7 @@ class StageContext:
     """Inputs and outputs of one stage."""
 
     name: str
-    """Stage name (``motion``, ``task``, ``mission``)."""
+    """Stage name (``motion``, ``uncertainty``, ``task``, ``mission``)."""
     cfg: DictConfig
     """The composed config of the invocation."""
     scenario: Scenario
@@ -29,8 +30,8 @@ class StageContext:
     """A fresh directory for the stage's files; its contents become artifacts."""
     recorder: Any
     """Records metrics, params and artifacts into the stage's run (see htamp.tracking)."""
-    results: dict[str, Any] = field(default_factory=dict)
-    """Outputs of earlier stages, keyed by stage name; a stage adds its own."""
+    results: StageResults = field(default_factory=StageResults)
+    """Outputs of earlier stages; a stage adds its own."""
     seed: int = 0
     """Seed of the invocation."""
     progress: bool = False

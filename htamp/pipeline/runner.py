@@ -19,16 +19,12 @@ from omegaconf import DictConfig, OmegaConf
 from htamp.config.scenario import Scenario
 from htamp.config.scenario_file import scenario_from_config
 from htamp.config.store import validate_groups
+from htamp.pipeline.checks import check_inputs, check_task_size
 from htamp.pipeline.context import StageContext, UserError
 from htamp.pipeline.dry_run import describe_plan
+from htamp.pipeline.results import StageResults
 from htamp.pipeline.resume import FINISHED, LOCK_FILE, STATE_DIR, RunRecord
-from htamp.pipeline.stages import (
-    check_inputs,
-    check_task_size,
-    restore_function,
-    stage_function,
-    stage_names,
-)
+from htamp.pipeline.stages import STAGES, stage_names
 from htamp.tracking.provenance import git_tags, owner_tags
 from htamp.tracking.sweep import read_sweep_run_id
 
@@ -52,8 +48,8 @@ def _run_name(scenario: Scenario, hc: Any) -> str:
 class Invocation:
     """What one invocation leaves behind."""
 
-    results: dict[str, Any] = field(default_factory=dict)
-    """The stages' results, keyed by stage name."""
+    results: StageResults = field(default_factory=StageResults)
+    """The stages' outputs."""
     metrics: dict[str, float] = field(default_factory=dict)
     """The last value of every metric the stages logged."""
     run_id: str | None = None
@@ -174,8 +170,8 @@ def _run(cfg, scenario, stages, hc, out_dir: Path, record: RunRecord, multirun: 
                 resuming=record.stage_status(name) is not None,
             )
             if record.stage_status(name) == FINISHED:
-                restore_function(name)(ctx)  # finished before the resume: its files hand on
-                outcome.metrics.update(results[name].get("metrics", {}))
+                STAGES[name].restore(ctx)  # finished before the resume: its files hand on
+                outcome.metrics.update(results.metrics(name))
                 continue
             entry = record.stages.get(name) or {}
             child = open_run(entry.get("run_id"), name, name, parent.run_id)
@@ -187,7 +183,7 @@ def _run(cfg, scenario, stages, hc, out_dir: Path, record: RunRecord, multirun: 
                     child.log_params(resolved)
                 stage_dir.mkdir(parents=True, exist_ok=True)
                 ctx.recorder = child
-                stage_function(name)(ctx)
+                STAGES[name].run(ctx)
                 child.log_artifacts(stage_dir)
                 child_status = FINISHED
                 outcome.metrics.update(child.latest)

@@ -2,11 +2,37 @@
 
 from __future__ import annotations
 
+import os
+from types import ModuleType
+
 import numpy as np
-import pybullet as p
 import trimesh
 
 from htamp.config.sim import SimConfig
+
+
+def _import_pybullet_quietly() -> ModuleType:
+    """Import pybullet once with stderr muted: its C extension prints a build-time
+    banner there on import, which would break one-line error output and clutter logs."""
+    try:
+        fd = os.dup(2)
+    except OSError:
+        import pybullet
+
+        return pybullet
+    devnull = os.open(os.devnull, os.O_WRONLY)
+    try:
+        os.dup2(devnull, 2)
+        import pybullet
+    finally:
+        os.dup2(fd, 2)
+        os.close(fd)
+        os.close(devnull)
+    return pybullet
+
+
+p = _import_pybullet_quietly()
+"""The pybullet module; the other modules of :mod:`htamp.sim` import it from here."""
 
 
 def connect_direct(sim: SimConfig) -> int:
@@ -64,3 +90,20 @@ def free_motion(client: int, body: int, inertia: list[float] | None = None) -> N
         physicsClientId=client,
         **kwargs,
     )
+
+
+LEVEL = (0.0, 0.0, 0.0, 1.0)
+"""The identity quaternion (x, y, z, w): level, yaw 0."""
+
+
+def place_body(client: int, body: int, pos, quat=LEVEL, at_rest: bool = False) -> None:
+    """Move ``body`` to ``pos`` (3,) with orientation ``quat``; ``at_rest`` also zeroes its velocities."""
+    p.resetBasePositionAndOrientation(body, list(pos), list(quat), physicsClientId=client)
+    if at_rest:
+        p.resetBaseVelocity(body, [0.0] * 3, [0.0] * 3, physicsClientId=client)
+
+
+def body_bounds(client: int, body: int) -> tuple[tuple[float, ...], tuple[float, ...]]:
+    """The axis-aligned bounding box of ``body``'s collision shape: (low xyz, high xyz) in m."""
+    low, high = p.getAABB(body, physicsClientId=client)
+    return tuple(low), tuple(high)

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 
-import pybullet as p
+from htamp.sim.bullet import p
 
 
 @dataclass

@@ -19,13 +19,12 @@ yawing the wrong way.
 from __future__ import annotations
 
 import numpy as np
-import pybullet as p
 import torch
 
 from htamp.config.robot import CollisionShape, RobotConfig
 from htamp.sim.backend import QuadState
 from htamp.sim.body import airframe_mesh
-from htamp.sim.bullet import convex_collision, free_motion, mesh_visual
+from htamp.sim.bullet import convex_collision, free_motion, mesh_visual, p
 from htamp.sim.params import QuadParams
 from htamp.sim.rotations import quat_rotate_inverse
 

@@ -3,9 +3,9 @@
 from __future__ import annotations
 
 import numpy as np
-import pybullet as p
 
 from htamp.config.sim import RenderConfig
+from htamp.sim.bullet import p
 
 
 def render_rgb(client: int, cfg: RenderConfig) -> np.ndarray:

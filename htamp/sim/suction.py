@@ -11,9 +11,8 @@ it holds it.
 
 from __future__ import annotations
 
-import pybullet as p
-
 from htamp.config.sim import SuctionConfig
+from htamp.sim.bullet import p
 
 
 class SuctionGrippers:

@@ -14,14 +14,21 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
-import pybullet as p
 import trimesh
 
 from htamp.config.robot import RobotConfig
 from htamp.config.scenario import Scenario, SceneObject, Table
 from htamp.config.sim import RenderConfig, SimConfig, WorldConfig
 from htamp.sim.backend import QuadState
-from htamp.sim.bullet import connect_direct, convex_collision, disconnect, mesh_visual
+from htamp.sim.bullet import (
+    body_bounds,
+    connect_direct,
+    convex_collision,
+    disconnect,
+    mesh_visual,
+    p,
+    place_body,
+)
 from htamp.sim.contacts import Contacts, report_contacts
 from htamp.sim.params import QuadParams
 from htamp.sim.pybullet_quad import PyBulletQuads
@@ -180,6 +187,15 @@ class Warehouse:
         """(3,) centre-of-mass position of object ``name`` (m)."""
         pos, _ = p.getBasePositionAndOrientation(self.object_ids[name], physicsClientId=self.client)
         return np.asarray(pos)
+
+    def object_bounds(self, name: str) -> tuple[np.ndarray, np.ndarray]:
+        """(3,) lowest and (3,) highest corners of object ``name``'s bounding box (m)."""
+        low, high = body_bounds(self.client, self.object_ids[name])
+        return np.asarray(low), np.asarray(high)
+
+    def set_object_position(self, name: str, pos) -> None:
+        """Put object ``name`` level and at rest with its centre at ``pos`` (3,) (m)."""
+        place_body(self.client, self.object_ids[name], [float(v) for v in pos], at_rest=True)
 
     def contacts(self) -> Contacts:
         """Robot-robot and robot-world contacts after the last physics step."""

@@ -47,6 +47,13 @@ PLOT_FILE, ROLLOUT_FILE, WEIGHTS_FILE, SUMMARY_FILE = (
     "task_dqn.pt",
     "task_summary.json",
 )
+#: The artifacts of :func:`run_task_planning`'s result, by name.
+ARTIFACT_FILES = {
+    "plot": PLOT_FILE,
+    "rollout": ROLLOUT_FILE,
+    "weights": WEIGHTS_FILE,
+    "summary": SUMMARY_FILE,
+}
 
 
 def plain(value: Any) -> Any:

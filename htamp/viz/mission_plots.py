@@ -4,13 +4,64 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 from pathlib import Path
-from typing import Any
+from typing import Any, Protocol
 
 import numpy as np
 from matplotlib.patches import Patch
 
-from htamp.mission.executor import MissionResult
 from htamp.viz.figure import new_figure, save_figure
+
+
+class TimelineStep(Protocol):
+    """One task step of a mission, as the timeline draws it
+    (:class:`htamp.mission.executor.StepRecord`)."""
+
+    @property
+    def t_start(self) -> float: ...
+
+    @property
+    def t_end(self) -> float: ...
+
+    @property
+    def actions(self) -> Sequence[str]: ...
+
+    @property
+    def invalid(self) -> Sequence[int]: ...
+
+    @property
+    def timed_out(self) -> Sequence[int]: ...
+
+    @property
+    def collisions(self) -> Sequence[tuple[int, int]]: ...
+
+    @property
+    def collision_times(self) -> Sequence[float]: ...
+
+    @property
+    def pick_failures(self) -> Sequence[int]: ...
+
+
+class MissionTimeline(Protocol):
+    """A flown mission, as the timeline draws it (:class:`htamp.mission.executor.MissionResult`)."""
+
+    @property
+    def timeline(self) -> Sequence[TimelineStep]: ...
+
+    @property
+    def success(self) -> bool: ...
+
+    @property
+    def reason(self) -> str: ...
+
+    @property
+    def steps(self) -> int: ...
+
+    @property
+    def collisions(self) -> int: ...
+
+    @property
+    def pick_failures(self) -> int: ...
+
 
 #: Bar colour of each primitive kind; ``move_<table>`` actions use ``move``'s.
 ACTION_COLORS = {"move": "tab:blue", "pick": "tab:green", "drop": "tab:orange", "wait": "0.75"}
@@ -21,7 +72,7 @@ def _color(action: str) -> str:
 
 
 def plot_timeline(
-    result: MissionResult, robot_names: Sequence[str], path: Path, title: str = "Mission"
+    result: MissionTimeline, robot_names: Sequence[str], path: Path, title: str = "Mission"
 ) -> Path:
     """Save a Gantt chart of every robot's task actions against simulated time as a PNG.
 

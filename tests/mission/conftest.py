@@ -9,6 +9,7 @@ import pytest
 
 from htamp.config.mission import ControllerKind, MissionConfig
 from htamp.config.task import TransitionProbabilities
+from htamp.learn.policy import load_policy
 from htamp.mission.executor import MissionExecutor
 from htamp.mission.policies import make_controller
 from htamp.motion.pretrained import PACKAGED_POLICY
@@ -29,7 +30,7 @@ def make_executor() -> Iterator[Callable[..., MissionExecutor]]:
         w = Warehouse(scenario)
         made.append(w)
         mmdp = TaskMMDP(scenario, TransitionProbabilities(1.0, 1.0, 1.0, 0.0))
-        ctrl = make_controller(cfg, w.params, len(scenario.robots), PACKAGED_POLICY)
+        ctrl = make_controller(cfg, w.params, len(scenario.robots), load_policy(PACKAGED_POLICY))
         ex = MissionExecutor(w, ctrl, cfg, mmdp)
         ex.reset()
         return ex

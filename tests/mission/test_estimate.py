@@ -65,6 +65,7 @@ def test_crossing_paths_collide_and_parallel_lanes_do_not(estimates):
 
 def test_the_shipped_policy_measures_the_same_geometry():
     # The default controller: the learned motion policy (trimmed) flies the trials.
+    from htamp.learn.policy import load_policy
     from htamp.mission.policies import make_controller
     from htamp.motion.pretrained import PACKAGED_POLICY
 
@@ -74,7 +75,7 @@ def test_the_shipped_policy_measures_the_same_geometry():
         w = Warehouse(load_scenario(name))
         try:
             probs, report = estimate_uncertainty(
-                w, make_controller(cfg, w.params, 2, PACKAGED_POLICY), cfg, seed=0
+                w, make_controller(cfg, w.params, 2, load_policy(PACKAGED_POLICY)), cfg, seed=0
             )
         finally:
             w.close()
@@ -84,6 +85,7 @@ def test_the_shipped_policy_measures_the_same_geometry():
 
 
 def test_every_pair_of_delivery_lanes_is_flown_and_the_model_knows_converging_moves():
+    from htamp.learn.policy import load_policy
     from htamp.mission.estimate import UncertaintyEstimator
     from htamp.mission.lanes import MODELLED_KINDS, move_kind, move_pairs
     from htamp.mission.policies import make_controller
@@ -111,7 +113,7 @@ def test_every_pair_of_delivery_lanes_is_flown_and_the_model_knows_converging_mo
         assert trips["r2"].target == (1, 0)
         assert est._cleared([trips["r2"]]) == {"y1": trips["y1"].target}
         probs, report = estimate_uncertainty(
-            w, make_controller(cfg, w.params, 2, PACKAGED_POLICY), cfg, seed=0
+            w, make_controller(cfg, w.params, 2, load_policy(PACKAGED_POLICY)), cfg, seed=0
         )
     finally:
         w.close()

@@ -59,13 +59,13 @@ def _runs(store: Path) -> dict[str, object]:
 
 def test_motion_stage_records_and_reloads(compose_cfg, store: Path) -> None:
     results = run_invocation(compose_cfg(*TINY)).results
-    motion = results["motion"]
+    motion = results.motion
     client = MlflowClient(f"sqlite:///{store}")
     runs = _runs(store)
     child, parent = runs["motion"], runs["pipeline"]
     assert child.info.status == "FINISHED"
     assert set(child.data.metrics) >= DESIGN_METRICS
-    assert set(motion["metrics"]) >= {"hover/eval/payload_success_rate", "track/eval/pair_rmse_m"}
+    assert set(motion.metrics) >= {"hover/eval/payload_success_rate", "track/eval/pair_rmse_m"}
     history = client.get_metric_history(child.info.run_id, "hover/train/episode_return")
     assert len(history) >= 40 and sorted(m.step for m in history)[:3] == [
         0,
@@ -87,10 +87,9 @@ def test_motion_stage_records_and_reloads(compose_cfg, store: Path) -> None:
         f"checkpoints/{name}.pt" for name in ("hover", *RAMP, "track")
     }
     # the policy comes back from the file, from the stage run and from the invocation run
-    saved = load_policy(motion["policy_path"])
+    saved = load_policy(motion.artifacts["policy"])
     assert (
-        set(saved.stages) == {"hover", *RAMP, "track"}
-        and saved.meta["metrics"] == motion["metrics"]
+        set(saved.stages) == {"hover", *RAMP, "track"} and saved.meta["metrics"] == motion.metrics
     )
     obs = torch.randn(5, 12)
     for run_id in (child.info.run_id, parent.info.run_id):
@@ -98,10 +97,10 @@ def test_motion_stage_records_and_reloads(compose_cfg, store: Path) -> None:
         assert source == f"mlflow-run:{run_id}" and torch.equal(loaded(obs), saved(obs))
         assert torch.equal(loaded.stage("hover")(obs), saved.stage("hover")(obs))
     # a pretrained run trains nothing but evaluates, logs and plots the same policy
-    again = run_invocation(compose_cfg(*TINY, f"motion.pretrained={child.info.run_id}")).results[
-        "motion"
-    ]
-    assert again["metrics"] == motion["metrics"]  # same policy, same seeded evaluation
+    again = run_invocation(
+        compose_cfg(*TINY, f"motion.pretrained={child.info.run_id}")
+    ).results.motion
+    assert again.metrics == motion.metrics  # same policy, same seeded evaluation
     newest = max(
         (
             r
@@ -137,8 +136,8 @@ def test_bad_pretrained_value_is_one_line(compose_cfg, store: Path) -> None:
 def test_rsl_rl_algorithms_run_through_the_same_stage(
     compose_cfg, store: Path, algo: str, output: str, extra: str
 ) -> None:
-    motion = run_invocation(compose_cfg(*TINY, f"motion={algo}", extra)).results["motion"]
-    assert motion["policy"].spec["algo"] == algo and motion["policy"].spec["output"] == output
+    motion = run_invocation(compose_cfg(*TINY, f"motion={algo}", extra)).results.motion
+    assert motion.policy.spec["algo"] == algo and motion.policy.spec["output"] == output
     child = _runs(store)["motion"]
     assert set(child.data.metrics) >= DESIGN_METRICS
     assert any(
@@ -160,10 +159,10 @@ def test_packaged_policy_is_evaluated_without_training(compose_cfg, store: Path)
             "motion.eval.hover_episodes=8",
             "motion.eval.extra_track_speeds=[]",
         )
-    ).results["motion"]
+    ).results.motion
     assert (
-        set(motion["policy"].stages) == set(shipped["stages"])
-        and motion["train"]["source"] == "package:motion_policy.pt"
+        set(motion.policy.stages) == set(shipped["stages"])
+        and motion.info["train"]["source"] == "package:motion_policy.pt"
     )
     child = _runs(store)["motion"]
     assert child.data.tags["motion.source"] == "package:motion_policy.pt"

@@ -7,7 +7,9 @@ from pathlib import Path
 import pytest
 
 from htamp.pipeline import stages as registry
+from htamp.pipeline.results import StageOutput
 from htamp.pipeline.runner import run_invocation
+from htamp.pipeline.stages import PipelineStage
 
 
 @pytest.fixture
@@ -25,7 +27,7 @@ def _work(ctx) -> None:
 def ok_stage(ctx) -> None:
     """A stage that records 2500 metric values and a file."""
     _work(ctx)
-    ctx.results[ctx.name] = "done"
+    ctx.results.task = StageOutput(metrics={"task/done": 1.0})
 
 
 def failing_stage(ctx) -> None:
@@ -37,9 +39,9 @@ def failing_stage(ctx) -> None:
 def test_stage_child_runs_metrics_and_artifacts(
     compose_cfg, store, monkeypatch, mlflow_runs
 ) -> None:
-    monkeypatch.setitem(registry.STAGES, "task", f"{__name__}:ok_stage")
+    monkeypatch.setitem(registry.STAGES, "task", PipelineStage("task", ok_stage, ok_stage))
     results = run_invocation(compose_cfg("stages=[task]", "uncertainty=none")).results
-    assert results == {"task": "done"}
+    assert results.task == StageOutput(metrics={"task/done": 1.0})
     runs = {r.data.tags["htamp.stage"]: r for r in mlflow_runs(store)}
     parent, child = runs["pipeline"], runs["task"]
     assert child.data.tags["mlflow.parentRunId"] == parent.info.run_id
@@ -54,7 +56,9 @@ def test_stage_child_runs_metrics_and_artifacts(
 
 
 def test_failed_stage_marks_runs_failed(compose_cfg, store, monkeypatch, mlflow_runs) -> None:
-    monkeypatch.setitem(registry.STAGES, "task", f"{__name__}:failing_stage")
+    monkeypatch.setitem(
+        registry.STAGES, "task", PipelineStage("task", failing_stage, failing_stage)
+    )
     with pytest.raises(RuntimeError, match="the stage broke"):
         run_invocation(compose_cfg("stages=[task]", "uncertainty=none"))
     statuses = {r.data.tags["htamp.stage"]: r.info.status for r in mlflow_runs(store)}

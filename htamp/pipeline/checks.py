@@ -1,53 +1,12 @@
-"""The stage registry: name -> function run with a StageContext."""
+"""Checks of an invocation's inputs that run before anything is built or recorded."""
 
 from __future__ import annotations
 
-from collections.abc import Callable
-from importlib import import_module
-
-from htamp.pipeline.context import StageContext, UserError
-
-StageFn = Callable[[StageContext], None]
+from htamp.pipeline.context import UserError
+from htamp.pipeline.stages import stage_names
 
 #: Largest seed: NumPy's legacy generator takes 0 .. 2^32 - 1.
 MAX_SEED = 2**32 - 1
-
-#: Stages by name, in pipeline order, as ``module:function``; imported only when a stage
-#: runs, so that validation and ``--help`` stay fast and quiet.
-STAGES: dict[str, str] = {
-    "motion": "htamp.motion.stage:run_motion",
-    "task": "htamp.pipeline.task_stage:run_task_stage",
-    "mission": "htamp.mission.stage:run_mission_stage",
-}
-
-
-#: Stages by name -> the function that puts a finished stage's result (read back from its
-#: directory) into ``ctx.results``, as a resume does for the stages that finished before.
-RESTORES: dict[str, str] = {
-    "motion": "htamp.motion.stage:restore_motion",
-    "task": "htamp.pipeline.task_stage:restore_task_stage",
-    "mission": "htamp.mission.stage:restore_mission_stage",
-}
-
-
-def _load(spec: str) -> StageFn:
-    module, _, attr = spec.partition(":")
-    return getattr(import_module(module), attr)
-
-
-def stage_function(name: str) -> StageFn:
-    """The function that runs stage ``name``."""
-    return _load(STAGES[name])
-
-
-def restore_function(name: str) -> StageFn:
-    """The function that restores the result of stage ``name`` from its directory."""
-    return _load(RESTORES[name])
-
-
-def stage_names(cfg) -> list[str]:
-    """The invocation's stages, in order, as plain names."""
-    return [str(getattr(s, "value", s)) for s in cfg.stages]
 
 
 def check_task_size(cfg, scenario) -> None:
@@ -94,8 +53,7 @@ def check_inputs(cfg) -> None:
                 else f"motion.pretrained: {message}"
             ) from err
     names = stage_names(cfg)
-    kind = str(getattr(cfg.uncertainty.kind, "value", cfg.uncertainty.kind))
-    flies = "mission" in names or ("task" in names and kind == "measured")
+    flies = "mission" in names or "uncertainty" in names
     controller = str(getattr(cfg.mission.controller, "value", cfg.mission.controller))
     if (
         flies

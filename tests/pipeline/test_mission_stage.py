@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import json
-from types import SimpleNamespace
 
 import imageio.v3 as iio
 import pytest
@@ -13,9 +12,11 @@ from torch import nn
 from htamp.config.task import TaskConfig
 from htamp.envs.task_env import TaskObservation
 from htamp.learn.dqn import QNetwork
+from htamp.learn.policy import MotionPolicy
 from htamp.mission.policies import task_table
-from htamp.mission.stage import run_mission_stage
 from htamp.pipeline.context import StageContext, UserError
+from htamp.pipeline.results import MotionOutput, StageOutput, StageResults
+from htamp.pipeline.stages.mission import run_mission
 from htamp.task.solve import plain
 from tests.mission.helpers import load_scenario
 
@@ -36,7 +37,7 @@ class _Recorder:
         self.metrics.append((dict(metrics), step))
 
 
-def _task_result(scenario, path) -> dict:
+def _task_result(scenario, path) -> StageOutput:
     """A task-stage result whose DQN has untrained weights, saved as the task stage saves it."""
     table = task_table(scenario)
     dim = TaskObservation(table).dim
@@ -52,7 +53,7 @@ def _task_result(scenario, path) -> dict:
         },
         path,
     )
-    return {"metrics": {}, "artifacts": {"weights": path}, "info": {}}
+    return StageOutput(artifacts={"weights": path})
 
 
 def _context(compose_cfg, tmp_path, *overrides, results=None) -> StageContext:
@@ -63,13 +64,15 @@ def _context(compose_cfg, tmp_path, *overrides, results=None) -> StageContext:
         load_scenario("paper_setting_b"),
         tmp_path / "mission",
         _Recorder(),
-        results if results is not None else {},
+        results if results is not None else StageResults(),
         seed=0,
     )
 
 
 def test_stage_logs_metrics_and_writes_video_snapshots_timeline(compose_cfg, tmp_path):
-    results = {"task": _task_result(load_scenario("paper_setting_b"), tmp_path / "task_dqn.pt")}
+    results = StageResults(
+        task=_task_result(load_scenario("paper_setting_b"), tmp_path / "task_dqn.pt")
+    )
     ctx = _context(
         compose_cfg,
         tmp_path,
@@ -79,17 +82,17 @@ def test_stage_logs_metrics_and_writes_video_snapshots_timeline(compose_cfg, tmp
         "mission.recording.fps=4",
         results=results,
     )
-    run_mission_stage(ctx)
+    run_mission(ctx)
     (first, step0), (logged, step1) = ctx.recorder.metrics  # one point per mission: running means
     assert set(logged) == set(first) == METRICS and (step0, step1) == (0, 1)
     assert 0.0 <= logged["mission/success_rate"] <= 1.0 and logged["mission/steps"] >= 1
-    art = ctx.results["mission"]["artifacts"]
+    art = ctx.results.mission.artifacts
     assert {"video", "snapshots", "timeline", "summary"} <= set(art)
     assert all(p.parent == ctx.out_dir for p in art.values())
     assert art["snapshots"].read_bytes()[:4] == art["timeline"].read_bytes()[:4] == b"\x89PNG"
     assert iio.improps(art["video"]).shape[0] >= 6 * 4 - 1  # 6 s at 4 frames/s
     summary = json.loads(art["summary"].read_text())
-    assert summary["metrics"] == logged == ctx.results["mission"]["metrics"]
+    assert summary["metrics"] == logged == ctx.results.mission.metrics
     rows = summary["missions"]
     assert first["mission/steps"] == rows[0]["steps"]
     assert logged["mission/steps"] == (rows[0]["steps"] + rows[1]["steps"]) / 2
@@ -100,26 +103,28 @@ def test_stage_logs_metrics_and_writes_video_snapshots_timeline(compose_cfg, tmp
 
 
 def test_policy_controller_without_a_motion_policy_says_what_to_do(compose_cfg, tmp_path):
-    results = {"task": _task_result(load_scenario("paper_setting_b"), tmp_path / "task_dqn.pt")}
+    results = StageResults(
+        task=_task_result(load_scenario("paper_setting_b"), tmp_path / "task_dqn.pt")
+    )
     ctx = _context(compose_cfg, tmp_path, "mission.controller=policy", results=results)
     with pytest.raises(UserError, match=r"run the motion stage.*mission\.controller=pid"):
-        run_mission_stage(ctx)
+        run_mission(ctx)
 
 
 def test_mission_without_the_task_stage_says_what_to_do(compose_cfg, tmp_path):
     with pytest.raises(UserError, match=r"stages=\[task,mission\]"):
-        run_mission_stage(_context(compose_cfg, tmp_path, "mission.controller=pid"))
+        run_mission(_context(compose_cfg, tmp_path, "mission.controller=pid"))
 
 
 def test_policy_controller_flies_the_motion_stage_actor(compose_cfg, tmp_path):
-    # An untrained actor (as the motion stage leaves a policy: an object with .actor) flies
-    # the mission through the policy controller; it crashes, and the mission reports why.
+    # An untrained actor, left by the motion stage as a MotionPolicy, flies the mission
+    # through the policy controller; it crashes, and the mission reports why.
     torch.manual_seed(0)
-    motion = {"policy": SimpleNamespace(actor=nn.Sequential(nn.Linear(12, 4), nn.Tanh()))}
-    results = {
-        "task": _task_result(load_scenario("paper_setting_b"), tmp_path / "task_dqn.pt"),
-        "motion": motion,
-    }
+    actor = nn.Sequential(nn.Linear(12, 4), nn.Tanh())
+    results = StageResults(
+        task=_task_result(load_scenario("paper_setting_b"), tmp_path / "task_dqn.pt"),
+        motion=MotionOutput(policy=MotionPolicy(actor, {"obs_dim": 12})),
+    )
     ctx = _context(
         compose_cfg,
         tmp_path,
@@ -130,8 +135,8 @@ def test_policy_controller_flies_the_motion_stage_actor(compose_cfg, tmp_path):
         "mission.snapshots=false",
         results=results,
     )
-    run_mission_stage(ctx)
-    (row,) = ctx.results["mission"]["info"]["missions"]
+    run_mission(ctx)
+    (row,) = ctx.results.mission.info["missions"]
     assert not row["success"] and ("crashed" in row["reason"] or row["reason"] == "time limit")
     assert ctx.recorder.metrics[0][0]["mission/success_rate"] == 0.0
-    assert set(ctx.results["mission"]["artifacts"]) == {"timeline", "summary"}
+    assert set(ctx.results.mission.artifacts) == {"timeline", "summary"}

@@ -9,11 +9,9 @@ in a mission. Payloads never collide (a hundred robots share one evaluation worl
 
 from __future__ import annotations
 
-import pybullet as p
-
 from htamp.config.robot import RobotConfig
 from htamp.config.sim import SuctionConfig
-from htamp.sim.bullet import free_motion
+from htamp.sim.bullet import free_motion, p
 from htamp.sim.pybullet_quad import PyBulletQuads
 
 

@@ -5,7 +5,10 @@ Writes into the stage directory (hence the stage run's MLflow artifacts): ``poli
 loads), ``checkpoints/<stage>.pt`` (learner state: weights and optimisers),
 ``motion_metrics.json`` and the figures 4-6 of the paper. Metrics use DESIGN section 8's
 names; tags ``motion.<stage>.promoted_by`` say whether each curriculum stage ended at
-its threshold or at its budget. ``ctx.results["motion"]`` hands later stages the policy.
+its threshold or at its budget. ``ctx.results.motion`` hands later stages the policy.
+
+:func:`motion_policy` is where every stage gets the policy it flies: this invocation's
+motion stage, else ``motion.pretrained``, loaded once.
 """
 
 from __future__ import annotations
@@ -20,10 +23,12 @@ from htamp import atomic
 from htamp.config.motion import MotionAlgo
 from htamp.config.store import typed_group
 from htamp.pipeline.context import StageContext, UserError
+from htamp.pipeline.results import MotionOutput
 
 if TYPE_CHECKING:
     from htamp.learn.policy import MotionPolicy
     from htamp.motion.curriculum import CurriculumOutcome
+    from htamp.motion.evaluate import ControllerSpec
 
 METRICS_FILE = "motion_metrics.json"
 """Summary written next to the policy."""
@@ -117,11 +122,41 @@ def _train(
     return policy, info
 
 
+def load_pretrained(ctx: StageContext) -> tuple[MotionPolicy, str]:
+    """``motion.pretrained`` loaded (once per invocation, kept in ``ctx.results``), and
+    where it came from.
+
+    Raises:
+        UserError: it cannot be loaded (the message names ``motion.pretrained``).
+    """
+    from htamp.motion.pretrained import resolve_pretrained
+
+    spec = str(ctx.cfg.motion.pretrained)
+    if ctx.results.pretrained is None:
+        try:
+            policy, source = resolve_pretrained(spec, ctx.cfg.tracking.get("uri"))
+        except (ValueError, LookupError, OSError) as err:
+            raise UserError(f"motion.pretrained: {err}") from err
+        ctx.results.pretrained = policy
+        ctx.results.pretrained_source = source
+    return ctx.results.pretrained, ctx.results.pretrained_source
+
+
+def motion_policy(ctx: StageContext) -> MotionPolicy | None:
+    """The policy to fly: this invocation's motion stage's, else ``motion.pretrained``,
+    else None."""
+    if ctx.results.motion is not None:
+        return ctx.results.motion.policy
+    if ctx.cfg.motion.get("pretrained"):
+        return load_pretrained(ctx)[0]
+    return None
+
+
 def run_motion(ctx: StageContext) -> None:
     """Train the curriculum (or load ``motion.pretrained``), evaluate in PyBullet, record."""
     # torch, PyBullet and matplotlib load only when the stage runs, not with the CLI.
     from htamp.motion import report as rep
-    from htamp.motion.pretrained import POLICY_ARTIFACT, resolve_pretrained
+    from htamp.motion.pretrained import POLICY_ARTIFACT
 
     motion = typed_group(ctx.cfg, "motion")
     curriculum = typed_group(ctx.cfg, "curriculum")
@@ -133,10 +168,7 @@ def run_motion(ctx: StageContext) -> None:
         ),
     )
     if motion.pretrained:
-        try:
-            policy, source = resolve_pretrained(motion.pretrained, ctx.cfg.tracking.get("uri"))
-        except (ValueError, LookupError, OSError) as err:
-            raise UserError(f"motion.pretrained: {err}") from err
+        policy, source = load_pretrained(ctx)
         info = {
             **policy.meta.get("train", {}),
             "source": source,
@@ -176,16 +208,12 @@ def run_motion(ctx: StageContext) -> None:
     policy.spec["meta"] = meta
     path = policy.save(ctx.out_dir / POLICY_ARTIFACT)
     atomic.write_json(ctx.out_dir / METRICS_FILE, {"metrics": metrics, "train": train})
-    ctx.results["motion"] = {
-        "policy": policy,
-        "policy_path": path,
-        "metrics": metrics,
-        "train": train,
-        "figures": figures,
-    }
+    ctx.results.motion = MotionOutput(
+        metrics, {"policy": path, **{f.stem: f for f in figures}}, {"train": train}, policy=policy
+    )
 
 
-def _geometric(ctx: StageContext, robot, sim):
+def _geometric(ctx: StageContext, robot, sim) -> ControllerSpec:
     """The geometric tracking controller of ``mission.geometric``, for the evaluation."""
     from htamp.mission.geometric import GeometricController
     from htamp.motion.evaluate import ControllerSpec
@@ -198,7 +226,7 @@ def _geometric(ctx: StageContext, robot, sim):
 
 def restore_motion(ctx: StageContext) -> None:
     """Put the result of a finished motion stage, read back from ``ctx.out_dir``, into
-    ``ctx.results["motion"]`` (a resume does this for a stage that finished before)."""
+    ``ctx.results.motion`` (a resume does this for a stage that finished before)."""
     from htamp.learn.policy import load_policy
     from htamp.motion.pretrained import POLICY_ARTIFACT
 
@@ -208,10 +236,6 @@ def restore_motion(ctx: StageContext) -> None:
         summary = json.loads((ctx.out_dir / METRICS_FILE).read_text(encoding="utf-8"))
     except (OSError, ValueError) as err:
         raise UserError(f"resume: the finished motion stage's files are unreadable: {err}") from err
-    ctx.results["motion"] = {
-        "policy": policy,
-        "policy_path": path,
-        "metrics": summary["metrics"],
-        "train": summary["train"],
-        "figures": {},
-    }
+    ctx.results.motion = MotionOutput(
+        summary["metrics"], {"policy": path}, {"train": summary["train"]}, policy=policy
+    )
