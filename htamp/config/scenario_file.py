@@ -8,6 +8,7 @@ group name (``curriculum``, ``motion``, ``uncertainty``, ...). The world keys be
 
 from __future__ import annotations
 
+import functools
 import os
 from collections.abc import Mapping
 from dataclasses import dataclass
@@ -230,11 +231,24 @@ def _check_mesh(mesh: Path, shown: str, key: str) -> None:
 
 
 def load_scenario_file(path: Path) -> ScenarioFile:
-    """Read, split and validate the scenario at ``path``.
+    """Read, split and validate the scenario at ``path``, once per version of the file:
+    the command line's pre-flight check, the config source and the runner all get the
+    same parsed value (the file's size and modification time tell versions apart).
 
     Raises:
         ScenarioError: naming the file and the offending key.
     """
+    try:
+        stat = Path(path).stat()
+    except OSError:
+        return _load_scenario_file(Path(path), None, "")  # read_yaml names the problem
+    return _load_scenario_file(Path(path), (stat.st_mtime_ns, stat.st_size), str(Path.cwd()))
+
+
+@functools.lru_cache(maxsize=64)
+def _load_scenario_file(path: Path, version: tuple[int, int] | None, cwd: str) -> ScenarioFile:
+    """:func:`load_scenario_file` of one version of the file, seen from ``cwd`` (its
+    messages show paths relative to it); errors are raised, never kept."""
     shown = display_path(path)
     data = read_yaml(path)
     if data is None:
@@ -251,11 +265,17 @@ def load_scenario_file(path: Path) -> ScenarioFile:
 
 
 def scenario_from_config(node: Any) -> Scenario:
-    """Validate the composed ``scenario`` node (after command-line overrides)."""
+    """The composed ``scenario`` node (after command-line overrides) as a validated
+    Scenario: the file's parsed value where no override changed it, else parsed anew."""
     data: dict = (
         OmegaConf.to_container(node, resolve=True)  # type: ignore[assignment]  # a mapping node
         if OmegaConf.is_config(node)
         else dict(node)
     )
-    source = data.pop(SOURCE_KEY, None)
+    source = data.get(SOURCE_KEY)
+    if source and Path(source).is_file():
+        loaded = load_scenario_file(Path(source))
+        if loaded.world == data:
+            return loaded.scenario
+    data.pop(SOURCE_KEY, None)
     return parse_scenario(data, display_path(source) if source else "<config>")

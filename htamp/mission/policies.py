@@ -14,6 +14,7 @@ import torch
 
 from htamp.config.mission import ControllerKind, MissionConfig
 from htamp.config.scenario import Scenario
+from htamp.config.task import TaskConfig
 from htamp.envs.task_env import TaskObservation, make_table
 from htamp.learn.dqn import QNetwork
 from htamp.learn.policy import MotionPolicy
@@ -28,13 +29,14 @@ class MissingPolicyError(RuntimeError):
     """A policy the mission needs is not available; the message says how to get one."""
 
 
-def task_table(scenario: Scenario) -> TransitionTable:
-    """The scenario's enumerated task model, for state indices and names.
+def task_table(scenario: Scenario, task: TaskConfig | None = None) -> TransitionTable:
+    """The scenario's enumerated task model under ``task``'s rewards and state limit, for
+    state indices and names.
 
     Failures only repeat states that success reaches too, so the table without uncertainty
     holds every state any uncertainty setting can reach.
     """
-    return make_table(scenario)
+    return make_table(scenario, task)
 
 
 def dqn_policy(weights: Path | str, table: TransitionTable) -> FlagPolicy:

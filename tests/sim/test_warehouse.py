@@ -157,9 +157,7 @@ def test_mesh_object_and_render(tmp_path):
         w.step(np.zeros((2, 4)))
         assert abs(w.object_position("m1")[2] - (top + 0.01)) < 1e-3
         img = w.render()
-        assert (
-            img.shape == (w.world.render.height, w.world.render.width, 3) and img.dtype == np.uint8
-        )
+        assert img.shape == (w.camera.height, w.camera.width, 3) and img.dtype == np.uint8
         assert img.std() > 5  # not a blank frame
     finally:
         w.close()

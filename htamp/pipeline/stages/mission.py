@@ -10,6 +10,7 @@ from __future__ import annotations
 import json
 
 from htamp import atomic
+from htamp.config.store import typed_group
 from htamp.pipeline.context import StageContext, UserError
 from htamp.pipeline.results import StageOutput
 from htamp.pipeline.stages.world import warehouse_and_controller
@@ -50,7 +51,7 @@ def run_mission(ctx: StageContext) -> None:
             "invocation, e.g. stages=[task,mission] (with mission.controller=pid) or "
             "stages=[motion,task,mission]"
         )
-    table = task_table(ctx.scenario)
+    table = task_table(ctx.scenario, typed_group(ctx.cfg, "task"))
     try:
         policy = dqn_policy(task.artifacts["weights"], table)
     except MissingPolicyError as err:
