@@ -15,6 +15,7 @@ defaults:
   - _self_
   - search: null          # a hyperparameter search (search=hover_ddpg, search=task_dqn; with -m)
   - override hydra/help: htamp
+  - override hydra/job_logging: htamp   # stage messages and the closing summary: stdout and htamp.log
 
 stages: [motion, task, mission]
 seed: 0

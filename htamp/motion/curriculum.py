@@ -19,6 +19,7 @@ continues from such a state, on the trajectory the uninterrupted run would have 
 from __future__ import annotations
 
 import dataclasses
+import logging
 from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Any, Protocol
@@ -124,6 +125,8 @@ class CurriculumOutcome:
     best_score: float
     """Its score."""
 
+
+log = logging.getLogger(__name__)
 
 Score = Callable[[CurriculumStage, MotionPolicy], float]
 """(stage, current policy) -> promotion score."""
@@ -292,6 +295,15 @@ def run_curriculum(
             best["score"],
         )
         outcomes.append(outcome)
+        log.info(
+            "motion: curriculum stage %s ended at its %s after %d episodes in %.0f s (%s %.4g)",
+            stage.name,
+            result.stopped_by,
+            len(result.episode_returns),
+            result.wall_s,
+            metric.value,
+            final,
+        )
         if on_stage_end is not None:
             on_stage_end(outcome)
         if checkpointer is not None:

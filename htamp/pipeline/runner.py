@@ -3,9 +3,11 @@
 from __future__ import annotations
 
 import json
+import logging
 import random
 import shutil
 import sys
+import time
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -25,8 +27,11 @@ from htamp.pipeline.dry_run import describe_plan
 from htamp.pipeline.results import StageResults
 from htamp.pipeline.resume import FINISHED, LOCK_FILE, STATE_DIR, RunRecord
 from htamp.pipeline.stages import STAGES, stage_names
+from htamp.pipeline.summary import StageLine, closing_summary, headline
 from htamp.tracking.provenance import git_tags, owner_tags
 from htamp.tracking.sweep import read_sweep_run_id
+
+log = logging.getLogger(__name__)
 
 
 def seed_everything(seed: int, torch_threads: int = 1) -> None:
@@ -149,6 +154,15 @@ def _run(cfg, scenario, stages, hc, out_dir: Path, record: RunRecord, multirun: 
     results = outcome.results
     state_root = out_dir / STATE_DIR
     status = "FAILED"
+    lines: list[StageLine] = []
+    started = time.perf_counter()
+    log.info(
+        "%s, seed %s: stages %s; run directory %s",
+        scenario.name,
+        cfg.seed,
+        " -> ".join(stages) or "none",
+        out_dir,
+    )
     try:
         if resumed:
             parent.set_tags({"htamp.resumed": "true"})
@@ -172,12 +186,18 @@ def _run(cfg, scenario, stages, hc, out_dir: Path, record: RunRecord, multirun: 
             if record.stage_status(name) == FINISHED:
                 STAGES[name].restore(ctx)  # finished before the resume: its files hand on
                 outcome.metrics.update(results.metrics(name))
+                lines.append(
+                    StageLine(name, FINISHED, results.metrics(name), record.stages[name]["run_id"])
+                )
+                log.info("stage %s: finished before the resume; restored from %s", name, stage_dir)
                 continue
             entry = record.stages.get(name) or {}
             child = open_run(entry.get("run_id"), name, name, parent.run_id)
             record.stages[name] = {"run_id": child.run_id, "status": "RUNNING"}
             record.write(out_dir)
             child_status = "FAILED"
+            t0 = time.perf_counter()
+            log.info("stage %s: started", name)
             try:
                 if not entry:
                     child.log_params(resolved)
@@ -194,6 +214,21 @@ def _run(cfg, scenario, stages, hc, out_dir: Path, record: RunRecord, multirun: 
                 child.end(child_status)
                 record.stages[name]["status"] = child_status
                 record.write(out_dir)
+                line = StageLine(
+                    name,
+                    child_status,
+                    results.metrics(name),
+                    child.run_id,
+                    time.perf_counter() - t0,
+                )
+                lines.append(line)
+                log.info(
+                    "stage %s: %s in %.1f s: %s",
+                    name,
+                    child_status.lower(),
+                    line.wall_s,
+                    headline(name, line.metrics),
+                )
             shutil.rmtree(state_root / name, ignore_errors=True)
         status = FINISHED
         shutil.rmtree(state_root, ignore_errors=True)
@@ -206,4 +241,16 @@ def _run(cfg, scenario, stages, hc, out_dir: Path, record: RunRecord, multirun: 
         record.write(out_dir)
         if tracking is not None and sweep_id and status != FINISHED:
             tracking.client.set_terminated(sweep_id, status)
+        where = None
+        if tracking is not None and parent.run_id is not None:
+            where = (tracking.uri, tracking.experiment_id(scenario.name), parent.run_id)
+        summary = closing_summary(
+            f"{scenario.name}, seed {cfg.seed}",
+            status,
+            time.perf_counter() - started,
+            lines,
+            out_dir,
+            where,
+        )
+        log.log(logging.INFO if status == FINISHED else logging.WARNING, summary)
     return outcome

@@ -9,6 +9,8 @@ from urllib.parse import urlparse
 #: Store used when neither ``tracking.uri`` nor ``MLFLOW_TRACKING_URI`` is set.
 DEFAULT_DB = Path("outputs") / "mlflow.db"
 DEFAULT_ARTIFACTS = Path("outputs") / "artifacts"
+#: Where ``mlflow ui`` serves by default.
+LOCAL_UI = "http://127.0.0.1:5000"
 
 
 def resolve_uri(uri: str | None, base: Path | None = None) -> str:
@@ -28,3 +30,19 @@ def sqlite_path(uri: str) -> Path | None:
         return None
     path = urlparse(uri).path
     return Path(path) if path and path != "/:memory:" else None
+
+
+def run_url(uri: str, experiment_id: str, run_id: str) -> str:
+    """The URL of run ``run_id`` in the MLflow UI: on the tracking server itself, or on
+    the ``mlflow ui`` of a local store."""
+    base = uri.rstrip("/") if uri.startswith(("http://", "https://")) else LOCAL_UI
+    return f"{base}/#/experiments/{experiment_id}/runs/{run_id}"
+
+
+def where_to_look(uri: str, experiment_id: str, run_id: str) -> str:
+    """What to do to see run ``run_id``: open its URL on a tracking server, or serve the
+    local store with ``mlflow ui`` first."""
+    url = run_url(uri, experiment_id, run_id)
+    if uri.startswith(("http://", "https://")):
+        return f"open {url}"
+    return f"mlflow ui --backend-store-uri {uri}   then open {url}"

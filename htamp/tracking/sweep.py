@@ -22,12 +22,14 @@ from htamp import atomic
 from htamp.tracking.provenance import git_tags, owner_tags
 
 if TYPE_CHECKING:
-    from htamp.tracking.comparison import JobRow
+    from htamp.tracking.comparison import GroupStat, JobRow
 
 # mlflow (seconds to import) loads only when a sweep records: Hydra builds this callback
 # for every invocation, dry runs and refused inputs included.
 
 SWEEP_ID_FILE = "mlflow_sweep_run_id"
+#: The sweep's closing summary, beside its comparison.
+SUMMARY_FILE = "sweep_summary.txt"
 #: Experiment for sweeps whose jobs span several scenarios.
 MIXED_EXPERIMENT = "htamp-sweeps"
 
@@ -100,15 +102,17 @@ class SweepRunCallback(Callback):
             return
         final = "FAILED"  # unless the summary below is recorded in full
         try:
-            self._summarise(config)
+            summary = self._summarise(config)
             status = self.tracking.status(self.run.run_id)
             final = "FINISHED" if status == "RUNNING" else status
         finally:
             self.run.end(final)
             _ACTIVE.clear()
+        print(summary, flush=True)
 
-    def _summarise(self, config: DictConfig) -> None:
-        """Log the sweep's files, its statistics over seeds and its best job."""
+    def _summarise(self, config: DictConfig) -> str:
+        """Log the sweep's files, its statistics over seeds and its best job; returns the
+        closing summary (also logged as ``sweep_summary.txt``)."""
         from htamp.tracking.comparison import (
             seed_statistics,
             statistics_metrics,
@@ -132,8 +136,47 @@ class SweepRunCallback(Callback):
         if best is not None:
             self.run.set_tags({"htamp.best_job": best.label, "htamp.best_run_id": best.run_id})
             self.run.log_metrics({"objective/best_value": best.metrics[objective["metric"]]})
-        for path in write_comparison(rows, stats, sweep_dir / "comparison"):
+        files = write_comparison(rows, stats, sweep_dir / "comparison")
+        for path in files:
             self.run.log_artifact(path)
+        experiment = self.tracking.experiment_id(sweep_experiment(config))
+        summary = sweep_summary(
+            rows, stats, files[0], self.tracking.uri, experiment, self.run.run_id
+        )
+        atomic.write_text(sweep_dir / "comparison" / SUMMARY_FILE, summary + "\n")
+        self.run.log_artifact(sweep_dir / "comparison" / SUMMARY_FILE)
+        return summary
+
+
+def sweep_summary(
+    rows: list[JobRow],
+    stats: list[GroupStat],
+    table: Path,
+    uri: str,
+    experiment_id: str,
+    run_id: str,
+    max_lines: int = 12,
+) -> str:
+    """What the end of a sweep prints: its jobs, each metric over seeds (median, IQR, 95 %
+    interval; the first ``max_lines``, the comparison table has all), where to look."""
+    from htamp.tracking.locations import where_to_look
+
+    done = sum(r.status == "FINISHED" for r in rows)
+    lines = [f"htamp sweep: {len(rows)} jobs, {done} finished, {len(rows) - done} not"]
+    groups = len({s.group for s in stats})
+    for s in stats[:max_lines]:
+        m = s.summary
+        where = f"{s.group}: " if groups > 1 else ""
+        lines.append(
+            f"  {where}{s.metric}  median {m.median:.4g} (IQR {m.q25:.4g}-{m.q75:.4g}), "
+            f"95 % CI [{m.ci95_low:.4g}, {m.ci95_high:.4g}] over {m.n} seeds"
+        )
+    if len(stats) > max_lines:
+        lines.append(f"  ... {len(stats) - max_lines} more in the comparison")
+    lines.append(f"  comparison  {table}")
+    lines.append(f"  MLflow      sweep run {run_id} in {uri}")
+    lines.append(f"  to look     {where_to_look(uri, experiment_id, run_id)}")
+    return "\n".join(lines)
 
 
 def best_job(rows: list[JobRow], metric: str | None, direction: str) -> JobRow | None:

@@ -17,6 +17,9 @@ def test_multirun_over_two_scenarios(htamp, tmp_path: Path, mlflow_runs) -> None
     assert len(sweeps) == 1 and len(jobs) == 2
     sweep = sweeps[0]
     assert sweep.info.status == "FINISHED"
+    # the sweep's closing summary, printed and kept beside its comparison
+    assert "htamp sweep: 2 jobs, 2 finished, 0 not" in proc.stdout
+    assert f"#/experiments/{sweep.info.experiment_id}/runs/{sweep.info.run_id}" in proc.stdout
     assert "scenario=paper_setting_a,paper_setting_b" in sweep.data.params["sweep.overrides"]
     client = MlflowClient(f"sqlite:///{db}")
     experiments = {
