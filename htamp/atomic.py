@@ -42,6 +42,13 @@ def write_text(path: Path | str, text: str) -> Path:
     return Path(path)
 
 
+def write_bytes(path: Path | str, data: bytes) -> Path:
+    """Write ``data`` to ``path`` atomically; returns the path."""
+    with atomic_path(path) as tmp:
+        tmp.write_bytes(data)
+    return Path(path)
+
+
 def write_json(path: Path | str, data: Any, indent: int = 2) -> Path:
     """Write ``data`` as JSON to ``path`` atomically; returns the path."""
     return write_text(path, json.dumps(data, indent=indent))

@@ -69,3 +69,16 @@ geometric:                  # the mission.controller=geometric baseline (htamp/m
   max_tilt_deg: 65.0
   max_pos_error: 1.0
   thrust_share: 0.95
+world:                      # how the scenario becomes the PyBullet warehouse (htamp/config/sim.py WorldConfig)
+  start_altitude: 0.3       # robots start this high above their table top (m)
+  floor_color: [0.75, 0.75, 0.72, 1.0]
+  table_color: [0.55, 0.4, 0.25, 1.0]
+  colors:                   # RGBA per object colour name; others are drawn grey
+    red: [0.85, 0.1, 0.1, 1.0]
+    yellow: [0.95, 0.85, 0.1, 1.0]
+    green: [0.1, 0.7, 0.2, 1.0]
+    blue: [0.1, 0.3, 0.9, 1.0]
+  object_friction: 0.8      # lateral friction of objects and table tops
+  suction:
+    max_distance: 0.01      # grab only an object within this of the robot's shape (m)
+    max_force: 1.0          # strongest pull of the suction constraint (N)

@@ -8,7 +8,6 @@ group name (``curriculum``, ``motion``, ``uncertainty``, ...). The world keys be
 
 from __future__ import annotations
 
-import functools
 import os
 from collections.abc import Mapping
 from dataclasses import dataclass
@@ -231,24 +230,45 @@ def _check_mesh(mesh: Path, shown: str, key: str) -> None:
 
 
 def load_scenario_file(path: Path) -> ScenarioFile:
-    """Read, split and validate the scenario at ``path``, once per version of the file:
-    the command line's pre-flight check, the config source and the runner all get the
-    same parsed value (the file's size and modification time tell versions apart).
+    """Read, split and validate the scenario at ``path``, once per version of the file and
+    of the meshes it names: the command line's pre-flight check, the config source and
+    the runner all get the same parsed value (sizes and modification times tell
+    versions apart).
 
     Raises:
         ScenarioError: naming the file and the offending key.
     """
+    path = Path(path)
+    key = (str(path.resolve()), _stamp(path), str(Path.cwd()))  # messages show cwd-relative paths
+    hit = _LOADED.get(key)
+    if hit is not None and key[1] is not None and _mesh_stamps(hit[0]) == hit[1]:
+        return hit[0]
+    loaded = _load_scenario_file(path)
+    if len(_LOADED) >= 64:
+        _LOADED.clear()
+    _LOADED[key] = (loaded, _mesh_stamps(loaded))
+    return loaded
+
+
+#: Scenario files read in this process: (path, its version, cwd) -> (file, its meshes' versions).
+_LOADED: dict[tuple, tuple[ScenarioFile, tuple]] = {}
+
+
+def _stamp(path: Path) -> tuple[int, int] | None:
+    """(modification time in ns, size) of ``path``; None when it cannot be read."""
     try:
-        stat = Path(path).stat()
+        stat = path.stat()
     except OSError:
-        return _load_scenario_file(Path(path), None, "")  # read_yaml names the problem
-    return _load_scenario_file(Path(path), (stat.st_mtime_ns, stat.st_size), str(Path.cwd()))
+        return None
+    return stat.st_mtime_ns, stat.st_size
 
 
-@functools.lru_cache(maxsize=64)
-def _load_scenario_file(path: Path, version: tuple[int, int] | None, cwd: str) -> ScenarioFile:
-    """:func:`load_scenario_file` of one version of the file, seen from ``cwd`` (its
-    messages show paths relative to it); errors are raised, never kept."""
+def _mesh_stamps(loaded: ScenarioFile) -> tuple:
+    return tuple(_stamp(Path(o["mesh"])) for o in loaded.world["objects"] if o.get("mesh"))
+
+
+def _load_scenario_file(path: Path) -> ScenarioFile:
+    """:func:`load_scenario_file` without the memory of earlier reads."""
     shown = display_path(path)
     data = read_yaml(path)
     if data is None:

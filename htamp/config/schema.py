@@ -29,6 +29,8 @@ class Stage(str, Enum):
     when ``uncertainty=measured``."""
     task = "task"
     mission = "mission"
+    export = "export"
+    """Write the motion policy as ONNX, a C header and an MLflow model (checked)."""
 
 
 class PromotionMetric(str, Enum):

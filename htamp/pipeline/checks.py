@@ -4,6 +4,7 @@ from __future__ import annotations
 
 from htamp.pipeline.context import UserError
 from htamp.pipeline.stages import stage_names
+from htamp.pipeline.stages.export import NO_POLICY_TO_EXPORT
 
 #: Largest seed: NumPy's legacy generator takes 0 .. 2^32 - 1.
 MAX_SEED = 2**32 - 1
@@ -53,6 +54,10 @@ def check_inputs(cfg) -> None:
                 else f"motion.pretrained: {message}"
             ) from err
     names = stage_names(cfg)
+    if "export" in names:
+        trained = "motion" in names and names.index("motion") < names.index("export")
+        if not (trained or cfg.motion.get("pretrained")):
+            raise UserError(NO_POLICY_TO_EXPORT)
     flies = "mission" in names or "uncertainty" in names
     controller = str(getattr(cfg.mission.controller, "value", cfg.mission.controller))
     if (

@@ -54,6 +54,7 @@ class StageResults:
     uncertainty: UncertaintyOutput | None = None
     task: StageOutput | None = None
     mission: StageOutput | None = None
+    export: StageOutput | None = None
     pretrained: MotionPolicy | None = None
     """``motion.pretrained``, loaded once by the first stage that needs it."""
     pretrained_source: str = ""

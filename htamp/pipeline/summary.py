@@ -22,6 +22,12 @@ HEADLINES: dict[str, tuple[str, ...]] = {
         "task/dqn/success_rate",
     ),
     "mission": ("mission/success_rate", "mission/steps", "mission/collisions"),
+    "export": (
+        "export/onnx_max_abs_error",
+        "export/c_max_abs_error",
+        "export/mlflow_max_abs_error",
+        "export/c_forward_us",
+    ),
 }
 
 

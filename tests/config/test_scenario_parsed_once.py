@@ -18,10 +18,10 @@ def parses(monkeypatch):
         calls.append(source)
         return real(data, source)
 
-    scenario_file._load_scenario_file.cache_clear()
+    scenario_file._LOADED.clear()
     monkeypatch.setattr(scenario_file, "parse_scenario", counting)
     yield calls
-    scenario_file._load_scenario_file.cache_clear()
+    scenario_file._LOADED.clear()
 
 
 def test_check_compose_and_run_share_one_parse(compose_cfg, parses) -> None:

@@ -90,6 +90,7 @@ def test_stage_logs_metrics_and_writes_video_snapshots_timeline(compose_cfg, tmp
     assert {"video", "snapshots", "timeline", "summary"} <= set(art)
     assert all(p.parent == ctx.out_dir for p in art.values())
     assert art["snapshots"].read_bytes()[:4] == art["timeline"].read_bytes()[:4] == b"\x89PNG"
+    assert art["video"].suffix == ".mp4"  # imageio-ffmpeg is a dependency: MP4 by default
     assert iio.improps(art["video"]).shape[0] >= 6 * 4 - 1  # 6 s at 4 frames/s
     summary = json.loads(art["summary"].read_text())
     assert summary["metrics"] == logged == ctx.results.mission.metrics

@@ -1,7 +1,7 @@
 """The pipeline's stages, in order, each a ``run`` and a ``restore`` on a StageContext.
 
 One thin adapter per stage (:mod:`.motion`, :mod:`.uncertainty`, :mod:`.task`,
-:mod:`.mission`) reads its config groups, calls the layer that does the work
+:mod:`.mission`, :mod:`.export`) reads its config groups, calls the layer that does the work
 (:mod:`htamp.motion`, :mod:`htamp.mission`, :mod:`htamp.task`) and records what it
 returns; those layers hold no pipeline code. Heavy imports (torch, PyBullet,
 matplotlib) happen inside the adapters' functions, so that validation, dry runs and
@@ -14,6 +14,7 @@ from collections.abc import Callable
 from dataclasses import dataclass
 
 from htamp.pipeline.context import StageContext
+from htamp.pipeline.stages.export import restore_export, run_export
 from htamp.pipeline.stages.mission import restore_mission, run_mission
 from htamp.pipeline.stages.motion import restore_motion, run_motion
 from htamp.pipeline.stages.task import restore_task, run_task
@@ -43,6 +44,7 @@ STAGES: dict[str, PipelineStage] = {
         PipelineStage("uncertainty", run_uncertainty, restore_uncertainty),
         PipelineStage("task", run_task, restore_task),
         PipelineStage("mission", run_mission, restore_mission),
+        PipelineStage("export", run_export, restore_export),
     )
 }
 

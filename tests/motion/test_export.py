@@ -1,0 +1,67 @@
+"""The exported policy formats agree with the torch actor they come from."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+import torch
+from torch import nn
+
+from htamp.learn.policy import MotionPolicy, build_actor, load_policy
+from htamp.motion import export_check as check
+from htamp.motion.export import c_header, onnx_model, policy_layers
+from htamp.motion.pretrained import PACKAGED_POLICY
+
+
+def _torch(policy: MotionPolicy, x: np.ndarray) -> np.ndarray:
+    with torch.no_grad():
+        return policy.actor(torch.from_numpy(x)).numpy()
+
+
+def _policies() -> dict[str, MotionPolicy]:
+    torch.manual_seed(0)
+    return {
+        "shipped (tanh, 2x128)": load_policy(PACKAGED_POLICY),
+        "PPO-like clip head, 2x64": MotionPolicy.from_actor(
+            build_actor(12, 4, [64, 64], [1.0] * 6 + [0.2] * 6, 1.0, "clip"), "ppo"
+        ),
+        "15 inputs, no input clip": MotionPolicy.from_actor(
+            build_actor(15, 4, [32], [1.0] * 12 + [10.0] * 3, 0.0), "ddpg"
+        ),
+    }
+
+
+@pytest.mark.parametrize("name", list(_policies()))
+def test_onnx_and_numpy_layers_match_torch(name: str) -> None:
+    policy = _policies()[name]
+    layers = policy_layers(policy)
+    x = check.random_error_states(1000, layers.inputs, seed=1)
+    expected = _torch(policy, x)
+    assert check.max_error(layers.forward(x), expected) <= check.TOLERANCE
+    assert (
+        check.max_error(check.onnx_outputs(onnx_model(layers, {"k": "v"}), x), expected)
+        <= check.TOLERANCE
+    )
+    assert np.abs(expected).max() <= 1.0 and expected.std() > 1e-3  # not a constant output
+
+
+@pytest.mark.skipif(check.compiler() is None, reason="no C compiler")
+@pytest.mark.parametrize("name", list(_policies()))
+def test_c_header_compiles_and_matches_torch(name: str) -> None:
+    policy = _policies()[name]
+    layers = policy_layers(policy)
+    x = check.random_error_states(1000, layers.inputs, seed=2)
+    out, us = check.c_outputs(c_header(layers, ["a note", "", "units: m, rad"]), x, calls=20_000)
+    assert check.max_error(out, _torch(policy, x)) <= check.TOLERANCE
+    assert 0 < us < 10_000
+
+
+def test_the_metadata_travels_with_the_onnx_model() -> None:
+    model = onnx_model(policy_layers(load_policy(PACKAGED_POLICY)), {"action_mapping": "rpm = ..."})
+    assert {p.key: p.value for p in model.metadata_props} == {"action_mapping": "rpm = ..."}
+
+
+def test_an_actor_of_another_shape_is_refused() -> None:
+    actor = nn.Sequential(nn.Linear(12, 8), nn.ELU(), nn.Linear(8, 4), nn.Tanh())
+    with pytest.raises(ValueError, match="ELU"):
+        policy_layers(MotionPolicy(actor, {"obs_dim": 12}))
