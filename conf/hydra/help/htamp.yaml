@@ -14,9 +14,10 @@ footer: |
     htamp scenario=../warehouses/dock3.yaml        # any scenario file
     htamp scenario.goals.red=table_1               # override a scenario key
     htamp stages=[task] uncertainty=fixed          # run some stages only
+    htamp stages=[export] motion=pretrained        # the policy as ONNX, C header, MLflow model
     htamp dry_run=true                             # validate and print the plan
     htamp -m scenario=paper_setting_a,paper_setting_b uncertainty=none,fixed
-    mlflow ui --backend-store-uri sqlite:///outputs/mlflow.db
+    mlflow ui --backend-store-uri sqlite:///outputs/mlflow.db   # every run ends saying where to look
 
   Powered by Hydra (https://hydra.cc)
   Use --hydra-help to view Hydra specific help
