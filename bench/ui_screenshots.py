@@ -7,7 +7,7 @@ websocket-client``). Serve the store first (``mlflow ui --backend-store-uri ... 
 
     /tmp/shots/bin/python bench/ui_screenshots.py --ui http://127.0.0.1:5055 \\
         --experiment 1 --run <invocation run id> --child <motion stage run id> \\
-        --compare <run id> <run id> --out docs/figures
+        --files <mission stage run id> --compare <run id> <run id> --out docs/figures
 
 Each page is opened at 1400 x 900, switched to the *Model training* view, given a few
 seconds to draw its charts, and saved as a PNG.
@@ -39,6 +39,31 @@ PREPARE = """
 """
 
 
+def search_charts(text: str) -> str:
+    """JavaScript typing ``text`` into a run's metric-chart search box."""
+    return f"""
+(() => {{
+  const box = document.querySelector('input[placeholder="Search metric charts"]');
+  if (!box) return false;
+  Object.getOwnPropertyDescriptor(HTMLInputElement.prototype, 'value').set.call(box, {json.dumps(text)});
+  box.dispatchEvent(new Event('input', {{bubbles: true}}));
+  return true;
+}})()
+"""
+
+
+def click_text(text: str) -> str:
+    """JavaScript clicking the innermost element that reads ``text`` (e.g. an artifact)."""
+    return f"""
+(() => {{
+  const hit = [...document.querySelectorAll('*')].reverse()
+      .find(e => e.textContent.trim() === {json.dumps(text)});
+  if (hit) hit.click();
+  return !!hit;
+}})()
+"""
+
+
 class Page:
     """One tab of a headless Chromium, driven over the DevTools protocol."""
 
@@ -62,11 +87,14 @@ class Page:
             if reply.get("id") == self.ids:
                 return reply.get("result", {})
 
-    def shot(self, url: str, path: Path, wait_s: float) -> None:
+    def shot(self, url: str, path: Path, wait_s: float, then: str | None = None) -> None:
         self.call("Page.navigate", url=url)
         time.sleep(wait_s / 2)
         self.call("Runtime.evaluate", expression=PREPARE)
-        time.sleep(wait_s / 2)
+        time.sleep(wait_s / 4)
+        if then:
+            self.call("Runtime.evaluate", expression=then)
+        time.sleep(wait_s / 4)
         data = self.call("Page.captureScreenshot", format="png")["data"]
         path.write_bytes(base64.b64decode(data))
         print(path)
@@ -78,6 +106,8 @@ def main() -> None:
     ap.add_argument("--experiment", required=True)
     ap.add_argument("--run", required=True, help="an invocation run")
     ap.add_argument("--child", required=True, help="a stage run with learning curves")
+    ap.add_argument("--files", help="a stage run whose artifacts to show (default: --child)")
+    ap.add_argument("--preview", default="mission_timeline.png", help="artifact to open")
     ap.add_argument("--compare", nargs="+", required=True, help="runs to compare")
     ap.add_argument("--out", type=Path, default=Path("docs/figures"))
     ap.add_argument("--wait", type=float, default=8.0, help="seconds per page")
@@ -86,12 +116,21 @@ def main() -> None:
     args.out.mkdir(parents=True, exist_ok=True)
     exp, ui = args.experiment, args.ui.rstrip("/")
     runs = json.dumps(args.compare)
-    pages = {
-        "mlflow_training_runs.png": f"{ui}/#/experiments/{exp}/runs",
-        "mlflow_run_overview.png": f"{ui}/#/experiments/{exp}/runs/{args.run}",
-        "mlflow_learning_curves.png": f"{ui}/#/experiments/{exp}/runs/{args.child}/model-metrics",
-        "mlflow_artifacts.png": f"{ui}/#/experiments/{exp}/runs/{args.child}/artifacts",
-        "mlflow_compare.png": f"{ui}/#/compare-runs?runs={runs}&experiments={json.dumps([exp])}",
+    pages = {  # file -> (URL, what to do once it has drawn)
+        "mlflow_training_runs.png": (f"{ui}/#/experiments/{exp}/runs", click_text("+")),
+        "mlflow_run_overview.png": (f"{ui}/#/experiments/{exp}/runs/{args.run}", None),
+        "mlflow_learning_curves.png": (
+            f"{ui}/#/experiments/{exp}/runs/{args.child}/model-metrics",
+            search_charts("train/episode_return"),
+        ),
+        "mlflow_artifacts.png": (
+            f"{ui}/#/experiments/{exp}/runs/{args.files or args.child}/artifacts",
+            click_text(args.preview),
+        ),
+        "mlflow_compare.png": (
+            f"{ui}/#/compare-runs?runs={runs}&experiments={json.dumps([exp])}",
+            None,
+        ),
     }
     chrome = subprocess.Popen(
         [
@@ -109,8 +148,8 @@ def main() -> None:
     )
     try:
         page = Page(args.port)
-        for name, url in pages.items():
-            page.shot(url, args.out / name, args.wait)
+        for name, (url, then) in pages.items():
+            page.shot(url, args.out / name, args.wait, then)
     finally:
         chrome.terminate()
         chrome.wait(10)

@@ -159,14 +159,18 @@ def sweep_summary(
 ) -> str:
     """What the end of a sweep prints: its jobs, each metric over seeds (median, IQR, 95 %
     interval; the first ``max_lines``, the comparison table has all), where to look."""
+    from htamp.tracking.comparison import varying
     from htamp.tracking.locations import where_to_look
 
     done = sum(r.status == "FINISHED" for r in rows)
     lines = [f"htamp sweep: {len(rows)} jobs, {done} finished, {len(rows) - done} not"]
-    groups = len({s.group for s in stats})
+    short = varying([s.group for s in stats]) if len({s.group for s in stats}) > 1 else {}
     for s in stats[:max_lines]:
         m = s.summary
-        where = f"{s.group}: " if groups > 1 else ""
+        where = f"{short[s.group]}: " if short else ""
+        if m.n == 1:
+            lines.append(f"  {where}{s.metric}  {m.median:.4g} (1 seed)")
+            continue
         lines.append(
             f"  {where}{s.metric}  median {m.median:.4g} (IQR {m.q25:.4g}-{m.q75:.4g}), "
             f"95 % CI [{m.ci95_low:.4g}, {m.ci95_high:.4g}] over {m.n} seeds"
