@@ -243,7 +243,12 @@ def _run(cfg, scenario, stages, hc, out_dir: Path, record: RunRecord, multirun: 
             tracking.client.set_terminated(sweep_id, status)
         where = None
         if tracking is not None and parent.run_id is not None:
-            where = (tracking.uri, tracking.experiment_id(scenario.name), parent.run_id)
+            try:  # the summary must not hide why the invocation failed
+                where = (tracking.uri, tracking.experiment_id(scenario.name), parent.run_id)
+            except Exception:  # noqa: BLE001
+                log.warning(
+                    "the store %s did not answer; its run ids are in %s", tracking.uri, out_dir
+                )
         summary = closing_summary(
             f"{scenario.name}, seed {cfg.seed}",
             status,
