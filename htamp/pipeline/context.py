@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import json
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -42,3 +43,17 @@ class StageContext:
     resuming: bool = False
     """The stage ran before in this invocation and did not finish: continue from what it
     left in ``state_dir``."""
+
+    def read_finished(self, filename: str) -> dict[str, Any]:
+        """The JSON file ``filename`` that this stage wrote when it finished before (what a
+        resume restores it from).
+
+        Raises:
+            UserError: it is missing or not JSON.
+        """
+        try:
+            return json.loads((self.out_dir / filename).read_text(encoding="utf-8"))
+        except (OSError, ValueError) as err:
+            raise UserError(
+                f"resume: the finished {self.name} stage's {filename} is unreadable: {err}"
+            ) from err

@@ -121,12 +121,7 @@ def run_export(ctx: StageContext) -> None:
 def restore_export(ctx: StageContext) -> None:
     """Put the result of a finished export stage, read back from its check file, into
     ``ctx.results.export`` (a resume does this for a stage that finished before)."""
-    import json
-
-    try:
-        data = json.loads((ctx.out_dir / CHECK_FILE).read_text(encoding="utf-8"))
-    except (OSError, ValueError) as err:
-        raise UserError(f"resume: the finished export stage's check is unreadable: {err}") from err
+    data = ctx.read_finished(CHECK_FILE)
     metrics = {k: v for k, v in data.items() if k.startswith("export/")}
     files = {"onnx": ONNX_FILE, "header": HEADER_FILE, "mlflow_model": MODEL_DIR}
     ctx.results.export = StageOutput(metrics, {k: ctx.out_dir / f for k, f in files.items()})

@@ -7,8 +7,6 @@ snapshots, its timeline plot and a JSON summary into the stage's directory.
 
 from __future__ import annotations
 
-import json
-
 from htamp import atomic
 from htamp.config.store import typed_group
 from htamp.pipeline.context import StageContext, UserError
@@ -92,11 +90,6 @@ def run_mission(ctx: StageContext) -> None:
 def restore_mission(ctx: StageContext) -> None:
     """Put the result of a finished mission stage, read back from ``ctx.out_dir``, into
     ``ctx.results.mission`` (a resume does this for a stage that finished before)."""
-    try:
-        summary = json.loads((ctx.out_dir / SUMMARY_FILE).read_text(encoding="utf-8"))
-    except (OSError, ValueError) as err:
-        raise UserError(
-            f"resume: the finished mission stage's summary is unreadable: {err}"
-        ) from err
+    summary = ctx.read_finished(SUMMARY_FILE)
     artifacts = {"summary": ctx.out_dir / SUMMARY_FILE}
     ctx.results.mission = StageOutput(summary["metrics"], artifacts, _info(summary))

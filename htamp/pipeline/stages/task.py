@@ -6,10 +6,8 @@ measured just before it (``ctx.results.uncertainty``).
 
 from __future__ import annotations
 
-import json
-
 from htamp.config.store import typed_group
-from htamp.pipeline.context import StageContext, UserError
+from htamp.pipeline.context import StageContext
 from htamp.pipeline.results import StageOutput
 
 
@@ -38,9 +36,6 @@ def restore_task(ctx: StageContext) -> None:
     ``ctx.results.task`` (a resume does this for a stage that finished before)."""
     from htamp.task.solve import ARTIFACT_FILES, SUMMARY_FILE
 
-    try:
-        summary = json.loads((ctx.out_dir / SUMMARY_FILE).read_text(encoding="utf-8"))
-    except (OSError, ValueError) as err:
-        raise UserError(f"resume: the finished task stage's summary is unreadable: {err}") from err
+    summary = ctx.read_finished(SUMMARY_FILE)
     artifacts = {k: ctx.out_dir / f for k, f in ARTIFACT_FILES.items()}
     ctx.results.task = StageOutput(summary["metrics"], artifacts, summary["info"])
