@@ -78,10 +78,13 @@ class PolicyController:
         """Control period (s)."""
         self.offset = np.zeros((num_robots, 3))
         """(N, 3) current reference offsets (m)."""
-        self.integral_limit = self.observation.integral_limit
-        """The error integral's limit the actor was trained with (m s); 0: the 12-D state."""
         self.integral = np.zeros((num_robots, 3))
         """(N, 3) position-error integrals (m s), for an actor that observes them."""
+
+    @property
+    def integral_limit(self) -> float:
+        """The error integral's limit the actor was trained with (m s); 0: the 12-D state."""
+        return self.observation.integral_limit
 
     def reset(self, robots: np.ndarray | None = None) -> None:
         """Zero the reference offsets and error integrals of ``robots`` (all when None)."""
