@@ -26,3 +26,8 @@ body:
   rotor_mass: 0.0025
   disc_sections: 16
   color: [0.15, 0.15, 0.15, 1.0]
+aero:                                      # used only where sim.ground_effect / rotor_drag / downwash are on
+  prop_radius: 0.0231348                   # m (gym-pybullet-drones' cf2x.urdf)
+  ground_effect_coeff: 11.36859            # thrust kf w^2 (1 + C (R / 4h)^2), h clipped below
+  drag_coeff: [9.1785e-7, 9.1785e-7, 10.311e-7]   # N s^2/m per body axis, times sum of rotor rad/s
+  downwash_coeffs: [2267.18, 0.16, -0.11]  # c1 (R / 4 dz)^2 exp(-(dxy / (c2 dz + c3))^2 / 2)

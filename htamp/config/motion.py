@@ -258,15 +258,20 @@ class RandomizationConfig:
     payload_kg: list[float] = field(default_factory=lambda: [0.0, 0.006])
     """Range of the payload mass drawn per training episode (kg), so that the policy
     also holds position carrying a 5 g object."""
+    aero_scale: list[float] = field(default_factory=lambda: [1.0, 1.0])
+    """Range of the factor drawn per robot and episode on every aerodynamic coefficient
+    (``robot.aero``; acts only on the effects ``sim`` turns on). [1, 1]: none drawn."""
 
     def __post_init__(self) -> None:
-        """A range is two ordered non-negative masses."""
-        lo, hi = self.payload_kg if len(self.payload_kg) == 2 else (-1.0, -1.0)
-        if not 0.0 <= lo <= hi:
-            raise ValueError(
-                f"motion.randomize.payload_kg must be [low, high] with 0 <= low <= high, "
-                f"got {self.payload_kg}"
-            )
+        """A range is two ordered non-negative numbers."""
+        for name in ("payload_kg", "aero_scale"):
+            value = getattr(self, name)
+            lo, hi = value if len(value) == 2 else (-1.0, -1.0)
+            if not 0.0 <= lo <= hi:
+                raise ValueError(
+                    f"motion.randomize.{name} must be [low, high] with 0 <= low <= high, "
+                    f"got {value}"
+                )
 
 
 @dataclass

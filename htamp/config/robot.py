@@ -64,6 +64,38 @@ class BodyConfig:
 
 
 @dataclass
+class AeroConfig:
+    """Constants of the aerodynamic effects near surfaces and other robots
+    (:mod:`htamp.sim.aero`); the ``sim.ground_effect``, ``sim.rotor_drag`` and
+    ``sim.downwash`` switches turn them on. Defaults: the cf2x values of
+    gym-pybullet-drones (Panerati et al. 2021, its ``cf2x.urdf``)."""
+
+    prop_radius: float = 0.0231348
+    """Propeller radius R (m)."""
+    ground_effect_coeff: float = 11.36859
+    """C of the per-rotor ground-effect thrust ``kf w^2 (1 + C (R / 4h)^2)``."""
+    drag_coeff: list[float] = field(default_factory=lambda: [9.1785e-7, 9.1785e-7, 10.311e-7])
+    """Rotor drag per body axis, ``F_b = -(sum_i w_i) drag_coeff * v_b`` with the rotor
+    speeds w_i in rad/s (N s^2/m, Forster 2015's identification for the Crazyflie)."""
+    downwash_coeffs: list[float] = field(default_factory=lambda: [2267.18, 0.16, -0.11])
+    """(c1, c2, c3) of the empirical downwash ``c1 (R / 4 dz)^2 exp(-(dxy / b)^2 / 2)``,
+    ``b = c2 dz + c3`` (N, 1, m)."""
+
+    def __post_init__(self) -> None:
+        """Sizes and signs, naming the key."""
+        require("robot.aero", self, "positive", "prop_radius")
+        require("robot.aero", self, ">= 0", "ground_effect_coeff")
+        if len(self.drag_coeff) != 3 or min(self.drag_coeff) < 0:
+            raise ValueError(
+                f"robot.aero.drag_coeff must be 3 numbers >= 0 (body x, y, z), got {self.drag_coeff}"
+            )
+        if len(self.downwash_coeffs) != 3 or self.downwash_coeffs[0] < 0:
+            raise ValueError(
+                f"robot.aero.downwash_coeffs must be (c1 >= 0, c2, c3), got {self.downwash_coeffs}"
+            )
+
+
+@dataclass
 class RobotConfig:
     """A quadrotor with four fixed-pitch rotors; defaults are the Crazyflie 2.x (cf2x)."""
 
@@ -107,6 +139,8 @@ class RobotConfig:
     """Height of the disc collision shape (m)."""
     body: BodyConfig = field(default_factory=BodyConfig)
     """Airframe geometry and mass distribution."""
+    aero: AeroConfig = field(default_factory=AeroConfig)
+    """Ground effect, rotor drag and downwash constants (used when ``sim`` turns them on)."""
 
     def __post_init__(self) -> None:
         """Reject values no quadrotor can have, naming the field."""

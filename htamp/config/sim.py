@@ -18,6 +18,13 @@ class SimConfig:
     """Gravitational acceleration along -z (m/s^2)."""
     torch_dtype: str = "float32"
     """Float type of the torch backend: float32 (fast) or float64."""
+    ground_effect: bool = False
+    """Rotors near a surface below them (the floor, a table top) give more thrust
+    (:mod:`htamp.sim.aero`; constants in ``robot.aero``)."""
+    rotor_drag: bool = False
+    """Drag proportional to the rotor speeds, opposing the body-frame velocity."""
+    downwash: bool = False
+    """A robot below another in one world is pushed down by its wake."""
 
     def __post_init__(self) -> None:
         """Check the rates fit together, naming the field."""

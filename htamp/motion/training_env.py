@@ -15,7 +15,7 @@ import torch
 from rsl_rl.env import VecEnv
 from tensordict import TensorDict
 
-from htamp.config.motion import MotionConfig, ShapingConfig, SimBackend
+from htamp.config.motion import MotionConfig, RandomizationConfig, ShapingConfig, SimBackend
 from htamp.config.motion_env import MotionEnvConfig, MotionTask
 from htamp.config.robot import RobotConfig
 from htamp.config.sim import SimConfig
@@ -53,22 +53,42 @@ def shaping_penalty(cfg: ShapingConfig, obs: torch.Tensor, action: torch.Tensor)
     )
 
 
+def randomisation_problem(randomize: RandomizationConfig, backend: str) -> str | None:
+    """Why ``randomize`` cannot be drawn on ``backend`` (only the torch backend draws
+    payloads and aerodynamic factors), or None."""
+    for name, default, drawn in (
+        ("payload_kg", "[0,0]", randomize.payload_kg[1] > 0),
+        ("aero_scale", "[1,1]", list(randomize.aero_scale) != [1.0, 1.0]),
+    ):
+        if drawn and backend != "torch":
+            return (
+                f"motion.randomize.{name}: drawing it needs motion.backend=torch; "
+                f"with the {backend} backend set motion.randomize.{name}={default}"
+            )
+    return None
+
+
 class TrainingEnv(VecEnvWrapper):
     """A MotionVecEnv as training sees it: the :class:`~htamp.config.motion.ShapingConfig`
     penalties subtracted from the reward (not on crash steps), and, on the torch backend,
-    every robot carrying a payload mass drawn uniformly in ``payload_kg`` and redrawn
-    whenever its episode ends (after its reset)."""
+    every robot carrying a payload mass drawn uniformly in ``randomize.payload_kg`` and
+    its aerodynamic coefficients scaled by a factor drawn in ``randomize.aero_scale``,
+    both redrawn whenever its episode ends (after its reset)."""
 
     def __init__(
-        self, env: MotionVecEnv, shaping: ShapingConfig, payload_kg: list[float], seed: int = 0
+        self,
+        env: MotionVecEnv,
+        shaping: ShapingConfig,
+        randomize: RandomizationConfig,
+        seed: int = 0,
     ) -> None:
-        """Wrap ``env`` and draw every robot's first payload."""
-        self.low, self.high = float(payload_kg[0]), float(payload_kg[1])
-        if self.high > 0 and env.backend != "torch":
-            raise ValueError(
-                "payload randomisation needs the torch backend (motion.backend=torch), "
-                "or set motion.randomize.payload_kg=[0,0]"
-            )
+        """Wrap ``env`` and draw every robot's first payload and aerodynamic factor."""
+        self.low, self.high = (float(v) for v in randomize.payload_kg)
+        self.aero_low, self.aero_high = (float(v) for v in randomize.aero_scale)
+        self._aero = (self.aero_low, self.aero_high) != (1.0, 1.0)
+        problem = randomisation_problem(randomize, env.backend)
+        if problem:
+            raise ValueError(problem)
         super().__init__(env)
         self.shaping = shaping
         """The training-only penalties."""
@@ -79,6 +99,9 @@ class TrainingEnv(VecEnvWrapper):
         if self.high > 0:
             u = torch.rand(len(ids), generator=self._gen, device=self.env.device)
             self.env.quads.set_payload(ids, self.low + (self.high - self.low) * u)
+        if self._aero:
+            u = torch.rand(len(ids), generator=self._gen, device=self.env.device)
+            self.env.quads.set_aero_scale(ids, self.aero_low + (self.aero_high - self.aero_low) * u)
 
     def get_observations(self) -> TensorDict:
         """As the wrapped env."""
@@ -154,7 +177,7 @@ def make_training_env(
         TrainingEnv(
             MotionVecEnv(n, cfg, robot, sim, backend=backend, seed=seed + 101 * k),
             shaping,
-            motion.randomize.payload_kg,
+            motion.randomize,
             seed + k,
         )
         for k, (cfg, n) in enumerate(parts)

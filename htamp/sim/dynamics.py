@@ -5,7 +5,9 @@ Per physics step of length dt, for every robot (body frame b, world frame w):
 1. rotor lag: ``rpm += motor_alpha * (rpm_cmd - rpm)`` (exact discretisation of a
    first-order lag; alpha = 1 without lag);
 2. body wrench: ``(F_z, tau) = rpm^2 @ mixer`` (thrust kf w^2 at each arm, yaw torque
-   +-km w^2), drag ``F_b = -drag * v_b``;
+   +-km w^2), drag ``F_b = -drag * v_b``; with ``sim.ground_effect``, ``rotor_drag`` or
+   ``downwash`` on, the loads of :mod:`htamp.sim.aero` (per-rotor thrust gains, a body
+   force), the same functions the PyBullet backend applies;
 3. accelerations from the state at the start of the step:
    ``a = R (F_z e_z + F_b) / m - g e_z``, ``alpha_b = I^-1 (tau - w_b x I w_b)``;
 4. semi-implicit (symplectic) Euler, the scheme of Bullet's multibody integrator:
@@ -29,6 +31,7 @@ from typing import Any
 
 import torch
 
+from htamp.sim.aero import FLOOR, body_force, ground_effect_gain, rotor_points
 from htamp.sim.backend import QuadState
 from htamp.sim.params import QuadParams
 from htamp.sim.rotations import quat_rotate, quat_rotate_inverse
@@ -67,8 +70,11 @@ class TorchQuads:
         num_robots: int,
         device: str | torch.device = "cpu",
         dtype: torch.dtype = torch.float32,
+        surfaces: Any = None,
+        shared_airspace: bool = False,
     ) -> None:
-        """Allocate N robots at the origin, level, rotors at hover speed."""
+        """Allocate N robots at the origin, level, rotors at hover speed; ``surfaces``
+        and ``shared_airspace`` as in :class:`~htamp.sim.pybullet_quad.PyBulletQuads`."""
         self.params = params
         self.num_robots = num_robots
         self.device = torch.device(device)
@@ -81,8 +87,17 @@ class TorchQuads:
         self.payload = torch.zeros(num_robots, **like)
         """(N,) extra mass held at the body centre (kg)."""
         self._mixer_t = torch.as_tensor(params.mixer.T.copy(), **like)
-        self._drag = torch.as_tensor(params.drag, **like).unsqueeze(-1)
-        self._use_drag = bool((params.drag != 0).any())
+        self._linear_drag = (
+            torch.as_tensor(params.drag, **like) if (params.drag != 0).any() else None
+        )
+        self._state_loads = self._linear_drag is not None or params.aero.any
+        self._rotor_positions = torch.as_tensor(params.rotor_positions, **like)
+        self._surfaces = torch.as_tensor(FLOOR if surfaces is None else surfaces, **like)
+        self.shared_airspace = shared_airspace
+        """Whether the robots fly in one airspace (downwash reaches from one to another)."""
+        self.aero_scale = torch.ones(num_robots, **like)
+        """(N,) factor on every aerodynamic coefficient (domain randomisation)."""
+        self._scaled = False
         ix, iy, iz = params.inertia.tolist()
         dt = params.physics_dt
         # Diagonal inertia: (w x I w)_x = (Iz - Iy) w_y w_z, and cyclically.
@@ -140,36 +155,71 @@ class TorchQuads:
         """Set the mass held at the body centre of robots ``ids`` (0 to release)."""
         self.payload[ids] = mass
 
+    def set_aero_scale(self, ids: torch.Tensor, scale: torch.Tensor | float) -> None:
+        """Scale the aerodynamic coefficients of robots ``ids`` (1 = the configured ones)."""
+        self.aero_scale[ids] = scale
+        self._scaled = True
+
     def step(self, rpm_cmd: torch.Tensor) -> None:
         """Hold the (N, R) rotor command for ``params.substeps`` physics steps."""
         p = self.params
         cmd = rpm_cmd.to(self.dtype).T
         inv_mass = 1.0 / (self.payload + p.mass)
         lag = p.motor_alpha < 1.0
+        per_step = lag or self._state_loads  # loads to recompute every physics step
         if not lag:
             self._rpm.copy_(cmd)
-            wrench = self._mixer_t @ (self._rpm * self._rpm)
+        if not per_step:
+            loads = self._loads()
         for _ in range(p.substeps):
             if lag:
                 self._rpm.add_(cmd - self._rpm, alpha=p.motor_alpha)
-                wrench = self._mixer_t @ (self._rpm * self._rpm)
-            self._substep(wrench, inv_mass, p.physics_dt)
+            if per_step:
+                loads = self._loads()
+            self._substep(*loads, inv_mass, p.physics_dt)
 
-    def _substep(self, wrench: torch.Tensor, inv_mass: torch.Tensor, dt: float) -> None:
-        """One physics step; ``wrench`` is (4, N): thrust, torque x, y, z (body frame)."""
+    def _loads(self) -> tuple[torch.Tensor, torch.Tensor | None]:
+        """(4, N) body wrench (thrust, torque x, y, z) and the (N, 3) body-frame force at
+        the centre of mass (drag, downwash; None without), from the current state."""
+        w2 = self._rpm * self._rpm
+        if not self._state_loads:
+            return self._mixer_t @ w2, None
+        aero = self.params.aero
+        scale: Any = self.aero_scale if self._scaled else 1.0
+        thrust_w2 = w2
+        if aero.ground_effect:
+            points = rotor_points(self.pos, self.quat, self._rotor_positions)
+            thrust_w2 = w2 * ground_effect_gain(aero, points, self.quat, self._surfaces, scale).T
+        wrench = torch.cat([self._mixer_t[:3] @ thrust_w2, self._mixer_t[3:] @ w2])
+        force = body_force(
+            aero,
+            self.quat,
+            self.vel,
+            self.rpm,
+            self.pos,
+            self._linear_drag,
+            self.shared_airspace,
+            scale,
+        )
+        return wrench, force
+
+    def _substep(
+        self, wrench: torch.Tensor, force: torch.Tensor | None, inv_mass: torch.Tensor, dt: float
+    ) -> None:
+        """One physics step; ``wrench`` is (4, N): thrust, torque x, y, z, and ``force``
+        (N, 3) or None the force at the centre of mass (body frame)."""
         x = self._x
         q, vel, w = x[_QUAT], x[_VEL], x[_ANGVEL]
         qx, qy, qz, qw = x[3], x[4], x[5], x[6]
-        # Linear: thrust along body z (third column of R), gravity, optional drag.
+        # Linear: thrust along body z (third column of R), gravity, the body force.
         body_z = torch.stack([qx * qz + qw * qy, qy * qz - qw * qx, (qx * qx + qy * qy).neg_()])
         body_z.mul_(2.0)[2].add_(1.0)
-        if self._use_drag:  # from the velocity at the start of the step
-            quat = self.quat
-            drag = quat_rotate(quat, -self._drag.T * quat_rotate_inverse(quat, self.vel))
+        if force is not None:  # rotated with the orientation at the start of the step
+            world = quat_rotate(self.quat, force)
         vel.addcmul_(body_z, wrench[0] * inv_mass, value=dt)
         vel[2].sub_(self.params.gravity * dt)
-        if self._use_drag:
-            self.vel.add_(drag * (inv_mass * dt).unsqueeze(-1))
+        if force is not None:
+            self.vel.add_(world * (inv_mass * dt).unsqueeze(-1))
         x[_POS].add_(vel, alpha=dt)
         # Angular, body frame: Euler's equations w' = (tau - w x I w) / I, from the old w.
         w_next = w.index_select(0, self._next)
@@ -185,13 +235,21 @@ class TorchQuads:
 
     def state_dict(self) -> dict:
         """Everything that evolves (state, rotor speeds, payloads), copied, for checkpoints."""
-        return {"x": self._x.clone(), "rpm": self._rpm.clone(), "payload": self.payload.clone()}
+        return {
+            "x": self._x.clone(),
+            "rpm": self._rpm.clone(),
+            "payload": self.payload.clone(),
+            "aero_scale": self.aero_scale.clone(),
+        }
 
     def load_state_dict(self, state: dict) -> None:
         """Restore :meth:`state_dict` exactly (same N)."""
         self._x.copy_(state["x"])
         self._rpm.copy_(state["rpm"])
         self.payload.copy_(state["payload"])
+        if "aero_scale" in state:  # checkpoints before domain randomisation have none
+            self.aero_scale.copy_(state["aero_scale"])
+            self._scaled = bool((self.aero_scale != 1.0).any())
 
     def state(self) -> QuadState:
         """Current state (views); ``angvel`` is rotated to the world frame."""

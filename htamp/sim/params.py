@@ -16,6 +16,7 @@ import numpy as np
 
 from htamp.config.robot import RobotConfig
 from htamp.config.sim import SimConfig
+from htamp.sim.aero import AeroParams
 from htamp.sim.body import principal_inertia, rotor_positions
 
 
@@ -56,6 +57,8 @@ class QuadParams:
     """Physics time step (s)."""
     substeps: int
     """Physics steps per control step."""
+    aero: AeroParams
+    """Ground effect, rotor drag and downwash: which are on, their constants."""
 
     @property
     def num_rotors(self) -> int:
@@ -119,6 +122,7 @@ class QuadParams:
             drag=np.asarray(robot.drag, dtype=float),
             physics_dt=dt,
             substeps=sim.physics_hz // sim.control_hz,
+            aero=AeroParams.from_config(robot, sim),
         )
 
     def action_to_rpm(self, action: Any) -> Any:

@@ -22,11 +22,11 @@ import numpy as np
 import torch
 
 from htamp.config.robot import CollisionShape, RobotConfig
+from htamp.sim.aero import FLOOR, body_force, ground_effect_gain, rotor_points
 from htamp.sim.backend import QuadState
 from htamp.sim.body import airframe_mesh
 from htamp.sim.bullet import convex_collision, free_motion, mesh_visual, p
 from htamp.sim.params import QuadParams
-from htamp.sim.rotations import quat_rotate_inverse
 
 
 def collision_shape(client: int, robot: RobotConfig) -> int:
@@ -61,6 +61,8 @@ class PyBulletQuads:
         collide: bool = False,
         visual: bool = False,
         start_positions: np.ndarray | None = None,
+        surfaces: np.ndarray | None = None,
+        shared_airspace: bool = False,
     ) -> None:
         """Create ``num_robots`` robots in ``client``.
 
@@ -73,6 +75,10 @@ class PyBulletQuads:
                 everything (the collision-free motion environments).
             visual: give the robots the airframe mesh for rendering.
             start_positions: (N, 3) initial positions; default the origin.
+            surfaces: what the ground effect pushes against, as
+                :func:`htamp.sim.aero.table_surfaces`; default the floor at z = 0.
+            shared_airspace: the robots are one world's (a warehouse), so the downwash
+                of one reaches the others; False for independent episodes.
         """
         self.params = params
         self.num_robots = num_robots
@@ -91,7 +97,12 @@ class PyBulletQuads:
         self.rpm = np.full((num_robots, params.num_rotors), params.hover_rpm)
         """(N, R) current rotor speeds (rpm)."""
         self._rotor_pos = [tuple(map(float, r)) for r in params.rotor_positions]
-        self._use_drag = bool((params.drag != 0).any())
+        self._linear_drag = params.drag if (params.drag != 0).any() else None
+        self._state_loads = self._linear_drag is not None or params.aero.any
+        self.surfaces = FLOOR if surfaces is None else surfaces
+        """(S, 5) surfaces under the rotors for the ground effect (:mod:`htamp.sim.aero`)."""
+        self.shared_airspace = shared_airspace
+        """Whether the robots fly in one airspace (downwash reaches from one to another)."""
         self._state = np.zeros((num_robots, 13))
         self._fresh = False  # whether _state matches PyBullet (reset on every change)
 
@@ -119,38 +130,54 @@ class PyBulletQuads:
         """Hold the (N, R) rotor command for ``params.substeps`` physics steps."""
         prm = self.params
         lag = prm.motor_alpha < 1.0
+        per_step = lag or self._state_loads  # loads to recompute every physics step
         if not lag:
             self.rpm[:] = rpm_cmd
-            forces, torques = self._rotor_loads()
+        if not per_step:
+            loads = self._loads()
         for _ in range(prm.substeps):
             if lag:
                 self.rpm += prm.motor_alpha * (rpm_cmd - self.rpm)
-                forces, torques = self._rotor_loads()
-            self._apply(forces, torques)
+            if per_step:
+                loads = self._loads()
+            self._apply(*loads)
             p.stepSimulation(physicsClientId=self.client)
             self._fresh = False
 
-    def _rotor_loads(self) -> tuple[list[list[float]], list[float]]:
-        """Per-robot rotor thrusts (N) and summed yaw torque (N m), as Python lists."""
+    def _loads(self) -> tuple[list[list[float]], list[float], list[list[float]] | None]:
+        """Per-robot rotor thrusts (N), summed yaw torque (N m) and the body-frame force
+        at the centre of mass (drag, downwash; None without), as Python lists."""
+        prm = self.params
         w2 = self.rpm * self.rpm
-        return (w2 * self.params.kf).tolist(), (w2 @ self.params.mixer[:, 3]).tolist()
+        thrust = w2 * prm.kf
+        force = None
+        if self._state_loads:
+            s = self.state()
+            if prm.aero.ground_effect:
+                points = rotor_points(s.pos, s.quat, prm.rotor_positions)
+                thrust = thrust * ground_effect_gain(prm.aero, points, s.quat, self.surfaces)
+            f = body_force(
+                prm.aero, s.quat, s.vel, self.rpm, s.pos, self._linear_drag, self.shared_airspace
+            )
+            force = None if f is None else f.tolist()
+        return thrust.tolist(), (w2 @ prm.mixer[:, 3]).tolist(), force
 
-    def _apply(self, forces: list[list[float]], torques: list[float]) -> None:
+    def _apply(
+        self, forces: list[list[float]], torques: list[float], body: list[list[float]] | None
+    ) -> None:
         apply_force, apply_torque = p.applyExternalForce, p.applyExternalTorque
-        link, client, rotor_pos = p.LINK_FRAME, self.client, self._rotor_pos
-        if self._use_drag:
-            drag = self._drag_forces()
-        for i, body in enumerate(self.body_ids):
+        link, client, rotor_pos, centre = (
+            p.LINK_FRAME,
+            self.client,
+            self._rotor_pos,
+            (0.0, 0.0, 0.0),
+        )
+        for i, body_id in enumerate(self.body_ids):
             for thrust, pos in zip(forces[i], rotor_pos, strict=True):
-                apply_force(body, -1, (0.0, 0.0, thrust), pos, link, client)
-            apply_torque(body, -1, (0.0, 0.0, torques[i]), link, client)
-            if self._use_drag:
-                apply_force(body, -1, drag[i], (0.0, 0.0, 0.0), link, client)
-
-    def _drag_forces(self) -> list[list[float]]:
-        """Body-frame drag ``-drag * v_b`` of every robot at the current state."""
-        state = self.state()
-        return (-self.params.drag * quat_rotate_inverse(state.quat, state.vel)).tolist()
+                apply_force(body_id, -1, (0.0, 0.0, thrust), pos, link, client)
+            apply_torque(body_id, -1, (0.0, 0.0, torques[i]), link, client)
+            if body is not None:
+                apply_force(body_id, -1, body[i], centre, link, client)
 
     def state_dict(self) -> dict:
         """The robots' poses, velocities and rotor speeds, for checkpoints (as tensors)."""

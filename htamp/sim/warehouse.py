@@ -19,6 +19,7 @@ import trimesh
 from htamp.config.robot import RobotConfig
 from htamp.config.scenario import Scenario, SceneObject, Table
 from htamp.config.sim import RenderConfig, SimConfig, WorldConfig
+from htamp.sim.aero import table_surfaces
 from htamp.sim.backend import QuadState
 from htamp.sim.bullet import (
     body_bounds,
@@ -102,6 +103,8 @@ class Warehouse:
             collide=True,
             visual=True,
             start_positions=starts,
+            surfaces=table_surfaces([(*t.position, *t.size) for t in scenario.tables]),
+            shared_airspace=True,
         )
         """The robots (robot order = scenario order)."""
         self.suction = SuctionGrippers(

@@ -5,7 +5,7 @@ from __future__ import annotations
 import pytest
 import torch
 
-from htamp.config.motion import MotionConfig, ShapingConfig
+from htamp.config.motion import MotionConfig, RandomizationConfig, ShapingConfig
 from htamp.config.robot import RobotConfig
 from htamp.config.sim import SimConfig
 from htamp.envs.vec_env import MotionVecEnv
@@ -40,7 +40,7 @@ def test_shaping_penalty_formula_and_caps() -> None:
 def test_training_env_shapes_rewards_but_not_crashes_and_redraws_payloads() -> None:
     torch.manual_seed(0)
     base = MotionVecEnv(64, stage_env_config(MotionConfig().env, "htamp/QuadHover-v0"), seed=1)
-    env = TrainingEnv(base, ShapingConfig(), [0.001, 0.004], seed=0)
+    env = TrainingEnv(base, ShapingConfig(), RandomizationConfig(payload_kg=[0.001, 0.004]), seed=0)
     first = base.quads.payload.clone()
     assert ((first >= 0.001) & (first <= 0.004)).all() and first.std() > 0
     actions = torch.rand(64, 4) * 2 - 1
@@ -56,8 +56,31 @@ def test_training_env_shapes_rewards_but_not_crashes_and_redraws_payloads() -> N
     for _ in range(40):  # violent random actions crash robots; each crash redraws a payload
         _, _, done, _ = env.step(torch.rand(64, 4) * 2 - 1)
     assert not torch.equal(base.quads.payload, first)
-    with pytest.raises(ValueError, match="torch backend"):
-        TrainingEnv(MotionVecEnv(2, backend="pybullet"), ShapingConfig(), [0.0, 0.005])
+    with pytest.raises(ValueError, match=r"payload_kg.*torch"):
+        TrainingEnv(
+            MotionVecEnv(2, backend="pybullet"),
+            ShapingConfig(),
+            RandomizationConfig(payload_kg=[0.0, 0.005]),
+        )
+
+
+def test_training_env_redraws_aerodynamic_factors_per_episode() -> None:
+    sim = SimConfig(ground_effect=True, rotor_drag=True)
+    cfg = stage_env_config(MotionConfig().env, "htamp/QuadHover-v0")
+    base = MotionVecEnv(64, cfg, sim=sim, seed=1)
+    randomize = RandomizationConfig(payload_kg=[0.0, 0.0], aero_scale=[0.5, 1.5])
+    env = TrainingEnv(base, ShapingConfig(), randomize, seed=0)
+    first = base.quads.aero_scale.clone()
+    assert ((first >= 0.5) & (first <= 1.5)).all() and first.std() > 0.1
+    for _ in range(40):
+        env.step(torch.rand(64, 4) * 2 - 1)
+    assert not torch.equal(base.quads.aero_scale, first)
+    with pytest.raises(ValueError, match=r"aero_scale.*torch"):
+        TrainingEnv(
+            MotionVecEnv(2, backend="pybullet"),
+            ShapingConfig(),
+            RandomizationConfig(payload_kg=[0.0, 0.0], aero_scale=[0.8, 1.2]),
+        )
 
 
 def test_rehearsal_and_speed_mix_split_the_robots() -> None:

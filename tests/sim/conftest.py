@@ -17,23 +17,28 @@ from htamp.sim.pybullet_quad import PyBulletQuads
 
 
 class NumpyQuad:
-    """One robot of either backend with numpy in and out, float64."""
+    """``n`` robots (default one) of either backend with numpy in and out, float64;
+    ``world`` (``surfaces``, ``shared_airspace``) goes to the backend."""
 
-    def __init__(self, backend: str, robot: RobotConfig, sim: SimConfig) -> None:
+    def __init__(
+        self, backend: str, robot: RobotConfig, sim: SimConfig, n: int = 1, **world
+    ) -> None:
         self.params = QuadParams.from_config(robot, sim)
+        self.n = n
         self.client = None
         if backend == "pybullet":
             self.client = connect_direct(sim)
-            self.sim = PyBulletQuads(self.params, robot, self.client, 1)
+            self.sim = PyBulletQuads(self.params, robot, self.client, n, **world)
         else:
-            self.sim = TorchQuads(self.params, 1, dtype=torch.float64)
+            self.sim = TorchQuads(self.params, n, dtype=torch.float64, **world)
 
     def _in(self, x: np.ndarray):
-        x = np.asarray(x, dtype=float).reshape(1, -1)
+        x = np.broadcast_to(np.asarray(x, dtype=float), (self.n, np.shape(x)[-1])).copy()
         return x if self.client is not None else torch.as_tensor(x)
 
     def reset(self, pos, quat=(0, 0, 0, 1), vel=(0, 0, 0), angvel=(0, 0, 0)) -> None:
-        ids = np.array([0]) if self.client is not None else torch.tensor([0])
+        """Place every robot (rows per robot, or one row for all)."""
+        ids = np.arange(self.n) if self.client is not None else torch.arange(self.n)
         self.sim.reset(ids, self._in(pos), self._in(quat), self._in(vel), self._in(angvel))
 
     def step_action(self, action) -> None:
@@ -43,8 +48,13 @@ class NumpyQuad:
         self.sim.step(self._in(rpm))
 
     def state(self) -> dict[str, np.ndarray]:
+        """The first robot's state."""
+        return {k: v[0] for k, v in self.states().items()}
+
+    def states(self) -> dict[str, np.ndarray]:
+        """Every robot's state, rows per robot."""
         s = self.sim.state()
-        return {k: np.asarray(v[0], dtype=float).copy() for k, v in s._asdict().items()}
+        return {k: np.asarray(v, dtype=float).copy() for k, v in s._asdict().items()}
 
     def close(self) -> None:
         if self.client is not None:
@@ -56,8 +66,10 @@ def make_quad(request) -> Iterator[Callable[..., NumpyQuad]]:
     """Factory of one-robot simulators of the parametrised backend."""
     made: list[NumpyQuad] = []
 
-    def _make(robot: RobotConfig | None = None, sim: SimConfig | None = None) -> NumpyQuad:
-        quad = NumpyQuad(request.param, robot or RobotConfig(), sim or SimConfig())
+    def _make(
+        robot: RobotConfig | None = None, sim: SimConfig | None = None, n: int = 1, **world
+    ) -> NumpyQuad:
+        quad = NumpyQuad(request.param, robot or RobotConfig(), sim or SimConfig(), n, **world)
         made.append(quad)
         return quad
 

@@ -14,6 +14,7 @@ import torch
 
 from htamp.config.robot import RobotConfig
 from htamp.config.sim import SimConfig
+from htamp.sim.aero import table_surfaces
 from htamp.sim.bullet import connect_direct, disconnect
 from htamp.sim.dynamics import TorchQuads
 from htamp.sim.params import QuadParams, hover_rpm
@@ -27,14 +28,23 @@ def _angle_between_deg(q1: np.ndarray, q2: np.ndarray) -> np.ndarray:
     return np.degrees(2.0 * np.arccos(w))
 
 
-def _fly(robot: RobotConfig, dtype: torch.dtype, n: int = 3, seconds: float = 1.0):
-    sim = SimConfig()
+def _fly(
+    robot: RobotConfig,
+    dtype: torch.dtype,
+    n: int = 3,
+    seconds: float = 1.0,
+    sim: SimConfig | None = None,
+    pos: np.ndarray | None = None,
+    **world,
+):
+    sim = sim or SimConfig()
     prm = QuadParams.from_config(robot, sim)
     client = connect_direct(sim)
-    pb = PyBulletQuads(prm, robot, client, n)
-    tq = TorchQuads(prm, n, dtype=dtype)
+    pb = PyBulletQuads(prm, robot, client, n, **world)
+    tq = TorchQuads(prm, n, dtype=dtype, **world)
     rng = np.random.default_rng(7)
-    pos = rng.uniform(-1.0, 1.0, (n, 3)) + [0.0, 0.0, 1.5]
+    if pos is None:
+        pos = rng.uniform(-1.0, 1.0, (n, 3)) + [0.0, 0.0, 1.5]
     quat = np.tile([0.0, 0.0, 0.0, 1.0], (n, 1))
     vel = rng.uniform(-0.5, 0.5, (n, 3))
     angvel = rng.uniform(-1.0, 1.0, (n, 3))
@@ -64,6 +74,28 @@ def test_same_actions_same_trajectory(robot, dtype):
     assert dpos < 0.01 and dang < 1.0
     # what is actually reached (documented in the module docstring)
     assert dpos < (1e-4 if dtype == torch.float32 else 1e-9)
+
+
+@pytest.mark.parametrize("dtype", [torch.float32, torch.float64])
+def test_same_trajectory_with_every_aerodynamic_effect_on(dtype):
+    """Ground effect over the floor and a table's edge, rotor drag, and two robots in
+    each other's wake (0.8 m apart vertically), all in one airspace."""
+    sim = SimConfig(ground_effect=True, rotor_drag=True, downwash=True)
+    pos = np.array([[0.45, 0.0, 0.56], [0.45, 0.02, 1.36], [-1.0, 0.5, 0.06], [-1.0, 0.55, 0.9]])
+    surfaces = table_surfaces([(0.0, 0.0, 1.0, 0.6, 0.5)])
+    dpos, dang, tilt = _fly(
+        RobotConfig(),
+        dtype,
+        n=4,
+        seconds=0.5,
+        sim=sim,
+        pos=pos,
+        surfaces=surfaces,
+        shared_airspace=True,
+    )
+    assert tilt > 5.0, "the flight should be non-trivial"
+    assert dpos < (1e-4 if dtype == torch.float32 else 1e-9)
+    assert dang < (1e-2 if dtype == torch.float32 else 1e-6)
 
 
 def test_torch_payload_hover():

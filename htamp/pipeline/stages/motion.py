@@ -176,11 +176,11 @@ def run_motion(ctx: StageContext) -> None:
         }
         ctx.recorder.set_tags({"motion.source": source})
     else:
-        if motion.backend.value == "pybullet" and motion.randomize.payload_kg[1] > 0:
-            raise UserError(
-                "motion.randomize.payload_kg: payload randomisation needs motion.backend=torch; "
-                "with the pybullet backend set motion.randomize.payload_kg=[0,0]"
-            )
+        from htamp.motion.training_env import randomisation_problem
+
+        problem = randomisation_problem(motion.randomize, motion.backend.value)
+        if problem:
+            raise UserError(problem)
         policy, info = _train(ctx, motion, curriculum, env, robot, sim)
     hover_stage = next((s for s in ("hover", *policy.stages) if s in policy.stages), None)
     hover_only = policy.stage(hover_stage) if hover_stage is not None else None
