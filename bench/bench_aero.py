@@ -104,7 +104,11 @@ def reference(
                     beta = c2 * dz + c3
                     if dz > 0 and dxy < 10 and (beta > 0 or not htamp_conventions):
                         alpha = c1 * (radius / (4 * dz)) ** 2
-                        force = force + rot @ [0.0, 0.0, -alpha * math.exp(-0.5 * (dxy / beta) ** 2)]
+                        force = force + rot @ [
+                            0.0,
+                            0.0,
+                            -alpha * math.exp(-0.5 * (dxy / beta) ** 2),
+                        ]
             new.append((force, torque))
         for i, (force, torque) in enumerate(new):
             vel[i] = vel[i] + dt * force / prm.mass
@@ -127,7 +131,9 @@ def htamp_flight(backend: str, prm, robot, sim, start, rpm, surfaces, shared) ->
     """Final (n, 3) positions flown by one of htamp's backends."""
     n = len(start["pos"])
     world = {"surfaces": surfaces, "shared_airspace": shared}
-    angvel_world = np.stack([_rotation(q) @ w for q, w in zip(start["quat"], start["angvel"])])
+    angvel_world = np.stack(
+        [_rotation(q) @ w for q, w in zip(start["quat"], start["angvel"], strict=True)]
+    )
     if backend == "pybullet":
         client = connect_direct(sim)
         quads = PyBulletQuads(prm, robot, client, n, **world)

@@ -1,13 +1,18 @@
 """Physics throughput: control steps per second and peak memory, printed as a table.
 
-Rows: the gymnasium env (PyBullet, one robot, one core; raw and through ``gym.make``'s
-wrappers) and the rsl-rl VecEnv with each backend at N = 1, 64, 1024, 4096 (track task,
-so the moving-target code is included; zero actions, hovering, no resets). Each row runs
-in a fresh process so its peak RSS is its own; "mem MB" is the peak RSS above the
-process's footprint after imports (torch alone is ~300 MB).
+Rows: bare PyBullet (one rigid body, four rotor forces and a yaw torque applied per
+physics step, five physics steps and one state read per control step: what the engine
+allows), the gymnasium env (PyBullet, one robot, one core; raw and through
+``gym.make``'s wrappers) and the rsl-rl VecEnv with each backend at N = 1, 64, 1024,
+4096 (track task, so the moving-target code is included; zero actions, hovering, no
+resets). With ``--effects``, rows of the raw gymnasium env and both VecEnv backends with
+each aerodynamic effect of :mod:`htamp.sim.aero` on, and all three, give their cost. Each
+row runs in a fresh process so its peak RSS is its own; "mem MB" is the peak RSS above
+the process's footprint after imports (torch alone is ~300 MB).
 
     .venv/bin/python bench/bench_physics.py                # all rows
     .venv/bin/python bench/bench_physics.py --seconds 1 --threads 2
+    .venv/bin/python bench/bench_physics.py --effects --sizes 1024
 
 Targets (DESIGN/issue): gymnasium env >= 8,000 steps/s; torch backend >= 1,000,000
 robot steps/s at N = 4096. Timings on a shared machine are noisy: run it idle. The
@@ -38,20 +43,59 @@ def _timed(step, seconds: float, warmup: int = 5) -> tuple[int, float]:
     return calls, elapsed
 
 
-def _row(kind: str, n: int, seconds: float, threads: int) -> dict:
+def _bare_pybullet():
+    """Step function of bare PyBullet: what htamp's env does per control step, no more."""
+    from htamp.config.robot import RobotConfig
+    from htamp.config.sim import SimConfig
+    from htamp.sim.bullet import connect_direct, free_motion, p
+    from htamp.sim.params import QuadParams
+
+    sim = SimConfig()
+    prm = QuadParams.from_config(RobotConfig(), sim)
+    client = connect_direct(sim)
+    body = p.createMultiBody(prm.mass, -1, -1, [0.0, 0.0, 1.5], physicsClientId=client)
+    free_motion(client, body, prm.inertia.tolist())
+    thrust = (0.0, 0.0, float(prm.kf * prm.hover_rpm**2))
+    rotors = [tuple(map(float, r)) for r in prm.rotor_positions]
+    force, torque, link = p.applyExternalForce, p.applyExternalTorque, p.LINK_FRAME
+
+    def step() -> None:
+        for _ in range(prm.substeps):
+            for r in rotors:
+                force(body, -1, thrust, r, link, client)
+            torque(body, -1, (0.0, 0.0, 0.0), link, client)
+            p.stepSimulation(physicsClientId=client)
+        p.getBasePositionAndOrientation(body, client)
+        p.getBaseVelocity(body, client)
+
+    return step, lambda: p.disconnect(client)
+
+
+def _row(kind: str, n: int, seconds: float, threads: int, effects: str = "") -> dict:
     import gymnasium as gym
     import numpy as np
     import torch
 
     import htamp.envs  # noqa: F401
     from htamp.config.motion_env import MotionEnvConfig, MotionTask
+    from htamp.config.sim import SimConfig
     from htamp.envs.motion import QuadHover
     from htamp.envs.vec_env import MotionVecEnv
 
     torch.set_num_threads(threads)
     base = _rss_mb()
+    sim = SimConfig(**{e: True for e in effects.split("+") if e})
+    if kind == "bare pybullet":
+        step, close = _bare_pybullet()
+        calls, elapsed = _timed(step, seconds)
+        close()
+        return _result(kind, n, calls, elapsed, base, effects)
     if kind.startswith("gymnasium"):
-        env = gym.make("htamp/QuadHover-v0") if kind == "gymnasium (gym.make)" else QuadHover()
+        env = (
+            gym.make("htamp/QuadHover-v0", sim=sim)
+            if kind == "gymnasium (gym.make)"
+            else QuadHover(sim=sim)
+        )
         opts = {"position": [0.0, 0.0, 1.5], "target": [0.0, 0.0, 1.5]}
         env.reset(seed=0, options=opts)
         action = np.zeros(4, dtype=np.float32)
@@ -60,7 +104,7 @@ def _row(kind: str, n: int, seconds: float, threads: int) -> dict:
             if env.step(action)[3]:
                 env.reset(options=opts)
     else:
-        env = MotionVecEnv(n, cfg=MotionEnvConfig(task=MotionTask.TRACK), backend=kind)
+        env = MotionVecEnv(n, cfg=MotionEnvConfig(task=MotionTask.TRACK), sim=sim, backend=kind)
         action = torch.zeros(n, 4)
 
         def step() -> None:
@@ -68,8 +112,12 @@ def _row(kind: str, n: int, seconds: float, threads: int) -> dict:
 
     calls, elapsed = _timed(step, seconds)
     env.close()
+    return _result(kind, n, calls, elapsed, base, effects)
+
+
+def _result(kind: str, n: int, calls: int, elapsed: float, base: float, effects: str) -> dict:
     return {
-        "kind": kind,
+        "kind": kind + (f" + {effects.replace('_', ' ')}" if effects else ""),
         "n": n,
         "steps_per_s": calls / elapsed,
         "robot_steps_per_s": calls * n / elapsed,
@@ -78,9 +126,9 @@ def _row(kind: str, n: int, seconds: float, threads: int) -> dict:
     }
 
 
-def _run_isolated(kind: str, n: int, seconds: float, threads: int) -> dict:
+def _run_isolated(kind: str, n: int, seconds: float, threads: int, effects: str) -> dict:
     with mp.get_context("spawn").Pool(1) as pool:
-        return pool.apply(_row, (kind, n, seconds, threads))
+        return pool.apply(_row, (kind, n, seconds, threads, effects))
 
 
 def main() -> None:
@@ -92,15 +140,23 @@ def main() -> None:
     ap.add_argument(
         "--pybullet-max", type=int, default=4096, help="skip pybullet-backend rows above this N"
     )
+    ap.add_argument(
+        "--effects", action="store_true", help="add rows with the aerodynamic effects on"
+    )
     args = ap.parse_args()
-    rows = [("gymnasium (raw)", 1), ("gymnasium (gym.make)", 1)]
-    rows += [("torch", n) for n in args.sizes]
-    rows += [("pybullet", n) for n in args.sizes if n <= args.pybullet_max]
-    print(f"{'env / backend':<22}{'N':>6}{'env steps/s':>14}{'robot steps/s':>16}{'mem MB':>9}")
-    for kind, n in rows:
-        r = _run_isolated(kind, n, args.seconds, args.threads)
+    rows = [("bare pybullet", 1, ""), ("gymnasium (raw)", 1, ""), ("gymnasium (gym.make)", 1, "")]
+    rows += [("torch", n, "") for n in args.sizes]
+    rows += [("pybullet", n, "") for n in args.sizes if n <= args.pybullet_max]
+    if args.effects:
+        each = ["ground_effect", "rotor_drag", "downwash", "ground_effect+rotor_drag+downwash"]
+        rows += [("gymnasium (raw)", 1, e) for e in each]
+        rows += [(k, n, e) for k in ("torch", "pybullet") for n in args.sizes for e in each]
+        rows = [r for r in rows if r[0] != "pybullet" or r[1] <= args.pybullet_max]
+    print(f"{'env / backend':<50}{'N':>6}{'env steps/s':>14}{'robot steps/s':>16}{'mem MB':>9}")
+    for kind, n, effects in rows:
+        r = _run_isolated(kind, n, args.seconds, args.threads, effects)
         print(
-            f"{r['kind']:<22}{r['n']:>6}{r['steps_per_s']:>14,.0f}"
+            f"{r['kind']:<50}{r['n']:>6}{r['steps_per_s']:>14,.0f}"
             f"{r['robot_steps_per_s']:>16,.0f}{r['mem_mb']:>9.1f}",
             flush=True,
         )

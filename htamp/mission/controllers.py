@@ -21,7 +21,7 @@ from htamp.envs.motion_terms import error_state, integrate_error
 from htamp.learn.networks import InputScaling
 from htamp.sim.backend import QuadState
 from htamp.sim.params import QuadParams
-from htamp.sim.rotations import quat_rotate, quat_rotate_inverse
+from htamp.sim.rotations import cross, quat_rotate, quat_rotate_inverse
 
 
 class Controller(Protocol):
@@ -206,9 +206,9 @@ class PidController:
         force = prm.mass * (acc + np.array([0.0, 0.0, prm.gravity]))
         rot = rotation_matrices(np.asarray(state.quat, float))
         b3 = force / np.linalg.norm(force, axis=1, keepdims=True)
-        b2 = np.cross(b3, np.array([1.0, 0.0, 0.0]))  # yaw 0: body x stays in the world x-z plane
+        b2 = cross(b3, np.array([1.0, 0.0, 0.0]))  # yaw 0: body x stays in the world x-z plane
         b2 /= np.linalg.norm(b2, axis=1, keepdims=True)
-        desired = np.stack([np.cross(b2, b3), b2, b3], -1)
+        desired = np.stack([cross(b2, b3), b2, b3], -1)
         e_mat = np.einsum("nji,njk->nik", desired, rot) - np.einsum("nji,njk->nik", rot, desired)
         e_rot = 0.5 * vee(e_mat)
         omega = quat_rotate_inverse(np.asarray(state.quat, float), np.asarray(state.angvel, float))

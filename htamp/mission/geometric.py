@@ -16,7 +16,7 @@ from htamp.config.mission import GeometricConfig
 from htamp.mission.controllers import rotation_matrices, vee, wrench_to_action
 from htamp.sim.backend import QuadState
 from htamp.sim.params import QuadParams
-from htamp.sim.rotations import quat_rotate_inverse
+from htamp.sim.rotations import cross, quat_rotate_inverse
 
 E3 = np.array([0.0, 0.0, 1.0])
 
@@ -80,9 +80,9 @@ class GeometricController:
         quat = np.asarray(state.quat, float)
         rot = rotation_matrices(quat)
         b3 = force / np.linalg.norm(force, axis=1, keepdims=True)
-        b2 = np.cross(b3, np.array([1.0, 0.0, 0.0]))  # yaw 0: b1 towards world x
+        b2 = cross(b3, np.array([1.0, 0.0, 0.0]))  # yaw 0: b1 towards world x
         b2 /= np.linalg.norm(b2, axis=1, keepdims=True)
-        rd = np.stack([np.cross(b2, b3), b2, b3], -1)
+        rd = np.stack([cross(b2, b3), b2, b3], -1)
         rd_t_r = np.einsum("nji,njk->nik", rd, rot)  # R_d^T R
         e_r = 0.5 * vee(rd_t_r - rd_t_r.transpose(0, 2, 1))
         omega = quat_rotate_inverse(quat, np.asarray(state.angvel, float))  # body rates
@@ -96,8 +96,8 @@ class GeometricController:
         inertia = np.asarray(prm.inertia, float)
         torque = (
             inertia * (-self._kr * e_r - self._kw * e_w)
-            + np.cross(omega, inertia * omega)
-            - inertia * np.cross(omega, omega_d_body)
+            + cross(omega, inertia * omega)
+            - inertia * cross(omega, omega_d_body)
         )
         thrust = (force * rot[:, :, 2]).sum(1)
         return wrench_to_action(prm, self._unmix, thrust, torque)
