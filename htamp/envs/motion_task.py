@@ -18,13 +18,14 @@ import torch
 from htamp.config.motion_env import MotionEnvConfig, MotionTask
 from htamp.envs.motion_terms import (
     StepOutcome,
+    error_components,
     error_state,
-    integrate_error,
-    outcome,
+    integrate_components,
+    outcome_components,
     workspace_bounds,
 )
 from htamp.sim.backend import QuadBackend, QuadState
-from htamp.sim.rotations import Array, body_z, euler_to_quat
+from htamp.sim.rotations import Array, body_z, columns, components, euler_to_quat
 
 
 class ArrayKit:
@@ -86,8 +87,7 @@ class MotionTaskRunner:
         stage = cfg.hover if cfg.task is MotionTask.HOVER else cfg.track
         self.max_steps = max(1, round(stage.episode_s / self.params.control_dt))
         """Episode length in control steps."""
-        low, high = workspace_bounds(cfg.termination)
-        self.low, self.high = kit.array(low), kit.array(high)
+        self._one_numpy_robot = n == 1 and not kit.torch
         self.steps = kit.counters(n)
         """(N,) control steps since each robot's reset."""
         self.anchor = kit.zeros(n, 3)
@@ -299,36 +299,56 @@ class MotionTaskRunner:
             (obs, outcome, truncated): observations after the step (before any reset),
             reward/termination, and (N,) bool time-outs (episode length reached and
             not terminated).
+
+        The terms are computed over components (:mod:`htamp.sim.rotations`): the arrays'
+        columns, or, for one robot on numpy, Python floats, which cost a tenth of
+        numpy's per-call overhead on one-row arrays (the same formulas either way).
         """
-        self.backend.step(self.params.action_to_rpm(action + self.action_offset()))
+        offset = self.action_offset()
+        command = action if isinstance(offset, float) else action + offset  # float: 0, none
+        self.backend.step(self.params.action_to_rpm(command))
         self.steps += 1
         self._update_targets()
         state = self.backend.state()
+        split = _floats if self._one_numpy_robot else components
+        pos, quat, vel, angvel = (split(x) for x in state[:4])
+        target_pos = split(self.target_pos)
+        integral = None
         if self.integral is not None:
-            self.integral[:] = integrate_error(
-                self.integral,
-                self.target_pos,
-                state.pos,
+            integral = integrate_components(
+                split(self.integral),
+                target_pos,
+                pos,
                 self.params.control_dt,
                 self.cfg.observation.integral_limit,
             )
-        obs = error_state(
-            state,
-            self.target_pos,
-            self.target_vel,
-            self.cfg.observation,
-            self.target_att,
-            self.target_att_rate,
-            self.integral,
+            self.integral[:] = self._join(integral)
+        obs = error_components(
+            pos,
+            quat,
+            vel,
+            angvel,
+            target_pos,
+            split(self.target_vel),
+            self.cfg.observation.min_cos_pitch,
+            None if self.target_att is None else split(self.target_att),
+            None if self.target_att_rate is None else split(self.target_att_rate),
+            integral,
         )
-        result = outcome(
-            state,
-            self.target_pos,
-            action,
-            self.cfg.reward,
-            self.cfg.termination,
-            self.low,
-            self.high,
+        result = outcome_components(
+            pos, quat, angvel, split(action), target_pos, self.cfg.reward, self.cfg.termination
         )
+        if self._one_numpy_robot:
+            ended = int(self.steps[0]) >= self.max_steps and not result.terminated
+            return self._join(obs), StepOutcome(*(np.array([v]) for v in result)), np.array([ended])
         truncated = (self.steps >= self.max_steps) & ~result.terminated
-        return obs, result, truncated
+        return self._join(obs), result, truncated
+
+    def _join(self, parts: tuple) -> Array:
+        """Components back to an (N, k) array."""
+        return np.array([parts]) if self._one_numpy_robot else columns(*parts)
+
+
+def _floats(a: np.ndarray) -> list:
+    """The one row of a (1, k) array as Python floats."""
+    return a[0].tolist()

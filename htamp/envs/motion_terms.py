@@ -38,10 +38,12 @@ from htamp.config.motion_env import ObservationConfig, RewardConfig, Termination
 from htamp.sim.backend import QuadState
 from htamp.sim.rotations import (
     Array,
-    array_module,
-    cos_tilt,
-    euler_rates,
-    quat_to_euler,
+    Components,
+    columns,
+    components,
+    euler_angle_rates,
+    euler_angles,
+    math_of,
     wrap_angle,
 )
 
@@ -67,6 +69,55 @@ def workspace_bounds(cfg: TerminationConfig) -> tuple[list[float], list[float]]:
     return [-sx / 2, -sy / 2, 0.0], [sx / 2, sy / 2, sz]
 
 
+def error_components(
+    pos: Components,
+    quat: Components,
+    vel: Components,
+    angvel: Components,
+    target_pos: Components,
+    target_vel: Components,
+    min_cos_pitch: float,
+    target_att: Components | None = None,
+    target_att_rate: Components | None = None,
+    integral: Components | None = None,
+) -> tuple:
+    """The 12 (15 with the ``integral``) observation components of paper eq. (5) from the
+    state's components (:mod:`htamp.sim.rotations`: array columns or floats);
+    ``target_att`` / ``target_att_rate``: the target's roll, pitch, yaw and their rates
+    (None: level and still)."""
+    rpy = euler_angles(quat)
+    rates = euler_angle_rates(rpy, angvel, min_cos_pitch)
+    # written out rather than looped: this runs once per step of the single-robot env
+    if target_att is None:
+        att_err = (wrap_angle(-rpy[0]), wrap_angle(-rpy[1]), wrap_angle(-rpy[2]))
+    else:
+        att_err = (
+            wrap_angle(target_att[0] - rpy[0]),
+            wrap_angle(target_att[1] - rpy[1]),
+            wrap_angle(target_att[2] - rpy[2]),
+        )
+    if target_att_rate is None:
+        rate_err = (-rates[0], -rates[1], -rates[2])
+    else:
+        rate_err = (
+            target_att_rate[0] - rates[0],
+            target_att_rate[1] - rates[1],
+            target_att_rate[2] - rates[2],
+        )
+    tp, tv = target_pos, target_vel
+    obs = (
+        tp[0] - pos[0],
+        tp[1] - pos[1],
+        tp[2] - pos[2],
+        *att_err,
+        tv[0] - vel[0],
+        tv[1] - vel[1],
+        tv[2] - vel[2],
+        *rate_err,
+    )
+    return obs if integral is None else (*obs, *integral)
+
+
 def error_state(
     state: QuadState,
     target_pos: Array,
@@ -76,24 +127,84 @@ def error_state(
     target_att_rate: Array | None = None,
     integral: Array | None = None,
 ) -> Array:
-    """(N, 12) observation of paper eq. (5); ``target_att`` / ``target_att_rate``: the target's (N, 3) roll, pitch, yaw and their
+    """(N, 12) observation of paper eq. (5) (:func:`error_components` of arrays);
+    ``target_att`` / ``target_att_rate``: the target's (N, 3) roll, pitch, yaw and their
     rates (None: level and still); with the (N, 3) position-error ``integral`` appended,
     (N, 15)."""
-    xp = array_module(state.pos)
-    rpy = quat_to_euler(state.quat)
-    rates = euler_rates(rpy, state.angvel, cfg.min_cos_pitch)
-    att_err = wrap_angle(-rpy) if target_att is None else wrap_angle(target_att - rpy)
-    rate_err = -rates if target_att_rate is None else target_att_rate - rates
-    obs = xp.concatenate([target_pos - state.pos, att_err, target_vel - state.vel, rate_err], -1)
-    return obs if integral is None else xp.concatenate([obs, integral], -1)
+    c = components
+    return columns(
+        *error_components(
+            c(state.pos),
+            c(state.quat),
+            c(state.vel),
+            c(state.angvel),
+            c(target_pos),
+            c(target_vel),
+            cfg.min_cos_pitch,
+            None if target_att is None else c(target_att),
+            None if target_att_rate is None else c(target_att_rate),
+            None if integral is None else c(integral),
+        )
+    )
+
+
+def integrate_components(
+    integral: Components, target_pos: Components, pos: Components, dt: float, limit: float
+) -> tuple:
+    """The position-error integral after one control step of ``dt`` seconds (module
+    docstring), clipped to ``+-limit`` per component."""
+    m = math_of(pos[0])
+    return tuple(
+        m.clip(i + (t - p) * dt, -limit, limit)
+        for i, t, p in zip(integral, target_pos, pos, strict=True)
+    )
 
 
 def integrate_error(
     integral: Array, target_pos: Array, pos: Array, dt: float, limit: float
 ) -> Array:
-    """The position-error integral after one control step of ``dt`` seconds (module
-    docstring), clipped to ``+-limit`` per component."""
-    return (integral + (target_pos - pos) * dt).clip(-limit, limit)
+    """:func:`integrate_components` of (N, 3) arrays."""
+    c = components
+    return columns(*integrate_components(c(integral), c(target_pos), c(pos), dt, limit))
+
+
+def outcome_components(
+    pos: Components,
+    quat: Components,
+    angvel: Components,
+    action: Components,
+    target_pos: Components,
+    reward_cfg: RewardConfig,
+    term_cfg: TerminationConfig,
+) -> StepOutcome:
+    """Reward and termination after a step, from components (array columns or floats)."""
+    m = math_of(pos[0])
+    ex, ey, ez = target_pos[0] - pos[0], target_pos[1] - pos[1], target_pos[2] - pos[2]
+    distance = (ex * ex + ey * ey + ez * ez) ** 0.5
+    cos_t = 1.0 - 2.0 * (quat[0] ** 2 + quat[1] ** 2)
+    flipped = cos_t < math.cos(math.radians(term_cfg.max_tilt_deg))
+    low, high = workspace_bounds(term_cfg)
+    out = (pos[0] < low[0]) | (pos[0] > high[0])
+    for k in (1, 2):
+        out = out | (pos[k] < low[k]) | (pos[k] > high[k])
+    reward = reward_cfg.distance_weight / (1.0 + distance / reward_cfg.distance_scale)
+    if reward_cfg.precision_weight:
+        reward = reward + reward_cfg.precision_weight / (
+            1.0 + distance / reward_cfg.precision_scale
+        )
+    if reward_cfg.tilt_weight:
+        reward = reward - reward_cfg.tilt_weight * m.acos(m.clip(cos_t, -1.0, 1.0)) ** 2
+    if reward_cfg.spin_weight:
+        wx, wy, wz = angvel
+        reward = reward - reward_cfg.spin_weight * (wx * wx + wy * wy + wz * wz)
+    if reward_cfg.action_weight:
+        squares = action[0] * action[0]
+        for a in action[1:]:
+            squares = squares + a * a
+        reward = reward - reward_cfg.action_weight * squares
+    terminated = flipped | out
+    reward = m.where(terminated, reward_cfg.crash_reward, reward)
+    return StepOutcome(reward, terminated, flipped, out, distance)
 
 
 def outcome(
@@ -102,27 +213,10 @@ def outcome(
     action: Array,
     reward_cfg: RewardConfig,
     term_cfg: TerminationConfig,
-    low: Array,
-    high: Array,
 ) -> StepOutcome:
-    """Reward and termination after a step (``low``/``high``: workspace corners as arrays)."""
-    xp = array_module(state.pos)
-    err = target_pos - state.pos
-    distance = (err * err).sum(-1) ** 0.5
-    cos_t = cos_tilt(state.quat)
-    flipped = cos_t < math.cos(math.radians(term_cfg.max_tilt_deg))
-    out = ((state.pos < low) | (state.pos > high)).any(-1)
-    reward = reward_cfg.distance_weight / (1.0 + distance / reward_cfg.distance_scale)
-    if reward_cfg.precision_weight:
-        reward = reward + reward_cfg.precision_weight / (
-            1.0 + distance / reward_cfg.precision_scale
-        )
-    if reward_cfg.tilt_weight:
-        reward = reward - reward_cfg.tilt_weight * xp.arccos(cos_t.clip(-1.0, 1.0)) ** 2
-    if reward_cfg.spin_weight:
-        reward = reward - reward_cfg.spin_weight * (state.angvel * state.angvel).sum(-1)
-    if reward_cfg.action_weight:
-        reward = reward - reward_cfg.action_weight * (action * action).sum(-1)
-    terminated = flipped | out
-    reward = xp.where(terminated, reward_cfg.crash_reward, reward)
-    return StepOutcome(reward, terminated, flipped, out, distance)
+    """Reward and termination after a step for N robots (:func:`outcome_components` of
+    arrays)."""
+    c = components
+    return outcome_components(
+        c(state.pos), c(state.quat), c(state.angvel), c(action), c(target_pos), reward_cfg, term_cfg
+    )

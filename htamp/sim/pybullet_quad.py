@@ -22,7 +22,8 @@ import numpy as np
 import torch
 
 from htamp.config.robot import CollisionShape, RobotConfig
-from htamp.sim.aero import FLOOR, body_force, ground_effect_gain, rotor_points
+from htamp.sim.aero import FLOOR, ground_effect_gain, rotor_points
+from htamp.sim.aero import body_force as body_force_of
 from htamp.sim.backend import QuadState
 from htamp.sim.body import airframe_mesh
 from htamp.sim.bullet import convex_collision, free_motion, mesh_visual, p
@@ -134,50 +135,54 @@ class PyBulletQuads:
         if not lag:
             self.rpm[:] = rpm_cmd
         if not per_step:
-            loads = self._loads()
+            calls = self._load_calls()
+        force, torque, client = p.applyExternalForce, p.applyExternalTorque, self.client
         for _ in range(prm.substeps):
             if lag:
                 self.rpm += prm.motor_alpha * (rpm_cmd - self.rpm)
             if per_step:
-                loads = self._loads()
-            self._apply(*loads)
-            p.stepSimulation(physicsClientId=self.client)
+                calls = self._load_calls()
+            for args in calls[0]:
+                force(*args)
+            for args in calls[1]:
+                torque(*args)
+            p.stepSimulation(physicsClientId=client)
             self._fresh = False
 
-    def _loads(self) -> tuple[list[list[float]], list[float], list[list[float]] | None]:
-        """Per-robot rotor thrusts (N), summed yaw torque (N m) and the body-frame force
-        at the centre of mass (drag, downwash; None without), as Python lists."""
+    def _load_calls(self) -> tuple[list[tuple], list[tuple]]:
+        """The arguments of this physics step's ``applyExternalForce`` calls (each rotor's
+        thrust at its arm, the body-frame force at the centre of mass: drag, downwash)
+        and ``applyExternalTorque`` calls (the summed yaw reaction), all in LINK_FRAME,
+        prepared once so that the substeps only call PyBullet."""
         prm = self.params
         w2 = self.rpm * self.rpm
         thrust = w2 * prm.kf
-        force = None
+        body_force = None
         if self._state_loads:
             s = self.state()
             if prm.aero.ground_effect:
                 points = rotor_points(s.pos, s.quat, prm.rotor_positions)
                 thrust = thrust * ground_effect_gain(prm.aero, points, s.quat, self.surfaces)
-            f = body_force(
+            f = body_force_of(
                 prm.aero, s.quat, s.vel, self.rpm, s.pos, self._linear_drag, self.shared_airspace
             )
-            force = None if f is None else f.tolist()
-        return thrust.tolist(), (w2 @ prm.mixer[:, 3]).tolist(), force
-
-    def _apply(
-        self, forces: list[list[float]], torques: list[float], body: list[list[float]] | None
-    ) -> None:
-        apply_force, apply_torque = p.applyExternalForce, p.applyExternalTorque
-        link, client, rotor_pos, centre = (
-            p.LINK_FRAME,
-            self.client,
-            self._rotor_pos,
-            (0.0, 0.0, 0.0),
-        )
-        for i, body_id in enumerate(self.body_ids):
-            for thrust, pos in zip(forces[i], rotor_pos, strict=True):
-                apply_force(body_id, -1, (0.0, 0.0, thrust), pos, link, client)
-            apply_torque(body_id, -1, (0.0, 0.0, torques[i]), link, client)
-            if body is not None:
-                apply_force(body_id, -1, body[i], centre, link, client)
+            body_force = None if f is None else f.tolist()
+        link, client, centre = p.LINK_FRAME, self.client, (0.0, 0.0, 0.0)
+        forces = [
+            (body, -1, (0.0, 0.0, t), pos, link, client)
+            for body, row in zip(self.body_ids, thrust.tolist(), strict=True)
+            for t, pos in zip(row, self._rotor_pos, strict=True)
+        ]
+        if body_force is not None:
+            forces += [
+                (body, -1, f, centre, link, client)
+                for body, f in zip(self.body_ids, body_force, strict=True)
+            ]
+        torques = [
+            (body, -1, (0.0, 0.0, t), link, client)
+            for body, t in zip(self.body_ids, (w2 @ prm.mixer[:, 3]).tolist(), strict=True)
+        ]
+        return forces, torques
 
     def state_dict(self) -> dict:
         """The robots' poses, velocities and rotor speeds, for checkpoints (as tensors)."""

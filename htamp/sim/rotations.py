@@ -4,11 +4,19 @@ Conventions (PyBullet's): quaternions are (x, y, z, w) in the last axis; Euler a
 are (roll, pitch, yaw) with R = Rz(yaw) Ry(pitch) Rx(roll); vectors in the last axis.
 The same code serves the PyBullet path (numpy) and the torch backend, so the two cannot
 drift apart.
+
+The Euler-angle formulas are written once, over *components* (:func:`euler_angles`,
+:func:`euler_angle_rates`): tuples whose entries are the columns of an array (numpy or
+torch, one row per robot) or plain Python floats. The array functions split, call them
+and join the columns; one robot's step uses the floats directly, where numpy would pay
+about a microsecond per call on one-row arrays (see :mod:`htamp.envs.motion_task`).
 """
 
 from __future__ import annotations
 
-from types import ModuleType
+import math
+from collections.abc import Sequence
+from types import ModuleType, SimpleNamespace
 from typing import Any
 
 import numpy as np
@@ -16,11 +24,69 @@ import torch
 
 Array = Any
 """A numpy array or a torch tensor (all arguments of one call of the same kind)."""
+Components = Sequence[Any]
+"""The components of a vector: array columns (one row per robot) or Python floats."""
 
 
 def array_module(x: Array) -> ModuleType:
     """``torch`` for tensors, ``numpy`` otherwise."""
     return torch if isinstance(x, torch.Tensor) else np
+
+
+def _clip_float(x: float, low: float | None, high: float | None) -> float:
+    if low is not None and x < low:
+        return low
+    if high is not None and x > high:
+        return high
+    return x
+
+
+_FLOAT_MATH = SimpleNamespace(
+    atan2=math.atan2,
+    asin=math.asin,
+    acos=math.acos,
+    cos=math.cos,
+    sin=math.sin,
+    clip=_clip_float,
+    where=lambda cond, a, b: a if cond else b,
+)
+_ARRAY_MATH = {
+    xp: SimpleNamespace(
+        atan2=xp.arctan2,
+        asin=xp.arcsin,
+        acos=xp.arccos,
+        cos=xp.cos,
+        sin=xp.sin,
+        clip=lambda x, low, high: x.clip(low, high),
+        where=xp.where,
+    )
+    for xp in (np, torch)
+}
+
+
+def math_of(x: Any) -> SimpleNamespace:
+    """The functions the component formulas need (``atan2, asin, acos, cos, sin, clip,
+    where``) for ``x``'s kind: Python floats, numpy arrays or torch tensors."""
+    if isinstance(x, float | int):
+        return _FLOAT_MATH
+    return _ARRAY_MATH[array_module(x)]
+
+
+def components(a: Array) -> tuple:
+    """The columns of ``a``'s last axis, as a tuple (views)."""
+    return tuple(a[..., k] for k in range(a.shape[-1]))
+
+
+def columns(*cols: Array) -> Array:
+    """Equal-shaped arrays as the columns of a new last axis, as ``stack(cols, -1)``;
+    for numpy by assignment into an empty array, which costs a third of ``np.stack`` on
+    one robot's arrays."""
+    if isinstance(cols[0], torch.Tensor):
+        return torch.stack(cols, -1)
+    out = np.empty(np.shape(cols[0]) + (len(cols),), dtype=np.result_type(*cols))
+    for k, c in enumerate(cols):
+        out[..., k] = c
+    return out
 
 
 def cross(a: Array, b: Array) -> Array:
@@ -64,9 +130,8 @@ def quat_rotate_inverse(q: Array, v: Array) -> Array:
 
 def body_z(q: Array) -> Array:
     """The body z axis (thrust direction) in world coordinates: third column of R(q)."""
-    xp = array_module(q)
     x, y, z, w = q[..., 0], q[..., 1], q[..., 2], q[..., 3]
-    return xp.stack([2.0 * (x * z + w * y), 2.0 * (y * z - w * x), 1.0 - 2.0 * (x * x + y * y)], -1)
+    return columns(2.0 * (x * z + w * y), 2.0 * (y * z - w * x), 1.0 - 2.0 * (x * x + y * y))
 
 
 def cos_tilt(q: Array) -> Array:
@@ -74,14 +139,20 @@ def cos_tilt(q: Array) -> Array:
     return 1.0 - 2.0 * (q[..., 0] ** 2 + q[..., 1] ** 2)
 
 
+def euler_angles(q: Components) -> tuple:
+    """(roll, pitch, yaw) of a unit quaternion's components (x, y, z, w), as PyBullet's
+    getEulerFromQuaternion."""
+    x, y, z, w = q
+    m = math_of(x)
+    roll = m.atan2(2.0 * (w * x + y * z), 1.0 - 2.0 * (x * x + y * y))
+    pitch = m.asin(m.clip(2.0 * (w * y - z * x), -1.0, 1.0))
+    yaw = m.atan2(2.0 * (w * z + x * y), 1.0 - 2.0 * (y * y + z * z))
+    return roll, pitch, yaw
+
+
 def quat_to_euler(q: Array) -> Array:
     """(roll, pitch, yaw) of unit quaternions, as PyBullet's getEulerFromQuaternion."""
-    xp = array_module(q)
-    x, y, z, w = q[..., 0], q[..., 1], q[..., 2], q[..., 3]
-    roll = xp.arctan2(2.0 * (w * x + y * z), 1.0 - 2.0 * (x * x + y * y))
-    pitch = xp.arcsin((2.0 * (w * y - z * x)).clip(-1.0, 1.0))
-    yaw = xp.arctan2(2.0 * (w * z + x * y), 1.0 - 2.0 * (y * y + z * z))
-    return xp.stack([roll, pitch, yaw], -1)
+    return columns(*euler_angles(components(q)))
 
 
 def euler_to_quat(rpy: Array) -> Array:
@@ -91,34 +162,37 @@ def euler_to_quat(rpy: Array) -> Array:
     c, s = xp.cos(half), xp.sin(half)
     cr, cp, cy = c[..., 0], c[..., 1], c[..., 2]
     sr, sp, sy = s[..., 0], s[..., 1], s[..., 2]
-    return xp.stack(
-        [
-            sr * cp * cy - cr * sp * sy,
-            cr * sp * cy + sr * cp * sy,
-            cr * cp * sy - sr * sp * cy,
-            cr * cp * cy + sr * sp * sy,
-        ],
-        -1,
+    return columns(
+        sr * cp * cy - cr * sp * sy,
+        cr * sp * cy + sr * cp * sy,
+        cr * cp * sy - sr * sp * cy,
+        cr * cp * cy + sr * sp * sy,
     )
 
 
-def euler_rates(rpy: Array, angvel_world: Array, min_cos_pitch: float) -> Array:
-    """Time derivative of (roll, pitch, yaw) from the world-frame angular velocity.
+def euler_angle_rates(rpy: Components, angvel_world: Components, min_cos_pitch: float) -> tuple:
+    """Time derivative of (roll, pitch, yaw) from the world-frame angular velocity, over
+    components.
 
     From omega = yaw' z + pitch' Rz(yaw) y + roll' Rz(yaw) Ry(pitch) x:
     roll' = (cos(yaw) wx + sin(yaw) wy) / cos(pitch), pitch' = -sin(yaw) wx + cos(yaw) wy,
     yaw' = wz + sin(pitch) roll'. cos(pitch) (>= 0 for pitch in [-90, 90] deg) is floored
     at ``min_cos_pitch`` because the formula is singular at +-90 deg of pitch.
     """
-    xp = array_module(rpy)
-    pitch, yaw = rpy[..., 1], rpy[..., 2]
-    wx, wy, wz = angvel_world[..., 0], angvel_world[..., 1], angvel_world[..., 2]
-    cy, sy = xp.cos(yaw), xp.sin(yaw)
-    cp = xp.cos(pitch).clip(min_cos_pitch, None)
+    _, pitch, yaw = rpy
+    wx, wy, wz = angvel_world
+    m = math_of(pitch)
+    cy, sy = m.cos(yaw), m.sin(yaw)
+    cp = m.clip(m.cos(pitch), min_cos_pitch, None)
     roll_rate = (cy * wx + sy * wy) / cp
     pitch_rate = cy * wy - sy * wx
-    yaw_rate = wz + xp.sin(pitch) * roll_rate
-    return xp.stack([roll_rate, pitch_rate, yaw_rate], -1)
+    yaw_rate = wz + m.sin(pitch) * roll_rate
+    return roll_rate, pitch_rate, yaw_rate
+
+
+def euler_rates(rpy: Array, angvel_world: Array, min_cos_pitch: float) -> Array:
+    """:func:`euler_angle_rates` of arrays (last axis: roll, pitch, yaw and wx, wy, wz)."""
+    return columns(*euler_angle_rates(components(rpy), components(angvel_world), min_cos_pitch))
 
 
 def wrap_angle(a: Array) -> Array:
