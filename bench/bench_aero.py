@@ -9,6 +9,11 @@ backends use. Each row gives the largest position difference from the reference 
 1 s, and how far the effect itself moved the robots (reference with the effect against
 without), so that an agreement is not read off an effect too small to see.
 
+A second table flies the shipped motion policy (alone, without the mission's trim) to
+hover targets 3 to 30 cm above the floor for 5 s, with and without the ground effect:
+the final distance and height error show how much of the extra thrust the policy's
+state feedback leaves as an offset.
+
 Two rows differ by design (``htamp.sim.aero``'s docstring): gym-pybullet-drones
 multiplies the drag coefficients with the world-frame velocity, htamp with the body-frame
 one (the two agree while level), and htamp leaves out downwash where the fitted wake
@@ -209,6 +214,43 @@ def main() -> None:
     print(f"Open-loop rotor commands, {SECONDS:g} s; largest position difference (m)")
     columns = ["case", "effect moved by", "torch f64 vs published", "pybullet vs published"]
     print_table([*columns, "torch f64, same conventions", "pybullet, same conventions"], rows)
+    print("\nThe shipped policy hovering near the floor, 5 s from rest at the target (cm)")
+    print_table(
+        [
+            "target height",
+            "error, effect off",
+            "height error, off",
+            "error, on",
+            "height error, on",
+        ],
+        [[f"{h * 100:.0f}", *(f"{v * 100:.2f}" for v in hover_errors(h))] for h in HOVER_HEIGHTS],
+    )
+
+
+HOVER_HEIGHTS = (0.03, 0.05, 0.10, 0.30)
+
+
+def hover_errors(height: float) -> list[float]:
+    """Final distance and height error (robot above target > 0) of the shipped policy
+    hovering at ``height`` above the floor, ground effect off and on."""
+    from htamp.envs.motion import QuadHover
+    from htamp.learn.policy import load_policy
+    from htamp.motion.pretrained import PACKAGED_POLICY
+
+    policy = load_policy(PACKAGED_POLICY)
+    out = []
+    for on in (False, True):
+        env = QuadHover(sim=SimConfig(ground_effect=on))
+        point = [0.2, -0.1, height]
+        obs, _ = env.reset(seed=0, options={"position": point, "target": point})
+        for _ in range(env.max_episode_steps - 1):
+            obs, _, terminated, _, info = env.step(policy(obs[None])[0])
+            if terminated:
+                break
+        env.close()
+        offset = info["position"] - info["target"]
+        out += [float(np.linalg.norm(offset)), float(offset[2])]
+    return out
 
 
 if __name__ == "__main__":
