@@ -126,6 +126,35 @@ def _result(kind: str, n: int, calls: int, elapsed: float, base: float, effects:
     }
 
 
+def _same_process_ratio(seconds: float, rounds: int = 6) -> tuple[float, float, float]:
+    """Bare PyBullet and ``gym.make("htamp/QuadHover-v0")`` stepped in turns in one
+    process, ``rounds`` times each: the best rate of each (control steps/s) and their
+    ratio, so that both see the same machine load."""
+    import gymnasium as gym
+    import numpy as np
+
+    import htamp.envs  # noqa: F401
+
+    bare, close = _bare_pybullet()
+    env = gym.make("htamp/QuadHover-v0")
+    opts = {"position": [0.0, 0.0, 1.5], "target": [0.0, 0.0, 1.5]}
+    env.reset(seed=0, options=opts)
+    action = np.zeros(4, dtype=np.float32)
+
+    def env_step() -> None:
+        if env.step(action)[3]:
+            env.reset(options=opts)
+
+    best = {"bare": 0.0, "env": 0.0}
+    for _ in range(rounds):
+        for name, step in (("bare", bare), ("env", env_step)):
+            calls, elapsed = _timed(step, seconds / rounds)
+            best[name] = max(best[name], calls / elapsed)
+    env.close()
+    close()
+    return best["bare"], best["env"], best["env"] / best["bare"]
+
+
 def _run_isolated(kind: str, n: int, seconds: float, threads: int, effects: str) -> dict:
     with mp.get_context("spawn").Pool(1) as pool:
         return pool.apply(_row, (kind, n, seconds, threads, effects))
@@ -160,6 +189,12 @@ def main() -> None:
             f"{r['robot_steps_per_s']:>16,.0f}{r['mem_mb']:>9.1f}",
             flush=True,
         )
+    with mp.get_context("spawn").Pool(1) as pool:
+        bare, env, ratio = pool.apply(_same_process_ratio, (2 * args.seconds,))
+    print(
+        f"same process, in turns: bare PyBullet {bare:,.0f}, gym.make env {env:,.0f} "
+        f"control steps/s: the env at {ratio:.2f}x"
+    )
     skipped = [n for n in args.sizes if n > args.pybullet_max]
     if skipped:
         print(f"pybullet backend skipped at N = {skipped} (--pybullet-max {args.pybullet_max})")
