@@ -53,7 +53,14 @@ import numpy as np
 
 from htamp.config.robot import RobotConfig
 from htamp.config.sim import SimConfig
-from htamp.sim.rotations import Array, array_module, cos_tilt, quat_rotate, quat_rotate_inverse
+from htamp.sim.rotations import (
+    Array,
+    array_module,
+    columns,
+    components,
+    cos_tilt,
+    quat_rotate_inverse,
+)
 
 RAD_PER_RPM = 2.0 * math.pi / 60.0
 """Rotor speed conversion (the models' w is in rad/s, the simulators' in rpm)."""
@@ -113,7 +120,16 @@ def table_surfaces(tables: list[tuple[float, float, float, float, float]]) -> np
 
 def rotor_points(pos: Array, quat: Array, rotor_positions: Array) -> Array:
     """(N, R, 3) world positions of the rotor hubs of robots at ``pos`` (N, 3), ``quat`` (N, 4)."""
-    return pos[:, None, :] + quat_rotate(quat[:, None, :], rotor_positions[None])
+    x, y, z, w = components(quat)
+    axes = (  # the columns of R(q): body x, y and z in the world frame
+        columns(1.0 - 2.0 * (y * y + z * z), 2.0 * (x * y + w * z), 2.0 * (x * z - w * y)),
+        columns(2.0 * (x * y - w * z), 1.0 - 2.0 * (x * x + z * z), 2.0 * (y * z + w * x)),
+        columns(2.0 * (x * z + w * y), 2.0 * (y * z - w * x), 1.0 - 2.0 * (x * x + y * y)),
+    )
+    points = pos[:, None, :]
+    for k, axis in enumerate(axes):
+        points = points + rotor_positions[None, :, k : k + 1] * axis[:, None, :]
+    return points
 
 
 def surface_heights(points: Array, surfaces: Array) -> Array:
@@ -127,11 +143,17 @@ def surface_heights(points: Array, surfaces: Array) -> Array:
 
 
 def ground_effect_gain(
-    aero: AeroParams, points: Array, quat: Array, surfaces: Array, scale: Array | float = 1.0
+    aero: AeroParams,
+    points: Array,
+    quat: Array,
+    surfaces: Array | None,
+    scale: Array | float = 1.0,
 ) -> Array:
-    """(N, R) thrust multiplier ``1 + C (R / 4h)^2`` of each rotor (1 when not upright)."""
+    """(N, R) thrust multiplier ``1 + C (R / 4h)^2`` of each rotor (1 when not upright);
+    ``surfaces`` None: the open floor (h is the height above z = 0)."""
     xp = array_module(points)
-    h = surface_heights(points, surfaces).clip(aero.ground_effect_clip, None)
+    h = points[..., 2] if surfaces is None else surface_heights(points, surfaces)
+    h = h.clip(aero.ground_effect_clip, None)
     ratio = aero.prop_radius / (4.0 * h)
     extra = aero.ground_effect_coeff * ratio * ratio
     if not isinstance(scale, float):

@@ -31,7 +31,7 @@ from typing import Any
 
 import torch
 
-from htamp.sim.aero import FLOOR, body_force, ground_effect_gain, rotor_points
+from htamp.sim.aero import body_force, ground_effect_gain, rotor_points
 from htamp.sim.backend import QuadState
 from htamp.sim.params import QuadParams
 from htamp.sim.rotations import quat_rotate, quat_rotate_inverse
@@ -92,7 +92,7 @@ class TorchQuads:
         )
         self._state_loads = self._linear_drag is not None or params.aero.any
         self._rotor_positions = torch.as_tensor(params.rotor_positions, **like)
-        self._surfaces = torch.as_tensor(FLOOR if surfaces is None else surfaces, **like)
+        self._surfaces = None if surfaces is None else torch.as_tensor(surfaces, **like)
         self.shared_airspace = shared_airspace
         """Whether the robots fly in one airspace (downwash reaches from one to another)."""
         self.aero_scale = torch.ones(num_robots, **like)

@@ -22,8 +22,8 @@ import numpy as np
 import torch
 
 from htamp.config.robot import CollisionShape, RobotConfig
-from htamp.sim.aero import FLOOR, ground_effect_gain, rotor_points
 from htamp.sim.aero import body_force as body_force_of
+from htamp.sim.aero import ground_effect_gain, rotor_points
 from htamp.sim.backend import QuadState
 from htamp.sim.body import airframe_mesh
 from htamp.sim.bullet import convex_collision, free_motion, mesh_visual, p
@@ -100,8 +100,9 @@ class PyBulletQuads:
         self._rotor_pos = [tuple(map(float, r)) for r in params.rotor_positions]
         self._linear_drag = params.drag if (params.drag != 0).any() else None
         self._state_loads = self._linear_drag is not None or params.aero.any
-        self.surfaces = FLOOR if surfaces is None else surfaces
-        """(S, 5) surfaces under the rotors for the ground effect (:mod:`htamp.sim.aero`)."""
+        self.surfaces = surfaces
+        """(S, 5) surfaces under the rotors for the ground effect (:mod:`htamp.sim.aero`);
+        None: the open floor at z = 0."""
         self.shared_airspace = shared_airspace
         """Whether the robots fly in one airspace (downwash reaches from one to another)."""
         self._state = np.zeros((num_robots, 13))

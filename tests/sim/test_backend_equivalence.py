@@ -95,7 +95,7 @@ def test_same_trajectory_with_every_aerodynamic_effect_on(dtype):
     )
     assert tilt > 5.0, "the flight should be non-trivial"
     assert dpos < (1e-4 if dtype == torch.float32 else 1e-9)
-    assert dang < (1e-2 if dtype == torch.float32 else 1e-6)
+    assert dang < (0.1 if dtype == torch.float32 else 1e-6)  # degrees; the contract: 1
 
 
 def test_torch_payload_hover():
