@@ -19,13 +19,12 @@ from htamp.config.motion_env import MotionEnvConfig, MotionTask
 from htamp.envs.motion_terms import (
     StepOutcome,
     error_components,
-    error_state,
     integrate_components,
     outcome_components,
     workspace_bounds,
 )
-from htamp.sim.backend import QuadBackend, QuadState
-from htamp.sim.rotations import Array, body_z, columns, components, euler_to_quat
+from htamp.sim.backend import QuadBackend
+from htamp.sim.rotations import Array, Components, body_z, columns, components, euler_to_quat
 
 
 class ArrayKit:
@@ -256,28 +255,30 @@ class MotionTaskRunner:
     # ------------------------------------------------------------------ step
     def observe(self, ids: Array | None = None) -> Array:
         """(N, D) current observations (D = ``cfg.observation.dim``), or (k, D) for robots ``ids``."""
-        state = self.backend.state()
-        if ids is None:
-            return error_state(
-                state,
-                self.target_pos,
-                self.target_vel,
-                self.cfg.observation,
-                self.target_att,
-                self.target_att_rate,
-                self.integral,
-            )
-        state = QuadState(*(x[ids] for x in state))
-        att = None if self.target_att is None else self.target_att[ids]
-        rate = None if self.target_att_rate is None else self.target_att_rate[ids]
-        return error_state(
-            state,
-            self.target_pos[ids],
-            self.target_vel[ids],
-            self.cfg.observation,
-            att,
-            rate,
-            None if self.integral is None else self.integral[ids],
+
+        def split(a: Array) -> tuple:
+            return components(a if ids is None else a[ids])
+
+        integral = None if self.integral is None else split(self.integral)
+        parts = [split(x) for x in self.backend.state()[:4]]
+        return columns(*self._error_terms(parts, split, integral))
+
+    def _error_terms(self, parts: list, split: Any, integral: Components | None) -> tuple:
+        """The observation components of a state's (pos, quat, vel, angvel) ``parts``
+        against the current targets, taken apart by ``split`` as the parts were
+        (columns, rows of them, or floats)."""
+        pos, quat, vel, angvel = parts
+        return error_components(
+            pos,
+            quat,
+            vel,
+            angvel,
+            split(self.target_pos),
+            split(self.target_vel),
+            self.cfg.observation.min_cos_pitch,
+            None if self.target_att is None else split(self.target_att),
+            None if self.target_att_rate is None else split(self.target_att_rate),
+            integral,
         )
 
     def action_offset(self) -> Array | float:
@@ -311,7 +312,8 @@ class MotionTaskRunner:
         self._update_targets()
         state = self.backend.state()
         split = _floats if self._one_numpy_robot else components
-        pos, quat, vel, angvel = (split(x) for x in state[:4])
+        parts = [split(x) for x in state[:4]]
+        pos, quat, _, angvel = parts
         target_pos = split(self.target_pos)
         integral = None
         if self.integral is not None:
@@ -323,18 +325,7 @@ class MotionTaskRunner:
                 self.cfg.observation.integral_limit,
             )
             self.integral[:] = self._join(integral)
-        obs = error_components(
-            pos,
-            quat,
-            vel,
-            angvel,
-            target_pos,
-            split(self.target_vel),
-            self.cfg.observation.min_cos_pitch,
-            None if self.target_att is None else split(self.target_att),
-            None if self.target_att_rate is None else split(self.target_att_rate),
-            integral,
-        )
+        obs = self._error_terms(parts, split, integral)
         result = outcome_components(
             pos, quat, angvel, split(action), target_pos, self.cfg.reward, self.cfg.termination
         )

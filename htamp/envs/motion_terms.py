@@ -205,18 +205,3 @@ def outcome_components(
     terminated = flipped | out
     reward = m.where(terminated, reward_cfg.crash_reward, reward)
     return StepOutcome(reward, terminated, flipped, out, distance)
-
-
-def outcome(
-    state: QuadState,
-    target_pos: Array,
-    action: Array,
-    reward_cfg: RewardConfig,
-    term_cfg: TerminationConfig,
-) -> StepOutcome:
-    """Reward and termination after a step for N robots (:func:`outcome_components` of
-    arrays)."""
-    c = components
-    return outcome_components(
-        c(state.pos), c(state.quat), c(state.angvel), c(action), c(target_pos), reward_cfg, term_cfg
-    )
