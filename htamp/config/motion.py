@@ -262,6 +262,18 @@ class RandomizationConfig:
     """Range of the factor drawn per robot and episode on every aerodynamic coefficient
     (``robot.aero``; acts only on the effects ``sim`` turns on). [1, 1]: none drawn."""
 
+    NEUTRAL = {"payload_kg": [0.0, 0.0], "aero_scale": [1.0, 1.0]}
+    """The value of each range that draws nothing (every robot as configured)."""
+
+    def drawn(self) -> dict[str, tuple[float, float]]:
+        """The ranges that draw something, name -> (low, high), in draw order."""
+        ranges = {name: tuple(float(v) for v in getattr(self, name)) for name in self.NEUTRAL}
+        return {
+            name: (low, high)
+            for name, (low, high) in ranges.items()
+            if [low, high] != self.NEUTRAL[name]
+        }
+
     def __post_init__(self) -> None:
         """A range is two ordered non-negative numbers."""
         for name in ("payload_kg", "aero_scale"):

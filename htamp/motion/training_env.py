@@ -56,14 +56,12 @@ def shaping_penalty(cfg: ShapingConfig, obs: torch.Tensor, action: torch.Tensor)
 def randomisation_problem(randomize: RandomizationConfig, backend: str) -> str | None:
     """Why ``randomize`` cannot be drawn on ``backend`` (only the torch backend draws
     payloads and aerodynamic factors), or None."""
-    for name, default, drawn in (
-        ("payload_kg", "[0,0]", randomize.payload_kg[1] > 0),
-        ("aero_scale", "[1,1]", list(randomize.aero_scale) != [1.0, 1.0]),
-    ):
-        if drawn and backend != "torch":
+    for name in randomize.drawn():
+        if backend != "torch":
+            neutral = ",".join(f"{v:g}" for v in randomize.NEUTRAL[name])
             return (
                 f"motion.randomize.{name}: drawing it needs motion.backend=torch; "
-                f"with the {backend} backend set motion.randomize.{name}={default}"
+                f"with the {backend} backend set motion.randomize.{name}=[{neutral}]"
             )
     return None
 
@@ -83,9 +81,7 @@ class TrainingEnv(VecEnvWrapper):
         seed: int = 0,
     ) -> None:
         """Wrap ``env`` and draw every robot's first payload and aerodynamic factor."""
-        self.low, self.high = (float(v) for v in randomize.payload_kg)
-        self.aero_low, self.aero_high = (float(v) for v in randomize.aero_scale)
-        self._aero = (self.aero_low, self.aero_high) != (1.0, 1.0)
+        self._ranges = randomize.drawn()
         problem = randomisation_problem(randomize, env.backend)
         if problem:
             raise ValueError(problem)
@@ -96,12 +92,11 @@ class TrainingEnv(VecEnvWrapper):
         self._draw(torch.arange(self.num_envs, device=env.device))
 
     def _draw(self, ids: torch.Tensor) -> None:
-        if self.high > 0:
+        quads = self.env.quads
+        setters = {"payload_kg": quads.set_payload, "aero_scale": quads.set_aero_scale}
+        for name, (low, high) in self._ranges.items():
             u = torch.rand(len(ids), generator=self._gen, device=self.env.device)
-            self.env.quads.set_payload(ids, self.low + (self.high - self.low) * u)
-        if self._aero:
-            u = torch.rand(len(ids), generator=self._gen, device=self.env.device)
-            self.env.quads.set_aero_scale(ids, self.aero_low + (self.aero_high - self.aero_low) * u)
+            setters[name](ids, low + (high - low) * u)
 
     def get_observations(self) -> TensorDict:
         """As the wrapped env."""
