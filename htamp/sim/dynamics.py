@@ -87,10 +87,8 @@ class TorchQuads:
         self.payload = torch.zeros(num_robots, **like)
         """(N,) extra mass held at the body centre (kg)."""
         self._mixer_t = torch.as_tensor(params.mixer.T.copy(), **like)
-        self._linear_drag = (
-            torch.as_tensor(params.drag, **like) if (params.drag != 0).any() else None
-        )
-        self._state_loads = self._linear_drag is not None or params.aero.any
+        drag = params.linear_drag
+        self._linear_drag = None if drag is None else torch.as_tensor(drag, **like)
         self._rotor_positions = torch.as_tensor(params.rotor_positions, **like)
         self._surfaces = None if surfaces is None else torch.as_tensor(surfaces, **like)
         self.shared_airspace = shared_airspace
@@ -166,7 +164,7 @@ class TorchQuads:
         cmd = rpm_cmd.to(self.dtype).T
         inv_mass = 1.0 / (self.payload + p.mass)
         lag = p.motor_alpha < 1.0
-        per_step = lag or self._state_loads  # loads to recompute every physics step
+        per_step = lag or p.loads_follow_state  # loads to recompute every physics step
         if not lag:
             self._rpm.copy_(cmd)
         if not per_step:
@@ -182,7 +180,7 @@ class TorchQuads:
         """(4, N) body wrench (thrust, torque x, y, z) and the (N, 3) body-frame force at
         the centre of mass (drag, downwash; None without), from the current state."""
         w2 = self._rpm * self._rpm
-        if not self._state_loads:
+        if not self.params.loads_follow_state:
             return self._mixer_t @ w2, None
         aero = self.params.aero
         scale: Any = self.aero_scale if self._scaled else 1.0

@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from functools import cached_property
 from typing import Any
 
 import numpy as np
@@ -64,6 +65,17 @@ class QuadParams:
     def num_rotors(self) -> int:
         """Number of rotors R (the action dimension)."""
         return len(self.rotor_spin)
+
+    @cached_property
+    def linear_drag(self) -> np.ndarray | None:
+        """(3,) ``drag`` when any of it is non-zero, else None (no drag force)."""
+        return self.drag if bool((self.drag != 0).any()) else None
+
+    @cached_property
+    def loads_follow_state(self) -> bool:
+        """Whether the loads depend on the state (drag, an aerodynamic effect), so that
+        the backends recompute them every physics step."""
+        return self.linear_drag is not None or self.aero.any
 
     @property
     def control_dt(self) -> float:

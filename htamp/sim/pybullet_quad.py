@@ -22,8 +22,7 @@ import numpy as np
 import torch
 
 from htamp.config.robot import CollisionShape, RobotConfig
-from htamp.sim.aero import body_force as body_force_of
-from htamp.sim.aero import ground_effect_gain, rotor_points
+from htamp.sim.aero import body_force, ground_effect_gain, rotor_points
 from htamp.sim.backend import QuadState
 from htamp.sim.body import airframe_mesh
 from htamp.sim.bullet import convex_collision, free_motion, mesh_visual, p
@@ -98,8 +97,6 @@ class PyBulletQuads:
         self.rpm = np.full((num_robots, params.num_rotors), params.hover_rpm)
         """(N, R) current rotor speeds (rpm)."""
         self._rotor_pos = [tuple(map(float, r)) for r in params.rotor_positions]
-        self._linear_drag = params.drag if (params.drag != 0).any() else None
-        self._state_loads = self._linear_drag is not None or params.aero.any
         self.surfaces = surfaces
         """(S, 5) surfaces under the rotors for the ground effect (:mod:`htamp.sim.aero`);
         None: the open floor at z = 0."""
@@ -132,7 +129,7 @@ class PyBulletQuads:
         """Hold the (N, R) rotor command for ``params.substeps`` physics steps."""
         prm = self.params
         lag = prm.motor_alpha < 1.0
-        per_step = lag or self._state_loads  # loads to recompute every physics step
+        per_step = lag or prm.loads_follow_state  # loads to recompute every physics step
         if not lag:
             self.rpm[:] = rpm_cmd
         if not per_step:
@@ -158,26 +155,26 @@ class PyBulletQuads:
         prm = self.params
         w2 = self.rpm * self.rpm
         thrust = w2 * prm.kf
-        body_force = None
-        if self._state_loads:
+        centre_force = None
+        if prm.loads_follow_state:
             s = self.state()
             if prm.aero.ground_effect:
                 points = rotor_points(s.pos, s.quat, prm.rotor_positions)
                 thrust = thrust * ground_effect_gain(prm.aero, points, s.quat, self.surfaces)
-            f = body_force_of(
-                prm.aero, s.quat, s.vel, self.rpm, s.pos, self._linear_drag, self.shared_airspace
+            f = body_force(
+                prm.aero, s.quat, s.vel, self.rpm, s.pos, prm.linear_drag, self.shared_airspace
             )
-            body_force = None if f is None else f.tolist()
+            centre_force = None if f is None else f.tolist()
         link, client, centre = p.LINK_FRAME, self.client, (0.0, 0.0, 0.0)
         forces = [
             (body, -1, (0.0, 0.0, t), pos, link, client)
             for body, row in zip(self.body_ids, thrust.tolist(), strict=True)
             for t, pos in zip(row, self._rotor_pos, strict=True)
         ]
-        if body_force is not None:
+        if centre_force is not None:
             forces += [
                 (body, -1, f, centre, link, client)
-                for body, f in zip(self.body_ids, body_force, strict=True)
+                for body, f in zip(self.body_ids, centre_force, strict=True)
             ]
         torques = [
             (body, -1, (0.0, 0.0, t), link, client)
