@@ -56,8 +56,7 @@ from htamp.config.sim import SimConfig
 from htamp.sim.rotations import (
     Array,
     array_module,
-    columns,
-    components,
+    body_axes,
     cos_tilt,
     quat_rotate_inverse,
 )
@@ -120,14 +119,8 @@ def table_surfaces(tables: list[tuple[float, float, float, float, float]]) -> np
 
 def rotor_points(pos: Array, quat: Array, rotor_positions: Array) -> Array:
     """(N, R, 3) world positions of the rotor hubs of robots at ``pos`` (N, 3), ``quat`` (N, 4)."""
-    x, y, z, w = components(quat)
-    axes = (  # the columns of R(q): body x, y and z in the world frame
-        columns(1.0 - 2.0 * (y * y + z * z), 2.0 * (x * y + w * z), 2.0 * (x * z - w * y)),
-        columns(2.0 * (x * y - w * z), 1.0 - 2.0 * (x * x + z * z), 2.0 * (y * z + w * x)),
-        columns(2.0 * (x * z + w * y), 2.0 * (y * z - w * x), 1.0 - 2.0 * (x * x + y * y)),
-    )
     points = pos[:, None, :]
-    for k, axis in enumerate(axes):
+    for k, axis in enumerate(body_axes(quat)):
         points = points + rotor_positions[None, :, k : k + 1] * axis[:, None, :]
     return points
 

@@ -135,6 +135,16 @@ def body_z(q: Array) -> Array:
     return columns(2.0 * (x * z + w * y), 2.0 * (y * z - w * x), 1.0 - 2.0 * (x * x + y * y))
 
 
+def body_axes(q: Array) -> tuple[Array, Array, Array]:
+    """The body x, y and z axes in world coordinates: the columns of R(q)."""
+    x, y, z, w = q[..., 0], q[..., 1], q[..., 2], q[..., 3]
+    return (
+        columns(1.0 - 2.0 * (y * y + z * z), 2.0 * (x * y + w * z), 2.0 * (x * z - w * y)),
+        columns(2.0 * (x * y - w * z), 1.0 - 2.0 * (x * x + z * z), 2.0 * (y * z + w * x)),
+        body_z(q),
+    )
+
+
 def cos_tilt(q: Array) -> Array:
     """Cosine of the angle between body z and world z (R_zz)."""
     return 1.0 - 2.0 * (q[..., 0] ** 2 + q[..., 1] ** 2)
