@@ -71,9 +71,24 @@ def _bare_pybullet():
     return step, lambda: p.disconnect(client)
 
 
+def _hover_stepper(env):
+    """One control step of a gymnasium hover env at rest on its target (zero action),
+    resetting it when its episode times out."""
+    import numpy as np
+
+    opts = {"position": [0.0, 0.0, 1.5], "target": [0.0, 0.0, 1.5]}
+    env.reset(seed=0, options=opts)
+    action = np.zeros(4, dtype=np.float32)
+
+    def step() -> None:
+        if env.step(action)[3]:
+            env.reset(options=opts)
+
+    return step
+
+
 def _row(kind: str, n: int, seconds: float, threads: int, effects: str = "") -> dict:
     import gymnasium as gym
-    import numpy as np
     import torch
 
     import htamp.envs  # noqa: F401
@@ -96,13 +111,7 @@ def _row(kind: str, n: int, seconds: float, threads: int, effects: str = "") -> 
             if kind == "gymnasium (gym.make)"
             else QuadHover(sim=sim)
         )
-        opts = {"position": [0.0, 0.0, 1.5], "target": [0.0, 0.0, 1.5]}
-        env.reset(seed=0, options=opts)
-        action = np.zeros(4, dtype=np.float32)
-
-        def step() -> None:
-            if env.step(action)[3]:
-                env.reset(options=opts)
+        step = _hover_stepper(env)
     else:
         env = MotionVecEnv(n, cfg=MotionEnvConfig(task=MotionTask.TRACK), sim=sim, backend=kind)
         action = torch.zeros(n, 4)
@@ -131,20 +140,12 @@ def _same_process_ratio(seconds: float, rounds: int = 6) -> tuple[float, float, 
     process, ``rounds`` times each: the best rate of each (control steps/s) and their
     ratio, so that both see the same machine load."""
     import gymnasium as gym
-    import numpy as np
 
     import htamp.envs  # noqa: F401
 
     bare, close = _bare_pybullet()
     env = gym.make("htamp/QuadHover-v0")
-    opts = {"position": [0.0, 0.0, 1.5], "target": [0.0, 0.0, 1.5]}
-    env.reset(seed=0, options=opts)
-    action = np.zeros(4, dtype=np.float32)
-
-    def env_step() -> None:
-        if env.step(action)[3]:
-            env.reset(options=opts)
-
+    env_step = _hover_stepper(env)
     best = {"bare": 0.0, "env": 0.0}
     for _ in range(rounds):
         for name, step in (("bare", bare), ("env", env_step)):
