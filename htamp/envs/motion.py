@@ -25,6 +25,7 @@ from htamp.config.motion_env import MotionEnvConfig, MotionTask
 from htamp.config.robot import RobotConfig
 from htamp.config.sim import RenderConfig, SimConfig
 from htamp.envs.motion_task import ArrayKit, MotionTaskRunner
+from htamp.envs.motion_terms import StepOutcome
 from htamp.sim.bullet import connect_direct, disconnect, place_body
 from htamp.sim.params import QuadParams
 from htamp.sim.pybullet_quad import PyBulletQuads
@@ -94,30 +95,30 @@ class QuadMotionEnv(gym.Env):
 
     def step(self, action: np.ndarray) -> tuple[np.ndarray, float, bool, bool, dict]:
         """Hold the rotor command for one control step (5 physics steps by default)."""
-        a = np.asarray(action, dtype=np.float64).reshape(1, -1)
-        obs, out, truncated = self._task.step(a)
-        info = self._info(out)
+        obs, out, truncated = self._task.step_one(
+            np.asarray(action, dtype=float).reshape(-1).tolist()
+        )
         return (
-            obs[0].astype(np.float32),
-            float(out.reward[0]),
-            bool(out.terminated[0]),
-            bool(truncated[0]),
-            info,
+            np.array(obs, dtype=np.float32),
+            float(out.reward),
+            bool(out.terminated),
+            truncated,
+            self._info(out),
         )
 
-    def _info(self, out: Any) -> dict[str, Any]:
-        state = self._quads.state()
+    def _info(self, out: StepOutcome | None) -> dict[str, Any]:
+        """The step's info; ``out``: the outcome in floats (None after a reset)."""
         info = {
-            "position": state.pos[0].copy(),
+            "position": np.array(self._quads.state_rows()[0][0:3]),
             "target": self._task.target_pos[0].copy(),
-            "rpm": state.rpm[0].copy(),
+            "rpm": self._quads.rpm[0].copy(),
             "collision": False,
         }
         if out is not None:
             info.update(
-                distance=float(out.distance[0]),
-                flipped=bool(out.flipped[0]),
-                out_of_bounds=bool(out.out_of_bounds[0]),
+                distance=float(out.distance),
+                flipped=bool(out.flipped),
+                out_of_bounds=bool(out.out_of_bounds),
             )
         return info
 

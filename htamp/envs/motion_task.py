@@ -24,7 +24,15 @@ from htamp.envs.motion_terms import (
     workspace_bounds,
 )
 from htamp.sim.backend import QuadBackend
-from htamp.sim.rotations import Array, Components, body_z, columns, components, euler_to_quat
+from htamp.sim.rotations import (
+    Array,
+    Components,
+    body_z_components,
+    columns,
+    components,
+    euler_to_quat,
+    math_of,
+)
 
 
 class ArrayKit:
@@ -87,6 +95,7 @@ class MotionTaskRunner:
         self.max_steps = max(1, round(stage.episode_s / self.params.control_dt))
         """Episode length in control steps."""
         self._one_numpy_robot = n == 1 and not kit.torch
+        self._split = _floats if self._one_numpy_robot else components  # arrays -> components
         self.steps = kit.counters(n)
         """(N,) control steps since each robot's reset."""
         self.anchor = kit.zeros(n, 3)
@@ -288,10 +297,15 @@ class MotionTaskRunner:
         of it; a level one about its weight, so it is not thrown upwards); else 0."""
         if self._thrust_dir is None:
             return 0.0
-        axis, want = body_z(self.backend.state().quat), self._thrust_dir
-        along = axis[:, 0] * want[:, 0] + axis[:, 1] * want[:, 1] + axis[:, 2] * want[:, 2]
-        ratio = (self._thrust_ratio * along).clip(1.0, None)
-        return ((ratio**0.5 - 1.0) / self.params.action_range)[:, None]
+        return self._offset(components(self.backend.state().quat), components)[:, None]
+
+    def _offset(self, quat: Components, split: Any) -> Any:
+        """:meth:`action_offset` per robot from the quaternion's components, with the
+        thrust direction taken apart by ``split`` as they were."""
+        axis, want = body_z_components(quat), split(self._thrust_dir)
+        along = axis[0] * want[0] + axis[1] * want[1] + axis[2] * want[2]
+        ratio = math_of(along).clip(self._thrust_ratio * along, 1.0, None)
+        return (ratio**0.5 - 1.0) / self.params.action_range
 
     def step(self, action: Array) -> tuple[Array, StepOutcome, Array]:
         """Apply (N, R) actions in [-1, 1] for one control step.
@@ -300,19 +314,42 @@ class MotionTaskRunner:
             (obs, outcome, truncated): observations after the step (before any reset),
             reward/termination, and (N,) bool time-outs (episode length reached and
             not terminated).
-
-        The terms are computed over components (:mod:`htamp.sim.rotations`): the arrays'
-        columns, or, for one robot on numpy, Python floats, which cost a tenth of
-        numpy's per-call overhead on one-row arrays (the same formulas either way).
         """
-        offset = self.action_offset()
-        command = action if isinstance(offset, float) else action + offset  # float: 0, none
-        self.backend.step(self.params.action_to_rpm(command))
+        if self._one_numpy_robot:
+            obs, result, ended = self.step_one(action[0].tolist())
+            return np.array([obs]), StepOutcome(*(np.array([v]) for v in result)), np.array([ended])
+        command = action
+        if self._thrust_dir is not None:
+            command = action + self._offset(self._state_parts()[1], components)[:, None]
         self.steps += 1
-        self._update_targets()
-        state = self.backend.state()
-        split = _floats if self._one_numpy_robot else components
-        parts = [split(x) for x in state[:4]]
+        obs, result = self._advance(components(action), self.params.action_to_rpm(command))
+        return columns(*obs), result, (self.steps >= self.max_steps) & ~result.terminated
+
+    def step_one(self, action: list[float]) -> tuple[tuple, StepOutcome, bool]:
+        """:meth:`step` of one robot on numpy, over Python floats: its R actions in; the
+        observation's components, the outcome in floats and whether it timed out.
+
+        Python floats cost a tenth of numpy's per-call overhead on one-row arrays; the
+        formulas are the same (:mod:`htamp.sim.rotations` components)."""
+        if not self._one_numpy_robot:
+            raise ValueError("step_one is for one robot on numpy; use step")
+        command = action
+        if self._thrust_dir is not None:
+            offset = self._offset(self._state_parts()[1], _floats)
+            command = [a + offset for a in action]
+        self.steps[0] += 1
+        obs, result = self._advance(action, [self.params.action_to_rpm(command)])
+        return obs, result, int(self.steps[0]) >= self.max_steps and not result.terminated
+
+    def _advance(self, action: Components, rpm_cmd: Any) -> tuple[tuple, StepOutcome]:
+        """Step the robots with ``rpm_cmd`` (the step counters already advanced) and
+        return the observation's components and the outcome of the ``action``
+        (components)."""
+        split = self._split
+        self.backend.step(rpm_cmd)
+        if self.cfg.task is MotionTask.TRACK:  # hover targets stay where reset put them
+            self._update_targets()
+        parts = self._state_parts()
         pos, quat, _, angvel = parts
         target_pos = split(self.target_pos)
         integral = None
@@ -327,13 +364,17 @@ class MotionTaskRunner:
             self.integral[:] = self._join(integral)
         obs = self._error_terms(parts, split, integral)
         result = outcome_components(
-            pos, quat, angvel, split(action), target_pos, self.cfg.reward, self.cfg.termination
+            pos, quat, angvel, action, target_pos, self.cfg.reward, self.cfg.termination
         )
+        return obs, result
+
+    def _state_parts(self) -> list:
+        """The backend's (pos, quat, vel, angvel) as components: one numpy robot's Python
+        floats (:meth:`QuadBackend.state_rows`), else array columns."""
         if self._one_numpy_robot:
-            ended = int(self.steps[0]) >= self.max_steps and not result.terminated
-            return self._join(obs), StepOutcome(*(np.array([v]) for v in result)), np.array([ended])
-        truncated = (self.steps >= self.max_steps) & ~result.terminated
-        return self._join(obs), result, truncated
+            r = self.backend.state_rows()[0]
+            return [r[0:3], r[3:7], r[7:10], r[10:13]]
+        return [components(x) for x in self.backend.state()[:4]]
 
     def _join(self, parts: tuple) -> Array:
         """Components back to an (N, k) array."""

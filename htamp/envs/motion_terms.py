@@ -183,10 +183,9 @@ def outcome_components(
     distance = (ex * ex + ey * ey + ez * ez) ** 0.5
     cos_t = 1.0 - 2.0 * (quat[0] ** 2 + quat[1] ** 2)
     flipped = cos_t < math.cos(math.radians(term_cfg.max_tilt_deg))
-    low, high = workspace_bounds(term_cfg)
-    out = (pos[0] < low[0]) | (pos[0] > high[0])
-    for k in (1, 2):
-        out = out | (pos[k] < low[k]) | (pos[k] > high[k])
+    (lx, ly, lz), (hx, hy, hz) = workspace_bounds(term_cfg)
+    x, y, z = pos
+    out = (x < lx) | (x > hx) | (y < ly) | (y > hy) | (z < lz) | (z > hz)
     reward = reward_cfg.distance_weight / (1.0 + distance / reward_cfg.distance_scale)
     if reward_cfg.precision_weight:
         reward = reward + reward_cfg.precision_weight / (

@@ -253,3 +253,7 @@ class TorchQuads:
         """Current state (views); ``angvel`` is rotated to the world frame."""
         self._angvel_world.copy_(quat_rotate(self.quat, self.angvel_body).T)
         return QuadState(self.pos, self.quat, self.vel, self._angvel_world.T, self.rpm)
+
+    def state_rows(self) -> list[tuple]:
+        """Each robot's (pos, quat, vel, angvel) as a tuple of 13 Python floats."""
+        return [tuple(row) for row in torch.cat(self.state()[:4], dim=1).tolist()]

@@ -72,6 +72,11 @@ class QuadParams:
         return self.drag if bool((self.drag != 0).any()) else None
 
     @cached_property
+    def yaw_mixer(self) -> tuple[float, ...]:
+        """The mixer's yaw column as floats: the yaw torque is sum_i yaw_mixer[i] w_i^2."""
+        return tuple(self.mixer[:, 3].tolist())
+
+    @cached_property
     def loads_follow_state(self) -> bool:
         """Whether the loads depend on the state (drag, an aerodynamic effect), so that
         the backends recompute them every physics step."""
@@ -138,8 +143,12 @@ class QuadParams:
         )
 
     def action_to_rpm(self, action: Any) -> Any:
-        """Map actions in [-1, 1] (clipped) to rpm; works on numpy arrays and torch tensors."""
-        return self.hover_rpm * (1.0 + self.action_range * action.clip(-1.0, 1.0))
+        """Map actions in [-1, 1] (clipped) to rpm: numpy arrays, torch tensors, or a list
+        of floats (one robot's command, mapped in Python floats)."""
+        h, k = self.hover_rpm, self.action_range
+        if isinstance(action, list):
+            return [h * (1.0 + k * (-1.0 if a < -1.0 else 1.0 if a > 1.0 else a)) for a in action]
+        return h * (1.0 + k * action.clip(-1.0, 1.0))
 
     def rpm_to_action(self, rpm: Any) -> Any:
         """Inverse of :meth:`action_to_rpm` (no clipping)."""

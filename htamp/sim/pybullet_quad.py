@@ -18,6 +18,8 @@ yawing the wrong way.
 
 from __future__ import annotations
 
+from operator import mul
+
 import numpy as np
 import torch
 
@@ -102,8 +104,11 @@ class PyBulletQuads:
         None: the open floor at z = 0."""
         self.shared_airspace = shared_airspace
         """Whether the robots fly in one airspace (downwash reaches from one to another)."""
+        self._rows: list[tuple] | None = None  # state_rows() since the last change; None: stale
+        self._array_of: list[tuple] | None = None  # the rows _state was last filled from
         self._state = np.zeros((num_robots, 13))
-        self._fresh = False  # whether _state matches PyBullet (reset on every change)
+        s = self._state
+        self._views = QuadState(s[:, 0:3], s[:, 3:7], s[:, 7:10], s[:, 10:13], self.rpm)
 
     def reset(
         self,
@@ -123,10 +128,11 @@ class PyBulletQuads:
                 body, vel[row].tolist(), angvel[row].tolist(), physicsClientId=self.client
             )
             self.rpm[i] = self.params.hover_rpm
-        self._fresh = False
+        self._rows = None
 
     def step(self, rpm_cmd: np.ndarray) -> None:
-        """Hold the (N, R) rotor command for ``params.substeps`` physics steps."""
+        """Hold the (N, R) rotor command (an array, or rows of floats) for
+        ``params.substeps`` physics steps."""
         prm = self.params
         lag = prm.motor_alpha < 1.0
         per_step = lag or prm.loads_follow_state  # loads to recompute every physics step
@@ -145,41 +151,44 @@ class PyBulletQuads:
             for args in calls[1]:
                 torque(*args)
             p.stepSimulation(physicsClientId=client)
-            self._fresh = False
+            self._rows = None
 
     def _load_calls(self) -> tuple[list[tuple], list[tuple]]:
         """The arguments of this physics step's ``applyExternalForce`` calls (each rotor's
         thrust at its arm, the body-frame force at the centre of mass: drag, downwash)
         and ``applyExternalTorque`` calls (the summed yaw reaction), all in LINK_FRAME,
-        prepared once so that the substeps only call PyBullet."""
+        prepared once so that the substeps only call PyBullet. In Python floats: PyBullet
+        takes them one robot at a time anyway, and numpy's per-call cost on small arrays
+        is what one robot's step would pay."""
         prm = self.params
-        w2 = self.rpm * self.rpm
-        thrust = w2 * prm.kf
-        centre_force = None
+        kf, yaw, rotors = prm.kf, prm.yaw_mixer, self._rotor_pos
+        link, client = p.LINK_FRAME, self.client
+        gains = centre_force = None
         if prm.loads_follow_state:
             s = self.state()
             if prm.aero.ground_effect:
                 points = rotor_points(s.pos, s.quat, prm.rotor_positions)
-                thrust = thrust * ground_effect_gain(prm.aero, points, s.quat, self.surfaces)
+                gains = ground_effect_gain(prm.aero, points, s.quat, self.surfaces).tolist()
             f = body_force(
                 prm.aero, s.quat, s.vel, self.rpm, s.pos, prm.linear_drag, self.shared_airspace
             )
             centre_force = None if f is None else f.tolist()
-        link, client, centre = p.LINK_FRAME, self.client, (0.0, 0.0, 0.0)
-        forces = [
-            (body, -1, (0.0, 0.0, t), pos, link, client)
-            for body, row in zip(self.body_ids, thrust.tolist(), strict=True)
-            for t, pos in zip(row, self._rotor_pos, strict=True)
-        ]
-        if centre_force is not None:
+        forces: list[tuple] = []
+        torques = []
+        for i, (body, row) in enumerate(zip(self.body_ids, self.rpm.tolist(), strict=True)):
+            w2 = [w * w for w in row]
+            thrust = (
+                [x * kf for x in w2]
+                if gains is None
+                else [x * kf * g for x, g in zip(w2, gains[i], strict=True)]
+            )
             forces += [
-                (body, -1, f, centre, link, client)
-                for body, f in zip(self.body_ids, centre_force, strict=True)
+                (body, -1, (0.0, 0.0, t), r, link, client)
+                for t, r in zip(thrust, rotors, strict=True)
             ]
-        torques = [
-            (body, -1, (0.0, 0.0, t), link, client)
-            for body, t in zip(self.body_ids, (w2 @ prm.mixer[:, 3]).tolist(), strict=True)
-        ]
+            if centre_force is not None:
+                forces.append((body, -1, centre_force[i], (0.0, 0.0, 0.0), link, client))
+            torques.append((body, -1, (0.0, 0.0, sum(map(mul, yaw, w2))), link, client))
         return forces, torques
 
     def state_dict(self) -> dict:
@@ -199,20 +208,29 @@ class PyBulletQuads:
 
     def invalidate(self) -> None:
         """Forget the cached state (call after moving robots by other PyBullet calls)."""
-        self._fresh = False
+        self._rows = None
+
+    def state_rows(self) -> list[tuple]:
+        """Each robot's (pos, quat, vel, angvel) as a tuple of 13 Python floats, read
+        from PyBullet once per change (one robot's step works on these floats)."""
+        if self._rows is None:
+            get_pose, get_vel, client = (
+                p.getBasePositionAndOrientation,
+                p.getBaseVelocity,
+                self.client,
+            )
+            rows = []
+            for body in self.body_ids:
+                pos, orn = get_pose(body, client)
+                lin, ang = get_vel(body, client)
+                rows.append(pos + orn + lin + ang)
+            self._rows = rows
+        return self._rows
 
     def state(self) -> QuadState:
-        """Current state, read from PyBullet once per step (the arrays are overwritten
-        in place by later steps)."""
-        s = self._state
-        if self._fresh:
-            return QuadState(s[:, 0:3], s[:, 3:7], s[:, 7:10], s[:, 10:13], self.rpm)
-        get_pose, get_vel, client = p.getBasePositionAndOrientation, p.getBaseVelocity, self.client
-        rows = []
-        for body in self.body_ids:
-            pos, orn = get_pose(body, client)
-            lin, ang = get_vel(body, client)
-            rows.append(pos + orn + lin + ang)
-        s[:] = rows
-        self._fresh = True
-        return QuadState(s[:, 0:3], s[:, 3:7], s[:, 7:10], s[:, 10:13], self.rpm)
+        """Current state (views of arrays that later steps overwrite in place)."""
+        rows = self.state_rows()
+        if self._array_of is not rows:
+            self._state[:] = rows
+            self._array_of = rows
+        return self._views

@@ -131,8 +131,13 @@ def quat_rotate_inverse(q: Array, v: Array) -> Array:
 
 def body_z(q: Array) -> Array:
     """The body z axis (thrust direction) in world coordinates: third column of R(q)."""
-    x, y, z, w = q[..., 0], q[..., 1], q[..., 2], q[..., 3]
-    return columns(2.0 * (x * z + w * y), 2.0 * (y * z - w * x), 1.0 - 2.0 * (x * x + y * y))
+    return columns(*body_z_components(components(q)))
+
+
+def body_z_components(q: Components) -> tuple:
+    """:func:`body_z` over a quaternion's components (x, y, z, w)."""
+    x, y, z, w = q
+    return 2.0 * (x * z + w * y), 2.0 * (y * z - w * x), 1.0 - 2.0 * (x * x + y * y)
 
 
 def body_axes(q: Array) -> tuple[Array, Array, Array]:
@@ -206,6 +211,9 @@ def euler_rates(rpy: Array, angvel_world: Array, min_cos_pitch: float) -> Array:
     return columns(*euler_angle_rates(components(rpy), components(angvel_world), min_cos_pitch))
 
 
+_PI, _TWO_PI = math.pi, 2.0 * math.pi
+
+
 def wrap_angle(a: Array) -> Array:
     """Angles wrapped to [-pi, pi)."""
-    return (a + np.pi) % (2.0 * np.pi) - np.pi
+    return (a + _PI) % _TWO_PI - _PI
