@@ -95,9 +95,7 @@ class QuadMotionEnv(gym.Env):
 
     def step(self, action: np.ndarray) -> tuple[np.ndarray, float, bool, bool, dict]:
         """Hold the rotor command for one control step (5 physics steps by default)."""
-        obs, out, truncated = self._task.step_one(
-            np.asarray(action, dtype=float).reshape(-1).tolist()
-        )
+        obs, out, truncated = self._task.step_one(np.asarray(action).ravel().tolist())
         return (
             np.array(obs, dtype=np.float32),
             float(out.reward),
@@ -109,7 +107,7 @@ class QuadMotionEnv(gym.Env):
     def _info(self, out: StepOutcome | None) -> dict[str, Any]:
         """The step's info; ``out``: the outcome in floats (None after a reset)."""
         info = {
-            "position": np.array(self._quads.state_rows()[0][0:3]),
+            "position": np.array(self._quads.state_rows()[0][0]),
             "target": self._task.target_pos[0].copy(),
             "rpm": self._quads.rpm[0].copy(),
             "collision": False,

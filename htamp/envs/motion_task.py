@@ -96,6 +96,9 @@ class MotionTaskRunner:
         """Episode length in control steps."""
         self._one_numpy_robot = n == 1 and not kit.torch
         self._split = _floats if self._one_numpy_robot else components  # arrays -> components
+        self._moving = cfg.task is MotionTask.TRACK  # whether targets move with the steps
+        self._min_cos_pitch = cfg.observation.min_cos_pitch
+        self._target_floats: tuple = ()  # one numpy robot: _targets(_floats), kept current
         self.steps = kit.counters(n)
         """(N,) control steps since each robot's reset."""
         self.anchor = kit.zeros(n, 3)
@@ -150,7 +153,21 @@ class MotionTaskRunner:
 
     # ------------------------------------------------------------------ targets
     def _update_targets(self) -> None:
-        if self.cfg.task is MotionTask.HOVER:
+        self._move_targets()
+        if self._one_numpy_robot:
+            self._target_floats = self._targets(_floats)
+
+    def _targets(self, split: Any) -> tuple:
+        """The targets (pos, vel, att or None, att rate or None), taken apart by ``split``."""
+        return (
+            split(self.target_pos),
+            split(self.target_vel),
+            None if self.target_att is None else split(self.target_att),
+            None if self.target_att_rate is None else split(self.target_att_rate),
+        )
+
+    def _move_targets(self) -> None:
+        if not self._moving:
             self.target_pos[:] = self.anchor
             return
         xp = torch if self.kit.torch else np
@@ -270,23 +287,24 @@ class MotionTaskRunner:
 
         integral = None if self.integral is None else split(self.integral)
         parts = [split(x) for x in self.backend.state()[:4]]
-        return columns(*self._error_terms(parts, split, integral))
+        return columns(*self._error_terms(parts, self._targets(split), integral))
 
-    def _error_terms(self, parts: list, split: Any, integral: Components | None) -> tuple:
+    def _error_terms(self, parts: Any, targets: tuple, integral: Components | None) -> tuple:
         """The observation components of a state's (pos, quat, vel, angvel) ``parts``
-        against the current targets, taken apart by ``split`` as the parts were
-        (columns, rows of them, or floats)."""
+        against the :meth:`_targets`, taken apart as the parts were (columns, rows of
+        them, or floats)."""
         pos, quat, vel, angvel = parts
+        target_pos, target_vel, att, att_rate = targets
         return error_components(
             pos,
             quat,
             vel,
             angvel,
-            split(self.target_pos),
-            split(self.target_vel),
-            self.cfg.observation.min_cos_pitch,
-            None if self.target_att is None else split(self.target_att),
-            None if self.target_att_rate is None else split(self.target_att_rate),
+            target_pos,
+            target_vel,
+            self._min_cos_pitch,
+            att,
+            att_rate,
             integral,
         )
 
@@ -339,7 +357,7 @@ class MotionTaskRunner:
             command = [a + offset for a in action]
         self.steps[0] += 1
         obs, result = self._advance(action, [self.params.action_to_rpm(command)])
-        return obs, result, int(self.steps[0]) >= self.max_steps and not result.terminated
+        return obs, result, self.steps.item() >= self.max_steps and not result.terminated
 
     def _advance(self, action: Components, rpm_cmd: Any) -> tuple[tuple, StepOutcome]:
         """Step the robots with ``rpm_cmd`` (the step counters already advanced) and
@@ -347,11 +365,12 @@ class MotionTaskRunner:
         (components)."""
         split = self._split
         self.backend.step(rpm_cmd)
-        if self.cfg.task is MotionTask.TRACK:  # hover targets stay where reset put them
+        if self._moving:  # hover targets stay where reset put them
             self._update_targets()
         parts = self._state_parts()
         pos, quat, _, angvel = parts
-        target_pos = split(self.target_pos)
+        targets = self._target_floats if self._one_numpy_robot else self._targets(split)
+        target_pos = targets[0]
         integral = None
         if self.integral is not None:
             integral = integrate_components(
@@ -362,18 +381,17 @@ class MotionTaskRunner:
                 self.cfg.observation.integral_limit,
             )
             self.integral[:] = self._join(integral)
-        obs = self._error_terms(parts, split, integral)
+        obs = self._error_terms(parts, targets, integral)
         result = outcome_components(
             pos, quat, angvel, action, target_pos, self.cfg.reward, self.cfg.termination
         )
         return obs, result
 
-    def _state_parts(self) -> list:
+    def _state_parts(self) -> Any:
         """The backend's (pos, quat, vel, angvel) as components: one numpy robot's Python
         floats (:meth:`QuadBackend.state_rows`), else array columns."""
         if self._one_numpy_robot:
-            r = self.backend.state_rows()[0]
-            return [r[0:3], r[3:7], r[7:10], r[10:13]]
+            return self.backend.state_rows()[0]
         return [components(x) for x in self.backend.state()[:4]]
 
     def _join(self, parts: tuple) -> Array:

@@ -47,8 +47,8 @@ class QuadBackend(Protocol):
         """The current state (arrays may be views: copy before mutating)."""
 
     def state_rows(self) -> list[tuple]:
-        """Each robot's (pos, quat, vel, angvel) as 13 Python floats (one robot's step
-        runs on floats, cheaper than one-row arrays)."""
+        """Each robot's (pos, quat, vel, angvel), as tuples of Python floats (one robot's
+        step runs on floats, cheaper than one-row arrays)."""
 
     def state_dict(self) -> dict:
         """Everything that evolves, as torch tensors (copies), for checkpoints."""

@@ -255,5 +255,6 @@ class TorchQuads:
         return QuadState(self.pos, self.quat, self.vel, self._angvel_world.T, self.rpm)
 
     def state_rows(self) -> list[tuple]:
-        """Each robot's (pos, quat, vel, angvel) as a tuple of 13 Python floats."""
-        return [tuple(row) for row in torch.cat(self.state()[:4], dim=1).tolist()]
+        """Each robot's (pos, quat, vel, angvel) as tuples of Python floats."""
+        rows = torch.cat(self.state()[:4], dim=1).tolist()
+        return [(tuple(r[0:3]), tuple(r[3:7]), tuple(r[7:10]), tuple(r[10:13])) for r in rows]

@@ -18,8 +18,6 @@ yawing the wrong way.
 
 from __future__ import annotations
 
-from operator import mul
-
 import numpy as np
 import torch
 
@@ -136,30 +134,29 @@ class PyBulletQuads:
         prm = self.params
         lag = prm.motor_alpha < 1.0
         per_step = lag or prm.loads_follow_state  # loads to recompute every physics step
-        if not lag:
-            self.rpm[:] = rpm_cmd
-        if not per_step:
-            calls = self._load_calls()
-        force, torque, client = p.applyExternalForce, p.applyExternalTorque, self.client
-        for _ in range(prm.substeps):
+        force, torque, advance = p.applyExternalForce, p.applyExternalTorque, p.stepSimulation
+        client = self.client
+        for k in range(prm.substeps):
             if lag:
                 self.rpm += prm.motor_alpha * (rpm_cmd - self.rpm)
-            if per_step:
-                calls = self._load_calls()
-            for args in calls[0]:
+            elif k == 0:
+                self.rpm[:] = rpm_cmd
+            if k == 0 or per_step:
+                forces, torques = self._load_calls()
+            for args in forces:
                 force(*args)
-            for args in calls[1]:
+            for args in torques:
                 torque(*args)
-            p.stepSimulation(physicsClientId=client)
+            advance(physicsClientId=client)
             self._rows = None
 
     def _load_calls(self) -> tuple[list[tuple], list[tuple]]:
         """The arguments of this physics step's ``applyExternalForce`` calls (each rotor's
         thrust at its arm, the body-frame force at the centre of mass: drag, downwash)
         and ``applyExternalTorque`` calls (the summed yaw reaction), all in LINK_FRAME,
-        prepared once so that the substeps only call PyBullet. In Python floats: PyBullet
-        takes them one robot at a time anyway, and numpy's per-call cost on small arrays
-        is what one robot's step would pay."""
+        prepared once so that the substeps only call PyBullet. In Python floats and plain
+        loops: PyBullet takes them one robot at a time anyway, and numpy's per-call cost
+        on small arrays (or a comprehension's) is what one robot's step would pay."""
         prm = self.params
         kf, yaw, rotors = prm.kf, prm.yaw_mixer, self._rotor_pos
         link, client = p.LINK_FRAME, self.client
@@ -173,22 +170,18 @@ class PyBulletQuads:
                 prm.aero, s.quat, s.vel, self.rpm, s.pos, prm.linear_drag, self.shared_airspace
             )
             centre_force = None if f is None else f.tolist()
-        forces: list[tuple] = []
-        torques = []
+        forces, torques, ones = [], [], (1.0,) * prm.num_rotors
         for i, (body, row) in enumerate(zip(self.body_ids, self.rpm.tolist(), strict=True)):
-            w2 = [w * w for w in row]
-            thrust = (
-                [x * kf for x in w2]
-                if gains is None
-                else [x * kf * g for x, g in zip(w2, gains[i], strict=True)]
-            )
-            forces += [
-                (body, -1, (0.0, 0.0, t), r, link, client)
-                for t, r in zip(thrust, rotors, strict=True)
-            ]
+            yaw_torque = 0.0
+            for w, r, m, g in zip(
+                row, rotors, yaw, ones if gains is None else gains[i], strict=True
+            ):
+                w2 = w * w
+                forces.append((body, -1, (0.0, 0.0, w2 * kf * g), r, link, client))
+                yaw_torque += m * w2
             if centre_force is not None:
                 forces.append((body, -1, centre_force[i], (0.0, 0.0, 0.0), link, client))
-            torques.append((body, -1, (0.0, 0.0, sum(map(mul, yaw, w2))), link, client))
+            torques.append((body, -1, (0.0, 0.0, yaw_torque), link, client))
         return forces, torques
 
     def state_dict(self) -> dict:
@@ -211,26 +204,21 @@ class PyBulletQuads:
         self._rows = None
 
     def state_rows(self) -> list[tuple]:
-        """Each robot's (pos, quat, vel, angvel) as a tuple of 13 Python floats, read
-        from PyBullet once per change (one robot's step works on these floats)."""
+        """Each robot's (pos, quat, vel, angvel), as PyBullet gives them (tuples of Python
+        floats), read once per change (one robot's step works on these floats)."""
         if self._rows is None:
             get_pose, get_vel, client = (
                 p.getBasePositionAndOrientation,
                 p.getBaseVelocity,
                 self.client,
             )
-            rows = []
-            for body in self.body_ids:
-                pos, orn = get_pose(body, client)
-                lin, ang = get_vel(body, client)
-                rows.append(pos + orn + lin + ang)
-            self._rows = rows
+            self._rows = [get_pose(body, client) + get_vel(body, client) for body in self.body_ids]
         return self._rows
 
     def state(self) -> QuadState:
         """Current state (views of arrays that later steps overwrite in place)."""
         rows = self.state_rows()
         if self._array_of is not rows:
-            self._state[:] = rows
+            self._state[:] = [pos + orn + lin + ang for pos, orn, lin, ang in rows]
             self._array_of = rows
         return self._views

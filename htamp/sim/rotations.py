@@ -67,7 +67,7 @@ _ARRAY_MATH = {
 def math_of(x: Any) -> SimpleNamespace:
     """The functions the component formulas need (``atan2, asin, acos, cos, sin, clip,
     where``) for ``x``'s kind: Python floats, numpy arrays or torch tensors."""
-    if isinstance(x, float | int):
+    if type(x) is float or isinstance(x, int):
         return _FLOAT_MATH
     return _ARRAY_MATH[array_module(x)]
 
