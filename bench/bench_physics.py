@@ -2,8 +2,9 @@
 
 Rows: bare PyBullet (one rigid body, four rotor forces and a yaw torque applied per
 physics step, five physics steps and one state read per control step: what the engine
-allows), the gymnasium env (PyBullet, one robot, one core; raw and through
-``gym.make``'s wrappers) and the rsl-rl VecEnv with each backend at N = 1, 64, 1024,
+allows), the same with the one force and one torque that htamp applies (the same loads
+in two calls: "one wrench"), the gymnasium env (PyBullet, one robot, one core; raw and
+through ``gym.make``'s wrappers) and the rsl-rl VecEnv with each backend at N = 1, 64, 1024,
 4096 (track task, so the moving-target code is included; zero actions, hovering, no
 resets). With ``--effects``, rows of the raw gymnasium env and both VecEnv backends with
 each aerodynamic effect of :mod:`htamp.sim.aero` on, and all three, give their cost. Each
@@ -14,7 +15,10 @@ the process's footprint after imports (torch alone is ~300 MB).
     .venv/bin/python bench/bench_physics.py --seconds 1 --threads 2
     .venv/bin/python bench/bench_physics.py --effects --sizes 1024
 
-Targets (DESIGN/issue): gymnasium env >= 8,000 steps/s; torch backend >= 1,000,000
+The last lines step bare PyBullet (both kinds) and the ``gym.make`` env in alternating
+blocks in one process and give the env's rate as a fraction of each bare one.
+
+Targets (DESIGN/issue): gymnasium env >= 8,000 steps/s and >= 0.5x bare PyBullet; torch backend >= 1,000,000
 robot steps/s at N = 4096. Timings on a shared machine are noisy: run it idle. The
 default of one torch thread is deliberate: with 2 threads on a 2-core machine that
 another process keeps busy, every op's OpenMP barrier waits for the descheduled thread
@@ -26,6 +30,7 @@ from __future__ import annotations
 import argparse
 import multiprocessing as mp
 import resource
+import statistics
 import time
 
 
@@ -43,8 +48,12 @@ def _timed(step, seconds: float, warmup: int = 5) -> tuple[int, float]:
     return calls, elapsed
 
 
-def _bare_pybullet():
-    """Step function of bare PyBullet: what htamp's env does per control step, no more."""
+def _bare_pybullet(wrench: bool = False):
+    """Step function of bare PyBullet: what htamp's env does per control step, no more.
+
+    Four rotor forces at the arms and a yaw torque per physics step (the reference the
+    issue of the step's speed measures against), or with ``wrench`` the one force at the
+    centre of mass and one torque that htamp applies (the same loads in two calls)."""
     from htamp.config.robot import RobotConfig
     from htamp.config.sim import SimConfig
     from htamp.sim.bullet import connect_direct, free_motion, p
@@ -55,14 +64,18 @@ def _bare_pybullet():
     client = connect_direct(sim)
     body = p.createMultiBody(prm.mass, -1, -1, [0.0, 0.0, 1.5], physicsClientId=client)
     free_motion(client, body, prm.inertia.tolist())
-    thrust = (0.0, 0.0, float(prm.kf * prm.hover_rpm**2))
+    thrust = float(prm.kf * prm.hover_rpm**2)
     rotors = [tuple(map(float, r)) for r in prm.rotor_positions]
+    if wrench:
+        loads = [((0.0, 0.0, thrust * prm.num_rotors), (0.0, 0.0, 0.0))]
+    else:
+        loads = [((0.0, 0.0, thrust), r) for r in rotors]
     force, torque, link = p.applyExternalForce, p.applyExternalTorque, p.LINK_FRAME
 
     def step() -> None:
         for _ in range(prm.substeps):
-            for r in rotors:
-                force(body, -1, thrust, r, link, client)
+            for f, at in loads:
+                force(body, -1, f, at, link, client)
             torque(body, -1, (0.0, 0.0, 0.0), link, client)
             p.stepSimulation(physicsClientId=client)
         p.getBasePositionAndOrientation(body, client)
@@ -100,8 +113,8 @@ def _row(kind: str, n: int, seconds: float, threads: int, effects: str = "") -> 
     torch.set_num_threads(threads)
     base = _rss_mb()
     sim = SimConfig(**{e: True for e in effects.split("+") if e})
-    if kind == "bare pybullet":
-        step, close = _bare_pybullet()
+    if kind.startswith("bare pybullet"):
+        step, close = _bare_pybullet(wrench=kind.endswith("wrench"))
         calls, elapsed = _timed(step, seconds)
         close()
         return _result(kind, n, calls, elapsed, base, effects)
@@ -135,25 +148,42 @@ def _result(kind: str, n: int, calls: int, elapsed: float, base: float, effects:
     }
 
 
-def _same_process_ratio(seconds: float, rounds: int = 6) -> tuple[float, float, float]:
-    """Bare PyBullet and ``gym.make("htamp/QuadHover-v0")`` stepped in turns in one
-    process, ``rounds`` times each: the best rate of each (control steps/s) and their
-    ratio, so that both see the same machine load."""
+def _same_process_ratio(seconds: float, block: int = 100) -> dict[str, list[float]]:
+    """Bare PyBullet (both kinds, see :func:`_bare_pybullet`) and
+    ``gym.make("htamp/QuadHover-v0")`` stepped in alternating blocks of ``block``
+    control steps (bare, env, bare) for about ``seconds``: every block's rate (control
+    steps/s) and the ratio env / bare of every env block against the mean of the bare
+    blocks on either side, so that each ratio compares the two under the same load (on
+    a shared machine the load moves within seconds)."""
     import gymnasium as gym
 
     import htamp.envs  # noqa: F401
 
-    bare, close = _bare_pybullet()
+    bares = {name: _bare_pybullet(wrench=name == "wrench") for name in ("arms", "wrench")}
     env = gym.make("htamp/QuadHover-v0")
     env_step = _hover_stepper(env)
-    best = {"bare": 0.0, "env": 0.0}
-    for _ in range(rounds):
-        for name, step in (("bare", bare), ("env", env_step)):
-            calls, elapsed = _timed(step, seconds / rounds)
-            best[name] = max(best[name], calls / elapsed)
+
+    def rate(step) -> float:
+        start = time.perf_counter()
+        for _ in range(block):
+            step()
+        return block / (time.perf_counter() - start)
+
+    out: dict[str, list[float]] = {}
+    before = {name: rate(step) for name, (step, _) in bares.items()}
+    end = time.perf_counter() + seconds
+    while time.perf_counter() < end or len(out.get("env", [])) < 5:
+        env_rate = rate(env_step)
+        out.setdefault("env", []).append(env_rate)
+        for name, (step, _) in bares.items():
+            after = rate(step)
+            out.setdefault(name, []).append(before[name])
+            out.setdefault(f"ratio {name}", []).append(env_rate / ((before[name] + after) / 2))
+            before[name] = after
     env.close()
-    close()
-    return best["bare"], best["env"], best["env"] / best["bare"]
+    for _, close in bares.values():
+        close()
+    return out
 
 
 def _run_isolated(kind: str, n: int, seconds: float, threads: int, effects: str) -> dict:
@@ -174,7 +204,8 @@ def main() -> None:
         "--effects", action="store_true", help="add rows with the aerodynamic effects on"
     )
     args = ap.parse_args()
-    rows = [("bare pybullet", 1, ""), ("gymnasium (raw)", 1, ""), ("gymnasium (gym.make)", 1, "")]
+    rows = [("bare pybullet", 1, ""), ("bare pybullet, one wrench", 1, "")]
+    rows += [("gymnasium (raw)", 1, ""), ("gymnasium (gym.make)", 1, "")]
     rows += [("torch", n, "") for n in args.sizes]
     rows += [("pybullet", n, "") for n in args.sizes if n <= args.pybullet_max]
     if args.effects:
@@ -191,11 +222,16 @@ def main() -> None:
             flush=True,
         )
     with mp.get_context("spawn").Pool(1) as pool:
-        bare, env, ratio = pool.apply(_same_process_ratio, (2 * args.seconds,))
+        rates = pool.apply(_same_process_ratio, (5 * args.seconds,))
+    med = statistics.median
     print(
-        f"same process, in turns: bare PyBullet {bare:,.0f}, gym.make env {env:,.0f} "
-        f"control steps/s: the env at {ratio:.2f}x"
+        f"same process, alternating blocks ({len(rates['env'])} of each), median control "
+        f"steps/s: gym.make env {med(rates['env']):,.0f}, bare PyBullet {med(rates['arms']):,.0f} "
+        f"(forces at the arms), {med(rates['wrench']):,.0f} (one wrench)"
     )
+    for name, label in (("arms", "forces at the arms"), ("wrench", "one wrench")):
+        q1, median, q3 = statistics.quantiles(rates[f"ratio {name}"], n=4)
+        print(f"  the env at {median:.2f}x bare PyBullet, {label} (IQR {q1:.2f}-{q3:.2f})")
     skipped = [n for n in args.sizes if n > args.pybullet_max]
     if skipped:
         print(f"pybullet backend skipped at N = {skipped} (--pybullet-max {args.pybullet_max})")

@@ -282,6 +282,10 @@ class MotionTaskRunner:
     def observe(self, ids: Array | None = None) -> Array:
         """(N, D) current observations (D = ``cfg.observation.dim``), or (k, D) for robots ``ids``."""
 
+        if self._one_numpy_robot and ids is None:
+            own = None if self.integral is None else _floats(self.integral)
+            return self._join(self._error_terms(self._state_parts(), self._target_floats, own))
+
         def split(a: Array) -> tuple:
             return components(a if ids is None else a[ids])
 

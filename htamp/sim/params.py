@@ -72,9 +72,9 @@ class QuadParams:
         return self.drag if bool((self.drag != 0).any()) else None
 
     @cached_property
-    def yaw_mixer(self) -> tuple[float, ...]:
-        """The mixer's yaw column as floats: the yaw torque is sum_i yaw_mixer[i] w_i^2."""
-        return tuple(self.mixer[:, 3].tolist())
+    def mixer_rows(self) -> tuple[tuple[float, ...], ...]:
+        """The mixer's rows as Python floats (one tuple per rotor)."""
+        return tuple(map(tuple, self.mixer.tolist()))
 
     @cached_property
     def loads_follow_state(self) -> bool:

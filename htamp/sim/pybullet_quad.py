@@ -2,12 +2,14 @@
 
 Each robot is one rigid multibody base whose origin is its centre of mass (the
 airframe mesh is shifted accordingly), with the mass and the principal inertia of
-:class:`~htamp.sim.params.QuadParams`. Per physics step we apply, for each rotor, its
-thrust ``(0, 0, kf w^2)`` with ``applyExternalForce`` in ``LINK_FRAME`` at the rotor's
-body-frame position (PyBullet turns it into a world force and the arm's moment), and
-the summed yaw reaction torque ``(0, 0, sum_i spin_i km w_i^2)`` with
-``applyExternalTorque`` in ``LINK_FRAME``, then ``stepSimulation``; PyBullet clears
-external forces after every step, so they are re-applied each time.
+:class:`~htamp.sim.params.QuadParams`. Per physics step we apply the body wrench of the
+rotors, ``(F_z, tau) = w^2 @ mixer`` (DESIGN section 3; the thrusts ``kf w_i^2`` at the
+arms and the yaw reactions ``spin_i km w_i^2``, the equations of the torch backend), as
+one force ``(0, 0, F_z)`` at the centre of mass with ``applyExternalForce`` and one
+torque ``tau`` with ``applyExternalTorque``, both in ``LINK_FRAME``, then
+``stepSimulation``; PyBullet clears external forces after every step, so they are
+re-applied each time. One force and one torque instead of a force at each arm: the same
+rigid-body loads in two engine calls instead of five.
 
 Frame quirk: before bullet3 PR #3950 (2021), ``applyExternalTorque`` on a base swapped
 LINK_FRAME and WORLD_FRAME (bullet3 issue #1949). PyBullet 3.2.x has the fix; the test
@@ -96,7 +98,6 @@ class PyBulletQuads:
             self.body_ids.append(body)
         self.rpm = np.full((num_robots, params.num_rotors), params.hover_rpm)
         """(N, R) current rotor speeds (rpm)."""
-        self._rotor_pos = [tuple(map(float, r)) for r in params.rotor_positions]
         self.surfaces = surfaces
         """(S, 5) surfaces under the rotors for the ground effect (:mod:`htamp.sim.aero`);
         None: the open floor at z = 0."""
@@ -151,14 +152,15 @@ class PyBulletQuads:
             self._rows = None
 
     def _load_calls(self) -> tuple[list[tuple], list[tuple]]:
-        """The arguments of this physics step's ``applyExternalForce`` calls (each rotor's
-        thrust at its arm, the body-frame force at the centre of mass: drag, downwash)
-        and ``applyExternalTorque`` calls (the summed yaw reaction), all in LINK_FRAME,
-        prepared once so that the substeps only call PyBullet. In Python floats and plain
-        loops: PyBullet takes them one robot at a time anyway, and numpy's per-call cost
-        on small arrays (or a comprehension's) is what one robot's step would pay."""
+        """The arguments of this physics step's ``applyExternalForce`` calls (each robot's
+        summed thrust, with drag and downwash, at its centre of mass) and
+        ``applyExternalTorque`` calls (the rotors' moments and yaw reactions), all in
+        LINK_FRAME, prepared once so that the substeps only call PyBullet. In Python
+        floats and plain loops: PyBullet takes them one robot at a time anyway, and
+        numpy's per-call cost on small arrays (or a comprehension's) is what one robot's
+        step would pay."""
         prm = self.params
-        kf, yaw, rotors = prm.kf, prm.yaw_mixer, self._rotor_pos
+        mixer = prm.mixer_rows
         link, client = p.LINK_FRAME, self.client
         gains = centre_force = None
         if prm.loads_follow_state:
@@ -170,18 +172,24 @@ class PyBulletQuads:
                 prm.aero, s.quat, s.vel, self.rpm, s.pos, prm.linear_drag, self.shared_airspace
             )
             centre_force = None if f is None else f.tolist()
-        forces, torques, ones = [], [], (1.0,) * prm.num_rotors
+        forces, torques, ones, centre = [], [], (1.0,) * prm.num_rotors, (0.0, 0.0, 0.0)
         for i, (body, row) in enumerate(zip(self.body_ids, self.rpm.tolist(), strict=True)):
-            yaw_torque = 0.0
-            for w, r, m, g in zip(
-                row, rotors, yaw, ones if gains is None else gains[i], strict=True
+            fz = tx = ty = tz = 0.0
+            for w, (a, b, c, d), g in zip(
+                row, mixer, ones if gains is None else gains[i], strict=True
             ):
                 w2 = w * w
-                forces.append((body, -1, (0.0, 0.0, w2 * kf * g), r, link, client))
-                yaw_torque += m * w2
+                thrust_w2 = w2 * g
+                fz += a * thrust_w2
+                tx += b * thrust_w2
+                ty += c * thrust_w2
+                tz += d * w2
+            force = (0.0, 0.0, fz)
             if centre_force is not None:
-                forces.append((body, -1, centre_force[i], (0.0, 0.0, 0.0), link, client))
-            torques.append((body, -1, (0.0, 0.0, yaw_torque), link, client))
+                cx, cy, cz = centre_force[i]
+                force = (cx, cy, cz + fz)
+            forces.append((body, -1, force, centre, link, client))
+            torques.append((body, -1, (tx, ty, tz), link, client))
         return forces, torques
 
     def state_dict(self) -> dict:
