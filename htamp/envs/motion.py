@@ -112,14 +112,11 @@ class QuadMotionEnv(gym.Env):
             "rpm": self._quads.rpm[0].copy(),
             "collision": False,
         }
-        if out is None:
-            return info
-        return {
-            **info,
-            "distance": float(out.distance),
-            "flipped": bool(out.flipped),
-            "out_of_bounds": bool(out.out_of_bounds),
-        }
+        if out is not None:
+            info["distance"] = float(out.distance)
+            info["flipped"] = bool(out.flipped)
+            info["out_of_bounds"] = bool(out.out_of_bounds)
+        return info
 
     def render(self) -> np.ndarray | None:
         """An RGB frame when ``render_mode == "rgb_array"``, else None."""

@@ -98,6 +98,8 @@ class PyBulletQuads:
             self.body_ids.append(body)
         self.rpm = np.full((num_robots, params.num_rotors), params.hover_rpm)
         """(N, R) current rotor speeds (rpm)."""
+        self._no_gains = [(1.0,) * params.num_rotors] * num_robots  # thrust gains when none
+        self._no_forces = [(0.0, 0.0, 0.0)] * num_robots  # centre forces when none
         self.surfaces = surfaces
         """(S, 5) surfaces under the rotors for the ground effect (:mod:`htamp.sim.aero`);
         None: the open floor at z = 0."""
@@ -172,23 +174,23 @@ class PyBulletQuads:
                 prm.aero, s.quat, s.vel, self.rpm, s.pos, prm.linear_drag, self.shared_airspace
             )
             centre_force = None if f is None else f.tolist()
-        forces, torques, ones, centre = [], [], (1.0,) * prm.num_rotors, (0.0, 0.0, 0.0)
-        for i, (body, row) in enumerate(zip(self.body_ids, self.rpm.tolist(), strict=True)):
+        forces, torques, origin = [], [], (0.0, 0.0, 0.0)
+        for body, row, gain, (cx, cy, cz) in zip(
+            self.body_ids,
+            self.rpm.tolist(),
+            self._no_gains if gains is None else gains,
+            self._no_forces if centre_force is None else centre_force,
+            strict=True,
+        ):
             fz = tx = ty = tz = 0.0
-            for w, (a, b, c, d), g in zip(
-                row, mixer, ones if gains is None else gains[i], strict=True
-            ):
+            for w, (a, b, c, d), g in zip(row, mixer, gain, strict=True):
                 w2 = w * w
                 thrust_w2 = w2 * g
                 fz += a * thrust_w2
                 tx += b * thrust_w2
                 ty += c * thrust_w2
                 tz += d * w2
-            force = (0.0, 0.0, fz)
-            if centre_force is not None:
-                cx, cy, cz = centre_force[i]
-                force = (cx, cy, cz + fz)
-            forces.append((body, -1, force, centre, link, client))
+            forces.append((body, -1, (cx, cy, cz + fz), origin, link, client))
             torques.append((body, -1, (tx, ty, tz), link, client))
         return forces, torques
 
