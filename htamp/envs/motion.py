@@ -24,7 +24,8 @@ import numpy as np
 from htamp.config.motion_env import MotionEnvConfig, MotionTask
 from htamp.config.robot import RobotConfig
 from htamp.config.sim import RenderConfig, SimConfig
-from htamp.envs.motion_task import ArrayKit, MotionTaskRunner
+from htamp.envs.array_kit import ArrayKit
+from htamp.envs.motion_task import MotionTaskRunner
 from htamp.envs.motion_terms import StepOutcome
 from htamp.sim.bullet import connect_direct, disconnect, place_body
 from htamp.sim.params import QuadParams

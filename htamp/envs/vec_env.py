@@ -37,7 +37,8 @@ from tensordict import TensorDict
 from htamp.config.motion_env import MotionEnvConfig
 from htamp.config.robot import RobotConfig
 from htamp.config.sim import SimConfig
-from htamp.envs.motion_task import ArrayKit, MotionTaskRunner
+from htamp.envs.array_kit import ArrayKit
+from htamp.envs.motion_task import MotionTaskRunner
 from htamp.sim.bullet import connect_direct, disconnect
 from htamp.sim.dynamics import TorchQuads
 from htamp.sim.params import QuadParams

@@ -34,7 +34,8 @@ from htamp.config.motion import MotionEvalConfig
 from htamp.config.motion_env import MotionEnvConfig, MotionTask, ObservationConfig
 from htamp.config.robot import RobotConfig
 from htamp.config.sim import SimConfig
-from htamp.envs.motion_task import ArrayKit, MotionTaskRunner
+from htamp.envs.array_kit import ArrayKit
+from htamp.envs.motion_task import MotionTaskRunner
 from htamp.sim.bullet import connect_direct, disconnect
 from htamp.sim.dynamics import TorchQuads
 from htamp.sim.params import QuadParams

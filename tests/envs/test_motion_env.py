@@ -174,7 +174,8 @@ def _track_task(track: TrackConfig, n: int):
     from htamp.config.motion_env import MotionTask
     from htamp.config.robot import RobotConfig
     from htamp.config.sim import SimConfig
-    from htamp.envs.motion_task import ArrayKit, MotionTaskRunner
+    from htamp.envs.array_kit import ArrayKit
+    from htamp.envs.motion_task import MotionTaskRunner
     from htamp.sim.dynamics import TorchQuads
     from htamp.sim.params import QuadParams
 

@@ -12,7 +12,8 @@ from htamp.config.motion import MotionEvalConfig
 from htamp.config.motion_env import HoverConfig, MotionEnvConfig
 from htamp.config.robot import RobotConfig
 from htamp.config.sim import SimConfig
-from htamp.envs.motion_task import ArrayKit, MotionTaskRunner
+from htamp.envs.array_kit import ArrayKit
+from htamp.envs.motion_task import MotionTaskRunner
 from htamp.motion.evaluate import evaluate_hover, evaluate_track, track_steps
 from htamp.sim.bullet import connect_direct, disconnect
 from htamp.sim.params import QuadParams
