@@ -7,7 +7,8 @@ in two calls: "one wrench"), the gymnasium env (PyBullet, one robot, one core; r
 through ``gym.make``'s wrappers) and the rsl-rl VecEnv with each backend at N = 1, 64, 1024,
 4096 (track task, so the moving-target code is included; zero actions, hovering, no
 resets). With ``--effects``, rows of the raw gymnasium env and both VecEnv backends with
-each aerodynamic effect of :mod:`htamp.sim.aero` on, and all three, give their cost. Each
+each aerodynamic effect of :mod:`htamp.sim.aero` on, and all three, give their cost,
+and for the gymnasium env also as ratios from alternating blocks in one process. Each
 row runs in a fresh process so its peak RSS is its own; "mem MB" is the peak RSS above
 the process's footprint after imports (torch alone is ~300 MB).
 
@@ -186,6 +187,36 @@ def _same_process_ratio(seconds: float, block: int = 100) -> dict[str, list[floa
     return out
 
 
+def _effect_ratios(seconds: float, block: int = 50) -> dict[str, list[float]]:
+    """The raw gymnasium hover env with each aerodynamic effect on (and all three) and
+    with none, stepped in alternating blocks (none, effect, none) in one process for
+    about ``seconds``: each effect's rate as a fraction of the rate without, one ratio
+    per block."""
+    from htamp.config.sim import SimConfig
+    from htamp.envs.motion import QuadHover
+
+    names = ["ground_effect", "rotor_drag", "downwash"]
+    kinds: dict[str, dict[str, bool]] = {name: {name: True} for name in names}
+    kinds["all three"] = dict.fromkeys(names, True)
+    plain = _hover_stepper(QuadHover())
+    steppers = {name: _hover_stepper(QuadHover(sim=SimConfig(**on))) for name, on in kinds.items()}
+
+    def rate(step) -> float:
+        start = time.perf_counter()
+        for _ in range(block):
+            step()
+        return block / (time.perf_counter() - start)
+
+    ratios: dict[str, list[float]] = {name: [] for name in kinds}
+    before, end = rate(plain), time.perf_counter() + seconds
+    while time.perf_counter() < end or len(ratios["all three"]) < 5:
+        for name, step in steppers.items():
+            with_effect, after = rate(step), rate(plain)
+            ratios[name].append(with_effect / ((before + after) / 2))
+            before = after
+    return ratios
+
+
 def _run_isolated(kind: str, n: int, seconds: float, threads: int, effects: str) -> dict:
     with mp.get_context("spawn").Pool(1) as pool:
         return pool.apply(_row, (kind, n, seconds, threads, effects))
@@ -232,6 +263,13 @@ def main() -> None:
     for name, label in (("arms", "forces at the arms"), ("wrench", "one wrench")):
         q1, median, q3 = statistics.quantiles(rates[f"ratio {name}"], n=4)
         print(f"  the env at {median:.2f}x bare PyBullet, {label} (IQR {q1:.2f}-{q3:.2f})")
+    if args.effects:
+        with mp.get_context("spawn").Pool(1) as pool:
+            effect = pool.apply(_effect_ratios, (20 * args.seconds,))
+        print("gymnasium (raw), alternating blocks in one process: rate with / without")
+        for name, ratios in effect.items():
+            q1, median, q3 = statistics.quantiles(ratios, n=4)
+            print(f"  {name.replace('_', ' '):<14}{median:.2f}x (IQR {q1:.2f}-{q3:.2f})")
     skipped = [n for n in args.sizes if n > args.pybullet_max]
     if skipped:
         print(f"pybullet backend skipped at N = {skipped} (--pybullet-max {args.pybullet_max})")
