@@ -124,45 +124,51 @@ class MotionTaskRunner:
         )
 
     def _move_targets(self) -> None:
+        """Hover: the targets are the anchors. Track: each on its circle at the current
+        step, over components (Python floats for one robot on numpy, else columns)."""
         if not self._moving:
             self.target_pos[:] = self.anchor
             return
-        xp = torch if self.kit.torch else np
-        r = self.cfg.track.radius
-        angle = self.phase + self._omega * self.params.control_dt * self.steps
-        c, s = xp.cos(angle), xp.sin(angle)
-        self.target_pos[:, 0] = self.anchor[:, 0] + r * c
-        self.target_pos[:, 1] = self.anchor[:, 1] + r * s
-        self.target_pos[:, 2] = self.anchor[:, 2]
-        self.target_vel[:, 0] = -r * self._omega * s
-        self.target_vel[:, 1] = r * self._omega * c
+        one, split = self._one_numpy_robot, self._split
+        phase, steps = (self.phase.item(), self.steps.item()) if one else (self.phase, self.steps)
+        r, w = self.cfg.track.radius, self._omega
+        angle = phase + w * self.params.control_dt * steps
+        m = math_of(angle)
+        c, s = m.cos(angle), m.sin(angle)
+        ax, ay, az = split(self.anchor)
+        self._put(self.target_pos, (ax + r * c, ay + r * s, az))
+        self._put(self.target_vel, (-r * w * s, r * w * c))
         if self._thrust_dir is None and self.target_att is None:
             return
         g = self.params.gravity
         fx, fy = -self._acc * c, -self._acc * s  # the thrust the circle needs: (fx, fy, g) per kg
         if self._thrust_dir is not None:
             norm = math.hypot(self._acc, g)
-            self._thrust_dir[:, 0], self._thrust_dir[:, 1], self._thrust_dir[:, 2] = (
-                fx / norm,
-                fy / norm,
-                g / norm,
-            )
+            self._put(self._thrust_dir, (fx / norm, fy / norm, g / norm))
         if self.target_att is not None:
             self._update_attitude_reference(fx, fy, c, s)
 
-    def _update_attitude_reference(self, fx: Array, fy: Array, c: Array, s: Array) -> None:
+    def _put(self, array: Array, parts: tuple) -> None:
+        """Write components into the first ``len(parts)`` columns of ``array``."""
+        if self._one_numpy_robot:
+            array[0, : len(parts)] = parts
+            return
+        for k, part in enumerate(parts):
+            array[:, k] = part
+
+    def _update_attitude_reference(self, fx: Any, fy: Any, c: Any, s: Any) -> None:
         """Roll and pitch pointing body z along ``(fx, fy, g)`` (yaw 0, Z-Y-X Euler angles),
-        with their exact rates, for the target at angle cos = ``c``, sin = ``s``."""
+        with their exact rates, for the target at angle cos = ``c``, sin = ``s``
+        (components: floats or columns)."""
         assert self.target_att is not None and self.target_att_rate is not None
-        xp = torch if self.kit.torch else np
+        m = math_of(fx)
         w, g, acc = self._omega, self.params.gravity, self._acc
         dfx, dfy = acc * w * s, -acc * w * c
         h2 = fx * fx + g * g
         h = h2**0.5
-        self.target_att[:, 0] = xp.arctan2(-fy, h)  # roll
-        self.target_att[:, 1] = xp.arctan2(fx, fx * 0.0 + g)  # pitch
-        self.target_att_rate[:, 1] = g * dfx / h2
-        self.target_att_rate[:, 0] = (h * -dfy - (-fy) * (fx * dfx / h)) / (fy * fy + h2)
+        self._put(self.target_att, (m.atan2(-fy, h), m.atan2(fx, fx * 0.0 + g)))  # roll, pitch
+        roll_rate = (h * -dfy - (-fy) * (fx * dfx / h)) / (fy * fy + h2)
+        self._put(self.target_att_rate, (roll_rate, g * dfx / h2))
 
     # ------------------------------------------------------------------ reset
     def reset(self, ids: Array, options: dict[str, Any] | None = None) -> None:
