@@ -16,8 +16,9 @@ the process's footprint after imports (torch alone is ~300 MB).
     .venv/bin/python bench/bench_physics.py --seconds 1 --threads 2
     .venv/bin/python bench/bench_physics.py --effects --sizes 1024
 
-The last lines step bare PyBullet (both kinds) and the ``gym.make`` env in alternating
-blocks in one process and give the env's rate as a fraction of each bare one.
+The last lines step bare PyBullet (both kinds) and the ``gym.make`` hover and track envs
+in alternating blocks in one process and give each env's rate as a fraction of each bare
+one.
 
 Targets (DESIGN/issue): gymnasium env >= 8,000 steps/s and >= 0.5x bare PyBullet; torch backend >= 1,000,000
 robot steps/s at N = 4096. Timings on a shared machine are noisy: run it idle. The
@@ -149,20 +150,37 @@ def _result(kind: str, n: int, calls: int, elapsed: float, base: float, effects:
     }
 
 
+def _zero_action_stepper(env):
+    """One control step of a gymnasium env with zero action, resetting it when its
+    episode ends (the track env: the target moves away from a hovering robot)."""
+    import numpy as np
+
+    env.reset(seed=0)
+    action = np.zeros(4, dtype=np.float32)
+
+    def step() -> None:
+        _, _, terminated, truncated, _ = env.step(action)
+        if terminated or truncated:
+            env.reset()
+
+    return step
+
+
 def _same_process_ratio(seconds: float, block: int = 100) -> dict[str, list[float]]:
     """Bare PyBullet (both kinds, see :func:`_bare_pybullet`) and
-    ``gym.make("htamp/QuadHover-v0")`` stepped in alternating blocks of ``block``
-    control steps (bare, env, bare) for about ``seconds``: every block's rate (control
-    steps/s) and the ratio env / bare of every env block against the mean of the bare
-    blocks on either side, so that each ratio compares the two under the same load (on
-    a shared machine the load moves within seconds)."""
+    ``gym.make("htamp/QuadHover-v0")`` and ``gym.make("htamp/QuadTrack-v0")`` stepped in
+    alternating blocks of ``block`` control steps (bare, env, bare) for about
+    ``seconds``: every block's rate (control steps/s) and the ratio env / bare of every
+    env block against the mean of the bare blocks on either side, so that each ratio
+    compares the two under the same load (on a shared machine the load moves within
+    seconds)."""
     import gymnasium as gym
 
     import htamp.envs  # noqa: F401
 
     bares = {name: _bare_pybullet(wrench=name == "wrench") for name in ("arms", "wrench")}
-    env = gym.make("htamp/QuadHover-v0")
-    env_step = _hover_stepper(env)
+    made = [gym.make("htamp/QuadHover-v0"), gym.make("htamp/QuadTrack-v0")]
+    envs = {"hover": _hover_stepper(made[0]), "track": _zero_action_stepper(made[1])}
 
     def rate(step) -> float:
         start = time.perf_counter()
@@ -173,15 +191,18 @@ def _same_process_ratio(seconds: float, block: int = 100) -> dict[str, list[floa
     out: dict[str, list[float]] = {}
     before = {name: rate(step) for name, (step, _) in bares.items()}
     end = time.perf_counter() + seconds
-    while time.perf_counter() < end or len(out.get("env", [])) < 5:
-        env_rate = rate(env_step)
-        out.setdefault("env", []).append(env_rate)
-        for name, (step, _) in bares.items():
-            after = rate(step)
-            out.setdefault(name, []).append(before[name])
-            out.setdefault(f"ratio {name}", []).append(env_rate / ((before[name] + after) / 2))
-            before[name] = after
-    env.close()
+    while time.perf_counter() < end or len(out.get("track", [])) < 5:
+        for env_name, env_step in envs.items():
+            env_rate = rate(env_step)
+            out.setdefault(env_name, []).append(env_rate)
+            for name, (step, _) in bares.items():
+                after = rate(step)
+                out.setdefault(name, []).append(before[name])
+                ratio = env_rate / ((before[name] + after) / 2)
+                out.setdefault(f"{env_name} / {name}", []).append(ratio)
+                before[name] = after
+    for env in made:
+        env.close()
     for _, close in bares.values():
         close()
     return out
@@ -256,13 +277,17 @@ def main() -> None:
         rates = pool.apply(_same_process_ratio, (5 * args.seconds,))
     med = statistics.median
     print(
-        f"same process, alternating blocks ({len(rates['env'])} of each), median control "
-        f"steps/s: gym.make env {med(rates['env']):,.0f}, bare PyBullet {med(rates['arms']):,.0f} "
-        f"(forces at the arms), {med(rates['wrench']):,.0f} (one wrench)"
+        f"same process, alternating blocks, median control steps/s: gym.make hover env "
+        f"{med(rates['hover']):,.0f}, track env {med(rates['track']):,.0f}; bare PyBullet "
+        f"{med(rates['arms']):,.0f} (forces at the arms), {med(rates['wrench']):,.0f} (one wrench)"
     )
-    for name, label in (("arms", "forces at the arms"), ("wrench", "one wrench")):
-        q1, median, q3 = statistics.quantiles(rates[f"ratio {name}"], n=4)
-        print(f"  the env at {median:.2f}x bare PyBullet, {label} (IQR {q1:.2f}-{q3:.2f})")
+    for env_name in ("hover", "track"):
+        for name, label in (("arms", "forces at the arms"), ("wrench", "one wrench")):
+            q1, median, q3 = statistics.quantiles(rates[f"{env_name} / {name}"], n=4)
+            print(
+                f"  the {env_name} env at {median:.2f}x bare PyBullet, {label} "
+                f"(IQR {q1:.2f}-{q3:.2f}, {len(rates[env_name])} blocks)"
+            )
     if args.effects:
         with mp.get_context("spawn").Pool(1) as pool:
             effect = pool.apply(_effect_ratios, (20 * args.seconds,))
