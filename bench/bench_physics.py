@@ -86,20 +86,33 @@ def _bare_pybullet(wrench: bool = False):
     return step, lambda: p.disconnect(client)
 
 
-def _hover_stepper(env):
-    """One control step of a gymnasium hover env at rest on its target (zero action),
-    resetting it when its episode times out."""
+def _zero_action_stepper(env, options: dict | None = None):
+    """One control step of a gymnasium env with zero action, resetting it (with
+    ``options``) when its episode ends."""
     import numpy as np
 
-    opts = {"position": [0.0, 0.0, 1.5], "target": [0.0, 0.0, 1.5]}
-    env.reset(seed=0, options=opts)
+    env.reset(seed=0, options=options)
     action = np.zeros(4, dtype=np.float32)
 
     def step() -> None:
-        if env.step(action)[3]:
-            env.reset(options=opts)
+        _, _, terminated, truncated, _ = env.step(action)
+        if terminated or truncated:
+            env.reset(options=options)
 
     return step
+
+
+def _hover_stepper(env):
+    """:func:`_zero_action_stepper` of a hover env at rest on its target."""
+    return _zero_action_stepper(env, {"position": [0.0, 0.0, 1.5], "target": [0.0, 0.0, 1.5]})
+
+
+def _block_rate(step, block: int) -> float:
+    """Control steps/s of ``block`` calls of ``step``."""
+    start = time.perf_counter()
+    for _ in range(block):
+        step()
+    return block / (time.perf_counter() - start)
 
 
 def _row(kind: str, n: int, seconds: float, threads: int, effects: str = "") -> dict:
@@ -150,22 +163,6 @@ def _result(kind: str, n: int, calls: int, elapsed: float, base: float, effects:
     }
 
 
-def _zero_action_stepper(env):
-    """One control step of a gymnasium env with zero action, resetting it when its
-    episode ends (the track env: the target moves away from a hovering robot)."""
-    import numpy as np
-
-    env.reset(seed=0)
-    action = np.zeros(4, dtype=np.float32)
-
-    def step() -> None:
-        _, _, terminated, truncated, _ = env.step(action)
-        if terminated or truncated:
-            env.reset()
-
-    return step
-
-
 def _same_process_ratio(seconds: float, block: int = 100) -> dict[str, list[float]]:
     """Bare PyBullet (both kinds, see :func:`_bare_pybullet`) and
     ``gym.make("htamp/QuadHover-v0")`` and ``gym.make("htamp/QuadTrack-v0")`` stepped in
@@ -183,10 +180,7 @@ def _same_process_ratio(seconds: float, block: int = 100) -> dict[str, list[floa
     envs = {"hover": _hover_stepper(made[0]), "track": _zero_action_stepper(made[1])}
 
     def rate(step) -> float:
-        start = time.perf_counter()
-        for _ in range(block):
-            step()
-        return block / (time.perf_counter() - start)
+        return _block_rate(step, block)
 
     out: dict[str, list[float]] = {}
     before = {name: rate(step) for name, (step, _) in bares.items()}
@@ -223,10 +217,7 @@ def _effect_ratios(seconds: float, block: int = 50) -> dict[str, list[float]]:
     steppers = {name: _hover_stepper(QuadHover(sim=SimConfig(**on))) for name, on in kinds.items()}
 
     def rate(step) -> float:
-        start = time.perf_counter()
-        for _ in range(block):
-            step()
-        return block / (time.perf_counter() - start)
+        return _block_rate(step, block)
 
     ratios: dict[str, list[float]] = {name: [] for name in kinds}
     before, end = rate(plain), time.perf_counter() + seconds
