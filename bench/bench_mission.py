@@ -11,6 +11,11 @@ Target: success >= 90 % over 20 missions per scenario.
     .venv/bin/python bench/bench_mission.py --controller pid        # the PID baseline
     .venv/bin/python bench/bench_mission.py --policy <run id or policy.pt> --missions 50
     .venv/bin/python bench/bench_mission.py --scenarios three_tables three_robots
+    .venv/bin/python bench/bench_mission.py --policy <policy.pt> mission.trim.gain=0   # the raw policy
+
+Trailing ``key=value`` arguments are passed to ``htamp`` as overrides. ``late`` counts,
+per mission, the robot actions still busy at the step time limit (they failed);
+``failed`` lists why the missions that failed ended.
 """
 
 from __future__ import annotations
@@ -41,12 +46,22 @@ COLUMNS = (
     "steps",
     "collisions",
     "pick fail.",
+    "late",
+    "failed",
     "mission s",
     "wall s",
 )
 
 
-def run(scenario: str, controller: str, policy: str, missions: int, seed: int, out: Path) -> tuple:
+def run(
+    scenario: str,
+    controller: str,
+    policy: str,
+    missions: int,
+    seed: int,
+    out: Path,
+    overrides: list[str],
+) -> tuple:
     """One ``htamp`` invocation; returns the table row."""
     run_dir = out / scenario
     cmd = [
@@ -63,6 +78,7 @@ def run(scenario: str, controller: str, policy: str, missions: int, seed: int, o
         "tracking=none",
         "mission.video=false",
         f"hydra.run.dir={run_dir}",
+        *overrides,
     ]
     t0 = time.perf_counter()
     proc = subprocess.run(cmd, capture_output=True, text=True)
@@ -94,6 +110,9 @@ def run(scenario: str, controller: str, policy: str, missions: int, seed: int, o
         f"{m['mission/steps']:.1f}",
         f"{m['mission/collisions']:.2f}",
         f"{m['mission/pick_failures']:.2f}",
+        f"{sum(r['timed_out'] for r in mission['missions']) / len(mission['missions']):.2f}",
+        "; ".join(f"{r['mission']}: {r['reason']}" for r in mission["missions"] if not r["success"])
+        or "-",
         f"{m['mission/wall_s']:.1f}",
         f"{wall:.0f}",
     )
@@ -102,18 +121,19 @@ def run(scenario: str, controller: str, policy: str, missions: int, seed: int, o
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--scenarios", nargs="+", default=["paper_setting_a", "paper_setting_b"])
-    parser.add_argument("--controller", choices=["policy", "pid"], default="policy")
+    parser.add_argument("--controller", choices=["policy", "pid", "geometric"], default="policy")
     parser.add_argument(
         "--policy", default="package", help="motion.pretrained: package, a policy file or a run id"
     )
     parser.add_argument("--missions", type=int, default=20)
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--out", type=Path, default=None, help="keep the run directories here")
+    parser.add_argument("overrides", nargs="*", help="htamp overrides, e.g. mission.trim.gain=0")
     args = parser.parse_args()
     with tempfile.TemporaryDirectory() as tmp:
         out = args.out or Path(tmp)
         rows = [
-            run(s, args.controller, args.policy, args.missions, args.seed, out)
+            run(s, args.controller, args.policy, args.missions, args.seed, out, args.overrides)
             for s in args.scenarios
         ]
     print_table(COLUMNS, rows)

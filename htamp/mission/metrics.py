@@ -54,7 +54,10 @@ def step_row(mmdp: TaskMMDP, step: StepRecord) -> dict[str, Any]:
 def mission_summary(
     mmdp: TaskMMDP, results: Sequence[MissionResult], timelines: int = 1
 ) -> dict[str, Any]:
-    """Metrics, one row per mission, and the step-by-step timeline of the first ``timelines`` missions."""
+    """Metrics, one row per mission (with the robot actions that ran past the step time
+    limit, ``timed_out``, and those that could not be attempted, ``invalid``), the
+    step-by-step timeline of the first ``timelines`` missions, and that of every failed
+    mission under ``failed_timelines`` (mission index -> steps)."""
     rows = [
         {
             "mission": k,
@@ -63,6 +66,8 @@ def mission_summary(
             "steps": r.steps,
             "collisions": r.collisions,
             "pick_failures": r.pick_failures,
+            "timed_out": sum(len(s.timed_out) for s in r.timeline),
+            "invalid": sum(len(s.invalid) for s in r.timeline),
             "sim_time_s": round(r.sim_time_s, 3),
             "wall_s": round(r.wall_s, 3),
         }
@@ -73,4 +78,9 @@ def mission_summary(
         "missions": rows,
         "wall_s_total": round(float(sum(r.wall_s for r in results)), 3),
         "timelines": [[step_row(mmdp, s) for s in r.timeline] for r in results[:timelines]],
+        "failed_timelines": {
+            str(k): [step_row(mmdp, s) for s in r.timeline]
+            for k, r in enumerate(results)
+            if not r.success
+        },
     }

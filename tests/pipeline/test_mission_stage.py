@@ -101,6 +101,12 @@ def test_stage_logs_metrics_and_writes_video_snapshots_timeline(compose_cfg, tmp
         "quad_1",
         "quad_2",
     }
+    # 6 s end every mission inside its first flights: failed, with the robots still busy
+    failed = summary["failed_timelines"]
+    assert set(failed) == {str(k) for k, r in enumerate(rows) if not r["success"]} == {"0", "1"}
+    for k, steps in failed.items():
+        assert len(steps) == rows[int(k)]["steps"] and steps[-1]["timed_out"]
+        assert rows[int(k)]["timed_out"] == sum(len(s["timed_out"]) for s in steps) >= 1
 
 
 def test_policy_controller_without_a_motion_policy_says_what_to_do(compose_cfg, tmp_path):
