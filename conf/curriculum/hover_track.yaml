@@ -21,6 +21,13 @@
 # (at 1.0 and 0.5 they stop growing at 57 deg and 2 m/s); a precision reward term; and
 # actor and critic of two 128-unit layers (the paper's 64: 0.41 m instead of 0.26 m at
 # 4 m/s without the feedforward, docs/motion.md).
+#
+# The state carries the position-error integral (three inputs beyond the paper's 12-D
+# error state, clipped at +-0.03 m s, zeroed with each episode): over seeds 0-4 it halves
+# the 4 m/s error of the 12-D state (median 0.131 m against 0.252 m) and brings the raw
+# policy's hover within 1.4 cm (median; 3.7 cm without), so missions pick without the
+# reference trim (docs/motion_experiments.md). motion.env.observation.integral_limit=0
+# trains on the paper's 12-D state.
 curriculum:
   stages:
     - {name: hover, env: htamp/QuadHover-v0, promotion_threshold: 0.95, max_episodes: 1000}
@@ -43,5 +50,6 @@ motion:
   critic_hidden: [128, 128]
   obs_scale: [1, 1, 1, 0.5, 0.5, 0.5, 0.2, 0.2, 0.2, 0.2, 0.2, 0.2]
   env:
+    observation: {integral_limit: 0.03}
     track: {radius: 1.25, thrust_feedforward: true}
     reward: {precision_weight: 1.0}
