@@ -120,10 +120,13 @@ def test_every_pair_of_delivery_lanes_is_flown_and_the_model_knows_converging_mo
     coll = report["p_collision"]
     conv = coll["converging_moves"]
     assert conv["in_task_model"] and conv["trials"] == 3
-    # the shipped policy overshoots its arrival: b1 and b2 meet over neighbouring slots
-    assert (
-        conv["per_lane_pair"]["b1 table_1/2->table_3/2 vs b2 table_2/2->table_3/3"]["value"] == 1.0
-    )
-    assert probs.p_collision == max(conv["value"], coll["one_table"]["value"]) > 0.0
+    # each converging pair flown once, by its lanes
+    assert sorted(conv["per_lane_pair"]) == [
+        "b1 table_1/2->table_3/2 vs b2 table_2/2->table_3/3",
+        "b1 table_1/2->table_3/2 vs y1 table_2/0->table_3/0",
+        "b1 table_1/2->table_3/2 vs y2 table_2/1->table_3/1",
+    ]
+    assert all(p["trials"] == 1 for p in conv["per_lane_pair"].values())
+    assert probs.p_collision == max(conv["value"], coll["one_table"]["value"])
     assert set(coll["other_moves"]) == {"chained", "diverging", "same lane"}
     assert not any(k["in_task_model"] for k in coll["other_moves"].values())

@@ -18,21 +18,26 @@ def _hover_error(ex, seconds: float) -> float:
     return float(np.linalg.norm(ex.w.state().pos[0] - ref[0]))
 
 
-def test_the_raw_policy_settles_centimetres_off_and_the_trim_removes_it(make_executor):
-    raw = make_executor("paper_setting_a", controller="policy", trim=TrimConfig(gain=0.0))
+def test_the_raw_policy_settles_within_suction_reach_and_the_trim_sooner(make_executor):
+    # The shipped policy sees its error's integral: on its own it holds a point within
+    # about a centimetre after 4 s and within a millimetre after 16 s (a 12-D policy sits
+    # 3-6 cm off for good); the trim halves the error at 4 s.
+    def raw():
+        return make_executor("paper_setting_a", controller="policy", trim=TrimConfig(gain=0.0))
+
     trimmed = make_executor("paper_setting_a", controller="policy")
     assert isinstance(trimmed.controller, PolicyController)
-    assert _hover_error(raw, 8.0) > 0.03
-    assert _hover_error(trimmed, 8.0) < 0.005
+    assert raw().controller.observation.integral_limit > 0
+    soon = _hover_error(raw(), 4.0)
+    assert 0.001 < soon < 0.015 and _hover_error(trimmed, 4.0) < soon / 2
+    assert _hover_error(raw(), 16.0) < 0.001
 
 
-def test_the_raw_policy_misses_the_suction_reach_and_the_trimmed_one_picks(make_executor):
-    raw = make_executor("paper_setting_a", controller="policy", trim=TrimConfig(gain=0.0))
-    step = raw.joint_step(actions(raw, "pick", "wait"))
-    assert step.pick_failures == [0] and raw.w.suction.held(0) is None
-    ex = make_executor("paper_setting_a", controller="policy")
-    step = ex.joint_step(actions(ex, "pick", "wait"))
-    assert step.pick_failures == [] and ex.w.suction.held(0) == "r1" and step.timed_out == []
+def test_the_raw_and_the_trimmed_policy_pick(make_executor):
+    for trim in (TrimConfig(gain=0.0), TrimConfig()):
+        ex = make_executor("paper_setting_a", controller="policy", trim=trim)
+        step = ex.joint_step(actions(ex, "pick", "wait"))
+        assert step.pick_failures == [] and ex.w.suction.held(0) == "r1" and step.timed_out == []
 
 
 def test_a_robot_moving_to_a_busy_table_arrives_over_another_object(make_executor):

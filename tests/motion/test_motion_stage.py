@@ -91,7 +91,7 @@ def test_motion_stage_records_and_reloads(compose_cfg, store: Path) -> None:
     assert (
         set(saved.stages) == {"hover", *RAMP, "track"} and saved.meta["metrics"] == motion.metrics
     )
-    obs = torch.randn(5, 12)
+    obs = torch.randn(5, saved.spec["obs_dim"])  # 15: the default curriculum's integral
     for run_id in (child.info.run_id, parent.info.run_id):
         loaded, source = resolve_pretrained(run_id, f"sqlite:///{store}")
         assert source == f"mlflow-run:{run_id}" and torch.equal(loaded(obs), saved(obs))

@@ -41,11 +41,12 @@ def test_export_stage_writes_checked_models_served_from_the_run(
     mlflow.set_tracking_uri(f"sqlite:///{db}")
     try:
         model = mlflow.pyfunc.load_model(f"runs:/{run.info.run_id}/motion_policy")
-        x = random_error_states(200, 12, seed=5)
+        shipped = load_policy(PACKAGED_POLICY)
+        x = random_error_states(200, shipped.spec["obs_dim"], seed=5)
         served = model.predict(x)
         served = served["rotor_commands"] if isinstance(served, dict) else served
         with torch.no_grad():
-            expected = load_policy(PACKAGED_POLICY).actor(torch.from_numpy(x)).numpy()
+            expected = shipped.actor(torch.from_numpy(x)).numpy()
         assert np.abs(np.asarray(served) - expected).max() <= TOLERANCE
         assert "action_mapping" in model.metadata.metadata
     finally:
