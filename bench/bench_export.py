@@ -26,7 +26,14 @@ def main() -> None:
     torch.manual_seed(0)
     shipped = load_policy(PACKAGED_POLICY)
     small = MotionPolicy.from_actor(
-        build_actor(12, 4, [64, 64], shipped.spec["obs_scale"], shipped.spec["obs_clip"]), "ddpg"
+        build_actor(
+            shipped.spec["obs_dim"],  # the shipped policy's inputs
+            4,
+            [64, 64],
+            shipped.spec["obs_scale"],
+            shipped.spec["obs_clip"],
+        ),
+        "ddpg",
     )
     rows = []
     for name, policy in (("shipped, 2 x 128", shipped), ("Crazyflie-sized, 2 x 64", small)):
