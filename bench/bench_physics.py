@@ -30,6 +30,7 @@ and the torch rows drop ~100x (measured: 24k instead of 2.4M robot steps/s at N 
 from __future__ import annotations
 
 import argparse
+import functools
 import multiprocessing as mp
 import resource
 import statistics
@@ -179,8 +180,7 @@ def _same_process_ratio(seconds: float, block: int = 100) -> dict[str, list[floa
     made = [gym.make("htamp/QuadHover-v0"), gym.make("htamp/QuadTrack-v0")]
     envs = {"hover": _hover_stepper(made[0]), "track": _zero_action_stepper(made[1])}
 
-    def rate(step) -> float:
-        return _block_rate(step, block)
+    rate = functools.partial(_block_rate, block=block)
 
     out: dict[str, list[float]] = {}
     before = {name: rate(step) for name, (step, _) in bares.items()}
@@ -216,8 +216,7 @@ def _effect_ratios(seconds: float, block: int = 50) -> dict[str, list[float]]:
     plain = _hover_stepper(QuadHover())
     steppers = {name: _hover_stepper(QuadHover(sim=SimConfig(**on))) for name, on in kinds.items()}
 
-    def rate(step) -> float:
-        return _block_rate(step, block)
+    rate = functools.partial(_block_rate, block=block)
 
     ratios: dict[str, list[float]] = {name: [] for name in kinds}
     before, end = rate(plain), time.perf_counter() + seconds

@@ -77,6 +77,10 @@ class MissionResult:
     """Colliding robot pairs, summed over steps."""
     pick_failures: int
     """Attempted picks that did not catch the object."""
+    timed_out: int
+    """Robot actions still busy at the step time limit (they failed), summed over steps."""
+    invalid: int
+    """Robot actions that could not be attempted, summed over steps."""
     sim_time_s: float
     """Simulated time (s)."""
     wall_s: float
@@ -280,6 +284,8 @@ class MissionExecutor:
             steps=len(timeline),
             collisions=sum(len(s.collisions) for s in timeline),
             pick_failures=sum(len(s.pick_failures) for s in timeline),
+            timed_out=sum(len(s.timed_out) for s in timeline),
+            invalid=sum(len(s.invalid) for s in timeline),
             sim_time_s=self.time,
             wall_s=time.perf_counter() - wall0,
             timeline=timeline,

@@ -66,8 +66,8 @@ def mission_summary(
             "steps": r.steps,
             "collisions": r.collisions,
             "pick_failures": r.pick_failures,
-            "timed_out": sum(len(s.timed_out) for s in r.timeline),
-            "invalid": sum(len(s.invalid) for s in r.timeline),
+            "timed_out": r.timed_out,
+            "invalid": r.invalid,
             "sim_time_s": round(r.sim_time_s, 3),
             "wall_s": round(r.wall_s, 3),
         }
