@@ -82,6 +82,9 @@ class CurriculumStage:
     noise_sigma: float | None = None
     """DDPG/TD3: this stage's exploration noise std (action units); null:
     ``motion.off_policy.noise_sigma``. A last stage at low noise fine-tunes precision."""
+    lr_scale: float | None = None
+    """DDPG/TD3: this stage's actor and critic learning rates as a multiple of
+    ``motion.off_policy.actor_lr`` and ``critic_lr``; null: 1 (the config's)."""
 
     def __post_init__(self) -> None:
         """Budgets must be positive."""
@@ -100,6 +103,10 @@ class CurriculumStage:
         if self.noise_sigma is not None and not self.noise_sigma >= 0:
             raise ValueError(
                 f"curriculum stage {self.name}: noise_sigma must be >= 0, got {self.noise_sigma}"
+            )
+        if self.lr_scale is not None and not self.lr_scale > 0:
+            raise ValueError(
+                f"curriculum stage {self.name}: lr_scale must be > 0, got {self.lr_scale}"
             )
 
 

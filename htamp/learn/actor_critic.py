@@ -159,6 +159,12 @@ class ActorCritic:
         """Move every target network a fraction ``tau`` towards its online network."""
         torch._foreach_lerp_(*self._target_pairs, self.cfg.tau)
 
+    def set_lr_scale(self, scale: float) -> None:
+        """Actor and critic learning rates: ``scale`` times the config's."""
+        for opt, lr in ((self.actor_opt, self.cfg.actor_lr), (self.critic_opt, self.cfg.critic_lr)):
+            for group in opt.param_groups:
+                group["lr"] = lr * scale
+
     def state_dict(self) -> dict:
         """Weights and optimiser states, for checkpoints."""
         return {

@@ -203,12 +203,17 @@ class OffPolicyLearner:
         self.algo = agent.algo.value
         """``ddpg`` or ``td3``."""
 
-    def train(self, env, noise_sigma: float | None = None, **kwargs) -> TrainResult:
+    def train(
+        self, env, noise_sigma: float | None = None, lr_scale: float = 1.0, **kwargs
+    ) -> TrainResult:
         """:func:`train_off_policy` on ``env`` (keyword arguments as there), with the
-        exploration noise ``noise_sigma`` instead of the config's when given."""
+        exploration noise ``noise_sigma`` instead of the config's when given, and the
+        learning rates ``lr_scale`` times the config's (set for every call, so a stage
+        never inherits its predecessor's)."""
         cfg = self.agent.cfg
         if noise_sigma is not None:
             cfg = dataclasses.replace(cfg, noise_sigma=noise_sigma)
+        self.agent.set_lr_scale(lr_scale)
         return train_off_policy(env, self.agent, cfg, **kwargs)
 
     def policy(self, meta: dict | None = None) -> MotionPolicy:

@@ -262,6 +262,8 @@ def run_curriculum(
         )
         if stage.noise_sigma is not None:
             within["noise_sigma"] = stage.noise_sigma
+        if stage.lr_scale is not None:
+            within["lr_scale"] = stage.lr_scale
         env = make_env(stage)
         try:
             result = learner.train(

@@ -198,12 +198,14 @@ def train_curriculum(
             "curriculum.stages is empty: nothing to train (pick curriculum=hover_track)"
         )
     stages = curriculum.resolved_stages()
-    noisy = [s.name for s in stages if s.noise_sigma is not None]
-    if noisy and MotionAlgo(motion.algo) not in (MotionAlgo.ddpg, MotionAlgo.td3):
-        raise ValueError(
-            f"curriculum stage {noisy[0]}: noise_sigma is DDPG/TD3 exploration, "
-            f"not {MotionAlgo(motion.algo).value}'s"
-        )
+    if MotionAlgo(motion.algo) not in (MotionAlgo.ddpg, MotionAlgo.td3):
+        for key in ("noise_sigma", "lr_scale"):
+            named = [s.name for s in stages if getattr(s, key) is not None]
+            if named:
+                raise ValueError(
+                    f"curriculum stage {named[0]}: {key} is a DDPG/TD3 setting, "
+                    f"not {MotionAlgo(motion.algo).value}'s"
+                )
     learner = build_learner(motion, seed, scalar_sink)
 
     def make_env(stage: CurriculumStage):

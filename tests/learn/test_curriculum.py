@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import dataclasses
+
 import pytest
 import torch
 
@@ -253,3 +255,38 @@ def test_a_stage_noise_replaces_the_configs(sigma: float) -> None:
     obs, action = buffer.storage["obs"][: len(buffer)], buffer.storage["action"][: len(buffer)]
     spread = float((action - learner.agent.act(obs).clamp(-1, 1)).std())
     assert spread == 0.0 if sigma == 0.0 else 0.2 < spread < 0.4
+
+
+def test_a_stage_lr_scale_scales_its_learning_rates_only() -> None:
+    """A stage's lr_scale holds for that stage's updates; the next stage has the config's."""
+    from torch.nn.utils import parameters_to_vector as flat
+
+    torch.manual_seed(0)
+    learner = _learner()
+    agent, cfg = learner.agent, learner.agent.cfg
+    rates: dict[str, list[float]] = {}
+    weights = [flat(agent.actor.parameters()).detach().clone()]
+
+    def score(stage, policy):
+        rates[stage.name] = [
+            g["lr"] for g in (*agent.actor_opt.param_groups, *agent.critic_opt.param_groups)
+        ]
+        return 0.0
+
+    slow = dataclasses.replace(
+        _stage("slow", 0.99, 600, PromotionMetric.success_rate), lr_scale=1e-6
+    )
+    plain = _stage("plain", 0.99, 600, PromotionMetric.success_rate)
+    out = run_curriculum(
+        [slow, plain],
+        learner,
+        lambda stage: PointMassVecEnv(16, 10, seed=0),
+        score,
+        on_stage_end=lambda o: weights.append(flat(agent.actor.parameters()).detach().clone()),
+    )
+    assert rates["slow"] == pytest.approx([cfg.actor_lr * 1e-6, cfg.critic_lr * 1e-6])
+    assert rates["plain"] == [cfg.actor_lr, cfg.critic_lr]
+    assert out[0].train.updates > 0 and out[1].train.updates > 0
+    slow_moved = float((weights[1] - weights[0]).abs().sum())
+    plain_moved = float((weights[2] - weights[1]).abs().sum())
+    assert 0 < slow_moved < 1e-3 * plain_moved
