@@ -52,11 +52,13 @@ def _setup(num_envs: int, **hover) -> tuple[MotionConfig, object, ActorCritic]:
 
 def test_ddpg_learns_to_stay_airborne_from_tilted_starts() -> None:
     # Starts tilted up to 30 deg: the untrained (near-hover) actor slides out of the
-    # workspace within a second; ~2000 updates (~5 s) teach it to level off first.
+    # workspace within a second; a few thousand updates teach it to level off first. The
+    # same seed takes other paths on other CPUs' float kernels: 4000 episodes (2552
+    # updates) reached 0.46 on an AVX2 machine, 5000 (5136 updates) 0.66.
     motion, env_cfg, agent = _setup(256, start_margin=1.2, target_margin=1.2, start_tilt_deg=30.0)
     before = _survival(agent, env_cfg)
     env = make_training_env(motion, env_cfg, RobotConfig(), SimConfig(), seed=0)
-    result = train_off_policy(env, agent, motion.off_policy, max_episodes=4000, seed=0)
+    result = train_off_policy(env, agent, motion.off_policy, max_episodes=5000, seed=0)
     after = _survival(agent, env_cfg)
     print(
         f"survival {before:.2f} -> {after:.2f} in {result.wall_s:.1f} s, {result.updates} updates"

@@ -23,9 +23,10 @@ from htamp.sim.rotations import quat_mul
 
 
 def _angle_between_deg(q1: np.ndarray, q2: np.ndarray) -> np.ndarray:
-    conj = q2 * np.array([-1.0, -1.0, -1.0, 1.0])
-    w = np.abs(quat_mul(q1, conj)[..., 3]).clip(0.0, 1.0)
-    return np.degrees(2.0 * np.arccos(w))
+    # atan2 of the relative rotation's vector part and scalar part: arccos of the scalar part
+    # alone cannot resolve angles below ~1.7e-6 deg (one rounding step below 1.0).
+    rel = quat_mul(q1, q2 * np.array([-1.0, -1.0, -1.0, 1.0]))
+    return np.degrees(2.0 * np.arctan2(np.linalg.norm(rel[..., :3], axis=-1), np.abs(rel[..., 3])))
 
 
 def _fly(
