@@ -290,3 +290,18 @@ def test_a_stage_lr_scale_scales_its_learning_rates_only() -> None:
     slow_moved = float((weights[1] - weights[0]).abs().sum())
     plain_moved = float((weights[2] - weights[1]).abs().sum())
     assert 0 < slow_moved < 1e-3 * plain_moved
+
+
+@pytest.mark.parametrize("key, value", [("noise_sigma", 0.01), ("lr_scale", 0.3)])
+def test_ddpg_stage_settings_are_refused_for_ppo(key: str, value: float) -> None:
+    from htamp.config.motion import MotionConfig
+    from htamp.config.robot import RobotConfig
+    from htamp.config.sim import SimConfig
+    from htamp.motion.train import train_curriculum
+
+    motion = MotionConfig(algo="ppo")
+    stage = dataclasses.replace(_stage("fine", 0.99, 10), **{key: value})
+    with pytest.raises(ValueError, match=f"curriculum stage fine: {key} is a DDPG/TD3 setting"):
+        train_curriculum(
+            motion, CurriculumConfig(stages=[stage]), motion.env, RobotConfig(), SimConfig()
+        )
