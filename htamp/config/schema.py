@@ -86,6 +86,12 @@ class CurriculumStage:
     """DDPG/TD3: this stage's actor and critic learning rates as a multiple of
     ``motion.off_policy.actor_lr`` and ``critic_lr``; null: 1 (the config's)."""
 
+    def off_policy_settings(self) -> dict[str, float]:
+        """The DDPG/TD3-only settings this stage sets (``noise_sigma``, ``lr_scale``), by key:
+        what the learner's ``train`` takes, and what other algorithms refuse."""
+        keys = ("noise_sigma", "lr_scale")
+        return {k: getattr(self, k) for k in keys if getattr(self, k) is not None}
+
     def __post_init__(self) -> None:
         """Budgets must be positive."""
         if isinstance(self.max_episodes, int) and self.max_episodes < 1:

@@ -260,10 +260,7 @@ def run_curriculum(
         within = (
             {"resume": loop_state, "checkpoint": checkpoint} if learner_resumes(learner) else {}
         )
-        if stage.noise_sigma is not None:
-            within["noise_sigma"] = stage.noise_sigma
-        if stage.lr_scale is not None:
-            within["lr_scale"] = stage.lr_scale
+        within.update(stage.off_policy_settings())
         env = make_env(stage)
         try:
             result = learner.train(

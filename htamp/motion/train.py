@@ -199,13 +199,12 @@ def train_curriculum(
         )
     stages = curriculum.resolved_stages()
     if MotionAlgo(motion.algo) not in (MotionAlgo.ddpg, MotionAlgo.td3):
-        for key in ("noise_sigma", "lr_scale"):
-            named = [s.name for s in stages if getattr(s, key) is not None]
-            if named:
-                raise ValueError(
-                    f"curriculum stage {named[0]}: {key} is a DDPG/TD3 setting, "
-                    f"not {MotionAlgo(motion.algo).value}'s"
-                )
+        named = [(s.name, key) for s in stages for key in s.off_policy_settings()]
+        if named:
+            raise ValueError(
+                f"curriculum stage {named[0][0]}: {named[0][1]} is a DDPG/TD3 setting, "
+                f"not {MotionAlgo(motion.algo).value}'s"
+            )
     learner = build_learner(motion, seed, scalar_sink)
 
     def make_env(stage: CurriculumStage):
