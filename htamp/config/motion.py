@@ -88,6 +88,10 @@ class OffPolicyConfig:
     """Gradient-norm clip; 0 disables it."""
     final_layer_init: float = 3e-3
     """The actor's last layer starts uniform in +-this (DDPG paper); 0 keeps torch's init."""
+    policy_average: float = 0.0
+    """Polyak weight of a slow average of the actor that the promotion checks judge and
+    the stages hand on (0: the online actor itself). The online actor keeps learning
+    either way; 0.001 averages it over about a thousand updates."""
 
     def __post_init__(self) -> None:
         """Reject values the loop cannot use, naming the key."""
@@ -102,7 +106,7 @@ class OffPolicyConfig:
             "n_step",
         )
         require("motion.off_policy", self, "in (0, 1]", "tau")
-        require("motion.off_policy", self, "in [0, 1)", "gamma")
+        require("motion.off_policy", self, "in [0, 1)", "gamma", "policy_average")
 
 
 @dataclass

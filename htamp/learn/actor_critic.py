@@ -95,6 +95,10 @@ class ActorCritic:
             nn.init.uniform_(head.weight, -cfg.final_layer_init, cfg.final_layer_init)
             nn.init.zeros_(head.bias)
         self.actor_target = copy.deepcopy(self.actor).requires_grad_(False)
+        self.actor_average = (
+            copy.deepcopy(self.actor).requires_grad_(False) if cfg.policy_average > 0 else None
+        )
+        """A slow Polyak average of the actor (``cfg.policy_average``), or None."""
         self.critic_targets = copy.deepcopy(self.critics).requires_grad_(False)
         self.actor_opt = _adam(self.actor.parameters(), cfg.actor_lr)
         self.critic_opt = _adam(self.critics.parameters(), cfg.critic_lr)
@@ -151,6 +155,13 @@ class ActorCritic:
             self.critics.requires_grad_(True)
             self._step(self.actor_opt, actor_loss, self.actor.parameters())
             self.soft_update()
+            if self.actor_average is not None:
+                with torch.no_grad():
+                    torch._foreach_lerp_(
+                        [*self.actor_average.parameters()],
+                        [*self.actor.parameters()],
+                        self.cfg.policy_average,
+                    )
             info["actor_loss"] = float(actor_loss.detach())
         return info
 
@@ -158,6 +169,11 @@ class ActorCritic:
     def soft_update(self) -> None:
         """Move every target network a fraction ``tau`` towards its online network."""
         torch._foreach_lerp_(*self._target_pairs, self.cfg.tau)
+
+    @property
+    def policy_actor(self) -> nn.Sequential:
+        """The actor a policy is taken from: the slow average when there is one."""
+        return self.actor_average if self.actor_average is not None else self.actor
 
     def set_lr_scale(self, scale: float) -> None:
         """Actor and critic learning rates: ``scale`` times the config's."""
@@ -176,6 +192,9 @@ class ActorCritic:
             "critic_opt": self.critic_opt.state_dict(),
             "updates": self.updates,
             "algo": self.algo.value,
+            "actor_average": (
+                self.actor_average.state_dict() if self.actor_average is not None else None
+            ),
         }
 
     def load_state_dict(self, state: dict) -> None:
@@ -187,3 +206,7 @@ class ActorCritic:
         self.actor_opt.load_state_dict(state["actor_opt"])
         self.critic_opt.load_state_dict(state["critic_opt"])
         self.updates = int(state["updates"])
+        if self.actor_average is not None:
+            # A state saved without an average (or before there was one) starts it afresh.
+            average = state.get("actor_average")
+            self.actor_average.load_state_dict(average if average is not None else state["actor"])

@@ -217,8 +217,8 @@ class OffPolicyLearner:
         return train_off_policy(env, self.agent, cfg, **kwargs)
 
     def policy(self, meta: dict | None = None) -> MotionPolicy:
-        """A frozen copy of the current actor."""
-        return MotionPolicy.from_actor(self.agent.actor, self.algo, meta)
+        """A frozen copy of the current actor (its slow average when the config keeps one)."""
+        return MotionPolicy.from_actor(self.agent.policy_actor, self.algo, meta)
 
     def state_dict(self) -> dict:
         """Everything needed to resume (weights and optimiser states)."""

@@ -57,6 +57,34 @@ def test_targets_move_by_tau_and_actor_delay() -> None:
         assert torch.allclose(t, b + 0.25 * (o - b), atol=1e-6)
 
 
+def test_policy_average_is_what_the_learner_hands_on() -> None:
+    from htamp.learn.off_policy import OffPolicyLearner
+
+    torch.manual_seed(0)
+    cfg = OffPolicyConfig(policy_average=0.1)
+    agent = ActorCritic(12, 4, [8], [8], cfg)
+    start = [p.clone() for p in agent.actor.parameters()]
+    average = start
+    for _ in range(5):
+        agent.update(_batch())
+        online = [p.detach() for p in agent.actor.parameters()]
+        average = [a + 0.1 * (o - a) for a, o in zip(average, online, strict=True)]
+    for a, b in zip(agent.actor_average.parameters(), average, strict=True):
+        assert torch.allclose(a, b, atol=1e-6)
+    assert not torch.allclose(average[0], online[0])  # the average lags the online actor
+    obs = torch.randn(5, 12)
+    handed_on = OffPolicyLearner(agent).policy()(obs)
+    assert torch.allclose(handed_on, agent.actor_average(obs))
+    assert not torch.allclose(handed_on, agent.act(obs))
+    # a checkpoint carries the average; one saved without it starts it from the actor
+    other = ActorCritic(12, 4, [8], [8], cfg)
+    other.load_state_dict(agent.state_dict())
+    assert torch.equal(other.actor_average(obs), agent.actor_average(obs))
+    other.load_state_dict({**agent.state_dict(), "actor_average": None})
+    assert torch.equal(other.actor_average(obs), agent.act(obs))
+    assert ActorCritic(12, 4, [8], [8], OffPolicyConfig()).actor_average is None
+
+
 def test_terminal_transitions_do_not_bootstrap() -> None:
     agent = ActorCritic(3, 1, [8], [8], OffPolicyConfig(gamma=0.9))
     batch = _batch(16, 3, 1)
