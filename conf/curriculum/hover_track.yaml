@@ -28,6 +28,15 @@
 # policy's hover within 1.4 cm (median; 3.7 cm without), so missions pick without the
 # reference trim (docs/motion_experiments.md). motion.env.observation.integral_limit=0
 # trains on the paper's 12-D state.
+#
+# Track episodes last 2.5 s (the evaluation keeps its own length): the robot starts at
+# rest behind a target that already moves, and most of a good policy's error is that
+# first second's catch-up, so shorter episodes train it twice as often. The checks judge,
+# and the stages hand on, a slow average of the actor (Polyak 0.001 per update): the
+# online actor's checks swing between 0.2 and 10 m at 4 m/s. Over seeds 0-9, against
+# 5 s episodes and the online actor: 8-start RMSE median 0.168 m against 0.243 m (worst
+# seed 0.220 m against 0.810 m), angle 0 median 0.151 m against 0.159 m, raw hover
+# error 1.39 cm against 1.84 cm (docs/motion_experiments.md).
 curriculum:
   stages:
     - {name: hover, env: htamp/QuadHover-v0, promotion_threshold: 0.95, max_episodes: 1000}
@@ -48,8 +57,9 @@ curriculum:
 motion:
   actor_hidden: [128, 128]
   critic_hidden: [128, 128]
+  off_policy: {policy_average: 0.001}
   obs_scale: [1, 1, 1, 0.5, 0.5, 0.5, 0.2, 0.2, 0.2, 0.2, 0.2, 0.2]
   env:
     observation: {integral_limit: 0.03}
-    track: {radius: 1.25, thrust_feedforward: true}
+    track: {radius: 1.25, thrust_feedforward: true, episode_s: 2.5}
     reward: {precision_weight: 1.0}
