@@ -7,6 +7,11 @@ next to it)::
     htamp stages=[motion] seed=0
     .venv/bin/python bench/make_pretrained.py outputs/runs/<day>/<time>/motion/policy.pt
 
+A policy trained otherwise records its command with ``--command`` (the shipped one was
+trained by the previous default, on a 2.0 GHz Xeon: its ``regenerate`` lists the
+overrides that give that configuration; a seed's training is repeatable on one CPU, not
+across CPUs whose float kernels differ).
+
 The source may also be an MLflow run id (of the motion stage run or its invocation).
 Writes ``htamp/assets/motion_policy.pt`` (the policy file, every curriculum stage's
 weights, its config, metrics and learning curves inside) and
@@ -17,8 +22,12 @@ from __future__ import annotations
 
 import argparse
 import json
+import shlex
 
 from htamp.motion.pretrained import ASSETS, PACKAGED_POLICY, resolve_pretrained
+
+#: The command that trains the shipped policy with the default configuration.
+DEFAULT_COMMAND = "htamp stages=[motion] seed=0"
 
 
 def main() -> None:
@@ -30,7 +39,7 @@ def main() -> None:
     )
     parser.add_argument(
         "--command",
-        default="htamp stages=[motion] seed=0",
+        default=DEFAULT_COMMAND,
         help="the htamp command that produced the source, recorded with it",
     )
     args = parser.parse_args()
@@ -53,7 +62,10 @@ def main() -> None:
         "config": policy.meta["config"],
         "regenerate": [
             args.command,
-            ".venv/bin/python bench/make_pretrained.py outputs/runs/<day>/<time>/motion/policy.pt",
+            ".venv/bin/python bench/make_pretrained.py outputs/runs/<day>/<time>/motion/policy.pt"
+            + (
+                f" --command {shlex.quote(args.command)}" if args.command != DEFAULT_COMMAND else ""
+            ),
         ],
     }
     description = PACKAGED_POLICY.with_suffix(".json")
