@@ -106,6 +106,11 @@ class ActorCritic:
             [*self.actor_target.parameters(), *self.critic_targets.parameters()],
             [*self.actor.parameters(), *self.critics.parameters()],
         )
+        self._average_pairs: tuple[list[torch.Tensor], list[torch.Tensor]] | None = (
+            ([*self.actor_average.parameters()], [*self.actor.parameters()])
+            if self.actor_average is not None
+            else None
+        )
         self.updates = 0
         """Critic updates done so far."""
 
@@ -155,13 +160,9 @@ class ActorCritic:
             self.critics.requires_grad_(True)
             self._step(self.actor_opt, actor_loss, self.actor.parameters())
             self.soft_update()
-            if self.actor_average is not None:
+            if self._average_pairs is not None:
                 with torch.no_grad():
-                    torch._foreach_lerp_(
-                        [*self.actor_average.parameters()],
-                        [*self.actor.parameters()],
-                        self.cfg.policy_average,
-                    )
+                    torch._foreach_lerp_(*self._average_pairs, self.cfg.policy_average)
             info["actor_loss"] = float(actor_loss.detach())
         return info
 
