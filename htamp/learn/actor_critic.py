@@ -160,16 +160,16 @@ class ActorCritic:
             self.critics.requires_grad_(True)
             self._step(self.actor_opt, actor_loss, self.actor.parameters())
             self.soft_update()
-            if self._average_pairs is not None:
-                with torch.no_grad():
-                    torch._foreach_lerp_(*self._average_pairs, self.cfg.policy_average)
             info["actor_loss"] = float(actor_loss.detach())
         return info
 
     @torch.no_grad()
     def soft_update(self) -> None:
-        """Move every target network a fraction ``tau`` towards its online network."""
+        """Move every target network a fraction ``tau`` towards its online network, and the
+        actor's slow average (when kept) a fraction ``policy_average``."""
         torch._foreach_lerp_(*self._target_pairs, self.cfg.tau)
+        if self._average_pairs is not None:
+            torch._foreach_lerp_(*self._average_pairs, self.cfg.policy_average)
 
     @property
     def policy_actor(self) -> nn.Sequential:
