@@ -1,7 +1,9 @@
 """Motion learning: time to hover from scratch, then the PyBullet evaluation, as a table.
 
-Trains the hover stage (``motion`` config defaults, as ``htamp stages=[motion]`` would)
-with a quick torch-backend success check every few seconds (the stage's promotion check:
+Trains the default curriculum's hover stage from scratch, as ``htamp stages=[motion]``
+would (the composed ``motion`` group, the hover stage's learning-rate scale and noise;
+``--paper``: the ``MotionConfig`` defaults instead, the paper's 2x64 networks), with a
+quick torch-backend success check every few seconds (the stage's promotion check:
 the lower success rate of flights without and with the 5 g payload), stops at the first
 check >= ``--threshold`` (or at ``--seconds``), and evaluates that policy exactly
 as DESIGN section 4 says, in PyBullet: 100 hover episodes without and with a 5 g payload
@@ -12,9 +14,10 @@ never passes counts as the time limit, so the median is then a lower bound, mark
     .venv/bin/python bench/bench_motion.py                      # ddpg, seeds 0, 1, 2
     .venv/bin/python bench/bench_motion.py --algos ddpg td3 sac ppo --seeds 0 1 2 3 4
     .venv/bin/python bench/bench_motion.py --seeds 0 --seconds 120 off_policy.n_step=3 num_envs=512
+    .venv/bin/python bench/bench_motion.py --paper --seeds 0       # the paper-size networks
 
 Trailing ``key=value`` arguments override :class:`htamp.config.motion.MotionConfig`
-(OmegaConf dot-list). ``time s`` is wall-clock training time to the passing check,
+(OmegaConf dot-list, on top of the composed group or, with ``--paper``, the defaults). ``time s`` is wall-clock training time to the passing check,
 evaluation excluded (the checks cost ~0.3 s each, counted separately in ``checks s``).
 Run it on an idle machine: the 2-core development machine is shared, and one torch
 thread is used on purpose (see bench/bench_physics.py).
@@ -30,28 +33,44 @@ import time
 
 import torch
 from table import with_overrides
+from tune_geometric import composed_config, motion_groups
 
-from htamp.config.motion import MotionConfig
+from htamp.config.motion import MotionAlgo, MotionConfig
 from htamp.config.robot import RobotConfig
 from htamp.config.sim import SimConfig
+from htamp.config.store import typed_group
 from htamp.motion.evaluate import evaluate_hover
 from htamp.motion.train import build_learner, hover_score
 from htamp.motion.training_env import make_training_env, stage_env_config
 from htamp.stats.seeds import summarize
 
 
+def default_setup(hydra_overrides: list[str]) -> tuple:
+    """What ``htamp stages=[motion]`` trains its hover stage with: the composed motion,
+    robot and sim groups (the scenario's workspace) and the first hover stage's DDPG/TD3
+    settings (``lr_scale``, ``noise_sigma``)."""
+    cfg = composed_config(hydra_overrides)
+    motion, robot, sim, _ = motion_groups(cfg)
+    stages = typed_group(cfg, "curriculum").stages
+    hover = next((s for s in stages if s.env == "htamp/QuadHover-v0"), None)
+    return motion, robot, sim, hover.off_policy_settings() if hover is not None else {}
+
+
 def run(
     algo: str,
     seed: int,
-    motion: MotionConfig,
+    setup: tuple,
     threshold: float,
     seconds: float,
     every_s: float,
     save: str | None,
 ) -> dict:
-    """Train from scratch until the quick check passes; evaluate in PyBullet."""
+    """Train from scratch until the quick check passes; evaluate in PyBullet. ``setup``:
+    (motion, robot, sim, the stage's DDPG/TD3 settings), as :func:`default_setup`."""
+    motion, robot, sim, settings = setup
+    if MotionAlgo(algo) not in (MotionAlgo.ddpg, MotionAlgo.td3):
+        settings = {}
     torch.manual_seed(seed)
-    robot, sim = RobotConfig(), SimConfig()
     env_cfg = stage_env_config(motion.env, "htamp/QuadHover-v0")
     env = make_training_env(motion, env_cfg, robot, sim, seed)
     learner = build_learner(motion, seed)
@@ -74,7 +93,7 @@ def run(
         return now >= seconds
 
     result = learner.train(
-        env, max_episodes=10**9, should_stop=should_stop, check_every=25, seed=seed
+        env, max_episodes=10**9, should_stop=should_stop, check_every=25, seed=seed, **settings
     )
     policy = learner.policy(meta={"bench": "bench_motion", "seed": seed})
     row = {
@@ -114,15 +133,26 @@ def main() -> None:
     parser.add_argument("--threads", type=int, default=1)
     parser.add_argument("--save", default=None, help="write each policy to SAVE_seed<k>.pt")
     parser.add_argument(
+        "--paper",
+        action="store_true",
+        help="MotionConfig defaults (2x64 networks, no curriculum settings) instead of htamp's",
+    )
+    parser.add_argument("--set", action="append", default=[], help="an htamp (Hydra) override")
+    parser.add_argument(
         "overrides", nargs="*", help="MotionConfig dot-list, e.g. off_policy.n_step=3"
     )
     args = parser.parse_args()
     torch.set_num_threads(args.threads)
+    if args.paper:
+        base, robot, sim, settings = MotionConfig(), RobotConfig(), SimConfig(), {}
+    else:
+        base, robot, sim, settings = default_setup(args.set)
     rows = []
     for algo in args.algos:
-        motion: MotionConfig = with_overrides(MotionConfig, [*args.overrides, f"algo={algo}"])
+        motion: MotionConfig = with_overrides(base, [*args.overrides, f"algo={algo}"])
+        setup = (motion, robot, sim, settings)
         rows += [
-            run(algo, s, motion, args.threshold, args.seconds, args.every, args.save)
+            run(algo, s, setup, args.threshold, args.seconds, args.every, args.save)
             for s in args.seeds
         ]
     keys = list(rows[0])
@@ -151,7 +181,8 @@ def main() -> None:
         )
     print(
         f"\npeak RSS {resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024:.0f} MB; "
-        f"overrides: {' '.join(args.overrides) or 'none'}"
+        f"{'MotionConfig defaults' if args.paper else 'htamp config'}; stage settings "
+        f"{settings or 'none'}; overrides: {' '.join(args.set + args.overrides) or 'none'}"
     )
 
 

@@ -8,8 +8,9 @@ from typing import Any
 from omegaconf import OmegaConf
 
 
-def with_overrides(schema: type, overrides: Sequence[str]) -> Any:
-    """An instance of the config dataclass ``schema`` with ``key=value`` dot-list overrides."""
+def with_overrides(schema: Any, overrides: Sequence[str]) -> Any:
+    """An instance of the config dataclass ``schema`` (a class, or an instance to start
+    from) with ``key=value`` dot-list overrides."""
     merged = OmegaConf.merge(OmegaConf.structured(schema), OmegaConf.from_dotlist(list(overrides)))
     return OmegaConf.to_object(merged)
 

@@ -44,17 +44,27 @@ DAMPINGS = (0.7, 0.9, 1.2)
 HOVER_FLOOR = 0.98
 
 
-def composed(overrides: list[str]) -> tuple:
-    """The motion, robot, sim and mission groups of ``htamp``'s config (as the motion stage
-    sees them: the scenario's workspace)."""
+def composed_config(overrides: list[str]):
+    """``htamp``'s config as Hydra composes it with ``overrides``."""
     from hydra import compose, initialize_config_dir
 
     from htamp.cli import CONF_DIR
+
+    with initialize_config_dir(config_dir=str(CONF_DIR), version_base="1.3"):
+        return compose(config_name="config", overrides=overrides)
+
+
+def composed(overrides: list[str]) -> tuple:
+    """The motion, robot, sim and mission groups of ``htamp``'s config with ``overrides``."""
+    return motion_groups(composed_config(overrides))
+
+
+def motion_groups(cfg) -> tuple:
+    """The motion, robot, sim and mission groups of a composed config, as the motion stage
+    sees them (the scenario's workspace)."""
     from htamp.config.scenario_file import scenario_from_config
     from htamp.config.store import typed_group
 
-    with initialize_config_dir(config_dir=str(CONF_DIR), version_base="1.3"):
-        cfg = compose(config_name="config", overrides=overrides)
     motion = typed_group(cfg, "motion")
     size = list(scenario_from_config(cfg.scenario).workspace.size)
     termination = dataclasses.replace(motion.env.termination, workspace_size=size)
