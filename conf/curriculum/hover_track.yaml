@@ -37,6 +37,11 @@
 # 5 s episodes and the online actor: 8-start RMSE median 0.168 m against 0.243 m (worst
 # seed 0.220 m against 0.810 m), angle 0 median 0.151 m against 0.159 m, raw hover
 # error 1.39 cm against 1.84 cm (docs/motion_experiments.md).
+#
+# The learning rates are 3.3 times motion.off_policy's defaults (actor 1e-3, critic
+# 3.33e-3): the hover stage reaches its 95 % in 59-71 s instead of 114-151 s (about
+# 2.3 times fewer updates), and over seeds 0-4 the 4 m/s error drops too (numbers in
+# docs/motion_experiments.md). 10 times the defaults did not learn to hover on seed 0.
 curriculum:
   stages:
     - {name: hover, env: htamp/QuadHover-v0, promotion_threshold: 0.95, max_episodes: 1000}
@@ -57,7 +62,7 @@ curriculum:
 motion:
   actor_hidden: [128, 128]
   critic_hidden: [128, 128]
-  off_policy: {policy_average: 0.001}
+  off_policy: {policy_average: 0.001, actor_lr: 1.0e-3, critic_lr: 3.33e-3}
   obs_scale: [1, 1, 1, 0.5, 0.5, 0.5, 0.2, 0.2, 0.2, 0.2, 0.2, 0.2]
   env:
     observation: {integral_limit: 0.03}
