@@ -39,9 +39,11 @@
 # error 1.39 cm against 1.84 cm (docs/motion_experiments.md).
 #
 # The learning rates are 3.3 times motion.off_policy's defaults (actor 1e-3, critic
-# 3.33e-3): the hover stage reaches its 95 % in 59-71 s instead of 114-151 s (about
-# 2.3 times fewer updates), and over seeds 0-4 the 4 m/s error drops too (numbers in
-# docs/motion_experiments.md). 10 times the defaults did not learn to hover on seed 0.
+# 3.33e-3). Over seeds 0-4, against the defaults: the hover stage reaches its 95 % in
+# 59-71 s instead of 91-143 s (about 2.3 times fewer updates), the 4 m/s angle-0 median
+# is 0.128 m instead of 0.174 m (8 starts: 0.164 m against 0.151 m), and seed 1 runs in
+# 6 min 46 s instead of 8 min 53 s on the idle machine (docs/motion_experiments.md).
+# Ten times the defaults did not learn to hover on seed 0.
 curriculum:
   stages:
     - {name: hover, env: htamp/QuadHover-v0, promotion_threshold: 0.95, max_episodes: 1000}
