@@ -38,12 +38,12 @@
 # seed 0.220 m against 0.810 m), angle 0 median 0.151 m against 0.159 m, raw hover
 # error 1.39 cm against 1.84 cm (docs/motion_experiments.md).
 #
-# The learning rates are 3.3 times motion.off_policy's defaults (actor 1e-3, critic
-# 3.33e-3). Over seeds 0-4, against the defaults: the hover stage reaches its 95 % in
-# 59-71 s instead of 91-143 s (about 2.3 times fewer updates), the 4 m/s angle-0 median
-# is 0.128 m instead of 0.174 m (8 starts: 0.164 m against 0.151 m), and seed 1 runs in
-# 6 min 46 s instead of 8 min 53 s on the idle machine (docs/motion_experiments.md).
-# Ten times the defaults did not learn to hover on seed 0.
+# The learning rates stay motion.off_policy's defaults. At 3.3 times them (actor 1e-3,
+# critic 3.33e-3) the hover stage is twice as fast (59-71 s against 91-143 s) and a run
+# a quarter shorter, but over seeds 0-9 tracking is less robust: angle 0 worst seed
+# 0.552 m against 0.198 m, 8 starts worst 0.298 m against 0.220 m, worse on most of the
+# held-out seeds 5-9 (docs/motion_experiments.md). Add `motion.off_policy.actor_lr=1e-3
+# motion.off_policy.critic_lr=3.33e-3` to trade that robustness for the speed.
 curriculum:
   stages:
     - {name: hover, env: htamp/QuadHover-v0, promotion_threshold: 0.95, max_episodes: 1000}
@@ -64,7 +64,7 @@ curriculum:
 motion:
   actor_hidden: [128, 128]
   critic_hidden: [128, 128]
-  off_policy: {policy_average: 0.001, actor_lr: 1.0e-3, critic_lr: 3.33e-3}
+  off_policy: {policy_average: 0.001}
   obs_scale: [1, 1, 1, 0.5, 0.5, 0.5, 0.2, 0.2, 0.2, 0.2, 0.2, 0.2]
   env:
     observation: {integral_limit: 0.03}
