@@ -17,10 +17,12 @@ never passes counts as the time limit, so the median is then a lower bound, mark
     .venv/bin/python bench/bench_motion.py --paper --seeds 0       # the paper-size networks
 
 Trailing ``key=value`` arguments override :class:`htamp.config.motion.MotionConfig`
-(OmegaConf dot-list, on top of the composed group or, with ``--paper``, the defaults). ``time s`` is wall-clock training time to the passing check,
-evaluation excluded (the checks cost ~0.3 s each, counted separately in ``checks s``).
-Run it on an idle machine: the 2-core development machine is shared, and one torch
-thread is used on purpose (see bench/bench_physics.py).
+(OmegaConf dot-list, on top of the composed group or, with ``--paper``, the defaults);
+``--set`` passes an ``htamp`` (Hydra) override to the composition. ``time s`` is
+wall-clock training time to the passing check, evaluation excluded (the checks cost
+~0.3-1 s each, counted separately in ``checks s``). Run it on an idle machine: the
+2-core development machine is shared, and one torch thread is used on purpose (see
+bench/bench_physics.py).
 """
 
 from __future__ import annotations
