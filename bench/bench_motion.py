@@ -59,19 +59,18 @@ def default_setup(hydra_overrides: list[str]) -> tuple:
 
 
 def run(
-    algo: str,
     seed: int,
-    setup: tuple,
-    threshold: float,
-    seconds: float,
-    every_s: float,
-    save: str | None,
+    motion: MotionConfig,
+    robot: RobotConfig,
+    sim: SimConfig,
+    settings: dict[str, float],
+    args: argparse.Namespace,
 ) -> dict:
-    """Train from scratch until the quick check passes; evaluate in PyBullet. ``setup``:
-    (motion, robot, sim, the stage's DDPG/TD3 settings), as :func:`default_setup`."""
-    motion, robot, sim, settings = setup
-    if MotionAlgo(algo) not in (MotionAlgo.ddpg, MotionAlgo.td3):
-        settings = {}
+    """Train from scratch until the quick check passes; evaluate in PyBullet. ``settings``:
+    the hover stage's DDPG/TD3 settings (see :func:`default_setup`), for DDPG and TD3."""
+    algo = MotionAlgo(motion.algo)
+    settings = settings if algo.actor_critic else {}
+    threshold, seconds, every_s = args.threshold, args.seconds, args.every
     torch.manual_seed(seed)
     env_cfg = stage_env_config(motion.env, "htamp/QuadHover-v0")
     env = make_training_env(motion, env_cfg, robot, sim, seed)
@@ -99,7 +98,7 @@ def run(
     )
     policy = learner.policy(meta={"bench": "bench_motion", "seed": seed})
     row = {
-        "algo": algo,
+        "algo": algo.value,
         "seed": seed,
         "time s": state["time"],
         "checks s": state["checks_s"],
@@ -112,9 +111,9 @@ def run(
         res = evaluate_hover(policy, env_cfg, robot, sim, motion.eval, payload_kg=payload)
         row[f"PyBullet success{label}"] = res.success_rate
         row[f"final err m{label}"] = res.final_error_m
-    if save:
+    if args.save:
         policy.spec["meta"]["row"] = row
-        policy.save(f"{save}_{algo}_seed{seed}.pt")
+        policy.save(f"{args.save}_{algo.value}_seed{seed}.pt")
     return row
 
 
@@ -152,11 +151,7 @@ def main() -> None:
     rows = []
     for algo in args.algos:
         motion: MotionConfig = with_overrides(base, [*args.overrides, f"algo={algo}"])
-        setup = (motion, robot, sim, settings)
-        rows += [
-            run(algo, s, setup, args.threshold, args.seconds, args.every, args.save)
-            for s in args.seeds
-        ]
+        rows += [run(s, motion, robot, sim, settings, args) for s in args.seeds]
     keys = list(rows[0])
     print("\n| " + " | ".join(keys) + " |\n|" + "---|" * len(keys))
     for r in rows:

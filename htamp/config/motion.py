@@ -21,6 +21,13 @@ class MotionAlgo(str, Enum):
     ppo = "ppo"
     sac = "sac"
 
+    @property
+    def actor_critic(self) -> bool:
+        """DDPG or TD3: learnt by :class:`htamp.learn.actor_critic.ActorCritic`, with
+        ``motion.off_policy`` and a curriculum stage's ``noise_sigma`` and ``lr_scale``
+        (PPO and SAC run through rsl-rl with their own settings)."""
+        return self in (MotionAlgo.ddpg, MotionAlgo.td3)
+
 
 class SimBackend(str, Enum):
     """Physics backend for batched motion learning."""

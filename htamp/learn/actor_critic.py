@@ -68,7 +68,7 @@ class ActorCritic:
                 (None: raw inputs); it is part of the policy and saved with it.
         """
         algo = MotionAlgo(algo)
-        if algo not in (MotionAlgo.ddpg, MotionAlgo.td3):
+        if not algo.actor_critic:
             raise ValueError(f"ActorCritic implements ddpg and td3, not {algo.value}")
         self.cfg = cfg
         """Hyperparameters."""

@@ -47,7 +47,7 @@ def build_learner(
     (``scalar_sink`` receives PPO's own rsl-rl scalars)."""
     torch.manual_seed(seed)
     algo = MotionAlgo(motion.algo)
-    if algo in (MotionAlgo.ppo, MotionAlgo.sac):
+    if not algo.actor_critic:
         from htamp.learn.rsl_runner import PPOLearner, SACLearner
 
         make: Any
@@ -198,7 +198,7 @@ def train_curriculum(
             "curriculum.stages is empty: nothing to train (pick curriculum=hover_track)"
         )
     stages = curriculum.resolved_stages()
-    if MotionAlgo(motion.algo) not in (MotionAlgo.ddpg, MotionAlgo.td3):
+    if not MotionAlgo(motion.algo).actor_critic:
         named = [(s.name, key) for s in stages for key in s.off_policy_settings()]
         if named:
             raise ValueError(
