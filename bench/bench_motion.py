@@ -31,7 +31,6 @@ import argparse
 import math
 import resource
 import statistics
-import sys
 import time
 
 import torch
@@ -88,8 +87,7 @@ def run(
         score = hover_score(learner.policy(), env_cfg, robot, sim, motion, seed + 1000)
         state["checks_s"] += time.perf_counter() - t0
         state["score"] = score
-        # stderr: rsl-rl's runners (ppo, sac) train with stdout redirected
-        print(f"  {algo.value} seed {seed}  t={now:6.1f}s  success={score:.3f}", file=sys.stderr)
+        print(f"  {algo.value} seed {seed}  t={now:6.1f}s  success={score:.3f}", flush=True)
         if score >= threshold:
             state["time"] = now
             return True

@@ -18,6 +18,7 @@ from __future__ import annotations
 import contextlib
 import io
 import math
+import sys
 import tempfile
 import time
 from collections.abc import Callable
@@ -188,16 +189,17 @@ class RunnerLearner:
                 for i, ret in enumerate(returns.tolist()):
                     on_metrics({key: ret}, first + i)
 
+        caller_stdout = sys.stdout  # rsl-rl's prints are kept from it; the check's are not
+
         def on_step() -> None:
             state["steps"] += 1
             result.env_steps += env.num_envs
-            if (
-                should_stop is not None
-                and state["steps"] % check_every == 0
-                and should_stop(len(result.episode_returns))
-            ):
-                result.stopped_by = "threshold"
-                raise _Stop
+            if should_stop is not None and state["steps"] % check_every == 0:
+                with contextlib.redirect_stdout(caller_stdout):
+                    stop = should_stop(len(result.episode_returns))
+                if stop:
+                    result.stopped_by = "threshold"
+                    raise _Stop
             if len(result.episode_returns) >= max_episodes:
                 raise _Stop
 

@@ -17,7 +17,7 @@ def test_writer_forwards_scalars_with_a_prefix() -> None:
     assert got == [("hover/ppo/Loss/value", 2.5, 7)]
 
 
-def test_ppo_learns_the_toy_task_and_carries_weights_over() -> None:
+def test_ppo_learns_the_toy_task_and_carries_weights_over(capsys) -> None:
     torch.manual_seed(0)
     scalars: list[tuple[str, float, int]] = []
     learner = PPOLearner(
@@ -39,14 +39,17 @@ def test_ppo_learns_the_toy_task_and_carries_weights_over() -> None:
     assert "hover/ppo/Loss/surrogate" in tags
     assert "hover/ppo/Training/mean_reward" in tags
     # a second stage starts from the first one's weights: its policy is as good before training more
+    capsys.readouterr()
     stop = learner.train(
         PointMassVecEnv(64, 50, seed=2),
         max_episodes=10**6,
         metric_prefix="track",
-        should_stop=lambda episodes: True,
+        should_stop=lambda episodes: print(f"check after {episodes} episodes") is None,
         check_every=1,
     )
     assert stop.stopped_by == "threshold"
+    # rsl-rl's own console output is kept away; the check's print reaches the caller
+    assert capsys.readouterr().out == "check after 0 episodes\n"
     assert greedy_return(PointMassVecEnv(256, 50, seed=1), learner.policy()) > 25.0
 
 
