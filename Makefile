@@ -20,7 +20,7 @@ MLFLOW_WORKERS   ?= 2
 LATEST  ?= .venv-latest
 EXTRAS  := dev,cluster,search
 
-.PHONY: run test test-latest lint format bench lock lock-upgrade mlflow-server clean
+.PHONY: run test test-fast test-latest lint format bench lock lock-upgrade mlflow-server clean
 
 # The lock pins pip and setuptools too; htamp itself is installed without dependencies and
 # without build isolation, so nothing outside the lock is fetched. torch==2.13.0 is taken
@@ -36,7 +36,14 @@ $(STAMP): pyproject.toml $(LOCK)
 run: $(STAMP)
 	$(VENV)/bin/htamp stages=$(RUN_STAGES) $(RUN_ARGS)
 
+# Every tier (unit, in-process integration, the htamp command and servers in subprocesses,
+# learning to thresholds), the tests spread over the cores; `make test-fast` (= `pytest`)
+# runs the unit and in-process tier between edits.
+TEST_WORKERS ?= auto
 test: $(STAMP)
+	$(PY) -m pytest -m "" -n $(TEST_WORKERS) --dist worksteal
+
+test-fast: $(STAMP)
 	$(PY) -m pytest
 
 # No lock: a fresh venv gets the newest release of everything in pyproject.toml's ranges
@@ -48,7 +55,7 @@ test-latest:
 	$(LATEST)/bin/python -m pip install --quiet "torch==2.13.0"
 	$(LATEST)/bin/python -m pip install --quiet -e ".[$(EXTRAS)]"
 	$(LATEST)/bin/python -m pip freeze --exclude-editable > $(LATEST)/versions.txt
-	HTAMP_UNLOCKED=1 $(LATEST)/bin/python -m pytest
+	HTAMP_UNLOCKED=1 $(LATEST)/bin/python -m pytest -m "" -n $(TEST_WORKERS) --dist worksteal
 
 # Re-resolve the lock after pyproject.toml changed (keeping the pins it can keep);
 # lock-upgrade moves every pin to the newest release the ranges admit.

@@ -1,8 +1,17 @@
-"""Shared fixtures: real Hydra composition, the real ``htamp`` command, real MLflow stores."""
+"""Shared fixtures: real Hydra composition, the real ``htamp`` command, real MLflow stores.
+
+Test tiers: a test that takes one of :data:`INTEGRATION_FIXTURES` (the ``htamp`` command,
+another Python interpreter or a server, each in a subprocess) is marked ``integration``
+here, so ``pytest`` alone (``make test-fast``) leaves it out; ``make test`` runs every
+tier. A test outside the integration tier that starts the ``htamp`` command anyway
+fails, naming the fixtures to use.
+"""
 
 from __future__ import annotations
 
 import subprocess
+import sys
+from collections.abc import Callable
 from pathlib import Path
 
 import pytest
@@ -10,13 +19,54 @@ import torch
 from hydra import compose, initialize_config_dir
 
 from htamp.cli import CONF_DIR
-from tests.helpers import all_runs, htamp_cmd, htamp_env, reap_started
+from tests.helpers import (
+    all_runs,
+    htamp_cmd,
+    htamp_env,
+    reap_started,
+    run_measured,
+    start_htamp,
+)
+from tests.tracking.servers import mlflow_server
 
 REPO = Path(__file__).resolve().parents[1]
 
 # The networks here are tiny: one intra-op thread is many times faster than two on a
 # loaded 2-core machine (thread contention), and results do not depend on timing.
 torch.set_num_threads(1)
+
+
+#: Fixtures that start a subprocess: a test taking any of them is in the integration tier.
+INTEGRATION_FIXTURES = frozenset(
+    {"htamp", "htamp_start", "htamp_measured", "htamp_command", "python_run", "tracking_server"}
+)
+
+
+def pytest_collection_modifyitems(config, items) -> None:
+    """Mark the tests that use a subprocess fixture ``integration``."""
+    for item in items:
+        if INTEGRATION_FIXTURES.intersection(getattr(item, "fixturenames", ())):
+            item.add_marker(pytest.mark.integration)
+
+
+@pytest.fixture(autouse=True)
+def _fast_tier_starts_no_cli(request, monkeypatch):
+    """Outside the integration tier, starting ``htamp`` or ``python -c`` is an error."""
+    if request.node.get_closest_marker("integration") is None:
+        real = subprocess.Popen.__init__
+
+        def guarded(self, args, *rest, **kwargs):
+            argv = [args] if isinstance(args, (str, bytes)) else [str(a) for a in args]
+            starts_python = bool(argv) and argv[0] == sys.executable and "-c" in argv
+            if "htamp.cli" in argv or starts_python:
+                raise RuntimeError(
+                    f"{request.node.nodeid} starts {argv[:3]} in a subprocess: take one of "
+                    f"the fixtures {sorted(INTEGRATION_FIXTURES)} so it is marked integration"
+                )
+            real(self, args, *rest, **kwargs)
+
+        monkeypatch.setattr(subprocess.Popen, "__init__", guarded)
+    yield
 
 
 @pytest.fixture(autouse=True)
@@ -60,3 +110,40 @@ def htamp(tmp_path):
 def mlflow_runs():
     """All runs of every experiment in a store: ``mlflow_runs(db_path or uri)``."""
     return all_runs
+
+
+@pytest.fixture
+def htamp_start() -> Callable[..., subprocess.Popen]:
+    """``htamp_start(cwd, *args)``: the ``htamp`` command started in the background (see
+    :func:`tests.helpers.start_htamp`; the test's end kills what still runs)."""
+    return start_htamp
+
+
+@pytest.fixture
+def htamp_measured() -> Callable[..., tuple[int, str, float, float]]:
+    """``htamp_measured(cwd, *args)``: (exit code, stderr, wall s, peak MB) of one run."""
+    return run_measured
+
+
+@pytest.fixture
+def htamp_command() -> Callable[..., list[str]]:
+    """``htamp_command(*args)``: the command line, for tests that start it themselves."""
+    return htamp_cmd
+
+
+@pytest.fixture
+def python_run() -> Callable[[str], subprocess.CompletedProcess]:
+    """``python_run(code)``: ``code`` run by this interpreter in a fresh process."""
+
+    def _run(code: str) -> subprocess.CompletedProcess:
+        return subprocess.run(
+            [sys.executable, "-c", code], capture_output=True, text=True, timeout=120
+        )
+
+    return _run
+
+
+@pytest.fixture
+def tracking_server():
+    """``with tracking_server(root) as url``: a real ``make mlflow-server`` on loopback."""
+    return mlflow_server

@@ -7,8 +7,6 @@ functions, and under ``TYPE_CHECKING``.
 from __future__ import annotations
 
 import ast
-import subprocess
-import sys
 from pathlib import Path
 
 PACKAGE = Path(__file__).resolve().parents[1] / "htamp"
@@ -89,9 +87,10 @@ def test_pybullet_is_called_only_inside_sim() -> None:
     assert outside == []
 
 
-def test_pure_math_does_not_load_pybullet() -> None:
+def test_pure_math_does_not_load_pybullet(python_run) -> None:
     code = f"import sys; import {', '.join(PURE_SIM)}; print('pybullet' in sys.modules)"
-    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    out = python_run(code)
+    assert out.returncode == 0, out.stderr
     assert out.stdout.strip() == "False"
 
 

@@ -10,8 +10,6 @@ from pathlib import Path
 import pytest
 import torch
 
-from tests.helpers import run_measured
-
 BAD = Path(__file__).parent / "bad_scenarios"
 SHIPPED_A = Path(__file__).parents[2] / "scenarios" / "paper_setting_a.yaml"
 
@@ -68,9 +66,11 @@ def _case(case: str, tmp_path: Path) -> tuple[list[str], str]:
 
 
 @pytest.mark.parametrize("case", CASES)
-def test_hostile_input_is_refused_fast_small_and_in_one_line(case: str, tmp_path: Path) -> None:
+def test_hostile_input_is_refused_fast_small_and_in_one_line(
+    case: str, tmp_path: Path, htamp_measured
+) -> None:
     args, name = _case(case, tmp_path)
-    code, err, took, peak_mb = run_measured(tmp_path, *args, "dry_run=true")
+    code, err, took, peak_mb = htamp_measured(tmp_path, *args, "dry_run=true")
     assert code == 2, err
     lines = [line for line in err.splitlines() if line.strip()]
     assert len(lines) == 1 and name in lines[0] and "Traceback" not in err, err

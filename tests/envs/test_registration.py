@@ -3,9 +3,6 @@
 
 from __future__ import annotations
 
-import subprocess
-import sys
-
 import pytest
 
 from htamp.envs.registration import ENVS
@@ -24,24 +21,20 @@ print("ok", env.spec.id)
 """
 
 
-def _python(code: str) -> subprocess.CompletedProcess:
-    return subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
-
-
 @pytest.mark.parametrize("env_id", ["htamp/QuadHover-v0", "htamp/QuadTrack-v0"])
-def test_gym_make_after_import_htamp(env_id: str) -> None:
-    out = _python("import htamp\nimport gymnasium as gym\n" + USE.format(spec=env_id))
+def test_gym_make_after_import_htamp(env_id: str, python_run) -> None:
+    out = python_run("import htamp\nimport gymnasium as gym\n" + USE.format(spec=env_id))
     assert out.returncode == 0, out.stderr
     assert out.stdout.split() == ["ok", env_id]
 
 
-def test_gym_make_with_the_module_prefix_alone() -> None:
-    out = _python("import gymnasium as gym\n" + USE.format(spec="htamp:htamp/QuadHover-v0"))
+def test_gym_make_with_the_module_prefix_alone(python_run) -> None:
+    out = python_run("import gymnasium as gym\n" + USE.format(spec="htamp:htamp/QuadHover-v0"))
     assert out.returncode == 0, out.stderr
     assert out.stdout.split() == ["ok", "htamp/QuadHover-v0"]
 
 
-def test_without_htamp_the_ids_are_unknown() -> None:
+def test_without_htamp_the_ids_are_unknown(python_run) -> None:
     # the check above could pass for the wrong reason if gymnasium knew the ids itself
-    out = _python(f"import gymnasium as gym\nprint(sorted(set(gym.registry) & {set(ENVS)!r}))")
+    out = python_run(f"import gymnasium as gym\nprint(sorted(set(gym.registry) & {set(ENVS)!r}))")
     assert out.stdout.strip() == "[]"

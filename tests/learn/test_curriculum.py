@@ -178,6 +178,7 @@ def _equal(a, b) -> bool:
     return a == b
 
 
+@pytest.mark.slow
 def test_resume_takes_the_steps_the_uninterrupted_run_takes() -> None:
     """On the real batched env (torch physics, payloads redrawn, a rehearsal part and two
     target speeds, so three envs joined), with n-step windows and OU noise: a run killed

@@ -122,6 +122,7 @@ def test_checkpoint_round_trip() -> None:
     assert torch.equal(agent.act(obs), other.act(obs)) and other.updates == agent.updates
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("algo", [MotionAlgo.ddpg, MotionAlgo.td3])
 def test_learns_the_toy_task(algo: MotionAlgo) -> None:
     torch.manual_seed(0)

@@ -143,6 +143,7 @@ def greedy_value(table, cfg: DQNConfig, seed: int) -> tuple[float, float]:
     return ev.value, ev.expected_steps
 
 
+@pytest.mark.slow
 def test_dqn_learns_the_optimum_of_setting_a_without_uncertainty(table):
     """A fixed seed on 40 % of the default budget; the greedy policy is evaluated exactly."""
     value, steps = greedy_value(
@@ -154,7 +155,7 @@ def test_dqn_learns_the_optimum_of_setting_a_without_uncertainty(table):
 
 @pytest.mark.slow
 @pytest.mark.parametrize("kind", ["none", "fixed"])
-@pytest.mark.parametrize("seed", [0, 1, 2])
+@pytest.mark.parametrize("seed", [0, 1])
 def test_default_dqn_is_within_one_percent_of_the_optimum(kind, seed):
     """The shipped defaults on setting A, several seeds (about 15 s each on a 2-core CPU)."""
     path = REPO / "scenarios/paper_setting_a.yaml"

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import pytest
 import torch
 
 from htamp.config.motion import PPOConfig
@@ -17,6 +18,7 @@ def test_writer_forwards_scalars_with_a_prefix() -> None:
     assert got == [("hover/ppo/Loss/value", 2.5, 7)]
 
 
+@pytest.mark.slow
 def test_ppo_learns_the_toy_task_and_carries_weights_over(capsys) -> None:
     torch.manual_seed(0)
     scalars: list[tuple[str, float, int]] = []
@@ -53,6 +55,7 @@ def test_ppo_learns_the_toy_task_and_carries_weights_over(capsys) -> None:
     assert greedy_return(PointMassVecEnv(256, 50, seed=1), learner.policy()) > 25.0
 
 
+@pytest.mark.slow
 def test_sac_learns_the_toy_task_and_exports_its_squashed_mean() -> None:
     from htamp.config.motion import SACConfig
 

@@ -36,6 +36,7 @@ def estimates():
     return out
 
 
+@pytest.mark.slow
 def test_pid_flights_pick_move_and_drop_reliably(estimates):
     for probs, report in estimates.values():
         assert probs.p_pick == probs.p_move == probs.p_drop == 1.0
@@ -46,6 +47,7 @@ def test_pid_flights_pick_move_and_drop_reliably(estimates):
         }
 
 
+@pytest.mark.slow
 def test_crossing_paths_collide_and_parallel_lanes_do_not(estimates):
     probs_a, report_a = estimates["paper_setting_a"]
     probs_b, report_b = estimates["paper_setting_b"]
@@ -63,6 +65,7 @@ def test_crossing_paths_collide_and_parallel_lanes_do_not(estimates):
     assert ci[0] == 0.0 and 0.0 < ci[1] < 1.0
 
 
+@pytest.mark.slow
 def test_the_shipped_policy_measures_the_same_geometry():
     # The default controller: the learned motion policy (trimmed) flies the trials.
     from htamp.learn.policy import load_policy
@@ -84,6 +87,7 @@ def test_the_shipped_policy_measures_the_same_geometry():
     assert rates["paper_setting_a"] >= 0.5 and rates["paper_setting_b"] == 0.0
 
 
+@pytest.mark.slow
 def test_every_pair_of_delivery_lanes_is_flown_and_the_model_knows_converging_moves():
     from htamp.learn.policy import load_policy
     from htamp.mission.estimate import UncertaintyEstimator

@@ -50,6 +50,7 @@ def _setup(num_envs: int, **hover) -> tuple[MotionConfig, object, ActorCritic]:
     return motion, env_cfg, agent
 
 
+@pytest.mark.slow
 def test_ddpg_learns_to_stay_airborne_from_tilted_starts() -> None:
     # Starts tilted up to 30 deg: the untrained (near-hover) actor slides out of the
     # workspace within a second; a few thousand updates teach it to level off first. The

@@ -57,6 +57,7 @@ def _runs(store: Path) -> dict[str, object]:
     return {r.data.tags["htamp.stage"]: r for r in runs}
 
 
+@pytest.mark.slow
 def test_motion_stage_records_and_reloads(compose_cfg, store: Path) -> None:
     results = run_invocation(compose_cfg(*TINY)).results
     motion = results.motion
@@ -126,6 +127,7 @@ def test_bad_pretrained_value_is_one_line(compose_cfg, store: Path) -> None:
         run_invocation(compose_cfg(*TINY, "motion.pretrained=" + "0" * 32))
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize(
     ("algo", "output", "extra"),
     [

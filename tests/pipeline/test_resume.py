@@ -11,7 +11,7 @@ from pathlib import Path
 
 import torch
 
-from tests.helpers import all_runs, start_htamp
+from tests.helpers import all_runs
 
 #: A quick PyBullet evaluation: a few hover episodes, two start angles, no pair flight.
 QUICK_EVAL = (
@@ -79,8 +79,8 @@ def _finish(proc, timeout: int = 240) -> str:
     return err
 
 
-def test_a_sigkilled_motion_stage_resumes_from_its_checkpoint(tmp_path: Path) -> None:
-    proc = start_htamp(tmp_path, *MOTION)
+def test_a_sigkilled_motion_stage_resumes_from_its_checkpoint(tmp_path: Path, htamp_start) -> None:
+    proc = htamp_start(tmp_path, *MOTION)
     _wait_for(lambda: _track_checkpoint(tmp_path), what="a checkpoint inside the track stage")
     time.sleep(1.5)  # past that checkpoint
     proc.kill()
@@ -97,7 +97,7 @@ def test_a_sigkilled_motion_stage_resumes_from_its_checkpoint(tmp_path: Path) ->
     ]
 
     _finish(
-        start_htamp(
+        htamp_start(
             tmp_path.parent,
             f"resume={parent_id}",
             f"tracking.uri=sqlite:///{tmp_path}/outputs/mlflow.db",
@@ -133,12 +133,14 @@ def test_a_sigkilled_motion_stage_resumes_from_its_checkpoint(tmp_path: Path) ->
     assert (run_dir / "motion" / "policy.pt").is_file()
 
     # resuming a finished invocation does nothing
-    again = start_htamp(tmp_path, f"resume={run_dir}")
+    again = htamp_start(tmp_path, f"resume={run_dir}")
     assert "nothing to do" in _finish(again)
     assert len(all_runs(tmp_path / "outputs" / "mlflow.db")) == 2
 
 
-def test_a_resume_restores_finished_stages_and_redoes_the_killed_one(tmp_path: Path) -> None:
+def test_a_resume_restores_finished_stages_and_redoes_the_killed_one(
+    tmp_path: Path, htamp_start
+) -> None:
     args = (
         "stages=[motion,task]",
         "motion=pretrained",  # the motion stage evaluates the shipped policy: seconds
@@ -147,7 +149,7 @@ def test_a_resume_restores_finished_stages_and_redoes_the_killed_one(tmp_path: P
         "task.dqn.total_env_steps=15000",
         "task.dqn.learning_starts=500",
     )
-    proc = start_htamp(tmp_path, *args)
+    proc = htamp_start(tmp_path, *args)
     _wait_for(lambda: "task" in _record(tmp_path).get("stages", {}), what="the task stage started")
     time.sleep(2.0)
     proc.send_signal(signal.SIGTERM)
@@ -162,7 +164,7 @@ def test_a_resume_restores_finished_stages_and_redoes_the_killed_one(tmp_path: P
     }
     assert statuses == {"pipeline": "KILLED", "motion": "FINISHED", "task": "KILLED"}
 
-    _finish(start_htamp(tmp_path, f"resume={run_dir}"))
+    _finish(htamp_start(tmp_path, f"resume={run_dir}"))
 
     runs = {r.data.tags["htamp.stage"]: r for r in all_runs(tmp_path / "outputs" / "mlflow.db")}
     assert {k: r.info.status for k, r in runs.items()} == {
@@ -175,14 +177,14 @@ def test_a_resume_restores_finished_stages_and_redoes_the_killed_one(tmp_path: P
     assert (run_dir / "task" / "task_dqn.pt").is_file()
 
 
-def test_resume_refuses_other_overrides_and_unknown_runs(tmp_path: Path) -> None:
-    proc = start_htamp(tmp_path, "resume=0123456789abcdef0123456789abcdef")
+def test_resume_refuses_other_overrides_and_unknown_runs(tmp_path: Path, htamp_start) -> None:
+    proc = htamp_start(tmp_path, "resume=0123456789abcdef0123456789abcdef")
     _, err = proc.communicate(timeout=120)
     assert proc.returncode == 2 and "Traceback" not in err
     assert "no MLflow run 0123456789abcdef0123456789abcdef" in err
-    proc = start_htamp(tmp_path, f"resume={tmp_path}", "seed=3")
+    proc = htamp_start(tmp_path, f"resume={tmp_path}", "seed=3")
     _, err = proc.communicate(timeout=120)
     assert proc.returncode == 2 and "takes no other overrides (got 'seed=3')" in err
-    proc = start_htamp(tmp_path, f"resume={tmp_path}")
+    proc = htamp_start(tmp_path, f"resume={tmp_path}")
     _, err = proc.communicate(timeout=120)
     assert proc.returncode == 2 and "holds no htamp_run.json" in err

@@ -140,6 +140,7 @@ def test_an_optimum_that_never_finishes_logs_no_expected_steps(scenario, tmp_pat
     assert '"optimal_expected_steps": null' in summary
 
 
+@pytest.mark.slow
 def test_a_sampled_model_trains_the_dqn_and_compares_it_with_the_heuristic(scenario, tmp_path):
     task = TaskConfig(model="sampled", eval_episodes=200)  # the budget of tests/learn/test_dqn.py
     task.dqn.total_env_steps = 60_000

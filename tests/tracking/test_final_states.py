@@ -10,7 +10,7 @@ from pathlib import Path
 
 import pytest
 
-from tests.helpers import all_runs, start_htamp
+from tests.helpers import all_runs
 
 #: A task stage of about 20 s: long enough to be interrupted in the middle.
 TASK = ("stages=[task]", "uncertainty=none")
@@ -40,8 +40,8 @@ def _statuses(tmp_path: Path) -> list[tuple[str, str]]:
     return sorted((r.data.tags["htamp.stage"], r.info.status) for r in _runs(tmp_path))
 
 
-def test_sigterm_marks_a_single_run_killed(tmp_path: Path) -> None:
-    proc = start_htamp(tmp_path, *TASK)
+def test_sigterm_marks_a_single_run_killed(tmp_path: Path, htamp_start) -> None:
+    proc = htamp_start(tmp_path, *TASK)
     _wait_for_running(tmp_path, "task")
     proc.send_signal(signal.SIGTERM)
     _, err = proc.communicate(timeout=120)
@@ -50,13 +50,13 @@ def test_sigterm_marks_a_single_run_killed(tmp_path: Path) -> None:
     assert _statuses(tmp_path) == [("pipeline", "KILLED"), ("task", "KILLED")]
 
 
-def test_a_sigkilled_run_is_reconciled_by_the_next_invocation(tmp_path: Path) -> None:
-    proc = start_htamp(tmp_path, *TASK)
+def test_a_sigkilled_run_is_reconciled_by_the_next_invocation(tmp_path: Path, htamp_start) -> None:
+    proc = htamp_start(tmp_path, *TASK)
     _wait_for_running(tmp_path, "task")
     proc.kill()
     proc.wait(timeout=60)
     assert ("task", "RUNNING") in _statuses(tmp_path)
-    after = start_htamp(tmp_path, "stages=[]")
+    after = htamp_start(tmp_path, "stages=[]")
     after.communicate(timeout=180)
     assert after.returncode == 0
     runs = _runs(tmp_path)
@@ -67,8 +67,10 @@ def test_a_sigkilled_run_is_reconciled_by_the_next_invocation(tmp_path: Path) ->
 
 
 @pytest.mark.parametrize("how", ["sigint_group", "sigterm_launcher"])
-def test_an_interrupted_joblib_sweep_leaves_nothing_running(tmp_path: Path, how: str) -> None:
-    proc = start_htamp(
+def test_an_interrupted_joblib_sweep_leaves_nothing_running(
+    tmp_path: Path, how: str, htamp_start
+) -> None:
+    proc = htamp_start(
         tmp_path, "-m", "hydra/launcher=joblib", "hydra.launcher.n_jobs=2", "seed=0,1,2", *TASK
     )
     _wait_for_running(tmp_path, "task", count=2)
@@ -85,11 +87,11 @@ def test_an_interrupted_joblib_sweep_leaves_nothing_running(tmp_path: Path, how:
     assert {s for _, s in statuses} <= {"KILLED", "FAILED", "FINISHED"}
 
 
-def test_a_corrupt_store_is_one_line(tmp_path: Path) -> None:
+def test_a_corrupt_store_is_one_line(tmp_path: Path, htamp_start) -> None:
     db = tmp_path / "outputs" / "mlflow.db"
     db.parent.mkdir()
     db.write_bytes(b"SQLite format 3\x00" + os.urandom(4096))
-    proc = start_htamp(tmp_path, "stages=[]")
+    proc = htamp_start(tmp_path, "stages=[]")
     _, err = proc.communicate(timeout=180)
     assert proc.returncode == 2
     (line,) = [x for x in err.splitlines() if x.strip()]

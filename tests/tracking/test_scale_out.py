@@ -13,8 +13,8 @@ import pytest
 import yaml
 from mlflow.tracking import MlflowClient
 
-from tests.helpers import all_runs, htamp_cmd, htamp_env
-from tests.tracking.servers import free_port, mlflow_server
+from tests.helpers import all_runs, htamp_env
+from tests.tracking.servers import free_port
 
 #: A task stage of a few seconds (the DQN far from converged: these tests are about runs).
 TINY_TASK = (
@@ -25,10 +25,12 @@ TINY_TASK = (
 )
 
 
-def test_concurrent_starts_on_a_new_sqlite_store_are_all_recorded(tmp_path: Path) -> None:
+def test_concurrent_starts_on_a_new_sqlite_store_are_all_recorded(
+    tmp_path: Path, htamp_command
+) -> None:
     procs = [
         subprocess.Popen(
-            htamp_cmd("stages=[]", f"seed={i}"),
+            htamp_command("stages=[]", f"seed={i}"),
             cwd=tmp_path,
             env=htamp_env(),
             stdout=subprocess.PIPE,
@@ -52,10 +54,12 @@ def test_concurrent_starts_on_a_new_sqlite_store_are_all_recorded(tmp_path: Path
         assert run.data.tags["htamp.pid"] != "" and run.data.tags["htamp.host"]
 
 
-def test_submitit_sweep_records_into_a_tracking_server(tmp_path: Path) -> None:
-    with mlflow_server(tmp_path / "server") as url:
+def test_submitit_sweep_records_into_a_tracking_server(
+    tmp_path: Path, htamp_command, tracking_server
+) -> None:
+    with tracking_server(tmp_path / "server") as url:
         proc = subprocess.run(
-            htamp_cmd(
+            htamp_command(
                 "-m",
                 "hydra/launcher=submitit_local",
                 "seed=0,1,2",
@@ -101,9 +105,9 @@ def test_submitit_sweep_records_into_a_tracking_server(tmp_path: Path) -> None:
         assert not (tmp_path / "outputs" / "mlflow.db").exists()
 
 
-def test_optuna_search_ranks_trials_and_records_the_best(tmp_path: Path) -> None:
+def test_optuna_search_ranks_trials_and_records_the_best(tmp_path: Path, htamp_command) -> None:
     proc = subprocess.run(
-        htamp_cmd("-m", "search=task_dqn", "hydra.sweeper.n_trials=3", *TINY_TASK[1:]),
+        htamp_command("-m", "search=task_dqn", "hydra.sweeper.n_trials=3", *TINY_TASK[1:]),
         cwd=tmp_path,
         env=htamp_env(),
         capture_output=True,
@@ -140,7 +144,7 @@ def _netns_ok() -> bool:
 
 @pytest.mark.slow
 @pytest.mark.skipif(not _netns_ok(), reason="needs unshare --net (root) to keep Ray on loopback")
-def test_ray_sweep_on_a_local_head(tmp_path: Path) -> None:
+def test_ray_sweep_on_a_local_head(tmp_path: Path, htamp_command) -> None:
     port = free_port()
     env = htamp_env(RAY=str(Path(sys.executable).parent / "ray"))
     start = time.perf_counter()
@@ -150,7 +154,7 @@ def test_ray_sweep_on_a_local_head(tmp_path: Path) -> None:
             "--net",
             str(RAY_HEAD),
             str(port),
-            *htamp_cmd(
+            *htamp_command(
                 "-m",
                 "hydra/launcher=ray",
                 f"hydra.launcher.ray.init.address=127.0.0.1:{port}",
