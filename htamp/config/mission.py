@@ -17,7 +17,7 @@ class CollisionResponse(str, Enum):
 
     retreat = "retreat"
     """Both abort their primitive and fly back to where they started the step, so a
-    colliding robot's action has no effect (DESIGN section 5)."""
+    colliding robot's action has no effect (docs/architecture.md section 5)."""
     ignore = "ignore"
     """Record the collision and carry on (physical contact may still crash them)."""
 

@@ -1,8 +1,9 @@
 """The quadrotor model: physical constants, actuation, airframe geometry.
 
 :class:`RobotConfig` is the schema of the ``robot`` config group (``conf/robot/*.yaml``);
-its defaults are the Crazyflie 2.x public parameters (DESIGN section 3). Derived values
-(hover rpm, rotor positions, the action -> rpm map) live in :mod:`htamp.sim.params`.
+its defaults are the Crazyflie 2.x public parameters (docs/architecture.md section 3).
+Derived values (hover rpm, rotor positions, the action -> rpm map) live in
+:mod:`htamp.sim.params`.
 
 Frames: body x forward, y left, z up (along the thrust). Rotor ``i`` sits at
 ``arm_length * (cos a_i, sin a_i, 0)`` with ``a_i = rotor_angles_deg[i]``; the default

@@ -3,8 +3,8 @@
 :func:`ring_scenario` places ``tables`` tables on a ring, one colour per table, and
 deals the objects round-robin so that every object starts one table away from its
 goal; robots start at the tables in turn. The result is a plain mapping in the scenario
-format of DESIGN section 7 (dump it with ``yaml.safe_dump`` to get a file), parsed like
-any user's file.
+format of docs/architecture.md section 7 (dump it with ``yaml.safe_dump`` to get a file),
+parsed like any user's file.
 """
 
 from __future__ import annotations

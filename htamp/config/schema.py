@@ -37,7 +37,7 @@ class PromotionMetric(str, Enum):
     """The evaluation score a curriculum stage is promoted on."""
 
     success_rate = "success_rate"
-    """Hover success rate (DESIGN section 4); promoted at or above the threshold."""
+    """Hover success rate (docs/architecture.md section 4); promoted at or above the threshold."""
     rmse_m = "rmse_m"
     """Tracking RMSE on the circle (m); promoted at or below the threshold."""
     hover_error_m = "hover_error_m"

@@ -123,7 +123,8 @@ class DQNConfig:
 
 @dataclass
 class TaskRewardConfig:
-    """The shared reward of the task MMDP (DESIGN section 5); defaults are the normative values."""
+    """The shared reward of the task MMDP (docs/architecture.md section 5); defaults are the
+    normative values."""
 
     step: float = -1.0
     """Every step."""
@@ -213,7 +214,7 @@ class MeasuredUncertaintyUnavailable(NotImplementedError):
 
 @dataclass
 class UncertaintyConfig:
-    """Task-level success probabilities (DESIGN section 5, ``uncertainty`` group)."""
+    """Task-level success probabilities (docs/architecture.md section 5, ``uncertainty`` group)."""
 
     kind: UncertaintyKind = UncertaintyKind.none
     """``none``: all succeed, no collisions; ``fixed``: the fields below; ``measured``: PyBullet estimates."""

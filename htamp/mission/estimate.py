@@ -1,6 +1,7 @@
 """Measured uncertainty: the task model's probabilities, flown in PyBullet on the scenario.
 
-DESIGN section 5, ``uncertainty=measured``. With the mission's controller and primitives:
+docs/architecture.md section 5, ``uncertainty=measured``. With the mission's controller and
+primitives:
 
 - **deliveries** (p_pick per slot, p_move per direction, p_drop per slot): for every
   misplaced object, a robot starts at cruise height over it, picks it, moves to its goal

@@ -152,7 +152,7 @@ class MissionExecutor:
                 out[i] = self.planner.drop(i, ref, view)
             elif name == "wait":
                 out[i] = self.planner.hold("wait")
-            else:  # "move" with two tables, "move_<table>" with more (DESIGN section 5)
+            else:  # "move" (two tables), "move_<table>" (more; docs/architecture.md section 5)
                 here = self.planner.robot_table(i)
                 dest = (1 - here) if self.mmdp.n_moves == 1 else int(a)
                 if dest == here:

@@ -1,4 +1,5 @@
-"""Mission results as DESIGN section 8's ``mission/*`` metrics and a JSON-ready summary."""
+"""Mission results as docs/architecture.md section 8's ``mission/*`` metrics, and a JSON-ready
+summary."""
 
 from __future__ import annotations
 

@@ -1,14 +1,14 @@
 """Task action -> primitive, planned from the world as it is at the start of a step.
 
-DESIGN section 6: ``pick`` flies over the next misplaced object's slot at cruise height,
-descends until suction can engage, grips, climbs; ``drop`` flies over the first free slot
-of the current table, descends, releases, climbs; ``move`` climbs to cruise height, flies
-to the destination table and holds over it; ``wait`` holds. The choices mirror the task
-model's rules: a pick takes the misplaced colour of lowest index (then the lowest slot),
-robots plan in index order and a lower-index robot's pick or drop reserves its object or
-slot for the step. A loaded robot's move ends over the slot it will drop into, an empty
-one's over the object it will pick next, so the paths between tables are the scenario's
-delivery lanes; moves are planned after the step's picks and drops
+docs/architecture.md section 6: ``pick`` flies over the next misplaced object's slot at
+cruise height, descends until suction can engage, grips, climbs; ``drop`` flies over the
+first free slot of the current table, descends, releases, climbs; ``move`` climbs to
+cruise height, flies to the destination table and holds over it; ``wait`` holds. The
+choices mirror the task model's rules: a pick takes the misplaced colour of lowest index
+(then the lowest slot), robots plan in index order and a lower-index robot's pick or drop
+reserves its object or slot for the step. A loaded robot's move ends over the slot it will
+drop into, an empty one's over the object it will pick next, so the paths between tables
+are the scenario's delivery lanes; moves are planned after the step's picks and drops
 (:meth:`htamp.mission.executor.MissionExecutor.plan`), so they avoid what those reserve.
 """
 
@@ -275,7 +275,7 @@ class PrimitivePlanner:
     ) -> Primitive:
         """Climb, fly to ``table`` (to ``arrival`` when given) and hold over it."""
         if table == self.robot_table(robot):
-            return self.hold("move")  # moving to the table it is at does nothing (DESIGN 5)
+            return self.hold("move")  # own table: nothing to do (docs/architecture.md section 5)
         goal = (
             self.arrival(robot, ref, table, view) if arrival is None else np.asarray(arrival, float)
         )

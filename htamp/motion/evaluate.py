@@ -1,4 +1,4 @@
-"""Motion evaluation as DESIGN section 4 defines it (the contract), in PyBullet by default.
+"""Motion evaluation, the contract of docs/architecture.md section 4, in PyBullet by default.
 
 - **Hover**: ``episodes`` robots, each from a random start to a random target in the
   workspace (both drawn uniformly in the box shrunk by ``hover.start_margin`` /

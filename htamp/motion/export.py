@@ -5,8 +5,8 @@ fixed input scaling (``x * scale``, clipped to ``+-clip``), the linear layers wi
 between them, and the head (``tanh``, or a clip to [-1, 1]). Input: the raw error state
 of paper eq. (5) (12 numbers, or 15 with the error integral), target minus robot,
 world frame, in m, rad, m/s and rad/s. Output: four normalised rotor commands in
-[-1, 1]; rotor speed = hover_rpm * (1 + action_range * action) (DESIGN section 4), the
-robot's constants being recorded beside the weights.
+[-1, 1]; rotor speed = hover_rpm * (1 + action_range * action) (docs/architecture.md
+section 4), the robot's constants being recorded beside the weights.
 """
 
 from __future__ import annotations

@@ -44,7 +44,8 @@ FIG_CURVES, FIG_TRACKING, FIG_PAIR = (
 
 @dataclass
 class MotionReport:
-    """Every evaluation of one policy (PyBullet), and its metrics under DESIGN section 8 names."""
+    """Every evaluation of one policy (PyBullet), and its metrics under docs/architecture.md
+    section 8 names."""
 
     hover: HoverResult
     """Hover, no payload."""

@@ -23,7 +23,7 @@ class StageOutput:
     """A finished stage's headline numbers, files and details."""
 
     metrics: dict[str, float] = field(default_factory=dict)
-    """The stage's final metrics (DESIGN section 8's names)."""
+    """The stage's final metrics (docs/architecture.md section 8's names)."""
     artifacts: dict[str, Path] = field(default_factory=dict)
     """Files it wrote into its directory, by name."""
     info: dict[str, Any] = field(default_factory=dict)

@@ -11,7 +11,7 @@ from pathlib import Path
 
 from htamp.tracking.locations import where_to_look
 
-#: The few metrics a stage is summed up by (DESIGN section 8's names), in this order.
+#: The few metrics a stage is summed up by (docs/architecture.md section 8's names), in this order.
 HEADLINES: dict[str, tuple[str, ...]] = {
     "motion": ("hover/eval/success_rate", "hover/eval/final_error_m", "track/eval/rmse_m"),
     "uncertainty": ("uncertainty/p_pick", "uncertainty/p_collision"),

@@ -8,10 +8,11 @@ Each robot in index order, given what the robots before it chose this step:
   this step, else fly to the table with the most unclaimed misplaced objects (each
   flying robot claims one, so idle robots spread out), else wait.
 
-With a non-zero collision probability it also avoids the risks of DESIGN section 5: one
-pick or drop per table and step (a second robot there waits), no head-on swap (a robot
-that would fly to the table another robot is leaving towards its own waits) and no
-converging moves (a robot that would fly to a table another one flies to from elsewhere waits).
+With a non-zero collision probability it also avoids the risks of docs/architecture.md
+section 5: one pick or drop per table and step (a second robot there waits), no head-on
+swap (a robot that would fly to the table another robot is leaving towards its own waits)
+and no converging moves (a robot that would fly to a table another one flies to from
+elsewhere waits).
 With ``p_collision = 0`` waiting only costs steps, so it does not.
 
 Vectorised over a batch of states (loops over robots only); :func:`heuristic_policy`

@@ -1,4 +1,4 @@
-"""The task MMDP of DESIGN section 5: Markov state, joint actions and the one-step rules.
+"""The task MMDP of docs/architecture.md section 5: Markov state, joint actions, one-step rules.
 
 State: per robot its table ``loc`` and what it holds ``hold`` (-1 for nothing, else a
 colour index, colours in ``goals`` order); per table and colour the number of objects
@@ -104,7 +104,7 @@ class Outcome(NamedTuple):
 
 
 class TaskMMDP:
-    """The exact task MMDP of one scenario (DESIGN section 5)."""
+    """The exact task MMDP of one scenario (docs/architecture.md section 5)."""
 
     def __init__(
         self,

@@ -1,9 +1,9 @@
 """Constants derived from the robot and simulation configs, shared by every backend.
 
 Both simulators (PyBullet and the batched torch dynamics) read a :class:`QuadParams`,
-so they cannot disagree on a number. The model (DESIGN section 3): rotor ``i`` turning
-at ``w_i`` rpm pushes ``kf w_i^2`` along body z at its arm position and twists the body
-by ``rotor_spin[i] * km * w_i^2`` about body z.
+so they cannot disagree on a number. The model (docs/architecture.md section 3): rotor ``i``
+turning at ``w_i`` rpm pushes ``kf w_i^2`` along body z at its arm position and twists the
+body by ``rotor_spin[i] * km * w_i^2`` about body z.
 """
 
 from __future__ import annotations

@@ -3,8 +3,8 @@
 Each robot is one rigid multibody base whose origin is its centre of mass (the
 airframe mesh is shifted accordingly), with the mass and the principal inertia of
 :class:`~htamp.sim.params.QuadParams`. Per physics step we apply the body wrench of the
-rotors, ``(F_z, tau) = w^2 @ mixer`` (DESIGN section 3; the thrusts ``kf w_i^2`` at the
-arms and the yaw reactions ``spin_i km w_i^2``, the equations of the torch backend), as
+rotors, ``(F_z, tau) = w^2 @ mixer`` (docs/architecture.md section 3; the thrusts ``kf w_i^2``
+at the arms and the yaw reactions ``spin_i km w_i^2``, the equations of the torch backend), as
 one force ``(0, 0, F_z)`` at the centre of mass with ``applyExternalForce`` and one
 torque ``tau`` with ``applyExternalTorque``, both in ``LINK_FRAME``, then
 ``stepSimulation``; PyBullet clears external forces after every step, so they are

@@ -1,6 +1,6 @@
 """A scenario as a PyBullet world: floor, tables, coloured objects, robots, grippers.
 
-Geometry (DESIGN sections 3 and 7): the floor is the workspace's footprint at z = 0,
+Geometry (docs/architecture.md sections 3 and 7): the floor is the workspace's footprint at z = 0,
 each table a static box standing on it, each object a cube (or a mesh) resting on its
 slot's centre, each robot hovering ``start_altitude`` above its start table. Objects
 from mesh files are scaled so that their largest extent equals the object's ``size``,

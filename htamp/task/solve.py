@@ -129,8 +129,9 @@ def run_task_planning(
 
     Returns:
         ``{"metrics": {name: value}, "artifacts": {name: Path}, "info": {...}}``; metric names are
-        DESIGN section 8's ``task/vi/*``, ``task/dqn/*`` (``task/vi/*``, ``greedy_return``
-        and ``optimality_gap`` only when enumerated), ``task/heuristic/*`` and ``uncertainty/*``.
+        docs/architecture.md section 8's ``task/vi/*``, ``task/dqn/*`` (``task/vi/*``,
+        ``greedy_return`` and ``optimality_gap`` only when enumerated), ``task/heuristic/*``
+        and ``uncertainty/*``.
 
     Raises:
         TypeError: a config is not the dataclass (e.g. a ``DictConfig``).

@@ -3,9 +3,10 @@
 Writes into the stage directory (hence the stage run's MLflow artifacts): ``policy.pt``
 (the final policy, carrying every curriculum stage's weights; what ``motion.pretrained``
 loads), ``checkpoints/<stage>.pt`` (learner state: weights and optimisers),
-``motion_metrics.json`` and the figures 4-6 of the paper. Metrics use DESIGN section 8's
-names; tags ``motion.<stage>.promoted_by`` say whether each curriculum stage ended at
-its threshold or at its budget. ``ctx.results.motion`` hands later stages the policy.
+``motion_metrics.json`` and the figures 4-6 of the paper. Metrics use docs/architecture.md
+section 8's names; tags ``motion.<stage>.promoted_by`` say whether each curriculum stage
+ended at its threshold or at its budget. ``ctx.results.motion`` hands later stages the
+policy.
 
 :func:`motion_policy` is where every stage gets the policy it flies: this invocation's
 motion stage, else ``motion.pretrained``, loaded once.
