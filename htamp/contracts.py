@@ -69,3 +69,11 @@ class VecEnvWrapper(VecEnv):
     @episode_length_buf.setter
     def episode_length_buf(self, value: torch.Tensor) -> None:
         self.env.episode_length_buf = value
+
+    def set_differentiable(self, on: bool = True) -> None:
+        """Let gradients through the wrapped env's steps (see MotionVecEnv), or stop them."""
+        self.env.set_differentiable(on)
+
+    def cut_graph(self) -> None:
+        """End the autograd history the wrapped env carries to its next step."""
+        self.env.cut_graph()

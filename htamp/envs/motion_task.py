@@ -136,23 +136,29 @@ class MotionTaskRunner:
         m = math_of(angle)
         c, s = m.cos(angle), m.sin(angle)
         ax, ay, az = split(self.anchor)
-        self._put(self.target_pos, (ax + r * c, ay + r * s, az))
-        self._put(self.target_vel, (-r * w * s, r * w * c))
+        self._put("target_pos", (ax + r * c, ay + r * s, az))
+        self._put("target_vel", (-r * w * s, r * w * c))
         if self._thrust_dir is None and self.target_att is None:
             return
         g = self.params.gravity
         fx, fy = -self._acc * c, -self._acc * s  # the thrust the circle needs: (fx, fy, g) per kg
         if self._thrust_dir is not None:
             norm = math.hypot(self._acc, g)
-            self._put(self._thrust_dir, (fx / norm, fy / norm, g / norm))
+            self._put("_thrust_dir", (fx / norm, fy / norm, g / norm))
         if self.target_att is not None:
             self._update_attitude_reference(fx, fy, c, s)
 
-    def _put(self, array: Array, parts: tuple) -> None:
-        """Write components into the first ``len(parts)`` columns of ``array``."""
+    def _put(self, name: str, parts: tuple) -> None:
+        """Write components into the first ``len(parts)`` columns of the array attribute
+        ``name``; torch arrays are replaced by an updated copy, never written in place,
+        since a differentiable rollout may hold the old values for its backward pass."""
+        array = getattr(self, name)
         if self._one_numpy_robot:
             array[0, : len(parts)] = parts
             return
+        if self.kit.torch:
+            array = array.clone()
+            setattr(self, name, array)
         for k, part in enumerate(parts):
             array[:, k] = part
 
@@ -166,9 +172,9 @@ class MotionTaskRunner:
         dfx, dfy = acc * w * s, -acc * w * c
         h2 = fx * fx + g * g
         h = h2**0.5
-        self._put(self.target_att, (m.atan2(-fy, h), m.atan2(fx, fx * 0.0 + g)))  # roll, pitch
+        self._put("target_att", (m.atan2(-fy, h), m.atan2(fx, fx * 0.0 + g)))  # roll, pitch
         roll_rate = (h * -dfy - (-fy) * (fx * dfx / h)) / (fy * fy + h2)
-        self._put(self.target_att_rate, (roll_rate, g * dfx / h2))
+        self._put("target_att_rate", (roll_rate, g * dfx / h2))
 
     # ------------------------------------------------------------------ reset
     def reset(self, ids: Array, options: dict[str, Any] | None = None) -> None:
@@ -232,6 +238,13 @@ class MotionTaskRunner:
         r = self.cfg.track.radius
         xp = torch if self.kit.torch else np
         return xp.stack([r * xp.cos(phase), r * xp.sin(phase), phase * 0.0], -1)
+
+    def cut_graph(self) -> None:
+        """Detach what a differentiable rollout carries between steps (the robots' state
+        and the error integral) from the autograd history behind it."""
+        self.backend.cut_graph()
+        if self.integral is not None and isinstance(self.integral, torch.Tensor):
+            self.integral = self.integral.detach()
 
     def set_steps(self, steps: Array) -> None:
         """Overwrite the step counters (rsl-rl randomises them at the start of training);
@@ -347,7 +360,7 @@ class MotionTaskRunner:
                 self.params.control_dt,
                 self.cfg.observation.integral_limit,
             )
-            self.integral[:] = self._join(integral)
+            self.integral = self._join(integral)  # a new array (see _put)
         obs = self._error_terms(parts, targets, integral)
         result = outcome_components(
             pos, quat, angvel, action, target_pos, self.cfg.reward, self.cfg.termination

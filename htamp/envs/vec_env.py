@@ -105,6 +105,8 @@ class MotionVecEnv(VecEnv):
         """Targets, sampling and the MDP terms."""
         self.max_episode_length = self.task.max_steps
         """Episode length in control steps."""
+        self.differentiable = False
+        """Whether :meth:`step` lets autograd through (:meth:`set_differentiable`)."""
         with torch.inference_mode():
             self.task.reset(self._ids(torch.arange(num_envs)))
             self._obs = self._tensor(self.task.observe())
@@ -143,10 +145,26 @@ class MotionVecEnv(VecEnv):
             self._obs = self._tensor(self.task.observe())
         return self.get_observations()
 
+    def set_differentiable(self, on: bool = True) -> None:
+        """Let gradients pass through :meth:`step` from the actions to the observations and
+        rewards (torch backend: the differentiable simulator), or stop them again."""
+        if on and self._client is not None:
+            raise ValueError("a differentiable rollout needs motion.backend=torch")
+        self.differentiable = self.quads.differentiable = on
+        self.cut_graph()
+
+    def cut_graph(self) -> None:
+        """End the autograd history of everything carried to the next step."""
+        if self._client is None:
+            self.task.cut_graph()
+        self._obs = self._obs.detach().clone()
+
     def step(self, actions: torch.Tensor) -> tuple[TensorDict, torch.Tensor, torch.Tensor, dict]:
-        """Apply (N, 4) actions for one control step; reset robots whose episode ended."""
-        with torch.inference_mode():
-            a: Any = actions.detach()
+        """Apply (N, 4) actions for one control step; reset robots whose episode ended.
+        Differentiable (:meth:`set_differentiable`): the observations, rewards and final
+        observations carry the gradient of the actions and of the earlier steps."""
+        with torch.enable_grad() if self.differentiable else torch.inference_mode():
+            a: Any = actions if self.differentiable else actions.detach()
             a = (
                 a.cpu().numpy().astype(np.float64)
                 if self._client is not None

@@ -73,6 +73,16 @@ class ConcatEnv(VecEnv):
             extras,
         )
 
+    def set_differentiable(self, on: bool = True) -> None:
+        """Let gradients through every part's steps, or stop them."""
+        for env in self.envs:
+            env.set_differentiable(on)
+
+    def cut_graph(self) -> None:
+        """End the autograd history every part carries to its next step."""
+        for env in self.envs:
+            env.cut_graph()
+
     def state_dict(self) -> dict:
         """Every part's state, for checkpoints."""
         return {"parts": [env.state_dict() for env in self.envs]}

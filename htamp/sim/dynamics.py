@@ -59,9 +59,10 @@ _QUAT_RIGHT = [
 class TorchQuads:
     """N quadrotors integrated in torch; implements :class:`~htamp.sim.backend.QuadBackend`.
 
-    State tensors are preallocated and updated in place, so the views returned by
-    :meth:`state` stay valid (and change) across steps. Run it under
-    ``torch.inference_mode()`` for speed; it never needs gradients.
+    State tensors are preallocated and updated in place by :meth:`step`, so the views
+    returned by :meth:`state` stay valid (and change) across steps; run it under
+    ``torch.inference_mode()`` for speed. :meth:`advance` is the same step as a pure
+    function of a state, which autograd differentiates (analytic policy gradients).
     """
 
     def __init__(
@@ -96,6 +97,10 @@ class TorchQuads:
         self.aero_scale = torch.ones(num_robots, **like)
         """(N,) factor on every aerodynamic coefficient (domain randomisation)."""
         self._scaled = False
+        self.differentiable = False
+        """Whether :meth:`step` and :meth:`reset` replace the state tensors instead of
+        writing into them, so that autograd follows a rollout through them (the views
+        of :meth:`state` then hold for one step; :meth:`cut_graph` ends the history)."""
         ix, iy, iz = params.inertia.tolist()
         dt = params.physics_dt
         # Diagonal inertia: (w x I w)_x = (Iz - Iy) w_y w_z, and cyclically.
@@ -106,6 +111,8 @@ class TorchQuads:
         self._next = torch.tensor([1, 2, 0], device=self.device)
         self._prev = torch.tensor([2, 0, 1], device=self.device)
         self._quat_right = torch.as_tensor(_QUAT_RIGHT, **like)
+        self._gravity_dt = torch.tensor([[0.0], [0.0], [params.gravity * dt]], **like)
+        self._tiny = torch.finfo(dtype).tiny
 
     @property
     def pos(self) -> torch.Tensor:
@@ -142,11 +149,16 @@ class TorchQuads:
     ) -> None:
         """Place robots ``ids`` at the given world-frame state; rotors at hover speed."""
         quat = quat / quat.norm(dim=-1, keepdim=True)
-        x = self._x
-        x[_POS, ids] = pos.to(self.dtype).T
-        x[_QUAT, ids] = quat.to(self.dtype).T
-        x[_VEL, ids] = vel.to(self.dtype).T
-        x[_ANGVEL, ids] = quat_rotate_inverse(quat, angvel).to(self.dtype).T
+        block = torch.cat([pos, quat, vel, quat_rotate_inverse(quat, angvel)], -1)
+        block = block.to(self.dtype).T
+        if self.differentiable:
+            ids = torch.as_tensor(ids, device=self.device)
+            ids = ids.nonzero().squeeze(-1) if ids.dtype == torch.bool else ids
+            hover = torch.full((self.params.num_rotors, len(ids)), self.params.hover_rpm)
+            self._x = self._x.index_copy(1, ids, block)
+            self._rpm = self._rpm.index_copy(1, ids, hover.to(self._rpm))
+            return
+        self._x[:, ids] = block
         self._rpm[:, ids] = self.params.hover_rpm
 
     def set_payload(self, ids: torch.Tensor, mass: torch.Tensor | float) -> None:
@@ -159,42 +171,69 @@ class TorchQuads:
         self._scaled = True
 
     def step(self, rpm_cmd: torch.Tensor) -> None:
-        """Hold the (N, R) rotor command for ``params.substeps`` physics steps."""
+        """Hold the (N, R) rotor command for ``params.substeps`` physics steps (in place:
+        :meth:`advance` on the stored state, copied back)."""
+        x, rpm = self.advance(self._x, self._rpm, rpm_cmd)
+        if self.differentiable:
+            self._x, self._rpm = x, rpm
+            return
+        self._x.copy_(x)
+        self._rpm.copy_(rpm)
+
+    def cut_graph(self) -> None:
+        """Detach the state from the autograd history that led to it (differentiable
+        rollouts back-propagate through a window of steps, not the whole run)."""
+        self._x, self._rpm = self._x.detach(), self._rpm.detach()
+
+    def advance(
+        self, x: torch.Tensor, rpm: torch.Tensor, rpm_cmd: torch.Tensor
+    ) -> tuple[torch.Tensor, torch.Tensor]:
+        """The state after holding the (N, R) rotor command for one control step, as a pure
+        function: ``x`` (13, N) is the component-major state (position, quaternion x, y,
+        z, w, world velocity, body angular velocity), ``rpm`` (R, N) the rotor speeds;
+        new tensors are returned and nothing stored changes, so autograd passes through
+        (the differentiable simulator, with the payloads and aerodynamic scales as set).
+        Crashes and contacts are not modelled here: the motion task ends an episode on
+        them (a termination, not a smooth surrogate)."""
         p = self.params
         cmd = rpm_cmd.to(self.dtype).T
         inv_mass = 1.0 / (self.payload + p.mass)
         lag = p.motor_alpha < 1.0
         per_step = lag or p.loads_follow_state  # loads to recompute every physics step
         if not lag:
-            self._rpm.copy_(cmd)
+            rpm = cmd
         if not per_step:
-            loads = self._loads()
+            loads = self._loads(x, rpm)
         for _ in range(p.substeps):
             if lag:
-                self._rpm.add_(cmd - self._rpm, alpha=p.motor_alpha)
+                rpm = rpm + p.motor_alpha * (cmd - rpm)
             if per_step:
-                loads = self._loads()
-            self._substep(*loads, inv_mass, p.physics_dt)
+                loads = self._loads(x, rpm)
+            x = self._substep(x, *loads, inv_mass, p.physics_dt)
+        return x, rpm
 
-    def _loads(self) -> tuple[torch.Tensor, torch.Tensor | None]:
+    def _loads(
+        self, x: torch.Tensor, rpm: torch.Tensor
+    ) -> tuple[torch.Tensor, torch.Tensor | None]:
         """(4, N) body wrench (thrust, torque x, y, z) and the (N, 3) body-frame force at
-        the centre of mass (drag, downwash; None without), from the current state."""
-        w2 = self._rpm * self._rpm
+        the centre of mass (drag, downwash; None without), from the state ``x``, ``rpm``."""
+        w2 = rpm * rpm
         if not self.params.loads_follow_state:
             return self._mixer_t @ w2, None
         aero = self.params.aero
         scale: Any = self.aero_scale if self._scaled else 1.0
+        pos, quat = x[_POS].T, x[_QUAT].T
         thrust_w2 = w2
         if aero.ground_effect:
-            points = rotor_points(self.pos, self.quat, self._rotor_positions)
-            thrust_w2 = w2 * ground_effect_gain(aero, points, self.quat, self._surfaces, scale).T
+            points = rotor_points(pos, quat, self._rotor_positions)
+            thrust_w2 = w2 * ground_effect_gain(aero, points, quat, self._surfaces, scale).T
         wrench = torch.cat([self._mixer_t[:3] @ thrust_w2, self._mixer_t[3:] @ w2])
         force = body_force(
             aero,
-            self.quat,
-            self.vel,
-            self.rpm,
-            self.pos,
+            quat,
+            x[_VEL].T,
+            rpm.T,
+            pos,
             self._linear_drag,
             self.shared_airspace,
             scale,
@@ -202,34 +241,38 @@ class TorchQuads:
         return wrench, force
 
     def _substep(
-        self, wrench: torch.Tensor, force: torch.Tensor | None, inv_mass: torch.Tensor, dt: float
-    ) -> None:
-        """One physics step; ``wrench`` is (4, N): thrust, torque x, y, z, and ``force``
-        (N, 3) or None the force at the centre of mass (body frame)."""
-        x = self._x
-        q, vel, w = x[_QUAT], x[_VEL], x[_ANGVEL]
+        self,
+        x: torch.Tensor,
+        wrench: torch.Tensor,
+        force: torch.Tensor | None,
+        inv_mass: torch.Tensor,
+        dt: float,
+    ) -> torch.Tensor:
+        """The state after one physics step (a new tensor); ``wrench`` is (4, N): thrust,
+        torque x, y, z, and ``force`` (N, 3) or None the force at the centre of mass (body
+        frame)."""
+        q, w = x[_QUAT], x[_ANGVEL]
         qx, qy, qz, qw = x[3], x[4], x[5], x[6]
-        # Linear: thrust along body z (third column of R), gravity, the body force.
-        body_z = torch.stack([qx * qz + qw * qy, qy * qz - qw * qx, (qx * qx + qy * qy).neg_()])
-        body_z.mul_(2.0)[2].add_(1.0)
-        if force is not None:  # rotated with the orientation at the start of the step
-            world = quat_rotate(self.quat, force)
-        vel.addcmul_(body_z, wrench[0] * inv_mass, value=dt)
-        vel[2].sub_(self.params.gravity * dt)
+        # Linear: thrust along body z (third column of R), gravity, the body force, all
+        # from the orientation at the start of the step.
+        body_z = torch.stack(
+            [2.0 * (qx * qz + qw * qy), 2.0 * (qy * qz - qw * qx), 1.0 - 2.0 * (qx * qx + qy * qy)]
+        )
+        vel = x[_VEL] + body_z * (wrench[0] * inv_mass * dt) - self._gravity_dt
         if force is not None:
-            self.vel.add_(world * (inv_mass * dt).unsqueeze(-1))
-        x[_POS].add_(vel, alpha=dt)
+            vel = vel + quat_rotate(q.T, force).T * (inv_mass * dt)
+        pos = x[_POS] + vel * dt
         # Angular, body frame: Euler's equations w' = (tau - w x I w) / I, from the old w.
-        w_next = w.index_select(0, self._next)
-        w_prev = w.index_select(0, self._prev)
-        w.add_((wrench[1:] * self._inv_inertia_dt).sub_(w_next.mul_(w_prev).mul_(self._gyro_dt)))
-        # q <- q * (sin(h) w/|w|, cos(h)), h = |w| dt / 2; sinc keeps |w| -> 0 exact.
-        half = (w * w).sum(0).sqrt_().mul_(0.5 * dt)
-        d = w * torch.sinc(half / torch.pi).mul_(0.5 * dt)
+        gyro = w.index_select(0, self._next) * w.index_select(0, self._prev) * self._gyro_dt
+        w = w + wrench[1:] * self._inv_inertia_dt - gyro
+        # q <- q * (sin(h) w/|w|, cos(h)), h = |w| dt / 2; sinc keeps |w| -> 0 exact, and
+        # the tiny offset under the root keeps its gradient finite there.
+        half = ((w * w).sum(0) + self._tiny).sqrt() * (0.5 * dt)
+        d = w * (torch.sinc(half / torch.pi) * (0.5 * dt))
         perm = (self._quat_right @ q).view(3, 4, -1)  # q * e_x, q * e_y, q * e_z
-        new = q * half.cos_()
-        new.addcmul_(perm[0], d[0]).addcmul_(perm[1], d[1]).addcmul_(perm[2], d[2])
-        q.copy_(new.mul_((new * new).sum(0).rsqrt_()))
+        new = q * half.cos() + perm[0] * d[0] + perm[1] * d[1] + perm[2] * d[2]
+        new = new * (new * new).sum(0).rsqrt()
+        return torch.cat([pos, new, vel, w])
 
     def state_dict(self) -> dict:
         """Everything that evolves (state, rotor speeds, payloads), copied, for checkpoints."""
@@ -242,6 +285,8 @@ class TorchQuads:
 
     def load_state_dict(self, state: dict) -> None:
         """Restore :meth:`state_dict` exactly (same N)."""
+        self._x = self._x.detach().clone() if self.differentiable else self._x
+        self._rpm = self._rpm.detach().clone() if self.differentiable else self._rpm
         self._x.copy_(state["x"])
         self._rpm.copy_(state["rpm"])
         self.payload.copy_(state["payload"])
@@ -251,8 +296,10 @@ class TorchQuads:
 
     def state(self) -> QuadState:
         """Current state (views); ``angvel`` is rotated to the world frame."""
-        self._angvel_world.copy_(quat_rotate(self.quat, self.angvel_body).T)
-        return QuadState(self.pos, self.quat, self.vel, self._angvel_world.T, self.rpm)
+        angvel = quat_rotate(self.quat, self.angvel_body)
+        if not self.differentiable:
+            angvel = self._angvel_world.copy_(angvel.T).T
+        return QuadState(self.pos, self.quat, self.vel, angvel, self.rpm)
 
     def state_rows(self) -> list[tuple]:
         """Each robot's (pos, quat, vel, angvel) as tuples of Python floats."""
