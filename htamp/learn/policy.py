@@ -3,7 +3,7 @@
 File format (``torch.save`` of a dict, loaded with ``weights_only=True``)::
 
     {"format": "htamp.motion_policy/1",
-     "algo": "ddpg" | "td3" | "ppo" | "sac",
+     "algo": "ddpg" | "td3" | "ppo" | "sac" | "apg",
      "obs_dim": 12, "action_dim": 4, "hidden": [64, 64],
      "obs_scale": [12 floats], "obs_clip": float,
      "output": "tanh" | "clip",          # tanh actor (DDPG/TD3, SAC's squashed mean) or clipped Gaussian mean (PPO)

@@ -31,7 +31,7 @@ from rsl_rl.utils.log_writer import LogWriter
 from tensordict import TensorDict
 from torch import nn
 
-from htamp.config.motion import PPOConfig, SACConfig
+from htamp.config.learners import PPOConfig, SACConfig
 from htamp.contracts import MetricsCallback, VecEnvWrapper
 from htamp.learn.networks import InputScaling
 from htamp.learn.off_policy import TrainResult

@@ -3,8 +3,8 @@
 The learner (DDPG/TD3: :class:`~htamp.learn.off_policy.OffPolicyLearner`; PPO and SAC:
 :class:`~htamp.learn.rsl_runner.RunnerLearner`) is built once and trained stage after stage, so
 each stage starts from its predecessor's weights. Promotion checks run the evaluation
-of DESIGN section 4 on the torch backend (same equations as PyBullet, ~10x faster);
-the reported evaluation afterwards runs in PyBullet.
+of docs/architecture.md section 4 on the torch backend (same equations as PyBullet, ~10x
+faster); the reported evaluation afterwards runs in PyBullet.
 """
 
 from __future__ import annotations
@@ -47,6 +47,18 @@ def build_learner(
     (``scalar_sink`` receives PPO's own rsl-rl scalars)."""
     torch.manual_seed(seed)
     algo = MotionAlgo(motion.algo)
+    if algo is MotionAlgo.apg:
+        from htamp.learn.apg import APGLearner
+
+        return APGLearner(
+            motion.apg,
+            motion.env.observation.dim,
+            motion.actor_hidden,
+            motion.critic_hidden,
+            motion.input_scale(),
+            motion.obs_clip,
+            motion.off_policy.final_layer_init,
+        )
     if not algo.actor_critic:
         from htamp.learn.rsl_runner import PPOLearner, SACLearner
 

@@ -178,23 +178,39 @@ def _equal(a, b) -> bool:
     return a == b
 
 
+def _off_policy_learner():
+    from htamp.config.motion import NoiseKind
+
+    cfg = OffPolicyConfig(
+        batch_size=32, learning_starts=64, updates_per_step=1, noise=NoiseKind.ou, n_step=3
+    )
+    return OffPolicyLearner(ActorCritic(12, 4, [16], [16], cfg))
+
+
+def _apg_learner():
+    from htamp.config.learners import APGConfig
+    from htamp.learn.apg import APGLearner
+
+    cfg = APGConfig(horizon=4, critic_batch=16, noise_sigma=0.05)
+    return APGLearner(cfg, 12, [16], [16], [1.0] * 12, 1.0)
+
+
 @pytest.mark.slow
-def test_resume_takes_the_steps_the_uninterrupted_run_takes() -> None:
+@pytest.mark.parametrize("make_learner", [_off_policy_learner, _apg_learner], ids=["ddpg", "apg"])
+def test_resume_takes_the_steps_the_uninterrupted_run_takes(make_learner) -> None:
     """On the real batched env (torch physics, payloads redrawn, a rehearsal part and two
-    target speeds, so three envs joined), with n-step windows and OU noise: a run killed
-    inside its second stage and resumed from its last checkpoint ends with the same
-    weights, optimisers and episode returns as the run that was never killed."""
+    target speeds, so three envs joined), DDPG with n-step windows and OU noise, and
+    analytic policy gradients through the simulator: a run killed inside its second
+    stage and resumed from its last checkpoint ends with the same weights, optimisers
+    and episode returns as the run that was never killed."""
     import dataclasses
 
-    from htamp.config.motion import MotionConfig, NoiseKind
+    from htamp.config.motion import MotionConfig
     from htamp.config.motion_env import MotionEnvConfig
     from htamp.config.robot import RobotConfig
     from htamp.config.sim import SimConfig
     from htamp.motion.training_env import make_training_env, stage_env_config
 
-    cfg = OffPolicyConfig(
-        batch_size=32, learning_starts=64, updates_per_step=1, noise=NoiseKind.ou, n_step=3
-    )
     motion, base = MotionConfig(num_envs=12), MotionEnvConfig()
     hover = _stage("hover", 2.0, 24)  # never promoted: every stage runs its budget
     track = dataclasses.replace(
@@ -216,7 +232,7 @@ def test_resume_takes_the_steps_the_uninterrupted_run_takes() -> None:
 
     def run(checkpointer, resume=None, process_seed=0):
         torch.manual_seed(process_seed)  # a resumed process starts from other weights
-        learner = OffPolicyLearner(ActorCritic(12, 4, [16], [16], cfg))
+        learner = make_learner()
         out = run_curriculum(
             [hover, track],
             learner,

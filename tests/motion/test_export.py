@@ -28,7 +28,16 @@ def _policies() -> dict[str, MotionPolicy]:
         "15 inputs, no input clip": MotionPolicy.from_actor(
             build_actor(15, 4, [32], [1.0] * 12 + [10.0] * 3, 0.0), "ddpg"
         ),
+        "analytic policy gradients, 2x64": _apg_policy(),
     }
+
+
+def _apg_policy() -> MotionPolicy:
+    from htamp.config.learners import APGConfig
+    from htamp.learn.apg import APGLearner
+
+    learner = APGLearner(APGConfig(), 15, [64, 64], [64, 64], [0.5] * 12 + [30.0] * 3, 1.0, 0.3)
+    return learner.policy({"stage": "hover"})
 
 
 @pytest.mark.parametrize("name", list(_policies()))

@@ -1,4 +1,5 @@
-"""DDPG on the real hover environment (torch backend): a real improvement in seconds."""
+"""DDPG and analytic policy gradients on the real hover environment (torch backend): a
+real improvement in seconds."""
 
 from __future__ import annotations
 
@@ -98,3 +99,40 @@ def test_ddpg_hovers_anywhere_in_the_workspace() -> None:
     assert (
         evaluate_hover(policy, env_cfg, RobotConfig(), SimConfig(), motion.eval).success_rate >= 0.9
     )
+
+
+@pytest.mark.slow
+def test_apg_learns_to_stay_airborne_in_a_few_windows() -> None:
+    # Analytic policy gradients through the differentiable simulator: the near-hover
+    # actor slides out of the workspace from 30 deg starts; 30 back-propagated windows
+    # of 64 robots teach it to level off and close on the target.
+    from htamp.config.motion import MotionAlgo
+    from htamp.motion.train import build_learner
+
+    motion = MotionConfig(algo=MotionAlgo.apg, num_envs=64, actor_hidden=[32, 32])
+    env_cfg = stage_env_config(motion.env, "htamp/QuadHover-v0")
+    env_cfg = dataclasses.replace(env_cfg, hover=HoverConfig(start_tilt_deg=30.0))
+    learner = build_learner(motion, seed=0)
+
+    def quick(policy) -> tuple[float, float]:
+        res = evaluate_hover(
+            policy, env_cfg, RobotConfig(), SimConfig(), motion.eval, backend="torch", episodes=128
+        )
+        return res.final_error_m, res.crash_rate
+
+    before = quick(learner.policy())
+    env = make_training_env(motion, env_cfg, RobotConfig(), SimConfig(), seed=0)
+    windows = {"n": 0}
+
+    def thirty(_episodes: int) -> bool:
+        windows["n"] += 1
+        return windows["n"] >= 30
+
+    result = learner.train(
+        env, max_episodes=10**6, should_stop=thirty, check_every=motion.apg.horizon
+    )
+    after = quick(learner.policy())
+    print(f"final error, crash rate {before} -> {after} in {result.wall_s:.1f} s")
+    assert result.updates == 30 and result.stopped_by == "threshold"
+    # seed 0 here: 2.17 -> 1.67 m final error, every robot crashing -> 65 %
+    assert after[0] < 0.9 * before[0] and after[1] < before[1] - 0.2, (before, after)

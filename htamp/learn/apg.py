@@ -1,0 +1,277 @@
+"""Analytic policy gradients through the differentiable simulator (``motion.algo=apg``).
+
+Short-horizon actor-critic (SHAC, Xu et al. 2022, "Accelerated Policy Learning with
+Parallel Differentiable Simulation"): all robots fly ``horizon`` control steps of the
+batched torch simulator with autograd on (:meth:`MotionVecEnv.set_differentiable`); the
+actor's loss is minus the discounted reward of the window plus, where the window or an
+episode ends by time, a learned value of the state reached (a crash ends the return).
+Its gradient flows through the dynamics, the observations and the reward terms; it is
+clipped, Adam takes one step, and the history is cut before the next window. A value
+network regresses TD(lambda) targets of the window's (detached) rewards, bootstrapped
+from a slow target copy that also gives the actor its tail value.
+
+The policy is deterministic (a tanh actor, as DDPG's); exploration comes from the
+starts and targets the environment draws, optionally from Gaussian action noise.
+"""
+
+from __future__ import annotations
+
+import copy
+import dataclasses
+import time
+from collections.abc import Callable
+
+import torch
+from torch import nn
+from tqdm import tqdm
+
+from htamp.config.learners import APGConfig
+from htamp.contracts import MetricsCallback
+from htamp.learn.networks import InputScaling, scaled_mlp
+from htamp.learn.off_policy import TrainResult
+from htamp.learn.policy import MotionPolicy
+
+
+class APGLearner:
+    """The actor, its value and their optimisers, trained stage after stage."""
+
+    resumes_within_stage = True
+    """:meth:`train` takes ``resume`` and ``checkpoint`` (a stage continues where it stopped)."""
+    algo = "apg"
+    """Algorithm name, for policy files."""
+
+    def __init__(
+        self,
+        cfg: APGConfig,
+        obs_dim: int,
+        actor_hidden: list[int],
+        critic_hidden: list[int],
+        obs_scale: list[float],
+        obs_clip: float,
+        final_layer_init: float = 3e-3,
+    ) -> None:
+        """Networks behind one fixed input scaling; the actor's last layer starts near zero
+        (hover speed), as DDPG's."""
+        self.cfg = cfg
+        """Hyperparameters."""
+        scaling = InputScaling(obs_scale, obs_clip)
+        self.actor = scaled_mlp(scaling, obs_dim, actor_hidden, 4, nn.Tanh())
+        """The policy: error state -> actions in [-1, 1]."""
+        head = [m for m in self.actor if isinstance(m, nn.Linear)][-1]
+        nn.init.uniform_(head.weight, -final_layer_init, final_layer_init)
+        nn.init.zeros_(head.bias)
+        self.value = scaled_mlp(scaling, obs_dim, critic_hidden, 1)
+        """V(s): the discounted return from s."""
+        self.value_target = copy.deepcopy(self.value).requires_grad_(False)
+        self.actor_opt = torch.optim.Adam(self.actor.parameters(), lr=cfg.actor_lr)
+        self.value_opt = torch.optim.Adam(self.value.parameters(), lr=cfg.critic_lr)
+        self.updates = 0
+        """Actor steps so far (one per window)."""
+
+    def train(
+        self,
+        env,
+        *,
+        max_episodes: int,
+        metric_prefix: str = "motion",
+        on_metrics: MetricsCallback | None = None,
+        should_stop: Callable[[int], bool] | None = None,
+        check_every: int = 100,
+        progress: bool = False,
+        seed: int = 0,
+        resume: dict | None = None,
+        checkpoint: Callable[[Callable[[], dict]], None] | None = None,
+    ) -> TrainResult:
+        """Train on ``env`` (a torch-backend motion VecEnv) until ``max_episodes`` episodes
+        have finished or ``should_stop(episodes)``, asked once a window ends in which the
+        batched env's step count passed a multiple of ``check_every``, is true. The other
+        arguments are those of :func:`htamp.learn.off_policy.train_off_policy`."""
+        loop = _Loop(self, env, seed, resume)
+        bar = tqdm(
+            initial=len(loop.result.episode_returns),
+            total=max_episodes,
+            desc=f"{metric_prefix} episodes",
+            unit="ep",
+            disable=not progress,
+            dynamic_ncols=True,
+        )
+        env.set_differentiable(True)
+        try:
+            while len(loop.result.episode_returns) < max_episodes:
+                before = loop.steps
+                finished = loop.window()
+                self._report(loop, finished, metric_prefix, on_metrics, bar)
+                crossed = loop.steps // check_every > before // check_every
+                if (
+                    crossed
+                    and should_stop is not None
+                    and should_stop(len(loop.result.episode_returns))
+                ):
+                    loop.result.stopped_by = "threshold"
+                    break
+                if checkpoint is not None:
+                    checkpoint(loop.state)
+        finally:
+            env.set_differentiable(False)
+            bar.close()
+        loop.result.wall_s = time.perf_counter() - loop.start
+        return loop.result
+
+    @staticmethod
+    def _report(loop, finished: list[float], prefix: str, on_metrics, bar) -> None:
+        first = len(loop.result.episode_returns)
+        loop.result.episode_returns.extend(finished)
+        if on_metrics is not None:
+            for i, ret in enumerate(finished):
+                on_metrics({f"{prefix}/train/episode_return": ret}, first + i)
+        if finished:
+            bar.update(len(finished))
+            bar.set_postfix(ret=f"{sum(finished) / len(finished):.1f}", refresh=False)
+
+    def actor_step(self, loss: torch.Tensor) -> None:
+        """One clipped Adam step of the actor on ``loss``."""
+        self.actor_opt.zero_grad(set_to_none=True)
+        loss.backward()
+        if self.cfg.max_grad_norm > 0:
+            nn.utils.clip_grad_norm_(self.actor.parameters(), self.cfg.max_grad_norm)
+        self.actor_opt.step()
+        self.updates += 1
+
+    def value_steps(self, obs: torch.Tensor, target: torch.Tensor, gen: torch.Generator) -> None:
+        """Regress V on the window's states ``obs`` (M, D) and their targets (M,)."""
+        cfg = self.cfg
+        for _ in range(cfg.critic_iterations):
+            order = torch.randperm(len(obs), generator=gen)
+            for batch in order.split(cfg.critic_batch):
+                loss = (self.value(obs[batch]).squeeze(-1) - target[batch]).pow(2).mean()
+                self.value_opt.zero_grad(set_to_none=True)
+                loss.backward()
+                self.value_opt.step()
+        with torch.no_grad():
+            pairs = [*self.value_target.parameters()], [*self.value.parameters()]
+            torch._foreach_lerp_(*pairs, cfg.target_tau)
+
+    def policy(self, meta: dict | None = None) -> MotionPolicy:
+        """A frozen copy of the current actor."""
+        return MotionPolicy.from_actor(self.actor, self.algo, meta)
+
+    def state_dict(self) -> dict:
+        """Weights and optimiser states, for checkpoints and the next stage."""
+        return {
+            "actor": self.actor.state_dict(),
+            "value": self.value.state_dict(),
+            "value_target": self.value_target.state_dict(),
+            "actor_opt": self.actor_opt.state_dict(),
+            "value_opt": self.value_opt.state_dict(),
+            "updates": self.updates,
+            "algo": self.algo,
+        }
+
+    def load_state_dict(self, state: dict) -> None:
+        """Restore :meth:`state_dict`."""
+        self.actor.load_state_dict(state["actor"])
+        self.value.load_state_dict(state["value"])
+        self.value_target.load_state_dict(state["value_target"])
+        self.actor_opt.load_state_dict(state["actor_opt"])
+        self.value_opt.load_state_dict(state["value_opt"])
+        self.updates = int(state["updates"])
+
+
+class _Loop:
+    """The state of one stage's training: counters, generator, running returns, env."""
+
+    def __init__(self, learner: APGLearner, env, seed: int, resume: dict | None) -> None:
+        self.learner, self.env = learner, env
+        self.gen = torch.Generator().manual_seed(seed)
+        self.result = TrainResult()
+        self.steps = 0
+        self.running = torch.zeros(env.num_envs)
+        if resume is not None:
+            saved = resume["result"]
+            self.result = TrainResult(
+                **{**saved, "episode_returns": list(saved["episode_returns"])}
+            )
+            self.steps = int(resume["steps"])
+            self.gen.set_state(resume["generator"])
+            self.running = resume["running"].clone()
+            env.load_state_dict(resume["env"])
+        self.start = time.perf_counter() - self.result.wall_s
+
+    def state(self) -> dict:
+        """What a resume needs (taken between windows, when no graph is open)."""
+        done = dataclasses.replace(self.result, wall_s=time.perf_counter() - self.start)
+        return {
+            "result": dataclasses.asdict(done),
+            "steps": self.steps,
+            "generator": self.gen.get_state(),
+            "running": self.running.clone(),
+            "env": self.env.state_dict(),
+        }
+
+    def window(self) -> list[float]:
+        """Fly one window, step the actor and the value; the returns of the episodes that
+        finished in it."""
+        learner, env, cfg = self.learner, self.env, self.learner.cfg
+        n, gamma = env.num_envs, cfg.gamma
+        obs = env.get_observations()["policy"]
+        discount = torch.ones(n)  # gamma^k since the window or the episode began
+        returns = torch.zeros(n)  # discounted reward so far of each robot's open part
+        loss = torch.zeros(())
+        states, rewards, ends, tails = [], [], [], []
+        finished: list[float] = []
+        for t in range(cfg.horizon):
+            action = learner.actor(obs)
+            if cfg.noise_sigma > 0:
+                noise = torch.randn(action.shape, generator=self.gen) * cfg.noise_sigma
+                action = (action + noise).clamp(-1.0, 1.0)
+            next_td, reward, done, extras = env.step(action)
+            next_obs = next_td["policy"]
+            done = done.bool()
+            time_out = extras["time_outs"].bool()
+            final = extras["final_observation"]
+            returns = returns + discount * reward
+            tail = learner.value_target(final).squeeze(-1)  # differentiable through `final`
+            tail = torch.where(time_out, tail, torch.zeros_like(tail))
+            ended = done if t < cfg.horizon - 1 else torch.ones_like(done)
+            if t == cfg.horizon - 1:  # every open return is bootstrapped at the window's end
+                tail = torch.where(done, tail, learner.value_target(next_obs).squeeze(-1))
+            loss = loss - torch.where(ended, returns + discount * gamma * tail, 0.0 * tail).sum()
+            states.append(obs.detach())
+            rewards.append(reward.detach())
+            ends.append((done & ~time_out, time_out))
+            tails.append(final.detach())
+            discount = torch.where(done, torch.ones_like(discount), discount * gamma)
+            returns = torch.where(done, torch.zeros_like(returns), returns)
+            self.running += reward.detach()
+            if done.any():
+                finished += self.running[done].tolist()
+                self.running[done] = 0.0
+            obs = next_obs
+        learner.actor_step(loss / (n * cfg.horizon))
+        env.cut_graph()
+        self.steps += cfg.horizon
+        self.result.env_steps += n * cfg.horizon
+        self.result.updates += 1
+        last = env.get_observations()["policy"]
+        target = self._targets(states, rewards, ends, tails, last)
+        learner.value_steps(torch.cat(states), target, self.gen)
+        return finished
+
+    def _targets(self, states, rewards, ends, finals, last: torch.Tensor) -> torch.Tensor:
+        """TD(lambda) targets of the window's states (flattened in step order)."""
+        cfg, value = self.learner.cfg, self.learner.value_target
+        with torch.no_grad():
+            following = value(last).squeeze(-1)  # V of the state after the last step
+            lam_return = following
+            out = []
+            for t in reversed(range(len(states))):
+                terminated, time_out = ends[t]
+                v_final = value(finals[t]).squeeze(-1)
+                nxt = following if t == len(states) - 1 else value(states[t + 1]).squeeze(-1)
+                blend = (1.0 - cfg.lam) * nxt + cfg.lam * lam_return
+                g = rewards[t] + cfg.gamma * blend
+                g = torch.where(time_out, rewards[t] + cfg.gamma * v_final, g)
+                g = torch.where(terminated, rewards[t], g)
+                out.append(g)
+                lam_return = g
+            return torch.cat(out[::-1])
