@@ -10,13 +10,13 @@ repos:
         entry: .venv/bin/ruff check
         language: system
         types: [python]
-        files: ^(htamp|tests|bench)/
+        files: ^(htamp|tests|bench|tools)/
       - id: ruff-format
         name: ruff format --check
         entry: .venv/bin/ruff format --check
         language: system
         types: [python]
-        files: ^(htamp|tests|bench)/
+        files: ^(htamp|tests|bench|tools)/
       - id: mypy
         name: mypy (htamp/)
         entry: .venv/bin/mypy

@@ -78,13 +78,13 @@ mlflow-server: $(STAMP)
 		--host $(MLFLOW_HOST) --port $(MLFLOW_PORT) --workers $(MLFLOW_WORKERS)
 
 lint: $(STAMP)
-	$(VENV)/bin/ruff check htamp tests bench
-	$(VENV)/bin/ruff format --check htamp tests bench
+	$(VENV)/bin/ruff check htamp tests bench tools
+	$(VENV)/bin/ruff format --check htamp tests bench tools
 	$(VENV)/bin/mypy
 
 format: $(STAMP)
-	$(VENV)/bin/ruff format htamp tests bench
-	$(VENV)/bin/ruff check --fix htamp tests bench
+	$(VENV)/bin/ruff format htamp tests bench tools
+	$(VENV)/bin/ruff check --fix htamp tests bench tools
 
 bench: $(STAMP)
 	@for b in bench/bench_*.py; do echo "== $$b"; $(PY) $$b || exit 1; done

@@ -25,7 +25,8 @@ from pathlib import Path
 from mlflow.tracking import MlflowClient
 from table import print_table
 
-HERE = Path(__file__).resolve().parent
+#: The Ray head on loopback that tests/tracking/test_scale_out.py also runs its Ray sweep in.
+RAY_HEAD = Path(__file__).resolve().parents[1] / "tests" / "tracking" / "ray_local_head.sh"
 LAUNCHERS = {
     "basic": [],
     "joblib": ["hydra/launcher=joblib", "hydra.launcher.n_jobs=2"],
@@ -51,7 +52,7 @@ def run(launcher: str, job: list[str], seeds: str, root: Path) -> tuple:
         cmd = [
             "unshare",
             "--net",
-            str(HERE / "ray_local_head.sh"),
+            str(RAY_HEAD),
             str(port),
             *cmd,
             f"hydra.launcher.ray.init.address=127.0.0.1:{port}",

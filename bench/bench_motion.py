@@ -34,8 +34,7 @@ import statistics
 import time
 
 import torch
-from table import with_overrides
-from tune_geometric import composed_config, motion_groups
+from table import composed_config, motion_groups, with_overrides
 
 from htamp.config.motion import MotionAlgo, MotionConfig
 from htamp.config.robot import RobotConfig

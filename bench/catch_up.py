@@ -19,11 +19,11 @@ import argparse
 from pathlib import Path
 
 import numpy as np
-from table import print_table
-from tune_geometric import _spec, composed
+from table import composed, print_table
 
 from htamp.learn.policy import load_policy
-from htamp.motion.evaluate import circle_phases, evaluate_track
+from htamp.mission.geometric import GeometricController
+from htamp.motion.evaluate import ControllerSpec, circle_phases, evaluate_track
 from htamp.motion.pretrained import PACKAGED_POLICY
 from htamp.sim.params import QuadParams
 
@@ -58,7 +58,11 @@ def main() -> None:
     parser.add_argument("--set", action="append", default=[], help="an htamp override")
     opts = parser.parse_args()
     motion, robot, sim, mission = composed(opts.set)
-    rows = [row("geometric", _spec(mission.geometric, robot, sim), motion, robot, sim)]
+    params = QuadParams.from_config(robot, sim)
+    geometric = ControllerSpec(
+        lambda n: GeometricController(params, mission.geometric, n), "geometric"
+    )
+    rows = [row("geometric", geometric, motion, robot, sim)]
     for arg in opts.policies or [f"shipped policy={PACKAGED_POLICY}"]:
         name, _, path = arg.rpartition("=") if not Path(arg).is_file() else ("", "", arg)
         rows.append(row(name or path, load_policy(path), motion, robot, sim))

@@ -66,29 +66,9 @@ def reap_started() -> None:
             proc.wait(timeout=30)
 
 
-# Runs a command and reports the peak resident memory of it and its children.
-_MEASURE = (
-    "import resource, subprocess, sys\n"
-    "code = subprocess.run(sys.argv[1:]).returncode\n"
-    "sys.stderr.write(f'PEAK_KB={resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss}')\n"
-    "sys.exit(code)\n"
-)
-
-
 def run_measured(cwd: Path, *args: str, timeout: float = 120) -> tuple[int, str, float, float]:
     """``htamp args`` in a fresh process in ``cwd``: (exit code, stderr, wall seconds, peak
-    resident memory of the process and its children in MB)."""
-    import time
+    resident memory of the process and its children in MB), as the benchmark measures it."""
+    from bench.hostile_corpus import run_measured as measured
 
-    start = time.perf_counter()
-    proc = subprocess.run(
-        [sys.executable, "-c", _MEASURE, *htamp_cmd(*args)],
-        cwd=cwd,
-        env=htamp_env(),
-        capture_output=True,
-        text=True,
-        timeout=timeout,
-    )
-    took = time.perf_counter() - start
-    err, _, peak = proc.stderr.rpartition("PEAK_KB=")
-    return proc.returncode, err, took, int(peak) / 1024
+    return measured(cwd, *args, timeout=timeout)

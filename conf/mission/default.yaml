@@ -58,7 +58,7 @@ pid:                        # the mission.controller=pid baseline (htamp/mission
   kp_yaw: 60.0
   kd_yaw: 12.0
 geometric:                  # the mission.controller=geometric baseline (htamp/mission/geometric.py),
-  pos_freq: 5.0             # gains from bench/tune_geometric.py's grid (htamp/config/mission.py GeometricConfig)
+  pos_freq: 5.0             # gains from tools/tune_geometric.py's grid (htamp/config/mission.py GeometricConfig)
   pos_damping: 0.7
   ki_z: 20.0
   integral_limit: 0.2

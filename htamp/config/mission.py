@@ -108,7 +108,7 @@ class GeometricConfig:
     control step, and the ``dW_d/dt`` term of the paper is left out. The z integral (an
     extension, after Goodarzi, Lee and Lee 2015) takes up a payload's weight. The thrust
     vector's tilt is bounded, and rotor speeds are clipped to the cf2x's range.
-    Defaults were picked by ``bench/tune_geometric.py`` (its docstring says how).
+    Defaults were picked by ``tools/tune_geometric.py`` (its docstring says how).
     """
 
     pos_freq: float = 5.0

@@ -63,7 +63,7 @@ def resolve_pretrained(spec: str, tracking_uri: str | None = None) -> tuple[Moti
         if not PACKAGED_POLICY.is_file():
             raise FileNotFoundError(
                 f"the shipped motion policy {PACKAGED_POLICY} is missing from this "
-                "installation (regenerate it: bench/make_pretrained.py)"
+                "installation (regenerate it: tools/make_pretrained.py)"
             )
         return load_policy(PACKAGED_POLICY), f"package:{PACKAGED_POLICY.name}"
     if kind == "file":

@@ -132,7 +132,7 @@ def test_optuna_search_ranks_trials_and_records_the_best(tmp_path: Path, htamp_c
     assert "optimization_results.yaml" in {a.path for a in client.list_artifacts(sweep.info.run_id)}
 
 
-RAY_HEAD = Path(__file__).resolve().parents[2] / "bench" / "ray_local_head.sh"
+RAY_HEAD = Path(__file__).resolve().parent / "ray_local_head.sh"
 
 
 def _netns_ok() -> bool:

@@ -5,7 +5,7 @@ it like any run; the second copies its policy file and writes the config and met
 next to it)::
 
     htamp stages=[motion] seed=0
-    .venv/bin/python bench/make_pretrained.py outputs/runs/<day>/<time>/motion/policy.pt
+    .venv/bin/python tools/make_pretrained.py outputs/runs/<day>/<time>/motion/policy.pt
 
 A policy trained otherwise records its command with ``--command`` (the shipped one was
 trained by the previous default, on a 2.0 GHz Xeon: its ``regenerate`` lists the
@@ -62,7 +62,7 @@ def main() -> None:
         "config": policy.meta["config"],
         "regenerate": [
             args.command,
-            ".venv/bin/python bench/make_pretrained.py outputs/runs/<day>/<time>/motion/policy.pt"
+            ".venv/bin/python tools/make_pretrained.py outputs/runs/<day>/<time>/motion/policy.pt"
             + (
                 f" --command {shlex.quote(args.command)}" if args.command != DEFAULT_COMMAND else ""
             ),

@@ -5,7 +5,7 @@ dependencies: ``python3 -m venv /tmp/shots && /tmp/shots/bin/pip install
 websocket-client``). Serve the store first (``mlflow ui --backend-store-uri ... --port
 5055``), then::
 
-    /tmp/shots/bin/python bench/ui_screenshots.py --ui http://127.0.0.1:5055 \\
+    /tmp/shots/bin/python tools/ui_screenshots.py --ui http://127.0.0.1:5055 \\
         --experiment 1 --run <invocation run id> --child <motion stage run id> \\
         --files <mission stage run id> --compare <run id> <run id> --out docs/figures
 

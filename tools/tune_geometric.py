@@ -11,17 +11,22 @@ PyBullet: tracking RMSE at 4 and 2 m/s (angle 0, the contract's robot, and 8 sta
 angles), hover success and final error over 100 episodes, with and without the 5 g
 payload.
 
-    .venv/bin/python bench/tune_geometric.py            # grid, then the comparison table
-    .venv/bin/python bench/tune_geometric.py --no-grid  # the configured gains only
+    .venv/bin/python tools/tune_geometric.py            # grid, then the comparison table
+    .venv/bin/python tools/tune_geometric.py --no-grid  # the configured gains only
 """
 
 from __future__ import annotations
 
 import argparse
 import dataclasses
+import sys
 import time
+from pathlib import Path
 
-from table import print_table
+# The benchmarks' shared helpers (tables, the composed config) live in bench/table.py.
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "bench"))
+
+from table import composed, print_table
 
 from htamp.config.mission import GeometricConfig
 from htamp.config.motion import MotionConfig
@@ -42,36 +47,6 @@ POS_FREQS = (3.0, 4.0, 5.0, 6.0, 7.0, 8.0, 10.0)
 ATT_FREQS = (20.0, 25.0, 30.0, 40.0)
 DAMPINGS = (0.7, 0.9, 1.2)
 HOVER_FLOOR = 0.98
-
-
-def composed_config(overrides: list[str]):
-    """``htamp``'s config as Hydra composes it with ``overrides``."""
-    from hydra import compose, initialize_config_dir
-
-    from htamp.cli import CONF_DIR
-
-    with initialize_config_dir(config_dir=str(CONF_DIR), version_base="1.3"):
-        return compose(config_name="config", overrides=overrides)
-
-
-def composed(overrides: list[str]) -> tuple:
-    """The motion, robot, sim and mission groups of ``htamp``'s config with ``overrides``."""
-    return motion_groups(composed_config(overrides))
-
-
-def motion_groups(cfg) -> tuple:
-    """The motion, robot, sim and mission groups of a composed config, as the motion stage
-    sees them (the scenario's workspace)."""
-    from htamp.config.scenario_file import scenario_from_config
-    from htamp.config.store import typed_group
-
-    motion = typed_group(cfg, "motion")
-    size = list(scenario_from_config(cfg.scenario).workspace.size)
-    termination = dataclasses.replace(motion.env.termination, workspace_size=size)
-    motion = dataclasses.replace(
-        motion, env=dataclasses.replace(motion.env, termination=termination)
-    )
-    return motion, typed_group(cfg, "robot"), typed_group(cfg, "sim"), typed_group(cfg, "mission")
 
 
 def _spec(cfg: GeometricConfig, robot: RobotConfig, sim: SimConfig) -> ControllerSpec:
