@@ -140,7 +140,7 @@ class MotionVecEnv(VecEnv):
 
     def reset(self, options: dict[str, Any] | None = None) -> TensorDict:
         """Reset every robot (``options`` as in the gymnasium envs, rows per robot)."""
-        with torch.inference_mode():
+        with self._mode():
             self.task.reset(self._ids(torch.arange(self.num_envs)), options)
             self._obs = self._tensor(self.task.observe())
         return self.get_observations()
@@ -153,6 +153,11 @@ class MotionVecEnv(VecEnv):
         self.differentiable = self.quads.differentiable = on
         self.cut_graph()
 
+    def _mode(self) -> Any:
+        """Autograd on for a differentiable rollout, else inference mode (fast, no history;
+        its tensors could never enter a graph later)."""
+        return torch.enable_grad() if self.differentiable else torch.inference_mode()
+
     def cut_graph(self) -> None:
         """End the autograd history of everything carried to the next step."""
         if self._client is None:
@@ -163,7 +168,7 @@ class MotionVecEnv(VecEnv):
         """Apply (N, 4) actions for one control step; reset robots whose episode ended.
         Differentiable (:meth:`set_differentiable`): the observations, rewards and final
         observations carry the gradient of the actions and of the earlier steps."""
-        with torch.enable_grad() if self.differentiable else torch.inference_mode():
+        with self._mode():
             a: Any = actions if self.differentiable else actions.detach()
             a = (
                 a.cpu().numpy().astype(np.float64)

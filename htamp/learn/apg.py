@@ -20,6 +20,7 @@ import copy
 import dataclasses
 import time
 from collections.abc import Callable
+from typing import Any
 
 import torch
 from torch import nn
@@ -68,9 +69,13 @@ class APGLearner:
         self.updates = 0
         """Actor steps so far (one per window)."""
 
-    def train(
+    def train(self, env: Any, **kwargs: Any) -> TrainResult:
+        """:meth:`run` (the curriculum's learner interface)."""
+        return self.run(env, **kwargs)
+
+    def run(
         self,
-        env,
+        env: Any,
         *,
         max_episodes: int,
         metric_prefix: str = "motion",
@@ -148,8 +153,9 @@ class APGLearner:
                 loss.backward()
                 self.value_opt.step()
         with torch.no_grad():
-            pairs = [*self.value_target.parameters()], [*self.value.parameters()]
-            torch._foreach_lerp_(*pairs, cfg.target_tau)
+            targets: list[torch.Tensor] = [*self.value_target.parameters()]
+            online: list[torch.Tensor] = [*self.value.parameters()]
+            torch._foreach_lerp_(targets, online, cfg.target_tau)
 
     def policy(self, meta: dict | None = None) -> MotionPolicy:
         """A frozen copy of the current actor."""

@@ -43,6 +43,9 @@ class QuadBackend(Protocol):
         """Hold the (N, R) rotor command for one control step (``params.substeps``
         physics steps)."""
 
+    def cut_graph(self) -> None:
+        """Detach the state from any autograd history (only the torch backend keeps one)."""
+
     def state(self) -> QuadState:
         """The current state (arrays may be views: copy before mutating)."""
 

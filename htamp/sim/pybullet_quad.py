@@ -213,6 +213,9 @@ class PyBulletQuads:
         """Forget the cached state (call after moving robots by other PyBullet calls)."""
         self._rows = None
 
+    def cut_graph(self) -> None:
+        """Nothing to detach: PyBullet's state is numpy, outside autograd."""
+
     def state_rows(self) -> list[tuple]:
         """Each robot's (pos, quat, vel, angvel), as PyBullet gives them (tuples of Python
         floats), read once per change (one robot's step works on these floats)."""
