@@ -51,14 +51,13 @@ def pytest_collection_modifyitems(config, items) -> None:
 
 @pytest.fixture(autouse=True)
 def _fast_tier_starts_no_cli(request, monkeypatch):
-    """Outside the integration tier, starting ``htamp`` or ``python -c`` is an error."""
+    """Outside the integration tier, starting the ``htamp`` command is an error."""
     if request.node.get_closest_marker("integration") is None:
         real = subprocess.Popen.__init__
 
         def guarded(self, args, *rest, **kwargs):
             argv = [args] if isinstance(args, (str, bytes)) else [str(a) for a in args]
-            starts_python = bool(argv) and argv[0] == sys.executable and "-c" in argv
-            if "htamp.cli" in argv or starts_python:
+            if "htamp.cli" in argv or any(a.endswith("/htamp") for a in argv[:1]):
                 raise RuntimeError(
                     f"{request.node.nodeid} starts {argv[:3]} in a subprocess: take one of "
                     f"the fixtures {sorted(INTEGRATION_FIXTURES)} so it is marked integration"

@@ -97,6 +97,9 @@ class OffPolicyConfig:
     """Gradient-norm clip; 0 disables it."""
     final_layer_init: float = 3e-3
     """The actor's last layer starts uniform in +-this (DDPG paper); 0 keeps torch's init."""
+    compile: bool = False
+    """Compile the update's losses (forward and backward) with ``torch.compile``: the
+    same results within float round-off (bench/bench_update.py measures the speed)."""
     policy_average: float = 0.0
     """Polyak weight of a slow average of the actor that the promotion checks judge and
     the stages hand on (0: the online actor itself). The online actor keeps learning

@@ -74,6 +74,8 @@ class ActorCritic:
         """Hyperparameters."""
         self.algo = algo
         """``ddpg`` or ``td3``."""
+        self.action_dim = action_dim
+        """Size of the action."""
         self.twin = algo is MotionAlgo.td3
         """Two critics and the min of their targets."""
         self.policy_delay = cfg.policy_delay if self.twin else 1
@@ -113,18 +115,23 @@ class ActorCritic:
         )
         self.updates = 0
         """Critic updates done so far."""
+        self._critic_loss_fn = self._critic_loss
+        self._actor_loss_fn = self._actor_loss
+        if cfg.compile:
+            # Both losses' forward and backward fused by torch.compile; the optimisers'
+            # fused Adam steps stay eager.
+            self._critic_loss_fn = torch.compile(self._critic_loss, dynamic=False)
+            self._actor_loss_fn = torch.compile(self._actor_loss, dynamic=False)
 
     @torch.no_grad()
     def act(self, obs: torch.Tensor) -> torch.Tensor:
         """Deterministic action (B, action_dim) for observations (B, obs_dim)."""
         return self.actor(obs)
 
-    def _target(self, batch: dict[str, torch.Tensor]) -> torch.Tensor:
+    def _target(self, batch: dict[str, torch.Tensor], noise: torch.Tensor | None) -> torch.Tensor:
         with torch.no_grad():
             next_action = self.actor_target(batch["next_obs"])
-            if self.target_noise > 0:
-                clip = self.cfg.target_noise_clip
-                noise = (torch.randn_like(next_action) * self.target_noise).clamp(-clip, clip)
+            if noise is not None:
                 next_action = (next_action + noise).clamp(-1.0, 1.0)
             q_next = (
                 torch.stack([c(batch["next_obs"], next_action) for c in self.critic_targets])
@@ -134,6 +141,27 @@ class ActorCritic:
             # n-step transitions carry their own discount gamma^k (k <= n steps to next_obs).
             discount = batch.get("discount", self.cfg.gamma)
             return batch["reward"] + discount * (1.0 - batch["terminal"]) * q_next
+
+    def _critic_loss(
+        self, batch: dict[str, torch.Tensor], noise: torch.Tensor | None
+    ) -> torch.Tensor:
+        target = self._target(batch, noise)
+        return cast(
+            torch.Tensor,
+            sum(F.mse_loss(c(batch["obs"], batch["action"]), target) for c in self.critics),
+        )
+
+    def _actor_loss(self, obs: torch.Tensor) -> torch.Tensor:
+        return -self.critics[0](obs, self.actor(obs)).mean()
+
+    def _smoothing_noise(self, batch: dict[str, torch.Tensor]) -> torch.Tensor | None:
+        """TD3's target-policy smoothing noise (drawn eagerly, so that a compiled update
+        draws the very numbers the eager one does); None for DDPG."""
+        if self.target_noise <= 0:
+            return None
+        clip = self.cfg.target_noise_clip
+        shape = (len(batch["next_obs"]), self.action_dim)
+        return (torch.randn(shape) * self.target_noise).clamp(-clip, clip)
 
     def _step(self, optimizer: torch.optim.Optimizer, loss: torch.Tensor, params) -> None:
         optimizer.zero_grad(set_to_none=True)
@@ -146,17 +174,13 @@ class ActorCritic:
         """One gradient step on a batch with ``obs``, ``action``, ``reward``, ``next_obs``
         and ``terminal`` (1.0 where the episode truly ended; time limits bootstrap), and
         optionally ``discount`` (the factor of the bootstrap, gamma^k for k-step returns)."""
-        target = self._target(batch)
-        critic_loss = cast(
-            torch.Tensor,
-            sum(F.mse_loss(c(batch["obs"], batch["action"]), target) for c in self.critics),
-        )
+        critic_loss = self._critic_loss_fn(batch, self._smoothing_noise(batch))
         self._step(self.critic_opt, critic_loss, self.critics.parameters())
         self.updates += 1
         info = {"critic_loss": float(critic_loss.detach()) / len(self.critics)}
         if self.updates % self.policy_delay == 0:
             self.critics.requires_grad_(False)
-            actor_loss = -self.critics[0](batch["obs"], self.actor(batch["obs"])).mean()
+            actor_loss = self._actor_loss_fn(batch["obs"])
             self.critics.requires_grad_(True)
             self._step(self.actor_opt, actor_loss, self.actor.parameters())
             self.soft_update()

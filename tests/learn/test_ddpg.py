@@ -158,3 +158,31 @@ def test_should_stop_ends_training_early() -> None:
         env, agent, cfg, max_episodes=10_000, should_stop=lambda eps: eps >= 64, check_every=5
     )  # batched steps: 16 robots x 5 steps = 8 episodes
     assert result.stopped_by == "threshold" and 64 <= len(result.episode_returns) <= 80
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("algo", [MotionAlgo.ddpg, MotionAlgo.td3])
+def test_the_compiled_update_gives_the_eager_results(algo: MotionAlgo) -> None:
+    # motion.off_policy.compile: torch.compile fuses the losses; over a short run the
+    # weights stay within float round-off of the eager learner fed the same batches
+    # (TD3's smoothing noise is drawn eagerly, so both draw the same numbers).
+    def make(compile_: bool) -> ActorCritic:
+        cfg = OffPolicyConfig(compile=compile_)
+        return ActorCritic(12, 4, [32, 32], [32, 32], cfg, algo, [0.5] * 12, 1.0)
+
+    torch.manual_seed(0)
+    eager, compiled = make(False), make(True)
+    compiled.load_state_dict(eager.state_dict())
+    start = [p.clone() for p in eager.actor.parameters()]
+    batches = [_batch() for _ in range(30)]
+    for learner in (eager, compiled):
+        torch.manual_seed(1)
+        for batch in batches:
+            learner.update(batch)
+    pairs = [
+        *zip(eager.actor.parameters(), compiled.actor.parameters(), strict=True),
+        *zip(eager.critics.parameters(), compiled.critics.parameters(), strict=True),
+    ]
+    assert all(torch.allclose(a, b, atol=1e-5, rtol=1e-4) for a, b in pairs)
+    moved = max(float((a - b).abs().max()) for a, b in zip(start, eager.actor.parameters(), strict=False))
+    assert moved > 1e-3  # the updates did change the weights
