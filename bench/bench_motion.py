@@ -6,13 +6,13 @@ would (the composed ``motion`` group, the hover stage's learning-rate scale and 
 quick torch-backend success check every few seconds (the stage's promotion check:
 the lower success rate of flights without and with the 5 g payload), stops at the first
 check >= ``--threshold`` (or at ``--seconds``), and evaluates that policy exactly
-as DESIGN section 4 says, in PyBullet: 100 hover episodes without and with a 5 g payload
-held by suction. Fixed seeds; one row per algorithm and seed, then one per algorithm:
+as docs/architecture.md section 4 says, in PyBullet: 100 hover episodes without and with
+a 5 g payload held by suction. Fixed seeds; one row per algorithm and seed, then one per algorithm:
 the seeds' median time to the passing check, its IQR and 95 % interval (a seed that
 never passes counts as the time limit, so the median is then a lower bound, marked >=).
 
     .venv/bin/python bench/bench_motion.py                      # ddpg, seeds 0, 1, 2
-    .venv/bin/python bench/bench_motion.py --algos ddpg td3 sac ppo --seeds 0 1 2 3 4
+    .venv/bin/python bench/bench_motion.py --algos ddpg td3 sac ppo apg --seeds 0 1 2 3 4
     .venv/bin/python bench/bench_motion.py --seeds 0 --seconds 120 off_policy.n_step=3 num_envs=512
     .venv/bin/python bench/bench_motion.py --paper --seeds 0       # the paper-size networks
 
@@ -121,7 +121,7 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--seeds", type=int, nargs="+", default=[0, 1, 2])
     parser.add_argument(
-        "--algos", nargs="+", default=["ddpg"], help="motion.algo values (ddpg td3 sac ppo)"
+        "--algos", nargs="+", default=["ddpg"], help="motion.algo values (ddpg td3 sac ppo apg)"
     )
     parser.add_argument(
         "--threshold", type=float, default=0.95, help="torch-check success to stop at"

@@ -23,7 +23,8 @@ Reward per control step, with d = |p* - p| (m), tilt the angle between body z an
     r = crash_reward                                 on a crash (replaces the above)
 
 A crash ends the episode (``terminated``): a flip, ``tilt > max_tilt_deg``, or leaving the
-workspace, the body centre outside ``[-sx/2, sx/2] x [-sy/2, sy/2] x [0, sz]``.
+workspace, the body centre outside ``[-sx/2, sx/2] x [-sy/2, sy/2] x [0, sz]`` (a state
+that is no longer finite counts as outside).
 With the default weights (penalties 0, precision term off) the reward lies in
 (0, distance_weight + precision_weight] and
 grows as the distance shrinks, as in the paper.
@@ -186,6 +187,8 @@ def outcome_components(
     (lx, ly, lz), (hx, hy, hz) = workspace_bounds(term_cfg)
     x, y, z = pos
     out = (x < lx) | (x > hx) | (y < ly) | (y > hy) | (z < lz) | (z > hz)
+    # A diverged state (not finite) has left the workspace too: NaN compares false above.
+    out = out | (distance != distance) | (distance == math.inf)
     reward = reward_cfg.distance_weight / (1.0 + distance / reward_cfg.distance_scale)
     if reward_cfg.precision_weight:
         reward = reward + reward_cfg.precision_weight / (

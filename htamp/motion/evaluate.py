@@ -182,7 +182,7 @@ def evaluate_hover(
         obs = task.observe()
         for t in range(task.max_steps):
             obs, out, _ = task.step(act(obs))
-            distance, crashed = _numpy(out.distance), _numpy(out.terminated)
+            distance, crashed = _finite(_numpy(out.distance), env), _numpy(out.terminated)
             final = np.where(alive, distance, final)
             alive &= ~crashed
             if t >= task.max_steps - hold:
@@ -190,6 +190,13 @@ def evaluate_hover(
     return HoverResult(
         float(np.mean(alive & inside)), float(np.mean(final)), float(np.mean(~alive)), n, payload_kg
     )
+
+
+def _finite(distance: np.ndarray, env: MotionEnvConfig) -> np.ndarray:
+    """Distances with those of diverged robots (not finite) replaced by the workspace's
+    diagonal: such a robot counts as a failure with a finite error."""
+    diagonal = float(np.linalg.norm(env.termination.workspace_size))
+    return np.where(np.isfinite(distance), distance, diagonal)
 
 
 def circle_phases(n: int, offset: float = 0.0) -> list[float]:
@@ -243,6 +250,8 @@ def evaluate_track(
             targets.append(_numpy(task.target_pos).copy())
     pos, tgt = np.stack(positions), np.stack(targets)
     window = (first + 1, first + 1 + length)  # index 0 is the start, before any step
-    err = np.linalg.norm(pos[window[0] : window[1]] - tgt[window[0] : window[1]], axis=-1)
+    err = _finite(
+        np.linalg.norm(pos[window[0] : window[1]] - tgt[window[0] : window[1]], axis=-1), env
+    )
     rmse = np.sqrt(np.mean(err**2, axis=0))
     return TrackResult([float(r) for r in rmse], [bool(c) for c in crashed], pos, tgt, window)

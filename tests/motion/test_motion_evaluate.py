@@ -1,4 +1,5 @@
-"""The evaluation protocol of DESIGN section 4, checked with policies whose outcome is known."""
+"""The evaluation protocol of docs/architecture.md section 4, checked with policies whose
+outcome is known."""
 
 from __future__ import annotations
 
@@ -119,3 +120,21 @@ def test_the_hover_error_score_is_the_final_distance_and_inf_below_the_floor() -
     # with the 5 g payload the zero policy falls out of the workspace: below the floor
     floor = dataclasses.replace(quick, promote_with_payload=True, track_hover_floor=0.5)
     assert hover_error_score(_zero, env, robot, sim, MotionConfig(eval=floor), seed=3) == math.inf
+
+
+@pytest.mark.parametrize("backend", ["torch", "pybullet"])
+def test_a_diverging_robot_is_a_failure_with_a_finite_error(backend: str) -> None:
+    def diverge(obs):
+        return obs[:, :4] * math.nan  # rotor speeds that are not numbers
+
+    env = _tight_hover()
+    hover = evaluate_hover(
+        diverge, env, RobotConfig(), SimConfig(), MotionEvalConfig(), episodes=4, backend=backend
+    )
+    diagonal = float(np.linalg.norm(env.termination.workspace_size))
+    assert hover.success_rate == 0.0 and hover.crash_rate == 1.0
+    assert math.isfinite(hover.final_error_m) and hover.final_error_m <= diagonal
+    track = evaluate_track(
+        diverge, env, RobotConfig(), SimConfig(), MotionEvalConfig(), phases=[0.0], backend=backend
+    )
+    assert all(math.isfinite(r) for r in track.rmse_m) and track.crashed == [True]

@@ -1,4 +1,5 @@
-"""Each transition rule of DESIGN section 5 on its own, on small hand-made scenarios."""
+"""Each transition rule of docs/architecture.md section 5 on its own, on small hand-made
+scenarios."""
 
 from __future__ import annotations
 

@@ -32,7 +32,8 @@ def paper_none(request):
 
 
 def test_paper_reference_figures(paper_none):
-    """DESIGN section 5: 392 reachable states, 16 joint actions, an optimum of 9 steps."""
+    """docs/architecture.md section 5: 392 reachable states, 16 joint actions, an optimum of 9
+    steps."""
     assert paper_none.n_states == 392
     assert paper_none.n_actions == 16
     vi = value_iteration(paper_none, GAMMA)

@@ -1,4 +1,4 @@
-"""Both backends against hand-derived rigid-body predictions (DESIGN section 3)."""
+"""Both backends against hand-derived rigid-body predictions (docs/architecture.md section 3)."""
 
 from __future__ import annotations
 
