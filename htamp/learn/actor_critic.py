@@ -128,7 +128,9 @@ class ActorCritic:
         """Deterministic action (B, action_dim) for observations (B, obs_dim)."""
         return self.actor(obs)
 
-    def _target(self, batch: dict[str, torch.Tensor], noise: torch.Tensor | None) -> torch.Tensor:
+    def _target(
+        self, batch: dict[str, torch.Tensor], noise: torch.Tensor | None = None
+    ) -> torch.Tensor:
         with torch.no_grad():
             next_action = self.actor_target(batch["next_obs"])
             if noise is not None:

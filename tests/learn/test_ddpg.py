@@ -185,6 +185,7 @@ def test_the_compiled_update_gives_the_eager_results(algo: MotionAlgo) -> None:
     ]
     assert all(torch.allclose(a, b, atol=1e-5, rtol=1e-4) for a, b in pairs)
     moved = max(
-        float((a - b).abs().max()) for a, b in zip(start, eager.actor.parameters(), strict=False)
+        float((a - b).detach().abs().max())
+        for a, b in zip(start, eager.actor.parameters(), strict=False)
     )
     assert moved > 1e-3  # the updates did change the weights
