@@ -18,15 +18,9 @@ import pytest
 import torch
 from hydra import compose, initialize_config_dir
 
+from bench.hostile_corpus import run_measured
 from htamp.cli import CONF_DIR
-from tests.helpers import (
-    all_runs,
-    htamp_cmd,
-    htamp_env,
-    reap_started,
-    run_measured,
-    start_htamp,
-)
+from tests.helpers import all_runs, htamp_cmd, htamp_env, reap_started, start_htamp
 from tests.tracking.servers import mlflow_server
 
 REPO = Path(__file__).resolve().parents[1]

@@ -64,11 +64,3 @@ def reap_started() -> None:
             with contextlib.suppress(ProcessLookupError):
                 os.killpg(proc.pid, signal.SIGKILL)
             proc.wait(timeout=30)
-
-
-def run_measured(cwd: Path, *args: str, timeout: float = 120) -> tuple[int, str, float, float]:
-    """``htamp args`` in a fresh process in ``cwd``: (exit code, stderr, wall seconds, peak
-    resident memory of the process and its children in MB), as the benchmark measures it."""
-    from bench.hostile_corpus import run_measured as measured
-
-    return measured(cwd, *args, timeout=timeout)

@@ -150,13 +150,13 @@ class MotionTaskRunner:
 
     def _put(self, name: str, parts: tuple) -> None:
         """Write components into the first ``len(parts)`` columns of the array attribute
-        ``name``; torch arrays are replaced by an updated copy, never written in place,
-        since a differentiable rollout may hold the old values for its backward pass."""
+        ``name``; during a differentiable rollout the array is replaced by an updated copy
+        instead, since the rollout may hold the old values for its backward pass."""
         array = getattr(self, name)
         if self._one_numpy_robot:
             array[0, : len(parts)] = parts
             return
-        if self.kit.torch:
+        if self.backend.differentiable:
             array = array.clone()
             setattr(self, name, array)
         for k, part in enumerate(parts):

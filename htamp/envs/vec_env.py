@@ -160,8 +160,7 @@ class MotionVecEnv(VecEnv):
 
     def cut_graph(self) -> None:
         """End the autograd history of everything carried to the next step."""
-        if self._client is None:
-            self.task.cut_graph()
+        self.task.cut_graph()
         self._obs = self._obs.detach().clone()
 
     def step(self, actions: torch.Tensor) -> tuple[TensorDict, torch.Tensor, torch.Tensor, dict]:

@@ -16,7 +16,7 @@ import torch.nn.functional as F
 from torch import nn
 
 from htamp.config.motion import MotionAlgo, OffPolicyConfig
-from htamp.learn.networks import InputScaling, mlp, scaled_mlp
+from htamp.learn.networks import InputScaling, gradient_step, init_last_layer, mlp, scaled_mlp
 
 
 class Critic(nn.Module):
@@ -91,11 +91,7 @@ class ActorCritic:
         )
         """One critic (DDPG) or two (TD3)."""
         if cfg.final_layer_init > 0:
-            # DDPG's init (Lillicrap et al.): a near-zero last layer, so that the untrained
-            # actor outputs ~0 = hover speed and early data is flight, not instant flips.
-            head = [m for m in self.actor if isinstance(m, nn.Linear)][-1]
-            nn.init.uniform_(head.weight, -cfg.final_layer_init, cfg.final_layer_init)
-            nn.init.zeros_(head.bias)
+            init_last_layer(self.actor, cfg.final_layer_init)
         self.actor_target = copy.deepcopy(self.actor).requires_grad_(False)
         self.actor_average = (
             copy.deepcopy(self.actor).requires_grad_(False) if cfg.policy_average > 0 else None
@@ -165,26 +161,23 @@ class ActorCritic:
         shape = (len(batch["next_obs"]), self.action_dim)
         return (torch.randn(shape) * self.target_noise).clamp(-clip, clip)
 
-    def _step(self, optimizer: torch.optim.Optimizer, loss: torch.Tensor, params) -> None:
-        optimizer.zero_grad(set_to_none=True)
-        loss.backward()
-        if self.cfg.max_grad_norm > 0:
-            nn.utils.clip_grad_norm_(params, self.cfg.max_grad_norm)
-        optimizer.step()
-
     def update(self, batch: dict[str, torch.Tensor]) -> dict[str, float]:
         """One gradient step on a batch with ``obs``, ``action``, ``reward``, ``next_obs``
         and ``terminal`` (1.0 where the episode truly ended; time limits bootstrap), and
         optionally ``discount`` (the factor of the bootstrap, gamma^k for k-step returns)."""
         critic_loss = self._critic_loss_fn(batch, self._smoothing_noise(batch))
-        self._step(self.critic_opt, critic_loss, self.critics.parameters())
+        gradient_step(
+            self.critic_opt, critic_loss, self.critics.parameters(), self.cfg.max_grad_norm
+        )
         self.updates += 1
         info = {"critic_loss": float(critic_loss.detach()) / len(self.critics)}
         if self.updates % self.policy_delay == 0:
             self.critics.requires_grad_(False)
             actor_loss = self._actor_loss_fn(batch["obs"])
             self.critics.requires_grad_(True)
-            self._step(self.actor_opt, actor_loss, self.actor.parameters())
+            gradient_step(
+                self.actor_opt, actor_loss, self.actor.parameters(), self.cfg.max_grad_norm
+            )
             self.soft_update()
             info["actor_loss"] = float(actor_loss.detach())
         return info

@@ -24,12 +24,11 @@ from typing import Any
 
 import torch
 from torch import nn
-from tqdm import tqdm
 
 from htamp.config.learners import APGConfig
 from htamp.contracts import MetricsCallback
-from htamp.learn.networks import InputScaling, scaled_mlp
-from htamp.learn.off_policy import TrainResult
+from htamp.learn.networks import InputScaling, gradient_step, init_last_layer, scaled_mlp
+from htamp.learn.off_policy import TrainResult, episode_bar, record_episodes
 from htamp.learn.policy import MotionPolicy
 
 
@@ -58,9 +57,7 @@ class APGLearner:
         scaling = InputScaling(obs_scale, obs_clip)
         self.actor = scaled_mlp(scaling, obs_dim, actor_hidden, 4, nn.Tanh())
         """The policy: error state -> actions in [-1, 1]."""
-        head = [m for m in self.actor if isinstance(m, nn.Linear)][-1]
-        nn.init.uniform_(head.weight, -final_layer_init, final_layer_init)
-        nn.init.zeros_(head.bias)
+        init_last_layer(self.actor, final_layer_init)
         self.value = scaled_mlp(scaling, obs_dim, critic_hidden, 1)
         """V(s): the discounted return from s."""
         self.value_target = copy.deepcopy(self.value).requires_grad_(False)
@@ -69,11 +66,7 @@ class APGLearner:
         self.updates = 0
         """Actor steps so far (one per window)."""
 
-    def train(self, env: Any, **kwargs: Any) -> TrainResult:
-        """:meth:`run` (the curriculum's learner interface)."""
-        return self.run(env, **kwargs)
-
-    def run(
+    def train(
         self,
         env: Any,
         *,
@@ -92,20 +85,12 @@ class APGLearner:
         batched env's step count passed a multiple of ``check_every``, is true. The other
         arguments are those of :func:`htamp.learn.off_policy.train_off_policy`."""
         loop = _Loop(self, env, seed, resume)
-        bar = tqdm(
-            initial=len(loop.result.episode_returns),
-            total=max_episodes,
-            desc=f"{metric_prefix} episodes",
-            unit="ep",
-            disable=not progress,
-            dynamic_ncols=True,
-        )
+        bar = episode_bar(loop.result, max_episodes, metric_prefix, progress)
         env.set_differentiable(True)
         try:
             while len(loop.result.episode_returns) < max_episodes:
                 before = loop.steps
-                finished = loop.window()
-                self._report(loop, finished, metric_prefix, on_metrics, bar)
+                record_episodes(loop.result, loop.window(), metric_prefix, on_metrics, bar)
                 crossed = loop.steps // check_every > before // check_every
                 if (
                     crossed
@@ -122,24 +107,9 @@ class APGLearner:
         loop.result.wall_s = time.perf_counter() - loop.start
         return loop.result
 
-    @staticmethod
-    def _report(loop, finished: list[float], prefix: str, on_metrics, bar) -> None:
-        first = len(loop.result.episode_returns)
-        loop.result.episode_returns.extend(finished)
-        if on_metrics is not None:
-            for i, ret in enumerate(finished):
-                on_metrics({f"{prefix}/train/episode_return": ret}, first + i)
-        if finished:
-            bar.update(len(finished))
-            bar.set_postfix(ret=f"{sum(finished) / len(finished):.1f}", refresh=False)
-
     def actor_step(self, loss: torch.Tensor) -> None:
         """One clipped Adam step of the actor on ``loss``."""
-        self.actor_opt.zero_grad(set_to_none=True)
-        loss.backward()
-        if self.cfg.max_grad_norm > 0:
-            nn.utils.clip_grad_norm_(self.actor.parameters(), self.cfg.max_grad_norm)
-        self.actor_opt.step()
+        gradient_step(self.actor_opt, loss, self.actor.parameters(), self.cfg.max_grad_norm)
         self.updates += 1
 
     def value_steps(self, obs: torch.Tensor, target: torch.Tensor, gen: torch.Generator) -> None:
@@ -149,9 +119,7 @@ class APGLearner:
             order = torch.randperm(len(obs), generator=gen)
             for batch in order.split(cfg.critic_batch):
                 loss = (self.value(obs[batch]).squeeze(-1) - target[batch]).pow(2).mean()
-                self.value_opt.zero_grad(set_to_none=True)
-                loss.backward()
-                self.value_opt.step()
+                gradient_step(self.value_opt, loss, self.value.parameters())
         with torch.no_grad():
             targets: list[torch.Tensor] = [*self.value_target.parameters()]
             online: list[torch.Tensor] = [*self.value.parameters()]
@@ -223,7 +191,7 @@ class _Loop:
         discount = torch.ones(n)  # gamma^k since the window or the episode began
         returns = torch.zeros(n)  # discounted reward so far of each robot's open part
         loss = torch.zeros(())
-        states, rewards, ends, tails = [], [], [], []
+        states, rewards, ends, finals = [], [], [], []
         finished: list[float] = []
         for t in range(cfg.horizon):
             action = learner.actor(obs)
@@ -236,16 +204,20 @@ class _Loop:
             time_out = extras["time_outs"].bool()
             final = extras["final_observation"]
             returns = returns + discount * reward
-            tail = learner.value_target(final).squeeze(-1)  # differentiable through `final`
-            tail = torch.where(time_out, tail, torch.zeros_like(tail))
-            ended = done if t < cfg.horizon - 1 else torch.ones_like(done)
-            if t == cfg.horizon - 1:  # every open return is bootstrapped at the window's end
+            # The value where the return goes on: the state reached by a time-out (a crash
+            # ends it), and every open return at the window's end; differentiable in both.
+            tail = torch.zeros(n)
+            if time_out.any():
+                tail = torch.where(time_out, learner.value_target(final).squeeze(-1), tail)
+            ended = done
+            if t == cfg.horizon - 1:
+                ended = torch.ones_like(done)
                 tail = torch.where(done, tail, learner.value_target(next_obs).squeeze(-1))
-            loss = loss - torch.where(ended, returns + discount * gamma * tail, 0.0 * tail).sum()
+            loss = loss - torch.where(ended, returns + discount * gamma * tail, 0.0).sum()
             states.append(obs.detach())
             rewards.append(reward.detach())
             ends.append((done & ~time_out, time_out))
-            tails.append(final.detach())
+            finals.append(final.detach())
             discount = torch.where(done, torch.ones_like(discount), discount * gamma)
             returns = torch.where(done, torch.zeros_like(returns), returns)
             self.running += reward.detach()
@@ -258,25 +230,27 @@ class _Loop:
         self.steps += cfg.horizon
         self.result.env_steps += n * cfg.horizon
         self.result.updates += 1
-        last = env.get_observations()["policy"]
-        target = self._targets(states, rewards, ends, tails, last)
-        learner.value_steps(torch.cat(states), target, self.gen)
+        states.append(env.get_observations()["policy"])  # the state after the last step
+        target = self._targets(torch.stack(states), rewards, ends, torch.stack(finals))
+        learner.value_steps(torch.cat(states[:-1]), target, self.gen)
         return finished
 
-    def _targets(self, states, rewards, ends, finals, last: torch.Tensor) -> torch.Tensor:
-        """TD(lambda) targets of the window's states (flattened in step order)."""
+    def _targets(
+        self, states: torch.Tensor, rewards: list, ends: list, finals: torch.Tensor
+    ) -> torch.Tensor:
+        """TD(lambda) targets of the window's states (flattened in step order), from the
+        (H + 1, N, D) states (the last: after the window) and (H, N, D) final states."""
         cfg, value = self.learner.cfg, self.learner.value_target
         with torch.no_grad():
-            following = value(last).squeeze(-1)  # V of the state after the last step
-            lam_return = following
+            v_next = value(states[1:]).squeeze(-1)  # (H, N): V of each step's next state
+            v_final = value(finals).squeeze(-1)
+            lam_return = v_next[-1]
             out = []
-            for t in reversed(range(len(states))):
+            for t in reversed(range(len(rewards))):
                 terminated, time_out = ends[t]
-                v_final = value(finals[t]).squeeze(-1)
-                nxt = following if t == len(states) - 1 else value(states[t + 1]).squeeze(-1)
-                blend = (1.0 - cfg.lam) * nxt + cfg.lam * lam_return
+                blend = (1.0 - cfg.lam) * v_next[t] + cfg.lam * lam_return
                 g = rewards[t] + cfg.gamma * blend
-                g = torch.where(time_out, rewards[t] + cfg.gamma * v_final, g)
+                g = torch.where(time_out, rewards[t] + cfg.gamma * v_final[t], g)
                 g = torch.where(terminated, rewards[t], g)
                 out.append(g)
                 lam_return = g

@@ -61,3 +61,24 @@ def scaled_mlp(
     """:func:`mlp` behind an optional :class:`InputScaling` (its first module)."""
     net = mlp(in_dim, hidden, out_dim, out_activation)
     return nn.Sequential(scaling, *net) if scaling is not None else net
+
+
+def init_last_layer(net: nn.Sequential, scale: float) -> None:
+    """DDPG's init (Lillicrap et al.): the last linear layer uniform in +-``scale``, bias 0,
+    so that an untrained actor outputs ~0 = hover speed and early data is flight, not
+    instant flips."""
+    head = [m for m in net if isinstance(m, nn.Linear)][-1]
+    nn.init.uniform_(head.weight, -scale, scale)
+    nn.init.zeros_(head.bias)
+
+
+def gradient_step(
+    optimizer: torch.optim.Optimizer, loss: torch.Tensor, params, max_grad_norm: float = 0.0
+) -> None:
+    """One optimiser step on ``loss``, its gradient norm clipped at ``max_grad_norm`` (0:
+    not clipped)."""
+    optimizer.zero_grad(set_to_none=True)
+    loss.backward()
+    if max_grad_norm > 0:
+        nn.utils.clip_grad_norm_(params, max_grad_norm)
+    optimizer.step()

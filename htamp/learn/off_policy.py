@@ -42,6 +42,37 @@ class TrainResult:
     """``budget`` or ``threshold`` (the ``should_stop`` callback said so)."""
 
 
+def episode_bar(result: TrainResult, total: int, prefix: str, progress: bool) -> tqdm:
+    """The progress bar of a training loop, counting finished episodes towards ``total``."""
+    return tqdm(
+        initial=len(result.episode_returns),
+        total=total,
+        desc=f"{prefix} episodes",
+        unit="ep",
+        disable=not progress,
+        dynamic_ncols=True,
+    )
+
+
+def record_episodes(
+    result: TrainResult,
+    returns: list[float],
+    prefix: str,
+    on_metrics: MetricsCallback | None,
+    bar: tqdm | None = None,
+) -> None:
+    """Append finished episodes' ``returns`` to ``result``, report each as
+    ``<prefix>/train/episode_return`` (step = episode index), and advance ``bar``."""
+    first = len(result.episode_returns)
+    result.episode_returns.extend(returns)
+    if on_metrics is not None:
+        for i, ret in enumerate(returns):
+            on_metrics({f"{prefix}/train/episode_return": ret}, first + i)
+    if bar is not None and returns:
+        bar.update(len(returns))
+        bar.set_postfix(ret=f"{sum(returns) / len(returns):.1f}", refresh=False)
+
+
 def make_noise(cfg: OffPolicyConfig, num_envs: int, action_dim: int, generator: torch.Generator):
     """The exploration noise ``cfg.noise`` names."""
     if NoiseKind(cfg.noise) is NoiseKind.ou:
@@ -134,14 +165,7 @@ def train_off_policy(
             "env": env.state_dict() if hasattr(env, "state_dict") else None,
         }
 
-    bar = tqdm(
-        initial=len(result.episode_returns),
-        total=max_episodes,
-        desc=f"{metric_prefix} episodes",
-        unit="ep",
-        disable=not progress,
-        dynamic_ncols=True,
-    )
+    bar = episode_bar(result, max_episodes, metric_prefix, progress)
     while len(result.episode_returns) < max_episodes:
         if len(buffer) < cfg.learning_starts and WarmupKind(cfg.warmup) is WarmupKind.uniform:
             action = torch.rand((n, action_dim), generator=gen) * 2 - 1
@@ -159,16 +183,9 @@ def train_off_policy(
         result.env_steps += n
         running += reward
         if done.any():
-            finished = running[done].tolist()
-            first = len(result.episode_returns)
-            result.episode_returns.extend(finished)
-            if on_metrics is not None:
-                for i, ret in enumerate(finished):
-                    on_metrics({f"{metric_prefix}/train/episode_return": ret}, first + i)
+            record_episodes(result, running[done].tolist(), metric_prefix, on_metrics, bar)
             running[done] = 0.0
             noise.reset(done)
-            bar.update(len(finished))
-            bar.set_postfix(ret=f"{sum(finished) / len(finished):.1f}", refresh=False)
         obs = next_obs["policy"].clone()
         steps += 1
         if len(buffer) >= cfg.learning_starts:

@@ -34,7 +34,7 @@ from torch import nn
 from htamp.config.learners import PPOConfig, SACConfig
 from htamp.contracts import MetricsCallback, VecEnvWrapper
 from htamp.learn.networks import InputScaling
-from htamp.learn.off_policy import TrainResult
+from htamp.learn.off_policy import TrainResult, record_episodes
 from htamp.learn.policy import MotionPolicy, build_actor
 
 
@@ -180,14 +180,9 @@ class RunnerLearner:
         self._dims = (env.get_observations()["policy"].shape[-1], env.num_actions)
         result = TrainResult()
         state = {"steps": 0}
-        key = f"{metric_prefix}/train/episode_return"
 
         def on_episode(returns: torch.Tensor) -> None:
-            first = len(result.episode_returns)
-            result.episode_returns.extend(returns.tolist())
-            if on_metrics is not None:
-                for i, ret in enumerate(returns.tolist()):
-                    on_metrics({key: ret}, first + i)
+            record_episodes(result, returns.tolist(), metric_prefix, on_metrics)
 
         caller_stdout = sys.stdout  # rsl-rl's prints are kept from it; the check's are not
 

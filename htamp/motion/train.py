@@ -50,7 +50,8 @@ def build_learner(
     if algo is MotionAlgo.apg:
         from htamp.learn.apg import APGLearner
 
-        return APGLearner(
+        apg: Any = APGLearner  # train() names its keywords, as the rsl-rl learners' do
+        return apg(
             motion.apg,
             motion.env.observation.dim,
             motion.actor_hidden,

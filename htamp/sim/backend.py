@@ -34,6 +34,8 @@ class QuadBackend(Protocol):
     """The constants both backends share."""
     num_robots: int
     """N."""
+    differentiable: bool
+    """Whether steps replace the state tensors for autograd (only the torch backend can)."""
 
     def reset(self, ids: Any, pos: Any, quat: Any, vel: Any, angvel: Any) -> None:
         """Place robots ``ids`` (index array) at the given state (rows match ``ids``);

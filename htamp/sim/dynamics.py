@@ -34,7 +34,7 @@ import torch
 from htamp.sim.aero import body_force, ground_effect_gain, rotor_points
 from htamp.sim.backend import QuadState
 from htamp.sim.params import QuadParams
-from htamp.sim.rotations import quat_rotate, quat_rotate_inverse
+from htamp.sim.rotations import body_z_components, quat_rotate, quat_rotate_inverse
 
 _POS, _QUAT, _VEL, _ANGVEL = slice(0, 3), slice(3, 7), slice(7, 10), slice(10, 13)
 
@@ -252,12 +252,9 @@ class TorchQuads:
         torque x, y, z, and ``force`` (N, 3) or None the force at the centre of mass (body
         frame)."""
         q, w = x[_QUAT], x[_ANGVEL]
-        qx, qy, qz, qw = x[3], x[4], x[5], x[6]
         # Linear: thrust along body z (third column of R), gravity, the body force, all
         # from the orientation at the start of the step.
-        body_z = torch.stack(
-            [2.0 * (qx * qz + qw * qy), 2.0 * (qy * qz - qw * qx), 1.0 - 2.0 * (qx * qx + qy * qy)]
-        )
+        body_z = torch.stack(body_z_components(q.unbind(0)))
         vel = x[_VEL] + body_z * (wrench[0] * inv_mass * dt) - self._gravity_dt
         if force is not None:
             vel = vel + quat_rotate(q.T, force).T * (inv_mass * dt)

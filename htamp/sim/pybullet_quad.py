@@ -54,6 +54,9 @@ class PyBulletQuads:
     the same world (tables, objects, suction constraints) moves with the robots.
     """
 
+    differentiable = False
+    """PyBullet's state is numpy, outside autograd."""
+
     def __init__(
         self,
         params: QuadParams,
@@ -214,7 +217,7 @@ class PyBulletQuads:
         self._rows = None
 
     def cut_graph(self) -> None:
-        """Nothing to detach: PyBullet's state is numpy, outside autograd."""
+        """Nothing to detach (see :attr:`differentiable`)."""
 
     def state_rows(self) -> list[tuple]:
         """Each robot's (pos, quat, vel, angvel), as PyBullet gives them (tuples of Python
