@@ -69,6 +69,22 @@ def _reap_htamp_processes():
     reap_started()
 
 
+#: Torch devices the device-parameterised tests run on: the CPU always, CUDA where present.
+DEVICES = [
+    "cpu",
+    pytest.param(
+        "cuda",
+        marks=pytest.mark.skipif(not torch.cuda.is_available(), reason="no CUDA device here"),
+    ),
+]
+
+
+@pytest.fixture(params=DEVICES)
+def device(request) -> str:
+    """A torch device for ``motion.device`` (parameterised: each test runs on each)."""
+    return request.param
+
+
 @pytest.fixture
 def compose_cfg():
     """Compose the shipped config with overrides, as ``htamp`` would."""

@@ -6,12 +6,16 @@ under ``conf/motion/`` pick the algorithm and repeat the numbers a reader looks 
 
 from __future__ import annotations
 
+import re
 from dataclasses import dataclass, field
 from enum import Enum
 
 from htamp.config.checks import require
 from htamp.config.learners import APGConfig, PPOConfig, SACConfig
 from htamp.config.motion_env import HoverConfig, MotionEnvConfig, RewardConfig
+
+DEVICE_NAME = re.compile(r"cpu|cuda(:\d+)?|mps|xpu(:\d+)?")
+"""The torch devices ``motion.device`` may name."""
 
 
 class MotionAlgo(str, Enum):
@@ -265,6 +269,15 @@ class MotionConfig:
     """Scaled inputs are clipped to +-this (0 = no clip): a far target reads as 1 m away."""
     backend: SimBackend = SimBackend.torch
     """Physics backend used for training; evaluation always runs in PyBullet."""
+    device: str = "cpu"
+    """Torch device of the training simulator, the learner's networks and its buffers
+    (``cpu``, ``cuda``, ``cuda:1``, ``mps``); checks, evaluations and policy files stay on
+    the CPU, so only training moves."""
+    compile_physics: bool = False
+    """Run the training simulator's step through ``torch.compile`` (torch backend): its
+    elementwise operations fused, forward and backward, which pays where a step is
+    differentiated (``algo=apg``); compiling takes seconds to a minute once per process
+    and environment size (inductor caches it on disk)."""
     num_envs: int = 1024
     """Robots simulated in parallel while training (1024: one batched step costs about the
     same as 256, and the wider spread of data reached 95 % hover success sooner)."""
@@ -307,4 +320,9 @@ class MotionConfig:
         if len(self.obs_scale) != 12:
             raise ValueError(f"motion.obs_scale needs 12 numbers, got {len(self.obs_scale)}")
         require("motion", self, ">= 1", "num_envs")
+        if not DEVICE_NAME.fullmatch(self.device):
+            raise ValueError(
+                f"motion.device must be cpu, cuda, cuda:<index>, mps or xpu[:<index>], "
+                f"got {self.device!r}"
+            )
         require("motion", self, ">= 0", "checkpoint_every_s")

@@ -61,6 +61,7 @@ class MotionVecEnv(VecEnv):
         backend: Any = "torch",
         device: str = "cpu",
         seed: int = 0,
+        compile_physics: bool = False,
     ) -> None:
         """Build N robots and reset them all.
 
@@ -72,6 +73,7 @@ class MotionVecEnv(VecEnv):
             backend: ``"torch"`` or ``"pybullet"`` (or an Enum with that value).
             device: torch device of the returned tensors (and of the torch backend).
             seed: seeds start and target draws.
+            compile_physics: the torch backend's step through ``torch.compile``.
         """
         if num_envs < 1:
             raise ValueError(f"num_envs must be >= 1, got {num_envs}")
@@ -92,7 +94,9 @@ class MotionVecEnv(VecEnv):
         self._client: int | None = None
         if self.backend == "torch":
             dtype = _DTYPES[sim.torch_dtype]
-            quads: Any = TorchQuads(params, num_envs, self.device, dtype)
+            quads: Any = TorchQuads(
+                params, num_envs, self.device, dtype, compile=compile_physics
+            )
             rng = torch.Generator(self.device).manual_seed(seed)
             kit = ArrayKit(rng, device=self.device, dtype=dtype)
         else:

@@ -56,8 +56,9 @@ class ActorCritic:
         algo: MotionAlgo = MotionAlgo.ddpg,
         obs_scale: list[float] | None = None,
         obs_clip: float = 0.0,
+        device: str | torch.device = "cpu",
     ) -> None:
-        """Networks, targets and optimisers.
+        """Networks, targets and optimisers, on ``device``.
 
         Args:
             obs_dim, action_dim: sizes of the state and the action.
@@ -66,6 +67,7 @@ class ActorCritic:
             algo: ``ddpg`` or ``td3``.
             obs_scale, obs_clip: a fixed :class:`InputScaling` in front of both networks
                 (None: raw inputs); it is part of the policy and saved with it.
+            device: where the networks live (the training env's device).
         """
         algo = MotionAlgo(algo)
         if not algo.actor_critic:
@@ -78,6 +80,8 @@ class ActorCritic:
         """Size of the action."""
         self.twin = algo is MotionAlgo.td3
         """Two critics and the min of their targets."""
+        self.device = torch.device(device)
+        """Where the networks live."""
         self.policy_delay = cfg.policy_delay if self.twin else 1
         """Critic updates per actor update."""
         self.target_noise = cfg.target_noise if self.twin else 0.0
@@ -92,6 +96,9 @@ class ActorCritic:
         """One critic (DDPG) or two (TD3)."""
         if cfg.final_layer_init > 0:
             init_last_layer(self.actor, cfg.final_layer_init)
+        # Initialised on the CPU, then moved: a seed gives the same weights on any device.
+        self.actor.to(self.device)
+        self.critics.to(self.device)
         self.actor_target = copy.deepcopy(self.actor).requires_grad_(False)
         self.actor_average = (
             copy.deepcopy(self.actor).requires_grad_(False) if cfg.policy_average > 0 else None
@@ -159,7 +166,8 @@ class ActorCritic:
             return None
         clip = self.cfg.target_noise_clip
         shape = (len(batch["next_obs"]), self.action_dim)
-        return (torch.randn(shape) * self.target_noise).clamp(-clip, clip)
+        noise = (torch.randn(shape) * self.target_noise).clamp(-clip, clip)
+        return noise.to(self.device)
 
     def update(self, batch: dict[str, torch.Tensor]) -> dict[str, float]:
         """One gradient step on a batch with ``obs``, ``action``, ``reward``, ``next_obs``

@@ -49,9 +49,11 @@ class APGLearner:
         obs_scale: list[float],
         obs_clip: float,
         final_layer_init: float = 3e-3,
+        device: str | torch.device = "cpu",
     ) -> None:
-        """Networks behind one fixed input scaling; the actor's last layer starts near zero
-        (hover speed), as DDPG's."""
+        """Networks behind one fixed input scaling on ``device`` (initialised on the CPU,
+        so a seed gives the same weights anywhere); the actor's last layer starts near
+        zero (hover speed), as DDPG's."""
         self.cfg = cfg
         """Hyperparameters."""
         scaling = InputScaling(obs_scale, obs_clip)
@@ -60,6 +62,8 @@ class APGLearner:
         init_last_layer(self.actor, final_layer_init)
         self.value = scaled_mlp(scaling, obs_dim, critic_hidden, 1)
         """V(s): the discounted return from s."""
+        self.actor.to(device)
+        self.value.to(device)
         self.value_target = copy.deepcopy(self.value).requires_grad_(False)
         self.actor_opt = torch.optim.Adam(self.actor.parameters(), lr=cfg.actor_lr)
         self.value_opt = torch.optim.Adam(self.value.parameters(), lr=cfg.critic_lr)
@@ -116,7 +120,7 @@ class APGLearner:
         """Regress V on the window's states ``obs`` (M, D) and their targets (M,)."""
         cfg = self.cfg
         for _ in range(cfg.critic_iterations):
-            order = torch.randperm(len(obs), generator=gen)
+            order = torch.randperm(len(obs), generator=gen).to(obs.device)
             for batch in order.split(cfg.critic_batch):
                 loss = (self.value(obs[batch]).squeeze(-1) - target[batch]).pow(2).mean()
                 gradient_step(self.value_opt, loss, self.value.parameters())
@@ -159,7 +163,8 @@ class _Loop:
         self.gen = torch.Generator().manual_seed(seed)
         self.result = TrainResult()
         self.steps = 0
-        self.running = torch.zeros(env.num_envs)
+        self.device = env.device
+        self.running = torch.zeros(env.num_envs, device=self.device)
         if resume is not None:
             saved = resume["result"]
             self.result = TrainResult(
@@ -167,7 +172,7 @@ class _Loop:
             )
             self.steps = int(resume["steps"])
             self.gen.set_state(resume["generator"])
-            self.running = resume["running"].clone()
+            self.running = resume["running"].to(self.device)
             env.load_state_dict(resume["env"])
         self.start = time.perf_counter() - self.result.wall_s
 
@@ -186,17 +191,17 @@ class _Loop:
         """Fly one window, step the actor and the value; the returns of the episodes that
         finished in it."""
         learner, env, cfg = self.learner, self.env, self.learner.cfg
-        n, gamma = env.num_envs, cfg.gamma
+        n, gamma, device = env.num_envs, cfg.gamma, self.device
         obs = env.get_observations()["policy"]
-        discount = torch.ones(n)  # gamma^k since the window or the episode began
-        returns = torch.zeros(n)  # discounted reward so far of each robot's open part
-        loss = torch.zeros(())
+        discount = torch.ones(n, device=device)  # gamma^k since the window or the episode began
+        returns = torch.zeros(n, device=device)  # discounted reward so far of each open part
+        loss = torch.zeros((), device=device)
         states, rewards, ends, finals = [], [], [], []
         finished: list[float] = []
         for t in range(cfg.horizon):
             action = learner.actor(obs)
             if cfg.noise_sigma > 0:
-                noise = torch.randn(action.shape, generator=self.gen) * cfg.noise_sigma
+                noise = torch.randn(action.shape, generator=self.gen).to(device) * cfg.noise_sigma
                 action = (action + noise).clamp(-1.0, 1.0)
             next_td, reward, done, extras = env.step(action)
             next_obs = next_td["policy"]
@@ -206,7 +211,7 @@ class _Loop:
             returns = returns + discount * reward
             # The value where the return goes on: the state reached by a time-out (a crash
             # ends it), and every open return at the window's end; differentiable in both.
-            tail = torch.zeros(n)
+            tail = torch.zeros(n, device=device)
             if time_out.any():
                 tail = torch.where(time_out, learner.value_target(final).squeeze(-1), tail)
             ended = done

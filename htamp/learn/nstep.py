@@ -16,18 +16,28 @@ import torch
 class NStepAccumulator:
     """Per-environment windows of the last ``n`` steps; :meth:`push` returns what is due."""
 
-    def __init__(self, n: int, gamma: float, num_envs: int, obs_dim: int, action_dim: int) -> None:
-        """Empty windows for ``num_envs`` environments."""
+    def __init__(
+        self,
+        n: int,
+        gamma: float,
+        num_envs: int,
+        obs_dim: int,
+        action_dim: int,
+        device: str | torch.device = "cpu",
+    ) -> None:
+        """Empty windows for ``num_envs`` environments, on ``device``."""
         if n < 1:
             raise ValueError(f"n-step returns need n >= 1, got {n}")
         self.n = n
         """Longest sum."""
         self.gamma = gamma
         """Discount."""
-        self._obs = torch.zeros(n, num_envs, obs_dim)
-        self._action = torch.zeros(n, num_envs, action_dim)
-        self._reward = torch.zeros(n, num_envs)
-        self._count = torch.zeros(num_envs, dtype=torch.long)  # valid steps in each window
+        self._obs = torch.zeros(n, num_envs, obs_dim, device=device)
+        self._action = torch.zeros(n, num_envs, action_dim, device=device)
+        self._reward = torch.zeros(n, num_envs, device=device)
+        self._count = torch.zeros(
+            num_envs, dtype=torch.long, device=device
+        )  # valid steps in each window
         self._t = 0
 
     def push(
@@ -70,7 +80,9 @@ class NStepAccumulator:
             parts["reward"].append(ret[due])
             parts["next_obs"].append(next_obs[due])
             parts["terminal"].append(terminal[due].float())
-            parts["discount"].append(torch.full((int(due.sum()),), self.gamma ** (age + 1)))
+            parts["discount"].append(
+                torch.full((int(due.sum()),), self.gamma ** (age + 1), device=ret.device)
+            )
         full = self._count == n
         self._count[full] = n - 1
         self._count[done] = 0

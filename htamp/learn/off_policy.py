@@ -80,8 +80,11 @@ def make_noise(cfg: OffPolicyConfig, num_envs: int, action_dim: int, generator: 
     return GaussianNoise(num_envs, action_dim, cfg.noise_sigma, generator)
 
 
-def make_buffer(cfg: OffPolicyConfig, obs_dim: int, action_dim: int) -> ReplayBuffer:
-    """A replay buffer for transitions of this config (with ``discount`` when n > 1)."""
+def make_buffer(
+    cfg: OffPolicyConfig, obs_dim: int, action_dim: int, device: str | torch.device = "cpu"
+) -> ReplayBuffer:
+    """A replay buffer on ``device`` for transitions of this config (with ``discount``
+    when n > 1)."""
     f32 = torch.float32
     fields = {
         "obs": ((obs_dim,), f32),
@@ -92,7 +95,7 @@ def make_buffer(cfg: OffPolicyConfig, obs_dim: int, action_dim: int) -> ReplayBu
     }
     if cfg.n_step > 1:
         fields["discount"] = ((), f32)
-    return ReplayBuffer(cfg.buffer_size, fields)
+    return ReplayBuffer(cfg.buffer_size, fields, device)
 
 
 def train_off_policy(
@@ -131,11 +134,12 @@ def train_off_policy(
     gen = torch.Generator().manual_seed(seed)
     obs = env.get_observations()["policy"].clone()
     n, obs_dim, action_dim = obs.shape[0], obs.shape[1], env.num_actions
-    buffer = buffer if buffer is not None else make_buffer(cfg, obs_dim, action_dim)
-    nstep = NStepAccumulator(cfg.n_step, cfg.gamma, n, obs_dim, action_dim)
+    device = obs.device  # the env's, which the agent shares; draws come from the CPU generator
+    buffer = buffer if buffer is not None else make_buffer(cfg, obs_dim, action_dim, device)
+    nstep = NStepAccumulator(cfg.n_step, cfg.gamma, n, obs_dim, action_dim, device)
     keep_discount = "discount" in buffer.storage
     noise = make_noise(cfg, n, action_dim, gen)
-    running = torch.zeros(n)
+    running = torch.zeros(n, device=device)
     result = TrainResult()
     steps = 0
     if resume is not None:
@@ -146,7 +150,7 @@ def train_off_policy(
         buffer.load_state_dict(resume["buffer"])
         nstep.load_state_dict(resume["nstep"])
         noise.load_state_dict(resume["noise"])
-        running = resume["running"].clone()
+        running = resume["running"].to(device)
         if resume.get("env") is not None and hasattr(env, "load_state_dict"):
             env.load_state_dict(resume["env"])
             obs = env.get_observations()["policy"].clone()
@@ -168,12 +172,12 @@ def train_off_policy(
     bar = episode_bar(result, max_episodes, metric_prefix, progress)
     while len(result.episode_returns) < max_episodes:
         if len(buffer) < cfg.learning_starts and WarmupKind(cfg.warmup) is WarmupKind.uniform:
-            action = torch.rand((n, action_dim), generator=gen) * 2 - 1
+            action = (torch.rand((n, action_dim), generator=gen) * 2 - 1).to(device)
         else:
-            action = (agent.act(obs) + noise.sample()).clamp(-1.0, 1.0)
+            action = (agent.act(obs) + noise.sample().to(device)).clamp(-1.0, 1.0)
         next_obs, reward, done, extras = env.step(action)
         reward, done = reward.float().clone(), done.bool().clone()
-        time_out = extras.get("time_outs", torch.zeros(n)).bool()
+        time_out = extras.get("time_outs", torch.zeros(n, device=device)).bool()
         final = extras.get("final_observation", next_obs["policy"])
         ready = nstep.push(obs, action, reward, final, done & ~time_out, done)
         if ready:
@@ -185,7 +189,7 @@ def train_off_policy(
         if done.any():
             record_episodes(result, running[done].tolist(), metric_prefix, on_metrics, bar)
             running[done] = 0.0
-            noise.reset(done)
+            noise.reset(done.cpu())
         obs = next_obs["policy"].clone()
         steps += 1
         if len(buffer) >= cfg.learning_starts:

@@ -77,7 +77,7 @@ class _EpisodeEnv(VecEnvWrapper):
     ) -> None:
         super().__init__(env)
         self.scaling, self.on_episode, self.on_step = scaling, on_episode, on_step
-        self._returns = torch.zeros(env.num_envs)
+        self._returns = torch.zeros(env.num_envs, device=env.device)
 
     def _scaled(self, obs: TensorDict) -> TensorDict:
         if self.scaling is None:
@@ -206,7 +206,7 @@ class RunnerLearner:
         console = io.StringIO()  # rsl-rl prints a block per iteration; keep the console to tqdm
         with contextlib.redirect_stdout(console):
             runner = self.runner_class(
-                wrapped, self._train_cfg(metric_prefix), log_dir=log_dir, device="cpu"
+                wrapped, self._train_cfg(metric_prefix), log_dir=log_dir, device=str(env.device)
             )
             if self._state is not None:
                 runner.alg.load(self._state, None, strict=True)

@@ -59,6 +59,7 @@ def build_learner(
             motion.input_scale(),
             motion.obs_clip,
             motion.off_policy.final_layer_init,
+            motion.device,
         )
     if not algo.actor_critic:
         from htamp.learn.rsl_runner import PPOLearner, SACLearner
@@ -83,6 +84,7 @@ def build_learner(
         motion.algo,
         motion.input_scale(),
         motion.obs_clip,
+        motion.device,
     )
     return OffPolicyLearner(agent)
 

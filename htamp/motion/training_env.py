@@ -170,7 +170,16 @@ def make_training_env(
     parts += [(rehearse, n_old)] if rehearse is not None and n_old > 0 else []
     envs = [
         TrainingEnv(
-            MotionVecEnv(n, cfg, robot, sim, backend=backend, seed=seed + 101 * k),
+            MotionVecEnv(
+                n,
+                cfg,
+                robot,
+                sim,
+                backend=backend,
+                device=motion.device,
+                seed=seed + 101 * k,
+                compile_physics=motion.compile_physics,
+            ),
             shaping,
             motion.randomize,
             seed + k,

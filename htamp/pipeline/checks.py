@@ -10,6 +10,26 @@ from htamp.pipeline.stages.export import NO_POLICY_TO_EXPORT
 MAX_SEED = 2**32 - 1
 
 
+def check_device(name: str) -> None:
+    """Raise UserError when ``motion.device`` names a device this torch cannot reach."""
+    import torch
+
+    kind = name.split(":")[0]
+    backend = {"cuda": torch.cuda, "mps": torch.backends.mps, "xpu": getattr(torch, "xpu", None)}
+    if kind == "cpu":
+        return
+    module = backend.get(kind)
+    if module is None or not module.is_available():
+        raise UserError(
+            f"motion.device: {name} is not available to this torch ({torch.__version__}); "
+            "train on motion.device=cpu or on a machine with that device"
+        )
+    if kind != "mps" and ":" in name and int(name.split(":")[1]) >= module.device_count():
+        raise UserError(
+            f"motion.device: {name} does not exist here ({module.device_count()} {kind} devices)"
+        )
+
+
 def check_task_size(cfg, scenario) -> None:
     """Raise UserError when a stage would enumerate a task model larger than
     ``task.max_states``: the mission stage (its executor follows the enumerated model) or
@@ -54,6 +74,8 @@ def check_inputs(cfg) -> None:
                 else f"motion.pretrained: {message}"
             ) from err
     names = stage_names(cfg)
+    if "motion" in names:
+        check_device(str(cfg.motion.device))
     if "export" in names:
         trained = "motion" in names and names.index("motion") < names.index("export")
         if not (trained or cfg.motion.get("pretrained")):

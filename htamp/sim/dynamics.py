@@ -73,9 +73,13 @@ class TorchQuads:
         dtype: torch.dtype = torch.float32,
         surfaces: Any = None,
         shared_airspace: bool = False,
+        compile: bool = False,
     ) -> None:
         """Allocate N robots at the origin, level, rotors at hover speed; ``surfaces``
-        and ``shared_airspace`` as in :class:`~htamp.sim.pybullet_quad.PyBulletQuads`."""
+        and ``shared_airspace`` as in :class:`~htamp.sim.pybullet_quad.PyBulletQuads`.
+        ``compile``: :meth:`advance` runs through ``torch.compile``, which fuses the
+        step's elementwise operations, forward and backward, into a few kernels (the
+        eager step costs one dispatch per operation on rows of N numbers)."""
         self.params = params
         self.num_robots = num_robots
         self.device = torch.device(device)
@@ -113,6 +117,7 @@ class TorchQuads:
         self._quat_right = torch.as_tensor(_QUAT_RIGHT, **like)
         self._gravity_dt = torch.tensor([[0.0], [0.0], [params.gravity * dt]], **like)
         self._tiny = torch.finfo(dtype).tiny
+        self._advance = torch.compile(self._advance_eager, dynamic=False) if compile else None
 
     @property
     def pos(self) -> torch.Tensor:
@@ -195,6 +200,13 @@ class TorchQuads:
         (the differentiable simulator, with the payloads and aerodynamic scales as set).
         Crashes and contacts are not modelled here: the motion task ends an episode on
         them (a termination, not a smooth surrogate)."""
+        if self._advance is not None:
+            return self._advance(x, rpm, rpm_cmd)
+        return self._advance_eager(x, rpm, rpm_cmd)
+
+    def _advance_eager(
+        self, x: torch.Tensor, rpm: torch.Tensor, rpm_cmd: torch.Tensor
+    ) -> tuple[torch.Tensor, torch.Tensor]:
         p = self.params
         cmd = rpm_cmd.to(self.dtype).T
         inv_mass = 1.0 / (self.payload + p.mass)
