@@ -94,9 +94,7 @@ class MotionVecEnv(VecEnv):
         self._client: int | None = None
         if self.backend == "torch":
             dtype = _DTYPES[sim.torch_dtype]
-            quads: Any = TorchQuads(
-                params, num_envs, self.device, dtype, compile=compile_physics
-            )
+            quads: Any = TorchQuads(params, num_envs, self.device, dtype, compile=compile_physics)
             rng = torch.Generator(self.device).manual_seed(seed)
             kit = ArrayKit(rng, device=self.device, dtype=dtype)
         else:

@@ -18,6 +18,7 @@ observes) to four normalised rotor speeds in [-1, 1]; the scaling is inside it.
 from __future__ import annotations
 
 import dataclasses
+import math
 from pathlib import Path
 from typing import Any
 
@@ -198,6 +199,46 @@ def _check_architecture(path: Path | str, spec: dict[str, Any], weights: list[An
             )
 
 
+def _check_values(path: Path | str, spec: dict[str, Any], weights: dict[str, dict]) -> None:
+    """Refuse a policy that is well-formed but cannot fly: an output head that does not
+    keep the actions in [-1, 1], an input scale that is zero or not finite (that input
+    would be ignored or poison every action), a negative clip, non-finite weights."""
+    output = spec.get("output", "tanh")
+    if output not in ("tanh", "clip"):
+        raise ValueError(
+            f"{path}: output {output!r}: a motion policy's actions are squashed by 'tanh' or "
+            "'clip' into the rotor range [-1, 1]"
+        )
+    scale, clip = spec.get("obs_scale"), spec.get("obs_clip", 0.0)
+    if scale is not None:
+        values = list(scale) if isinstance(scale, list | tuple) else [scale]
+        bad = [
+            v for v in values if not isinstance(v, int | float) or not math.isfinite(v) or v == 0
+        ]
+        if len(values) != spec["obs_dim"] or bad:
+            raise ValueError(
+                f"{path}: obs_scale needs {spec['obs_dim']} finite non-zero factors, one per "
+                f"input, got {len(values)} with {bad[:3]}"
+            )
+    if not isinstance(clip, int | float) or not math.isfinite(clip) or clip < 0:
+        raise ValueError(f"{path}: obs_clip must be a finite number >= 0, got {clip!r}")
+    for where, state in weights.items():
+        for key, tensor in state.items():
+            if not torch.is_tensor(tensor) or not torch.isfinite(tensor).all():
+                raise ValueError(
+                    f"{path}: {where} tensor '{key}' holds values that are not finite "
+                    "numbers: the policy cannot fly"
+                )
+        buffer = state.get("0.scale")  # what the actor's input scaling loads
+        if scale is not None and buffer is not None:
+            declared = torch.as_tensor(values, dtype=torch.float32)
+            if buffer.shape != declared.shape or not torch.equal(buffer.float(), declared):
+                raise ValueError(
+                    f"{path}: {where} tensor '0.scale' is not the obs_scale the file declares "
+                    "(the input scaling would differ from the one checked): damaged or edited"
+                )
+
+
 def load_policy(path: Path | str) -> MotionPolicy:
     """Read a policy file written by :meth:`MotionPolicy.save`.
 
@@ -225,7 +266,11 @@ def policy_from_data(data: Any, source: Path | str) -> MotionPolicy:
     if not isinstance(data, dict) or data.get("format") != FORMAT:
         raise ValueError(f"{path} is not an htamp motion policy (expected format {FORMAT!r})")
     spec = {k: v for k, v in data.items() if k not in ("actor", "stages")}
-    _check_architecture(path, spec, [data.get("actor"), *(data.get("stages") or {}).values()])
+    stages = data.get("stages") or {}
+    weights = [data.get("actor"), *stages.values()]
+    _check_architecture(path, spec, weights)
+    named = {"actor": data["actor"], **{f"stage {s!r}": w for s, w in stages.items()}}
+    _check_values(path, spec, named)
     actor = build_actor(
         spec["obs_dim"],
         spec["action_dim"],

@@ -81,3 +81,42 @@ def test_oversized_or_mismatched_policy_files_are_refused_before_building(
     assert proc.returncode == 2
     (line,) = [x for x in proc.stderr.splitlines() if x.strip()]
     assert "motion.pretrained" in line and "tampered.pt" in line and "Traceback" not in proc.stderr
+
+
+def _set_weight(value: float, key: str = "3.weight", stage: str | None = None):
+    def edit(data: dict) -> None:
+        state = data["actor"] if stage is None else data["stages"][stage]
+        state[key][0, 0] = value
+
+    return edit
+
+
+@pytest.mark.parametrize(
+    ("edit", "message"),
+    [
+        (_set_weight(float("nan")), r"actor tensor '3.weight' holds values that are not finite"),
+        (
+            _set_weight(float("inf"), stage="track_2ms"),
+            r"stage 'track_2ms' tensor '3.weight' holds values that are not finite",
+        ),
+        (lambda d: d["obs_scale"].__setitem__(4, 0.0), r"obs_scale needs 15 finite non-zero"),
+        (lambda d: d["obs_scale"].__setitem__(0, float("nan")), r"obs_scale needs 15 finite"),
+        (lambda d: d["actor"]["0.scale"].zero_(), r"'0.scale' is not the obs_scale"),
+        (lambda d: d.update(obs_clip=-1.0), r"obs_clip must be a finite number >= 0"),
+        (lambda d: d.update(output="linear"), r"output 'linear'.*\[-1, 1\]"),
+    ],
+    ids=["nan weight", "inf in a stage", "zero scale", "nan scale", "scale buffer", "clip", "head"],
+)
+def test_policies_that_cannot_fly_are_refused_when_read(tmp_path: Path, edit, message) -> None:
+    path = _tampered(tmp_path, edit)
+    with pytest.raises(ValueError, match=message) as caught:
+        load_policy(path)
+    assert str(path) in str(caught.value) and "\n" not in str(caught.value)
+
+
+def test_a_policy_that_cannot_fly_fails_the_dry_run_in_one_line(tmp_path: Path, htamp) -> None:
+    path = _tampered(tmp_path, _set_weight(float("nan")))
+    proc = htamp("stages=[task,mission]", f"motion.pretrained={path}", "dry_run=true")
+    assert proc.returncode == 2
+    (line,) = [x for x in proc.stderr.splitlines() if x.strip()]
+    assert "motion.pretrained" in line and "not finite" in line and str(path) in line
