@@ -157,6 +157,9 @@ class TrackingConfig:
     """Artifact location for new experiments in the default store; default ``outputs/artifacts``."""
     metric_flush_every: int = 1000
     """Buffered metric values sent to the store in one batch."""
+    timeout_s: float = 30.0
+    """Longest one call to a tracking server may take, its retries included (MLflow's own
+    client retries for minutes); a server is also asked once before any stage runs."""
 
 
 class Direction(str, Enum):

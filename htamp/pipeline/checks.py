@@ -10,6 +10,27 @@ from htamp.pipeline.stages.export import NO_POLICY_TO_EXPORT
 MAX_SEED = 2**32 - 1
 
 
+def check_tracking(cfg) -> None:
+    """Raise UserError, within seconds, when the tracking server the invocation records
+    into does not answer as an MLflow server; bound every later call to it."""
+    import os
+
+    from htamp.tracking.store_check import bound_http_calls, is_server, server_problem
+
+    if not cfg.tracking.enabled:
+        return
+    uri = cfg.tracking.uri or os.environ.get("MLFLOW_TRACKING_URI")
+    if not is_server(uri):
+        return
+    timeout = float(cfg.tracking.timeout_s)
+    if not timeout > 0:
+        raise UserError(f"tracking.timeout_s must be > 0, got {cfg.tracking.timeout_s}")
+    problem = server_problem(str(uri))
+    if problem:
+        raise UserError(f"tracking.uri: {problem}")
+    bound_http_calls(timeout)
+
+
 def check_device(name: str) -> None:
     """Raise UserError when ``motion.device`` names a device this torch cannot reach."""
     import torch

@@ -21,7 +21,7 @@ from omegaconf import DictConfig, OmegaConf
 from htamp.config.scenario import Scenario
 from htamp.config.scenario_file import scenario_from_config
 from htamp.config.store import validate_groups
-from htamp.pipeline.checks import check_inputs, check_task_size
+from htamp.pipeline.checks import check_inputs, check_task_size, check_tracking
 from htamp.pipeline.context import StageContext, UserError
 from htamp.pipeline.dry_run import describe_plan
 from htamp.pipeline.results import StageResults
@@ -81,6 +81,7 @@ def run_invocation(cfg: DictConfig) -> Invocation:
     stages = stage_names(cfg)
     check_inputs(cfg)
     check_task_size(cfg, scenario)
+    check_tracking(cfg)
     hc = HydraConfig.get() if HydraConfig.initialized() else None
     out_dir = Path(hc.runtime.output_dir) if hc else Path.cwd() / "outputs" / "runs" / "adhoc"
     if cfg.dry_run:
