@@ -156,8 +156,47 @@ def _resume(args: list[str]) -> list[str]:
     return resumed
 
 
+SYNC_USAGE = "usage: htamp sync <run directory> [tracking uri]"
+
+
+def _sync(args: list[str]) -> NoReturn:
+    """``htamp sync <run dir> [uri]``: send the run directory's journal to a store
+    (:mod:`htamp.tracking.sync`), refused while the invocation there still runs."""
+    if not 1 <= len(args) <= 2 or args[0].startswith("-"):
+        _fail(SYNC_USAGE)
+    from filelock import FileLock, Timeout
+
+    from htamp.pipeline.resume import LOCK_FILE
+    from htamp.tracking.errors import StoreError
+    from htamp.tracking.store_check import is_server, server_problem
+    from htamp.tracking.sync import sync_run_dir
+
+    run_dir = Path(args[0]).expanduser()
+    uri = args[1] if len(args) == 2 else None
+    if uri and is_server(uri) and (problem := server_problem(uri)):
+        _fail(f"sync: {problem}")
+    lock = FileLock(run_dir / LOCK_FILE)
+    try:
+        lock.acquire(timeout=0)
+    except Timeout:
+        _fail(f"sync: the invocation in {run_dir} is still running; sync it when it ends")
+    except OSError as err:
+        _fail(f"sync: {run_dir}: {err.strerror or err}")
+    try:
+        for synced in sync_run_dir(run_dir, uri):
+            print(f"htamp: sync: {synced.line()}")
+    except (FileNotFoundError, ValueError, StoreError) as err:
+        _fail(f"sync: {err}")
+    finally:
+        lock.release()
+    sys.exit(0)
+
+
 def main() -> None:
-    """Console entry point: check scenario files first, then hand over to Hydra."""
+    """Console entry point: ``htamp sync`` (above), or check scenario files first, then
+    hand over to Hydra."""
+    if sys.argv[1:2] == ["sync"]:
+        _sync(sys.argv[2:])
     sys.argv[1:] = _resume([_expand_home(a) for a in sys.argv[1:]])
     try:
         for value in _scenario_values(sys.argv[1:]):

@@ -13,6 +13,7 @@ from typing import Any
 
 from omegaconf import MISSING
 
+from htamp.config.checks import require
 from htamp.config.mission import MissionConfig
 from htamp.config.motion import MotionConfig, ShapingConfig
 from htamp.config.robot import RobotConfig
@@ -160,6 +161,15 @@ class TrackingConfig:
     timeout_s: float = 30.0
     """Longest one call to a tracking server may take, its retries included (MLflow's own
     client retries for minutes); a server is also asked once before any stage runs."""
+    on_lost: str = "continue"
+    """When the server stops answering mid-run: ``continue`` (the work goes on, recorded
+    in the run directory's journal for ``htamp sync``) or ``stop`` (the invocation ends)."""
+
+    def __post_init__(self) -> None:
+        """Check the settings, naming the key."""
+        require("tracking", self, "positive", "timeout_s")
+        if self.on_lost not in ("continue", "stop"):
+            raise ValueError(f"tracking.on_lost must be continue or stop, got {self.on_lost!r}")
 
 
 class Direction(str, Enum):

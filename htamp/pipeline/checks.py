@@ -23,8 +23,6 @@ def check_tracking(cfg) -> None:
     if not is_server(uri):
         return
     timeout = float(cfg.tracking.timeout_s)
-    if not timeout > 0:
-        raise UserError(f"tracking.timeout_s must be > 0, got {cfg.tracking.timeout_s}")
     problem = server_problem(str(uri))
     if problem:
         raise UserError(f"tracking.uri: {problem}")

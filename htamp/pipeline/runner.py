@@ -123,7 +123,9 @@ def _run(cfg, scenario, stages, hc, out_dir: Path, record: RunRecord, multirun: 
     tr = cfg.tracking
     # The default store lies where the command started, also for a job a launcher runs elsewhere.
     base = Path(hc.runtime.cwd) if hc else None
-    tracking = open_tracking(tr.enabled, tr.uri, tr.artifact_root, tr.metric_flush_every, base)
+    tracking = open_tracking(
+        tr.enabled, tr.uri, tr.artifact_root, tr.metric_flush_every, base, out_dir, tr.on_lost
+    )
     sweep_id = read_sweep_run_id(hc.sweep.dir) if multirun else None
     if tracking is not None:
         tracking.reconcile()
@@ -241,9 +243,9 @@ def _run(cfg, scenario, stages, hc, out_dir: Path, record: RunRecord, multirun: 
         record.status = status
         record.write(out_dir)
         if tracking is not None and sweep_id and status != FINISHED:
-            tracking.client.set_terminated(sweep_id, status)
+            tracking.link.call(tracking.client.set_terminated, sweep_id, status)
         where = None
-        if tracking is not None and parent.run_id is not None:
+        if tracking is not None and parent.run_id is not None and tracking.link.lost is None:
             try:  # the summary must not hide why the invocation failed
                 where = (tracking.uri, tracking.experiment_id(scenario.name), parent.run_id)
             except Exception:  # noqa: BLE001

@@ -7,6 +7,7 @@ import logging
 import os
 import random
 import time
+import uuid
 from collections.abc import Callable, Mapping
 from pathlib import Path
 from typing import Any
@@ -17,6 +18,8 @@ from mlflow.tracking import MlflowClient
 from mlflow.utils.mlflow_tags import MLFLOW_PARENT_RUN_ID, MLFLOW_RUN_NAME
 
 from htamp.tracking.errors import StoreError
+from htamp.tracking.journal import KEY_TAG, Journal, now_ms
+from htamp.tracking.link import StoreLink
 from htamp.tracking.locations import DEFAULT_ARTIFACTS, resolve_uri, sqlite_path
 from htamp.tracking.provenance import owner_alive
 from htamp.tracking.recorder import Recorder
@@ -105,7 +108,12 @@ class Tracking:
         artifact_root: str | None = None,
         flush_every: int = 1000,
         base: Path | None = None,
+        journal_dir: Path | None = None,
+        on_lost: str = "stop",
     ) -> None:
+        """The store at ``uri`` (see :func:`resolve_uri`); with ``journal_dir`` (a run
+        directory) every call is also kept in its journal, and ``on_lost`` says what a
+        lost server does to the run (:class:`~htamp.tracking.link.StoreLink`)."""
         base = (base or Path.cwd()).resolve()
         self.uri = resolve_uri(uri, base)
         """Tracking URI in use."""
@@ -119,6 +127,16 @@ class Tracking:
         """Metric values per batch."""
         self.client = RetryingClient(open_client(self.uri))
         """The MLflow client (calls retried while SQLite is locked)."""
+        self.journal = Journal(journal_dir, self.uri) if journal_dir is not None else None
+        """Where every run's calls are kept (None: nowhere)."""
+        hint = (
+            f"`htamp sync {journal_dir}` sends what it missed"
+            if journal_dir is not None
+            else "what it missed is not kept"
+        )
+        self.link = StoreLink(self.uri, on_lost, hint)
+        """Whether the server still answers (shared by this store's recorders)."""
+        self._keys: dict[str, str] = {}  # run id -> journal key, for the runs opened here
 
     def experiment_id(self, name: str) -> str:
         """Get or create the experiment ``name``; safe when parallel jobs race to create it."""
@@ -142,21 +160,46 @@ class Tracking:
         parent_run_id: str | None = None,
     ) -> Recorder:
         """Create a RUNNING run, nested under ``parent_run_id`` when given."""
+        key = uuid.uuid4().hex
         all_tags = {MLFLOW_RUN_NAME: run_name, **{k: str(v) for k, v in (tags or {}).items()}}
+        if self.journal is not None:
+            all_tags[KEY_TAG] = key
+            parent_key = self._keys.get(parent_run_id or "")
+            self.journal.write(
+                "start",
+                key,
+                experiment=experiment,
+                run_name=run_name,
+                tags=all_tags,
+                parent_key=parent_key,
+                parent_run_id=None if parent_key else parent_run_id,
+                time=now_ms(),
+            )
         if parent_run_id:
             all_tags[MLFLOW_PARENT_RUN_ID] = parent_run_id
-        run = self.client.create_run(
-            self.experiment_id(experiment), tags=all_tags, run_name=run_name
+        run = self.link.call(
+            lambda: self.client.create_run(
+                self.experiment_id(experiment), tags=all_tags, run_name=run_name
+            )
         )
-        return Recorder(self.client, run.info.run_id, self.flush_every)
+        run_id = run.info.run_id if run is not None else f"offline-{key}"
+        self._keys[run_id] = key
+        return Recorder(self.client, run_id, self.flush_every, self.journal, key, self.link)
 
     def reopen_run(self, run_id: str, tags: Mapping[str, object] | None = None) -> Recorder:
         """Set an ended run RUNNING again (a resume records into the same run), with ``tags``
         (the new owner's) and without the reason it ended."""
         self.client.update_run(run_id, status="RUNNING")
-        if "htamp.end_reason" in self.client.get_run(run_id).data.tags:
+        stored = self.client.get_run(run_id).data.tags
+        if "htamp.end_reason" in stored:
             self.client.delete_tag(run_id, "htamp.end_reason")
-        recorder = Recorder(self.client, run_id, self.flush_every)
+        key = stored.get(KEY_TAG) or uuid.uuid4().hex  # runs recorded before journals had none
+        self._keys[run_id] = key
+        recorder = Recorder(self.client, run_id, self.flush_every, self.journal, key, self.link)
+        if self.journal is not None:
+            self.journal.write("reopen", key, run_id=run_id, time=now_ms())
+            self.journal.write("delete_tag", key, tag="htamp.end_reason")
+            tags = {**(tags or {}), KEY_TAG: key}
         recorder.set_tags(tags or {})
         return recorder
 
@@ -193,7 +236,12 @@ def open_tracking(
     artifact_root: str | None = None,
     flush_every: int = 1000,
     base: Path | None = None,
+    journal_dir: Path | None = None,
+    on_lost: str = "stop",
 ) -> Tracking | None:
     """The store of a run's ``tracking`` config, or None when tracking is off; the default
-    store lies under ``base`` (default: the working directory)."""
-    return Tracking(uri, artifact_root, flush_every, base) if enabled else None
+    store lies under ``base`` (default: the working directory); ``journal_dir`` and
+    ``on_lost`` as :class:`Tracking` takes them."""
+    if not enabled:
+        return None
+    return Tracking(uri, artifact_root, flush_every, base, journal_dir, on_lost)

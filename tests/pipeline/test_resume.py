@@ -188,3 +188,37 @@ def test_resume_refuses_other_overrides_and_unknown_runs(tmp_path: Path, htamp_s
     proc = htamp_start(tmp_path, f"resume={tmp_path}")
     _, err = proc.communicate(timeout=120)
     assert proc.returncode == 2 and "holds no htamp_run.json" in err
+
+
+def test_a_damaged_or_foreign_checkpoint_and_a_second_resume_are_refused(
+    tmp_path: Path, htamp_start
+) -> None:
+    proc = htamp_start(tmp_path, *MOTION)
+    _wait_for(lambda: _track_checkpoint(tmp_path), what="a checkpoint inside the track stage")
+    proc.kill()
+    proc.wait(timeout=60)
+    run_dir = _run_dir(tmp_path)
+    checkpoint = run_dir / "resume" / "motion" / "motion.pt"
+    good = checkpoint.read_bytes()
+
+    def refused(content: bytes, expected: str) -> None:
+        checkpoint.write_bytes(content)
+        _, err = htamp_start(tmp_path, f"resume={run_dir}").communicate(timeout=180)
+        lines = [x for x in err.splitlines() if x.startswith("htamp: error:")]
+        assert len(lines) == 1, err[-3000:]
+        line = lines[0]
+        assert expected in line and str(checkpoint) in line and "Traceback" not in err
+        assert "delete it to train this stage from the start" in line
+
+    refused(good[: len(good) // 2], "not a readable motion checkpoint")  # cut short
+    foreign = tmp_path / "foreign.pt"
+    torch.save({"completed": [], "learner": {}, "stages": ["hover", "elsewhere"]}, foreign)
+    refused(foreign.read_bytes(), "resume:")
+    # The good checkpoint back: one resume runs, a second one at the same time is refused.
+    checkpoint.write_bytes(good)
+    first = htamp_start(tmp_path, f"resume={run_dir}")
+    _wait_for(lambda: _record(tmp_path).get("status") == "RUNNING", what="the first resume")
+    _, err = htamp_start(tmp_path, f"resume={run_dir}").communicate(timeout=120)
+    assert "is running in another process" in err and "Traceback" not in err
+    assert "FINISHED" not in err
+    _finish(first)

@@ -72,7 +72,10 @@ def _checkpoints(ctx: StageContext, motion, curriculum) -> tuple[Any, dict | Non
             names = [s.name for s in curriculum.resolved_stages()]
             check_resumable(resume, names, MotionAlgo(motion.algo).value)
     except ValueError as err:
-        raise UserError(f"resume: {err}; delete it to train this stage from the start") from err
+        where = "" if str(path) in str(err) else f"{path}: "
+        raise UserError(
+            f"resume: {where}{err}; delete it to train this stage from the start"
+        ) from err
     return FileCheckpointer(path, motion.checkpoint_every_s), resume
 
 
