@@ -73,12 +73,27 @@ def _expand_home(arg: str) -> str:
     return "scenario=" + ",".join(os.path.expanduser(p) if p.startswith("~") else p for p in parts)
 
 
-def _fail(message: str) -> NoReturn:
-    """Report a user error in one line and exit 2; HYDRA_FULL_ERROR=1 keeps the traceback."""
+def _fail(message: str, code: int = 2) -> NoReturn:
+    """Report an error in one line and exit ``code`` (2: bad input; 1: the machine failed
+    the run); HYDRA_FULL_ERROR=1 keeps the traceback."""
     if os.environ.get("HYDRA_FULL_ERROR") == "1" and sys.exc_info()[0] is not None:
         raise
     print(f"htamp: error: {message}", file=sys.stderr)
-    sys.exit(2)
+    sys.exit(code)
+
+
+def _store_path(cfg: DictConfig) -> str | None:
+    """The SQLite file of the invocation's store, for messages (None for a server)."""
+    from hydra.core.hydra_config import HydraConfig
+
+    from htamp.tracking.locations import DEFAULT_DB, sqlite_path
+
+    uri = cfg.tracking.uri or os.environ.get("MLFLOW_TRACKING_URI")
+    if not uri:
+        base = Path(HydraConfig.get().runtime.cwd) if HydraConfig.initialized() else Path.cwd()
+        return str(base / DEFAULT_DB)
+    path = sqlite_path(str(uri))
+    return str(path) if path is not None else None
 
 
 def _explain(err: ScenarioError, cfg: DictConfig) -> str:
@@ -114,6 +129,13 @@ def app(cfg: DictConfig) -> float | None:
     except (UserError, ConfigValueError, StoreError) as err:
         fail_sweep(cfg)
         _fail(str(err))
+    except Exception as err:
+        from htamp.pipeline.filesystem import filesystem_problem
+
+        problem = filesystem_problem(err, _store_path(cfg))
+        if problem is None:
+            raise
+        _fail(f"{problem}; the run is marked FAILED where its store took it", code=1)
 
 
 class Terminated(KeyboardInterrupt):
@@ -192,6 +214,18 @@ def _sync(args: list[str]) -> NoReturn:
     sys.exit(0)
 
 
+def _check_output_dir(args: list[str]) -> None:
+    """Refuse, before Hydra creates it, a run directory that cannot be written (Hydra
+    writes its ``.hydra`` files there before any htamp code runs)."""
+    from htamp.pipeline.filesystem import unwritable
+
+    key = "hydra.sweep.dir=" if any(a in ("-m", "--multirun") for a in args) else "hydra.run.dir="
+    given = [a.split("=", 1)[1] for a in args if a.startswith(key)]
+    problem = unwritable(Path(given[-1]) if given else Path("outputs"))
+    if problem:
+        _fail(problem, code=1)
+
+
 def main() -> None:
     """Console entry point: ``htamp sync`` (above), or check scenario files first, then
     hand over to Hydra."""
@@ -203,6 +237,7 @@ def main() -> None:
             load_scenario_file(resolve_scenario(value))
     except ScenarioError as err:
         _fail(str(err))
+    _check_output_dir(sys.argv[1:])
     _handle_sigterm()
     try:
         app()

@@ -76,7 +76,10 @@ class Journal:
         """Append one operation and flush it to the file."""
         line = json.dumps({"op": op, **({"key": key} if key else {}), **data}, default=str)
         with self._lock:
-            self._out.write(line + "\n")
+            try:
+                self._out.write(line + "\n")
+            except OSError as err:  # a full disk: name the file the line was for
+                raise OSError(err.errno, err.strerror, str(self.path)) from err
 
     def keep(self, key: str, path: Path | str, artifact_path: str | None) -> None:
         """Keep the file or directory ``path`` as it is now, logged under ``artifact_path``."""

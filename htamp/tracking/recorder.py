@@ -98,12 +98,15 @@ class Recorder:
             self.link.call(self.client.log_artifacts, self.run_id, str(directory), artifact_path)
 
     def end(self, status: str = "FINISHED") -> None:
-        """Flush and mark the run ``FINISHED``, ``FAILED`` or ``KILLED``."""
-        self._keep("end", status=status, time=now_ms())
+        """Flush and mark the run ``FINISHED``, ``FAILED`` or ``KILLED`` (also when the
+        journal cannot take the line: the store still learns how the run ended)."""
         try:
-            self.flush()
+            self._keep("end", status=status, time=now_ms())
         finally:
-            self.link.call(self.client.set_terminated, self.run_id, status)
+            try:
+                self.flush()
+            finally:
+                self.link.call(self.client.set_terminated, self.run_id, status)
 
 
 class NullRecorder:

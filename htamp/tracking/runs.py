@@ -28,8 +28,10 @@ log = logging.getLogger(__name__)
 
 # Alembic logs every schema migration at INFO when a new SQLite store is created.
 # MLflow logs its own table creation at INFO; neither is news to an htamp user.
-for _name in ("alembic", "mlflow.store.db.utils"):
-    logging.getLogger(_name).setLevel(logging.WARNING)
+logging.getLogger("alembic").setLevel(logging.WARNING)
+# It also logs every failed transaction with its traceback before raising it; the error
+# reaches the caller (a full disk, for one, is then told in one line by htamp.cli).
+logging.getLogger("mlflow.store.db.utils").setLevel(logging.CRITICAL)
 
 #: Tries of one store call while SQLite answers "database is locked" (a writer held the file
 #: past MLflow's 20 s busy timeout), with jittered exponential waits from 0.2 s.
