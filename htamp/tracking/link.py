@@ -7,6 +7,7 @@ them for ``htamp sync``) while ``stop`` ends the invocation."""
 from __future__ import annotations
 
 import sys
+import time
 from collections.abc import Callable
 from typing import Any, TypeVar
 
@@ -59,13 +60,18 @@ class StoreLink:
         """``fn(*args, **kwargs)``, or None once the server is lost."""
         if self.lost is not None:
             return None
+        start = time.monotonic()
         try:
             return fn(*args, **kwargs)
         except Exception as err:
             if not self.uri.startswith(("http://", "https://")) or not is_lost(err):
                 raise
             self.lost = _reason(err)
-            message = f"tracking: the server at {self.uri} stopped answering ({self.lost})"
+            waited = time.monotonic() - start
+            message = (
+                f"tracking: the server at {self.uri} stopped answering ({self.lost}; "
+                f"gave up after {waited:.1f} s)"
+            )
             if self.on_lost == "stop":
                 raise StoreLost(
                     f"{message}; stopped (tracking.on_lost=stop); {self.sync_hint}"

@@ -5,6 +5,7 @@ server killed mid-run costs a bounded time, and a sync brings the run to a new s
 from __future__ import annotations
 
 import json
+import re
 import time
 from pathlib import Path
 
@@ -113,7 +114,9 @@ def test_a_server_killed_mid_run_costs_a_bounded_time_and_sync_brings_the_run_ba
     assert proc.returncode == 0, err
     (lost,) = [line for line in err.splitlines() if "stopped answering" in line]
     assert url in lost and f"htamp sync {run_dir}" in lost and "Traceback" not in err
-    assert after_kill < 120, after_kill  # the work left plus at most a few bounded calls
+    waited = float(re.search(r"gave up after ([0-9.]+) s", lost).group(1))
+    assert waited <= 10.0  # tracking.timeout_s: the one call that found the server gone
+    assert after_kill < 120, after_kill  # and no later call waits: the work left, then exit
     with tracking_server(tmp_path / "server2") as url2:
         synced = sync_run_dir(run_dir, url2)
         assert [s.status for s in synced] == ["FINISHED", "FINISHED"]
