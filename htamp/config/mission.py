@@ -293,8 +293,14 @@ class ControllerKind(str, Enum):
     """Low-level controller flying the mission."""
 
     policy = "policy"
+    policy_h = "policy_h"
     pid = "pid"
     geometric = "geometric"
+
+    @property
+    def learned(self) -> bool:
+        """Flies the learned motion policy (in torch, or compiled from its C header)."""
+        return self in (ControllerKind.policy, ControllerKind.policy_h)
 
 
 @dataclass
@@ -306,7 +312,8 @@ class MissionConfig:
     time_limit_s: float = 120.0
     """Simulated time after which a mission counts as failed (s)."""
     controller: ControllerKind = ControllerKind.policy
-    """``policy`` flies the learned motion policy (all robots share it); ``pid`` flies the
+    """``policy`` flies the learned motion policy (all robots share it); ``policy_h`` the
+    same policy through its exported C header, compiled and called in the loop; ``pid`` the
     cascaded PID baseline of ``mission.pid``; ``geometric`` the SE(3) tracking controller
     of ``mission.geometric`` (Lee et al. 2010)."""
     cruise_height: float = 1.0

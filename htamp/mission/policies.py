@@ -85,10 +85,14 @@ def make_controller(
         return GeometricController(params, cfg.geometric, num_robots)
     if motion is None:
         raise MissingPolicyError(
-            "mission.controller=policy needs a trained motion policy, and none is available: run "
+            f"mission.controller={kind.value} needs a trained motion policy, and none is available: run "
             "the motion stage first (stages=[motion,task,mission]) or load one with "
             "motion.pretrained=..., or fly the PID baseline with mission.controller=pid"
         )
+    if kind is ControllerKind.policy_h:
+        from htamp.motion.header_actor import header_policy
+
+        motion = header_policy(motion)
     return PolicyController(
         motion.actor,
         motion.observation,

@@ -89,14 +89,14 @@ GEOMETRIC_PREFIX = "baseline/geometric/"
 
 
 def baseline_metrics(
-    spec: ControllerSpec,
+    spec: ControllerSpec | MotionPolicy,
     env: MotionEnvConfig,
     robot: RobotConfig,
     sim: SimConfig,
     cfg: MotionEvalConfig,
     prefix: str = GEOMETRIC_PREFIX,
 ) -> dict[str, float]:
-    """A controller through the policy's reported evaluation (hover with and without the
+    """A controller (or another policy) through the policy's reported evaluation (hover with and without the
     payload, the tracking starts, the extra speeds), as ``<prefix><metric>``."""
     hover = evaluate_hover(spec, env, robot, sim, cfg)
     payload = evaluate_hover(spec, env, robot, sim, cfg, payload_kg=cfg.payload_kg)

@@ -93,6 +93,14 @@ def check_inputs(cfg) -> None:
                 else f"motion.pretrained: {message}"
             ) from err
     names = stage_names(cfg)
+    if str(getattr(cfg.mission.controller, "value", cfg.mission.controller)) == "policy_h":
+        from htamp.motion.export_check import compiler
+
+        if ("mission" in names or "uncertainty" in names) and compiler() is None:
+            raise UserError(
+                "mission.controller: 'policy_h' compiles the motion policy's C header, and "
+                "no C compiler (cc, gcc or clang) is on this machine's PATH"
+            )
     if "motion" in names:
         check_device(str(cfg.motion.device))
     if "export" in names:
@@ -100,10 +108,12 @@ def check_inputs(cfg) -> None:
         if not (trained or cfg.motion.get("pretrained")):
             raise UserError(NO_POLICY_TO_EXPORT)
     flies = "mission" in names or "uncertainty" in names
+    from htamp.config.mission import ControllerKind
+
     controller = str(getattr(cfg.mission.controller, "value", cfg.mission.controller))
     if (
         flies
-        and controller == "policy"
+        and ControllerKind(controller).learned
         and "motion" not in names
         and not cfg.motion.get("pretrained")
     ):
@@ -114,7 +124,7 @@ def check_inputs(cfg) -> None:
             else "; or plan without flights: uncertainty=none or uncertainty=fixed"
         )
         raise UserError(
-            f"mission.controller: 'policy' flies the learned motion policy for {why}, but none is available: "
+            f"mission.controller: '{controller}' flies the learned motion policy for {why}, but none is available: "
             "add the motion stage (stages=[motion,...]), set motion.pretrained=<run id or path> "
             f"(or motion=pretrained), or fly the PID baseline with mission.controller=pid{plain}"
         )

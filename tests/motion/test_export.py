@@ -74,3 +74,28 @@ def test_an_actor_of_another_shape_is_refused() -> None:
     actor = nn.Sequential(nn.Linear(12, 8), nn.ELU(), nn.Linear(8, 4), nn.Tanh())
     with pytest.raises(ValueError, match="ELU"):
         policy_layers(MotionPolicy(actor, {"obs_dim": 12}))
+
+
+@pytest.mark.skipif(check.compiler() is None, reason="no C compiler")
+def test_the_header_flies_the_torch_policys_flights() -> None:
+    from htamp.config.motion import MotionEvalConfig
+    from htamp.config.motion_env import MotionEnvConfig
+    from htamp.config.robot import RobotConfig
+    from htamp.config.sim import SimConfig
+    from htamp.motion.header_actor import header_policy
+    from htamp.motion.report import baseline_metrics
+
+    shipped = load_policy(PACKAGED_POLICY)
+    flown = header_policy(shipped)
+    x = torch.from_numpy(check.random_error_states(500, 15, seed=3))
+    assert check.max_error(flown(x).numpy(), shipped(x).numpy()) <= check.TOLERANCE
+    env = MotionEnvConfig(**{"observation": shipped.observation})
+    cfg = MotionEvalConfig(hover_episodes=16, track_phases=2, extra_track_speeds=[])
+    robot, sim = RobotConfig(), SimConfig()
+    in_torch = baseline_metrics(shipped, env, robot, sim, cfg, "")
+    in_c = baseline_metrics(flown, env, robot, sim, cfg, "")
+    assert in_torch["hover/eval/success_rate"] > 0.5  # real flights, not crashes
+    for key, value in in_torch.items():  # the same flights to the printed digit
+        assert f"{in_c[key]:.4g}" == f"{value:.4g}", key
+    with pytest.raises(ValueError, match=r"takes \(N, 15\) states"):
+        flown.actor(torch.zeros(2, 12))

@@ -25,6 +25,12 @@ def test_export_stage_writes_checked_models_served_from_the_run(
     for name in ("onnx", "mlflow", "c"):
         assert 0 <= metrics[f"export/{name}_max_abs_error"] <= TOLERANCE
     assert metrics["export/c_forward_us"] > 0
+    # policy.h compiled and flown in the loop: the torch actor's flights, side by side
+    for key in ("hover/eval/success_rate", "hover/eval/final_error_m", "track/eval/rmse_m"):
+        flown, torch_value = metrics[f"export/policy_h/{key}"], metrics[f"export/torch/{key}"]
+        assert f"{flown:.4g}" == f"{torch_value:.4g}", key
+    assert metrics["export/torch/hover/eval/success_rate"] >= 0.95
+    assert metrics["export/policy_h/max_metric_difference"] < 1e-3
     (out,) = (tmp_path / "outputs" / "runs").glob("*/*/export")
     assert {p.name for p in out.iterdir()} >= {
         "policy.onnx",

@@ -12,8 +12,10 @@ from torch import nn
 from htamp.config.task import TaskConfig
 from htamp.envs.task_env import TaskObservation
 from htamp.learn.dqn import QNetwork
-from htamp.learn.policy import MotionPolicy
+from htamp.learn.policy import MotionPolicy, load_policy
 from htamp.mission.policies import task_table
+from htamp.motion.export_check import compiler
+from htamp.motion.pretrained import PACKAGED_POLICY
 from htamp.pipeline.context import StageContext, UserError
 from htamp.pipeline.results import MotionOutput, StageOutput, StageResults
 from htamp.pipeline.stages.mission import run_mission
@@ -147,3 +149,31 @@ def test_policy_controller_flies_the_motion_stage_actor(compose_cfg, tmp_path):
     assert not row["success"] and ("crashed" in row["reason"] or row["reason"] == "time limit")
     assert ctx.recorder.metrics[0][0]["mission/success_rate"] == 0.0
     assert set(ctx.results.mission.artifacts) == {"timeline", "summary"}
+
+
+@pytest.mark.skipif(compiler() is None, reason="no C compiler")
+def test_policy_h_flies_the_missions_the_torch_policy_flies(compose_cfg, tmp_path):
+    shipped = load_policy(PACKAGED_POLICY)
+    rows = {}
+    for kind in ("policy", "policy_h"):
+        results = StageResults(
+            task=_task_result(load_scenario("paper_setting_b"), tmp_path / "task_dqn.pt"),
+            motion=MotionOutput(policy=shipped),
+        )
+        ctx = _context(
+            compose_cfg,
+            tmp_path / kind,
+            f"mission.controller={kind}",
+            "mission.missions=2",
+            "mission.time_limit_s=20",
+            "mission.video=false",
+            "mission.snapshots=false",
+            results=results,
+        )
+        run_mission(ctx)
+        rows[kind] = [
+            {k: v for k, v in row.items() if k != "wall_s"}
+            for row in ctx.results.mission.info["missions"]
+        ]
+    assert rows["policy_h"] == rows["policy"]  # the same flights, decision for decision
+    assert all(row["steps"] > 0 for row in rows["policy"])

@@ -5,7 +5,9 @@ artifacts of its run: ``policy.onnx``, ``policy.h`` (a dependency-free C header 
 weights and a forward function), ``motion_policy/`` (an MLflow model:
 ``mlflow.pyfunc.load_model("runs:/<run id>/motion_policy")``) and
 ``export_check.json``. Each is compared with the torch actor on random error states;
-a disagreement above 1e-5 fails the stage. The input scaling and the action mapping
+a disagreement above 1e-5 fails the stage. Then ``policy.h``, compiled into a shared
+library, flies the motion stage's PyBullet evaluation beside the torch actor
+(``export/policy_h/...`` and ``export/torch/...``). The input scaling and the action mapping
 travel with them (the header's comment, the models' metadata).
 """
 
@@ -17,7 +19,7 @@ from htamp import atomic
 from htamp.config.store import typed_group
 from htamp.pipeline.context import StageContext, UserError
 from htamp.pipeline.results import StageOutput
-from htamp.pipeline.stages.motion import motion_policy
+from htamp.pipeline.stages.motion import evaluation_env, motion_policy
 
 log = logging.getLogger(__name__)
 
@@ -59,6 +61,43 @@ def _metadata(ctx: StageContext, policy, layers) -> dict[str, str]:
         "algo": str(policy.spec.get("algo", "")),
         "source": ctx.results.pretrained_source or "this invocation's motion stage",
         "scenario": ctx.scenario.name,
+    }
+
+
+def _flown(ctx: StageContext, policy, header: str) -> dict[str, float]:
+    """The motion stage's PyBullet evaluation (hover with and without the payload, the
+    tracking starts) flown by the torch actor and by ``policy.h`` compiled and called in
+    the loop, side by side: ``export/torch/...``, ``export/policy_h/...`` and the largest
+    difference between the two, ``export/policy_h/max_metric_difference``. Empty without
+    a C compiler."""
+    from htamp.motion import export_check as check
+    from htamp.motion.header_actor import header_policy
+    from htamp.motion.report import baseline_metrics
+
+    if check.compiler() is None:
+        return {}
+    motion = typed_group(ctx.cfg, "motion")
+    robot, sim = typed_group(ctx.cfg, "robot"), typed_group(ctx.cfg, "sim")
+    env = evaluation_env(ctx, motion)
+    torch_metrics = baseline_metrics(policy, env, robot, sim, motion.eval, "")
+    header_metrics = baseline_metrics(
+        header_policy(policy, header), env, robot, sim, motion.eval, ""
+    )
+    gap = max(abs(header_metrics[k] - torch_metrics[k]) for k in torch_metrics)
+    log.info(
+        "export: policy.h flown in PyBullet: hover success %.3f (torch %.3f), final error "
+        "%.4f m (torch %.4f m), 4 m/s RMSE %.4f m (torch %.4f m)",
+        header_metrics["hover/eval/success_rate"],
+        torch_metrics["hover/eval/success_rate"],
+        header_metrics["hover/eval/final_error_m"],
+        torch_metrics["hover/eval/final_error_m"],
+        header_metrics["track/eval/rmse_m"],
+        torch_metrics["track/eval/rmse_m"],
+    )
+    return {
+        **{f"export/torch/{k}": v for k, v in torch_metrics.items()},
+        **{f"export/policy_h/{k}": v for k, v in header_metrics.items()},
+        "export/policy_h/max_metric_difference": gap,
     }
 
 
@@ -110,6 +149,12 @@ def run_export(ctx: StageContext) -> None:
     bad = {k: v for k, v in errors.items() if k.endswith("_error") and not v <= check.TOLERANCE}
     if bad:
         raise RuntimeError(f"export: the exported policy disagrees with the torch actor: {bad}")
+    flown = _flown(ctx, policy, header)
+    ctx.recorder.log_metrics(flown, 0)
+    errors.update(flown)
+    atomic.write_json(
+        out / CHECK_FILE, {"states": CHECK_STATES, "tolerance": check.TOLERANCE, **errors}
+    )
     artifacts = {
         "onnx": out / ONNX_FILE,
         "header": out / HEADER_FILE,

@@ -156,6 +156,15 @@ def motion_policy(ctx: StageContext) -> MotionPolicy | None:
     return None
 
 
+def evaluation_env(ctx: StageContext, motion) -> Any:
+    """The motion MDP that training and the PyBullet evaluations fly: ``motion.env`` in the
+    scenario's workspace."""
+    termination = dataclasses.replace(
+        motion.env.termination, workspace_size=list(ctx.scenario.workspace.size)
+    )
+    return dataclasses.replace(motion.env, termination=termination)
+
+
 def run_motion(ctx: StageContext) -> None:
     """Train the curriculum (or load ``motion.pretrained``), evaluate in PyBullet, record."""
     # torch, PyBullet and matplotlib load only when the stage runs, not with the CLI.
@@ -165,12 +174,7 @@ def run_motion(ctx: StageContext) -> None:
     motion = typed_group(ctx.cfg, "motion")
     curriculum = typed_group(ctx.cfg, "curriculum")
     robot, sim = typed_group(ctx.cfg, "robot"), typed_group(ctx.cfg, "sim")
-    env = dataclasses.replace(
-        motion.env,
-        termination=dataclasses.replace(
-            motion.env.termination, workspace_size=list(ctx.scenario.workspace.size)
-        ),
-    )
+    env = evaluation_env(ctx, motion)
     if motion.pretrained:
         policy, source = load_pretrained(ctx)
         info = {
