@@ -9,6 +9,7 @@ Target: success >= 90 % over 20 missions per scenario.
 
     .venv/bin/python bench/bench_mission.py                         # both paper settings, 20 missions
     .venv/bin/python bench/bench_mission.py --controller pid        # the PID baseline
+    .venv/bin/python bench/bench_mission.py --controller policy_h   # the policy's C header in the loop
     .venv/bin/python bench/bench_mission.py --policy <run id or policy.pt> --missions 50
     .venv/bin/python bench/bench_mission.py --scenarios three_tables three_robots
     .venv/bin/python bench/bench_mission.py --policy <policy.pt> mission.trim.gain=0   # the raw policy
@@ -29,6 +30,8 @@ import time
 from pathlib import Path
 
 from table import print_table
+
+from htamp.config.mission import ControllerKind
 
 COLUMNS = (
     "scenario",
@@ -121,7 +124,7 @@ def run(
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--scenarios", nargs="+", default=["paper_setting_a", "paper_setting_b"])
-    parser.add_argument("--controller", choices=["policy", "pid", "geometric"], default="policy")
+    parser.add_argument("--controller", choices=[k.value for k in ControllerKind], default="policy")
     parser.add_argument(
         "--policy", default="package", help="motion.pretrained: package, a policy file or a run id"
     )

@@ -4,7 +4,7 @@
 # after the hover stage passes, a second hover stage keeps training and hands on its most
 # precise check (metric hover_error_m: the final distance to the target, the larger of
 # without and with the 5 g payload, on other starts than the reported evaluation's).
-# Measured in docs/motion_experiments.md ("Precise hover"); seed 0 so far.
+# Measured in docs/experiments/2026-12-16-motion-curriculum.md ("Precise hover"); seed 0 so far.
 curriculum:
   stages:
     - {name: hover, env: htamp/QuadHover-v0, promotion_threshold: 0.95, max_episodes: 1000}
