@@ -77,11 +77,11 @@ def dqn_for_model(cfg: DQNConfig, joint_actions: int, objects: int) -> DQNConfig
       robot summed (``task.dqn.head=factored``): with one output per joint action the
       4-robot, 4-table, 16-object warehouse (2,401 joint actions) was learnt in one run
       of four, factored it is learnt with every seed tried, at a fifth of the cost per
-      update (docs/task_scaling.md);
+      update (docs/experiments/2026-12-16-task-scaling.md);
     - with more joint actions than the paper's 16, half of the exploratory actions
       follow the heuristic planner (at least): uniform draws left a 1-3 % gap on the
       3-robot and 3-table test scenarios and never completed an episode of a 3-robot,
-      3-table, 12-object warehouse (docs/task_scaling.md).
+      3-table, 12-object warehouse (docs/experiments/2026-12-16-task-scaling.md).
     """
     if joint_actions <= PAPER_JOINT_ACTIONS and objects <= PAPER_OBJECTS:
         return cfg
