@@ -6,6 +6,80 @@ from dataclasses import dataclass, field
 
 
 @dataclass
+class AirframeConfig:
+    """How the flying airframe differs from the model its controller knows (the robot
+    config): each switch 0 leaves the model as it is, so the defaults fly the paper's
+    ideal quadrotor. The thrust and torque errors change the physics of both backends;
+    the latency, the battery sag and the observation noise act between the controller and
+    the robot in the motion task (training, the motion evaluations), identically for both.
+
+    Noise magnitudes of a Crazyflie 2.1's state estimate with a motion-capture or
+    Lighthouse system: the firmware's own standard deviations of an external pose
+    (``extPosStdDev`` 0.01 m, ``extQuatStdDev`` 4.5e-3, crazyflie-firmware
+    ``src/modules/src/crtp_localization_service.c``), the BMI088 gyroscope's noise
+    density (0.014 deg/s/sqrt(Hz), about 0.005 rad/s over the estimator's 100 Hz), and a
+    velocity noise of 0.02 m/s (htamp's assumption: the position noise as the
+    estimator's velocity sees it). ``htamp/envs/airframe.py`` applies them.
+    """
+
+    thrust_error: float = 0.0
+    """Relative error of the thrust coefficient: the rotors give ``kf (1 + e)`` where the
+    controller assumes ``kf`` (e.g. 0.1: 10 % more thrust than modelled)."""
+    torque_error: float = 0.0
+    """Relative error of the yaw reaction coefficient ``km``."""
+    battery_sag_per_min: float = 0.0
+    """Fraction of the commanded thrust lost per minute since the robot's episode began
+    (a discharging battery: the motors fall short of the commanded speed)."""
+    latency_steps: int = 0
+    """Control steps between an observation and the command computed from it reaching
+    the motors (the commands before the first are hover)."""
+    position_noise_m: float = 0.0
+    """Standard deviation of the observed position's noise, per axis (m)."""
+    velocity_noise_ms: float = 0.0
+    """Standard deviation of the observed velocity's noise, per axis (m/s)."""
+    attitude_noise_rad: float = 0.0
+    """Standard deviation of the observed roll, pitch and yaw's noise (rad)."""
+    rate_noise_rads: float = 0.0
+    """Standard deviation of the observed body rates' noise, per axis (rad/s)."""
+
+    @property
+    def noisy(self) -> bool:
+        """Whether any observation noise is on."""
+        return any(
+            v > 0
+            for v in (
+                self.position_noise_m,
+                self.velocity_noise_ms,
+                self.attitude_noise_rad,
+                self.rate_noise_rads,
+            )
+        )
+
+    @property
+    def between(self) -> bool:
+        """Whether anything acts between the controller and the robot (latency, sag, noise)."""
+        return self.latency_steps > 0 or self.battery_sag_per_min > 0 or self.noisy
+
+    def __post_init__(self) -> None:
+        """Check ranges, naming the key."""
+        for name in ("thrust_error", "torque_error"):
+            if not -1.0 < getattr(self, name) < 10.0:
+                raise ValueError(
+                    f"sim.airframe.{name} must be in (-1, 10), got {getattr(self, name)}"
+                )
+        for name in (
+            "battery_sag_per_min",
+            "latency_steps",
+            "position_noise_m",
+            "velocity_noise_ms",
+            "attitude_noise_rad",
+            "rate_noise_rads",
+        ):
+            if getattr(self, name) < 0:
+                raise ValueError(f"sim.airframe.{name} must be >= 0, got {getattr(self, name)}")
+
+
+@dataclass
 class SimConfig:
     """Integration rates and the physics constants shared by every backend."""
 
@@ -25,6 +99,8 @@ class SimConfig:
     """Drag proportional to the rotor speeds, opposing the body-frame velocity."""
     downwash: bool = False
     """A robot below another in one world is pushed down by its wake."""
+    airframe: AirframeConfig = field(default_factory=AirframeConfig)
+    """The real airframe's differences from the model (all off by default)."""
 
     def __post_init__(self) -> None:
         """Check the rates fit together, naming the field."""

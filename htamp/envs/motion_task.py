@@ -16,6 +16,7 @@ import numpy as np
 import torch
 
 from htamp.config.motion_env import MotionEnvConfig, MotionTask
+from htamp.envs.airframe import AirframeChain
 from htamp.envs.array_kit import ArrayKit
 from htamp.envs.motion_terms import (
     StepOutcome,
@@ -51,7 +52,9 @@ class MotionTaskRunner:
         stage = cfg.hover if cfg.task is MotionTask.HOVER else cfg.track
         self.max_steps = max(1, round(stage.episode_s / self.params.control_dt))
         """Episode length in control steps."""
-        self._one_numpy_robot = n == 1 and not kit.torch
+        frame = self.params.airframe
+        self._chain = AirframeChain(frame, kit, n, self.params.hover_rpm) if frame.between else None
+        self._one_numpy_robot = n == 1 and not kit.torch and self._chain is None
         self._split = _floats if self._one_numpy_robot else components  # arrays -> components
         self._moving = cfg.task is MotionTask.TRACK  # whether targets move with the steps
         self._min_cos_pitch = cfg.observation.min_cos_pitch
@@ -221,6 +224,8 @@ class MotionTaskRunner:
         self.steps[ids] = 0
         if self.integral is not None:
             self.integral[ids] = 0.0
+        if self._chain is not None:
+            self._chain.reset(ids)
         self.backend.reset(ids, pos, quat, vel, zeros)
         self._update_targets()
 
@@ -267,6 +272,8 @@ class MotionTaskRunner:
 
         integral = None if self.integral is None else split(self.integral)
         parts = [split(x) for x in self.backend.state()[:4]]
+        if self._chain is not None:
+            parts = self._chain.observed(parts)
         return columns(*self._error_terms(parts, self._targets(split), integral))
 
     def _error_terms(self, parts: Any, targets: tuple, integral: Components | None) -> tuple:
@@ -320,7 +327,10 @@ class MotionTaskRunner:
         if self._thrust_dir is not None:
             command = action + self._offset(self._state_parts()[1], components)[:, None]
         self.steps += 1
-        obs, result = self._advance(components(action), self.params.action_to_rpm(command))
+        rpm = self.params.action_to_rpm(command)
+        if self._chain is not None:
+            rpm = self._chain.command(rpm, self.steps, self.params.control_dt)
+        obs, result = self._advance(components(action), rpm)
         return columns(*obs), result, (self.steps >= self.max_steps) & ~result.terminated
 
     def step_one(self, action: list[float]) -> tuple[tuple, StepOutcome, bool]:
@@ -349,6 +359,7 @@ class MotionTaskRunner:
             self._update_targets()
         parts = self._state_parts()
         pos, quat, _, angvel = parts
+        seen = parts if self._chain is None else self._chain.observed(parts)
         targets = self._target_floats if self._one_numpy_robot else self._targets(split)
         target_pos = targets[0]
         integral = None
@@ -356,12 +367,12 @@ class MotionTaskRunner:
             integral = integrate_components(
                 split(self.integral),
                 target_pos,
-                pos,
+                seen[0],
                 self.params.control_dt,
                 self.cfg.observation.integral_limit,
             )
             self.integral = self._join(integral)  # a new array (see _put)
-        obs = self._error_terms(parts, targets, integral)
+        obs = self._error_terms(seen, targets, integral)
         result = outcome_components(
             pos, quat, angvel, action, target_pos, self.cfg.reward, self.cfg.termination
         )

@@ -91,7 +91,7 @@ class TorchQuads:
         self._rpm = torch.full((params.num_rotors, num_robots), params.hover_rpm, **like)
         self.payload = torch.zeros(num_robots, **like)
         """(N,) extra mass held at the body centre (kg)."""
-        self._mixer_t = torch.as_tensor(params.mixer.T.copy(), **like)
+        self._mixer_t = torch.as_tensor(params.physics_mixer.T.copy(), **like)
         drag = params.linear_drag
         self._linear_drag = None if drag is None else torch.as_tensor(drag, **like)
         self._rotor_positions = torch.as_tensor(params.rotor_positions, **like)

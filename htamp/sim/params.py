@@ -9,14 +9,14 @@ body by ``rotor_spin[i] * km * w_i^2`` about body z.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from functools import cached_property
 from typing import Any
 
 import numpy as np
 
 from htamp.config.robot import RobotConfig
-from htamp.config.sim import SimConfig
+from htamp.config.sim import AirframeConfig, SimConfig
 from htamp.sim.aero import AeroParams
 from htamp.sim.body import principal_inertia, rotor_positions
 
@@ -60,6 +60,22 @@ class QuadParams:
     """Physics steps per control step."""
     aero: AeroParams
     """Ground effect, rotor drag and downwash: which are on, their constants."""
+    airframe: AirframeConfig = field(default_factory=AirframeConfig)
+    """How the flying airframe differs from this model (``sim.airframe``)."""
+
+    @cached_property
+    def physics_mixer(self) -> np.ndarray:
+        """(R, 4) the mixer the rotors really have: :attr:`mixer` with the thrust columns
+        times ``1 + airframe.thrust_error`` and the yaw column times ``1 +
+        airframe.torque_error``. The simulators apply it; controllers, the action map and
+        the hover speed keep the model's :attr:`mixer`."""
+        thrust, torque = 1.0 + self.airframe.thrust_error, 1.0 + self.airframe.torque_error
+        return self.mixer * np.array([thrust, thrust, thrust, torque])
+
+    @cached_property
+    def physics_mixer_rows(self) -> tuple[tuple[float, ...], ...]:
+        """:attr:`physics_mixer`'s rows as Python floats (one tuple per rotor)."""
+        return tuple(map(tuple, self.physics_mixer.tolist()))
 
     @property
     def num_rotors(self) -> int:
@@ -140,6 +156,7 @@ class QuadParams:
             physics_dt=dt,
             substeps=sim.physics_hz // sim.control_hz,
             aero=AeroParams.from_config(robot, sim),
+            airframe=sim.airframe,
         )
 
     def action_to_rpm(self, action: Any) -> Any:

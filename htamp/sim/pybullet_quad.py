@@ -165,7 +165,7 @@ class PyBulletQuads:
         numpy's per-call cost on small arrays (or a comprehension's) is what one robot's
         step would pay."""
         prm = self.params
-        mixer = prm.mixer_rows
+        mixer = prm.physics_mixer_rows
         link, client = p.LINK_FRAME, self.client
         gains = centre_force = None
         if prm.loads_follow_state:
