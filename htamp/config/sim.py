@@ -9,7 +9,8 @@ from dataclasses import dataclass, field
 class AirframeConfig:
     """How the flying airframe differs from the model its controller knows (the robot
     config): each switch 0 leaves the model as it is, so the defaults fly the paper's
-    ideal quadrotor. The thrust and torque errors change the physics of both backends;
+    ideal quadrotor. The mass, inertia, thrust and torque errors change the physics of
+    both backends;
     the latency, the battery sag and the observation noise act between the controller and
     the robot in the motion task (training, the motion evaluations), identically for both.
 
@@ -22,6 +23,11 @@ class AirframeConfig:
     estimator's velocity sees it). ``htamp/envs/airframe.py`` applies them.
     """
 
+    mass_error: float = 0.0
+    """Relative error of the mass: the robot weighs ``mass (1 + e)`` where the controller
+    assumes ``mass`` (the hover speed stays the model's)."""
+    inertia_error: float = 0.0
+    """Relative error of every principal moment of inertia."""
     thrust_error: float = 0.0
     """Relative error of the thrust coefficient: the rotors give ``kf (1 + e)`` where the
     controller assumes ``kf`` (e.g. 0.1: 10 % more thrust than modelled)."""
@@ -62,7 +68,7 @@ class AirframeConfig:
 
     def __post_init__(self) -> None:
         """Check ranges, naming the key."""
-        for name in ("thrust_error", "torque_error"):
+        for name in ("mass_error", "inertia_error", "thrust_error", "torque_error"):
             if not -1.0 < getattr(self, name) < 10.0:
                 raise ValueError(
                     f"sim.airframe.{name} must be in (-1, 10), got {getattr(self, name)}"

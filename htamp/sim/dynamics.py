@@ -105,7 +105,7 @@ class TorchQuads:
         """Whether :meth:`step` and :meth:`reset` replace the state tensors instead of
         writing into them, so that autograd follows a rollout through them (the views
         of :meth:`state` then hold for one step; :meth:`cut_graph` ends the history)."""
-        ix, iy, iz = params.inertia.tolist()
+        ix, iy, iz = params.physics_inertia.tolist()
         dt = params.physics_dt
         # Diagonal inertia: (w x I w)_x = (Iz - Iy) w_y w_z, and cyclically.
         self._gyro_dt = (
@@ -209,7 +209,7 @@ class TorchQuads:
     ) -> tuple[torch.Tensor, torch.Tensor]:
         p = self.params
         cmd = rpm_cmd.to(self.dtype).T
-        inv_mass = 1.0 / (self.payload + p.mass)
+        inv_mass = 1.0 / (self.payload + p.physics_mass)
         lag = p.motor_alpha < 1.0
         per_step = lag or p.loads_follow_state  # loads to recompute every physics step
         if not lag:

@@ -72,6 +72,16 @@ class QuadParams:
         thrust, torque = 1.0 + self.airframe.thrust_error, 1.0 + self.airframe.torque_error
         return self.mixer * np.array([thrust, thrust, thrust, torque])
 
+    @property
+    def physics_mass(self) -> float:
+        """The mass the simulators fly: :attr:`mass` times ``1 + airframe.mass_error``."""
+        return self.mass * (1.0 + self.airframe.mass_error)
+
+    @cached_property
+    def physics_inertia(self) -> np.ndarray:
+        """(3,) the simulators' inertia: :attr:`inertia` times ``1 + airframe.inertia_error``."""
+        return self.inertia * (1.0 + self.airframe.inertia_error)
+
     @cached_property
     def physics_mixer_rows(self) -> tuple[tuple[float, ...], ...]:
         """:attr:`physics_mixer`'s rows as Python floats (one tuple per rotor)."""

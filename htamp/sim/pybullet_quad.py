@@ -95,9 +95,9 @@ class PyBulletQuads:
         """PyBullet body id of each robot, in robot order."""
         for i in range(num_robots):
             body = p.createMultiBody(
-                params.mass, col, vis, list(map(float, starts[i])), physicsClientId=client
+                params.physics_mass, col, vis, list(map(float, starts[i])), physicsClientId=client
             )
-            free_motion(client, body, params.inertia.tolist())
+            free_motion(client, body, params.physics_inertia.tolist())
             self.body_ids.append(body)
         self.rpm = np.full((num_robots, params.num_rotors), params.hover_rpm)
         """(N, R) current rotor speeds (rpm)."""

@@ -122,3 +122,20 @@ def test_airframe_settings_are_checked() -> None:
         AirframeConfig(latency_steps=-1)
     with pytest.raises(ValueError, match=r"sim.airframe.thrust_error must be in \(-1, 10\)"):
         AirframeConfig(thrust_error=-1.0)
+
+
+def test_mass_and_inertia_errors_change_the_physics_not_the_model(make_quad) -> None:
+    sim = SimConfig(airframe=AirframeConfig(mass_error=0.1, inertia_error=0.25))
+    quad = make_quad(sim=sim)
+    nominal = QuadParams.from_config(RobotConfig(), SimConfig())
+    assert quad.params.hover_rpm == nominal.hover_rpm and quad.params.mass == nominal.mass
+    quad.reset([0.0, 0.0, 1.0])
+    quad.step_rpm([nominal.hover_rpm] * 4)  # the model's hover speed holds 1 / 1.1 of it
+    dt = quad.params.control_dt
+    assert quad.state()["vel"][2] == pytest.approx(9.81 * (1 / 1.1 - 1) * dt, rel=1e-6)
+    quad.reset([0.0, 0.0, 1.0])
+    roll = nominal.hover_rpm * np.array([1.0, 1.0, 1.02, 1.02])
+    quad.step_rpm(roll)
+    torque = float((roll**2) @ nominal.mixer[:, 1])
+    expected = torque / (1.25 * nominal.inertia[0]) * dt
+    assert quad.state()["angvel"][0] == pytest.approx(expected, rel=1e-2)
