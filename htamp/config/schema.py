@@ -17,6 +17,7 @@ from htamp.config.checks import require
 from htamp.config.mission import MissionConfig
 from htamp.config.motion import MotionConfig, ShapingConfig
 from htamp.config.robot import RobotConfig
+from htamp.config.robustness import RobustnessConfig
 from htamp.config.sim import SimConfig
 from htamp.config.task import TaskConfig, UncertaintyConfig
 
@@ -32,6 +33,8 @@ class Stage(str, Enum):
     mission = "mission"
     export = "export"
     """Write the motion policy as ONNX, a C header and an MLflow model (checked)."""
+    robustness = "robustness"
+    """Fly the policy and the classical controllers on airframes that are not the model."""
 
 
 class PromotionMetric(str, Enum):
@@ -216,6 +219,8 @@ class HtampConfig:
     """Task-level success probabilities (``uncertainty`` group)."""
     mission: MissionConfig = field(default_factory=MissionConfig)
     """Mission execution (``mission`` group)."""
+    robustness: RobustnessConfig = field(default_factory=RobustnessConfig)
+    """The robustness envelope (``stages=[robustness]``)."""
     tracking: TrackingConfig = field(default_factory=TrackingConfig)
     """MLflow tracking (``tracking`` group)."""
     preset: PresetConfig = field(default_factory=PresetConfig)

@@ -103,6 +103,12 @@ def check_inputs(cfg) -> None:
             )
     if "motion" in names:
         check_device(str(cfg.motion.device))
+    if "robustness" in names and "policy" in list(cfg.robustness.controllers):
+        trained = "motion" in names and names.index("motion") < names.index("robustness")
+        if not (trained or cfg.motion.get("pretrained")):
+            from htamp.pipeline.stages.robustness import NO_POLICY
+
+            raise UserError(NO_POLICY)
     if "export" in names:
         trained = "motion" in names and names.index("motion") < names.index("export")
         if not (trained or cfg.motion.get("pretrained")):

@@ -55,6 +55,7 @@ class StageResults:
     task: StageOutput | None = None
     mission: StageOutput | None = None
     export: StageOutput | None = None
+    robustness: StageOutput | None = None
     pretrained: MotionPolicy | None = None
     """``motion.pretrained``, loaded once by the first stage that needs it."""
     pretrained_source: str = ""

@@ -17,6 +17,7 @@ from htamp.pipeline.context import StageContext
 from htamp.pipeline.stages.export import restore_export, run_export
 from htamp.pipeline.stages.mission import restore_mission, run_mission
 from htamp.pipeline.stages.motion import restore_motion, run_motion
+from htamp.pipeline.stages.robustness import restore_robustness, run_robustness
 from htamp.pipeline.stages.task import restore_task, run_task
 from htamp.pipeline.stages.uncertainty import restore_uncertainty, run_uncertainty
 
@@ -45,6 +46,7 @@ STAGES: dict[str, PipelineStage] = {
         PipelineStage("task", run_task, restore_task),
         PipelineStage("mission", run_mission, restore_mission),
         PipelineStage("export", run_export, restore_export),
+        PipelineStage("robustness", run_robustness, restore_robustness),
     )
 }
 
