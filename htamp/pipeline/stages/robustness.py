@@ -23,6 +23,7 @@ from htamp.pipeline.stages.motion import evaluation_env, motion_policy
 log = logging.getLogger(__name__)
 
 TABLE_FILE, MARKDOWN_FILE, PLOT_FILE = "robustness.json", "robustness.md", "robustness.png"
+ARTIFACTS = {"table": TABLE_FILE, "markdown": MARKDOWN_FILE, "plot": PLOT_FILE}
 NO_POLICY = (
     "robustness.controllers: 'policy' flies the learned motion policy, and none is available: "
     "run the motion stage before it (stages=[motion,robustness]), load one (motion=pretrained), "
@@ -108,11 +109,7 @@ def run_robustness(ctx: StageContext) -> None:
                 row["hover_final_error_m"],
                 row["track_rmse_m"],
             )
-    artifacts = {
-        "table": out / TABLE_FILE,
-        "markdown": out / MARKDOWN_FILE,
-        "plot": out / PLOT_FILE,
-    }
+    artifacts = {k: out / f for k, f in ARTIFACTS.items()}
     ctx.results.robustness = StageOutput(metrics, artifacts, {"rows": rows})
 
 
@@ -120,7 +117,6 @@ def restore_robustness(ctx: StageContext) -> None:
     """Put a finished robustness stage's rows, read back from its table, into
     ``ctx.results.robustness`` (a resume does this for a stage that finished before)."""
     rows = ctx.read_finished(TABLE_FILE)["rows"]
-    files = {"table": TABLE_FILE, "markdown": MARKDOWN_FILE, "plot": PLOT_FILE}
     ctx.results.robustness = StageOutput(
-        metric_names(rows), {k: ctx.out_dir / f for k, f in files.items()}, {"rows": rows}
+        metric_names(rows), {k: ctx.out_dir / f for k, f in ARTIFACTS.items()}, {"rows": rows}
     )
