@@ -24,13 +24,18 @@ def temporary_beside(path: Path) -> Path:
 @contextmanager
 def atomic_path(path: Path | str) -> Iterator[Path]:
     """Yield a temporary path to write; on success it replaces ``path`` (parents made),
-    on any error it is removed and ``path`` is left as it was."""
+    on any error it is removed and ``path`` is left as it was (an OSError that names no
+    file, as a full disk's write into an open file, is raised again naming ``path``)."""
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     tmp = temporary_beside(path)
     try:
         yield tmp
         os.replace(tmp, path)
+    except OSError as err:
+        if err.filename is None:  # a write into an open file names none: name the one meant
+            raise OSError(err.errno, err.strerror, str(path)) from err
+        raise
     finally:
         tmp.unlink(missing_ok=True)
 
@@ -55,9 +60,13 @@ def write_json(path: Path | str, data: Any, indent: int = 2) -> Path:
 
 
 def torch_save(obj: Any, path: Path | str) -> Path:
-    """``torch.save(obj)`` to ``path`` atomically; returns the path."""
+    """``torch.save(obj)`` to ``path`` atomically; returns the path. Serialised in memory
+    first: torch's own file writer reports a full disk as a RuntimeError without the
+    system's reason, a plain write as the OSError it is."""
+    import io
+
     import torch
 
-    with atomic_path(path) as tmp:
-        torch.save(obj, tmp)
-    return Path(path)
+    buffer = io.BytesIO()
+    torch.save(obj, buffer)
+    return write_bytes(path, buffer.getvalue())

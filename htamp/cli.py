@@ -130,9 +130,12 @@ def app(cfg: DictConfig) -> float | None:
         fail_sweep(cfg)
         _fail(str(err))
     except Exception as err:
+        from hydra.core.hydra_config import HydraConfig
+
         from htamp.pipeline.filesystem import filesystem_problem
 
-        problem = filesystem_problem(err, _store_path(cfg))
+        run_dir = HydraConfig.get().runtime.output_dir if HydraConfig.initialized() else None
+        problem = filesystem_problem(err, _store_path(cfg), run_dir)
         if problem is None:
             raise
         _fail(f"{problem}; the run is marked FAILED where its store took it", code=1)

@@ -55,12 +55,15 @@ def _chain(err: BaseException):
         current = current.__cause__ or current.__context__
 
 
-def filesystem_problem(err: BaseException, store_path: str | None = None) -> str | None:
+def filesystem_problem(
+    err: BaseException, store_path: str | None = None, run_dir: str | None = None
+) -> str | None:
     """One line for a filesystem failure in ``err``'s chain, naming the path (for the
-    SQLite store, ``store_path``); None when the error is something else."""
+    SQLite store, ``store_path``; a write that names no file, somewhere under
+    ``run_dir``); None when the error is something else."""
     for link in _chain(err):
         if isinstance(link, OSError) and link.errno in FILESYSTEM_ERRORS:
-            where = link.filename or "the run directory"
+            where = link.filename or f"a file under {run_dir or 'the run directory'}"
             return f"{where}: {FILESYSTEM_ERRORS[link.errno]} ({os.strerror(link.errno)})"
         text = str(link)
         for words, code in SQLITE_MESSAGES.items():

@@ -85,13 +85,12 @@ class Journal:
         """Keep the file or directory ``path`` as it is now, logged under ``artifact_path``."""
         src = Path(path)
         where = self.root / "artifacts" / key / (artifact_path or "")
-        if src.is_dir():
-            shutil.copytree(src, where, copy_function=_link_or_copy, dirs_exist_ok=True)
-            kept = where
-        else:
-            where.mkdir(parents=True, exist_ok=True)
-            kept = where / src.name
-            _link_or_copy(str(src), str(kept))
+        try:
+            kept = self._copy(src, where)
+        except OSError as err:  # a copy's write into an open file names none
+            if err.filename is None:
+                raise OSError(err.errno, err.strerror, str(where)) from err
+            raise
         self.write(
             "artifacts",
             key,
@@ -99,6 +98,18 @@ class Journal:
             dir=src.is_dir(),
             artifact_path=artifact_path,
         )
+
+    @staticmethod
+    def _copy(src: Path, where: Path) -> Path:
+        """``src`` (a file or a directory) linked or copied under ``where``; the kept path."""
+        if src.is_dir():
+            shutil.copytree(src, where, copy_function=_link_or_copy, dirs_exist_ok=True)
+            kept = where
+        else:
+            where.mkdir(parents=True, exist_ok=True)
+            kept = where / src.name
+            _link_or_copy(str(src), str(kept))
+        return kept
 
 
 def read_journal(run_dir: Path | str) -> list[dict[str, Any]]:
