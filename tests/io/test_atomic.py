@@ -29,7 +29,8 @@ def test_failed_torch_save_leaves_nothing(tmp_path):
     target = tmp_path / "sub" / "policy.pt"
     with pytest.raises(RuntimeError, match="disk full"):
         atomic.torch_save({"w": torch.zeros(1000), "bad": _Unpicklable()}, target)
-    assert not target.exists() and list(target.parent.iterdir()) == []
+    assert not target.exists()  # nothing written, not even the temporary file
+    assert not target.parent.exists() or list(target.parent.iterdir()) == []
     atomic.torch_save({"w": torch.ones(3)}, target)
     assert torch.load(target, weights_only=True)["w"].sum() == 3
 
