@@ -15,7 +15,7 @@ from htamp.motion.training_env import make_training_env, stage_env_config
 from htamp.pipeline.checks import check_device
 from htamp.pipeline.context import UserError
 
-ROBOTS, STEPS = 16, 48
+ROBOTS, STEPS = 16, 32
 
 
 def _motion(algo: str, device: str) -> MotionConfig:
