@@ -86,9 +86,9 @@ def _store_path(cfg: DictConfig) -> str | None:
     """The SQLite file of the invocation's store, for messages (None for a server)."""
     from hydra.core.hydra_config import HydraConfig
 
-    from htamp.tracking.locations import DEFAULT_DB, sqlite_path
+    from htamp.tracking.locations import DEFAULT_DB, configured_uri, sqlite_path
 
-    uri = cfg.tracking.uri or os.environ.get("MLFLOW_TRACKING_URI")
+    uri = configured_uri(cfg.tracking.uri)
     if not uri:
         base = Path(HydraConfig.get().runtime.cwd) if HydraConfig.initialized() else Path.cwd()
         return str(base / DEFAULT_DB)

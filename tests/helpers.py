@@ -7,6 +7,7 @@ import os
 import signal
 import subprocess
 import sys
+import time
 from pathlib import Path
 
 
@@ -37,6 +38,20 @@ def all_runs(store: Path | str) -> list:
 
 #: Processes :func:`start_htamp` started (the conftest kills those a failed test left running).
 STARTED: list[subprocess.Popen] = []
+
+
+def wait_for_stage(run_dir: Path, name: str, timeout_s: float = 120.0) -> None:
+    """Return once the invocation in ``run_dir`` has started its stage ``name`` (its run
+    is in the run directory's tracking journal)."""
+    from htamp.tracking.journal import journal_path
+
+    journal = journal_path(run_dir)
+    deadline = time.monotonic() + timeout_s
+    while time.monotonic() < deadline:
+        if journal.is_file() and f'"run_name": "{name}"' in journal.read_text():
+            return
+        time.sleep(0.1)
+    raise AssertionError(f"stage {name} did not start in {run_dir} within {timeout_s} s")
 
 
 def start_htamp(cwd: Path, *args: str) -> subprocess.Popen:

@@ -22,19 +22,23 @@ from typing import Any
 import numpy as np
 import torch
 
-from htamp.config.sim import AirframeConfig
 from htamp.envs.array_kit import ArrayKit
+from htamp.sim.params import QuadParams
 from htamp.sim.rotations import columns, components, math_of, quat_mul
 
 
 class AirframeChain:
     """The latency queue, the sag and the noise of N robots."""
 
-    def __init__(self, cfg: AirframeConfig, kit: ArrayKit, n: int, hover_rpm: float) -> None:
-        """Hover commands queued; the noise drawn from a generator of its own, seeded
-        from ``kit``'s (so turning noise on shifts no start or target draw)."""
-        self.cfg, self.kit, self.hover_rpm = cfg, kit, hover_rpm
-        self._queue = [kit.zeros(n, 4) + hover_rpm for _ in range(cfg.latency_steps)]
+    def __init__(self, params: QuadParams, kit: ArrayKit, n: int) -> None:
+        """The chain of ``params.airframe`` for N robots: hover commands queued; the noise
+        drawn from a generator of its own, seeded from ``kit``'s (so turning noise on
+        shifts no start or target draw)."""
+        cfg = params.airframe
+        self.cfg, self.kit, self.hover_rpm = cfg, kit, params.hover_rpm
+        self._minutes_per_step = params.control_dt / 60.0
+        shape = (n, params.num_rotors)
+        self._queue = [kit.zeros(*shape) + self.hover_rpm for _ in range(cfg.latency_steps)]
         if kit.torch:
             seed = int(torch.randint(0, 2**31 - 1, (1,), generator=kit.rng, device=kit.device))
             self._noise: Any = torch.Generator(kit.device).manual_seed(seed)
@@ -49,7 +53,7 @@ class AirframeChain:
             else:
                 queued[ids] = self.hover_rpm
 
-    def command(self, rpm: Any, steps: Any, control_dt: float) -> Any:
+    def command(self, rpm: Any, steps: Any) -> Any:
         """The (N, R) rotor speeds that reach the motors this step, for the commanded
         ``rpm`` and the (N,) control ``steps`` since each robot's reset (this one counted)."""
         if self._queue:
@@ -59,7 +63,7 @@ class AirframeChain:
         if sag > 0:
             if isinstance(steps, torch.Tensor):  # a long tensor times a float would be float32
                 steps = steps.to(self.kit.dtype)
-            minutes = (steps - 1) * (control_dt / 60.0)
+            minutes = (steps - 1) * self._minutes_per_step
             m = math_of(minutes)
             rpm = rpm * m.clip(1.0 - sag * minutes, 0.0, 1.0)[:, None] ** 0.5
         return rpm

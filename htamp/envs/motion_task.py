@@ -52,8 +52,8 @@ class MotionTaskRunner:
         stage = cfg.hover if cfg.task is MotionTask.HOVER else cfg.track
         self.max_steps = max(1, round(stage.episode_s / self.params.control_dt))
         """Episode length in control steps."""
-        frame = self.params.airframe
-        self._chain = AirframeChain(frame, kit, n, self.params.hover_rpm) if frame.between else None
+        between = self.params.airframe.between
+        self._chain = AirframeChain(self.params, kit, n) if between else None
         self._one_numpy_robot = n == 1 and not kit.torch and self._chain is None
         self._split = _floats if self._one_numpy_robot else components  # arrays -> components
         self._moving = cfg.task is MotionTask.TRACK  # whether targets move with the steps
@@ -329,7 +329,7 @@ class MotionTaskRunner:
         self.steps += 1
         rpm = self.params.action_to_rpm(command)
         if self._chain is not None:
-            rpm = self._chain.command(rpm, self.steps, self.params.control_dt)
+            rpm = self._chain.command(rpm, self.steps)
         obs, result = self._advance(components(action), rpm)
         return columns(*obs), result, (self.steps >= self.max_steps) & ~result.terminated
 

@@ -35,9 +35,8 @@ class NStepAccumulator:
         self._obs = torch.zeros(n, num_envs, obs_dim, device=device)
         self._action = torch.zeros(n, num_envs, action_dim, device=device)
         self._reward = torch.zeros(n, num_envs, device=device)
-        self._count = torch.zeros(
-            num_envs, dtype=torch.long, device=device
-        )  # valid steps in each window
+        # valid steps in each window
+        self._count = torch.zeros(num_envs, dtype=torch.long, device=device)
         self._t = 0
 
     def push(

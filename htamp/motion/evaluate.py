@@ -182,11 +182,12 @@ def evaluate_hover(
         obs = task.observe()
         for t in range(task.max_steps):
             obs, out, _ = task.step(act(obs))
-            distance, crashed = _finite(_numpy(out.distance), env), _numpy(out.terminated)
+            distance, crashed = _numpy(out.distance), _numpy(out.terminated)
             final = np.where(alive, distance, final)
             alive &= ~crashed
             if t >= task.max_steps - hold:
                 inside &= distance <= cfg.success_radius
+    final = _finite(final, env)  # a diverged robot's NaN distance compares false above
     return HoverResult(
         float(np.mean(alive & inside)), float(np.mean(final)), float(np.mean(~alive)), n, payload_kg
     )

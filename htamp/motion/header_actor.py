@@ -37,8 +37,9 @@ void {PREFIX}_batch(const float *in, float *out, int n)
 class HeaderActor(nn.Module):
     """A C header's forward function as a (frozen) torch module: (N, D) -> (N, R)."""
 
-    def __init__(self, header: str) -> None:
-        """Compile ``header`` (``-std=c99 -O2 -shared -fPIC``) and load it.
+    def __init__(self, header: str, inputs: int, outputs: int) -> None:
+        """Compile ``header`` (``-std=c99 -O2 -shared -fPIC``) of a policy with ``inputs``
+        and ``outputs`` numbers, and load it.
 
         Raises:
             RuntimeError: no C compiler, or it rejects the header.
@@ -65,7 +66,7 @@ class HeaderActor(nn.Module):
         pointer = np.ctypeslib.ndpointer(dtype=np.float32, flags="C_CONTIGUOUS")
         self._batch.argtypes = [pointer, pointer, ctypes.c_int]
         self._batch.restype = None
-        self.inputs, self.outputs = _dims(header)
+        self.inputs, self.outputs = inputs, outputs
 
     def forward(self, x: torch.Tensor) -> torch.Tensor:
         """Rotor commands for the error states ``x`` (computed in C, float32)."""
@@ -77,18 +78,10 @@ class HeaderActor(nn.Module):
         return torch.from_numpy(out)
 
 
-def _dims(header: str) -> tuple[int, int]:
-    values = {}
-    for line in header.splitlines():
-        parts = line.split()
-        if len(parts) == 3 and parts[0] == "#define" and parts[1].startswith(PREFIX.upper()):
-            values[parts[1].removeprefix(PREFIX.upper() + "_")] = int(parts[2])
-    return values["INPUTS"], values["OUTPUTS"]
-
-
 def header_policy(policy: MotionPolicy, header: str | None = None) -> MotionPolicy:
     """``policy`` flown through its C header (``header``, or the one the export writes):
     the same file spec (observation, algorithm, meta), the actor compiled C."""
     text = header if header is not None else c_header(policy_layers(policy), ["htamp policy"])
     spec = {**policy.spec, "meta": {**policy.meta, "flown_as": "policy.h"}}
-    return MotionPolicy(HeaderActor(text), spec)
+    actor = HeaderActor(text, int(policy.spec["obs_dim"]), int(policy.spec["action_dim"]))
+    return MotionPolicy(actor, spec)

@@ -96,8 +96,9 @@ def baseline_metrics(
     cfg: MotionEvalConfig,
     prefix: str = GEOMETRIC_PREFIX,
 ) -> dict[str, float]:
-    """A controller (or another policy) through the policy's reported evaluation (hover with and without the
-    payload, the tracking starts, the extra speeds), as ``<prefix><metric>``."""
+    """A controller (or another policy) through the policy's reported evaluation (hover
+    with and without the payload, the tracking starts, the extra speeds), as
+    ``<prefix><metric>``."""
     hover = evaluate_hover(spec, env, robot, sim, cfg)
     payload = evaluate_hover(spec, env, robot, sim, cfg, payload_kg=cfg.payload_kg)
     track = evaluate_track(spec, env, robot, sim, cfg, phases=circle_phases(cfg.track_phases))

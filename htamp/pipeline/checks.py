@@ -13,13 +13,12 @@ MAX_SEED = 2**32 - 1
 def check_tracking(cfg) -> None:
     """Raise UserError, within seconds, when the tracking server the invocation records
     into does not answer as an MLflow server; bound every later call to it."""
-    import os
-
+    from htamp.tracking.locations import configured_uri
     from htamp.tracking.store_check import bound_http_calls, is_server, server_problem
 
     if not cfg.tracking.enabled:
         return
-    uri = cfg.tracking.uri or os.environ.get("MLFLOW_TRACKING_URI")
+    uri = configured_uri(cfg.tracking.uri)
     if not is_server(uri):
         return
     timeout = float(cfg.tracking.timeout_s)
@@ -71,6 +70,13 @@ def check_task_size(cfg, scenario) -> None:
         )
 
 
+def _policy_before(cfg, names: list[str], stage: str) -> bool:
+    """Whether a motion policy reaches ``stage``: trained by a motion stage before it, or
+    ``motion.pretrained``."""
+    trained = "motion" in names and names.index("motion") < names.index(stage)
+    return trained or bool(cfg.motion.get("pretrained"))
+
+
 def check_inputs(cfg) -> None:
     """Raise UserError, before any work, for a seed out of range, or when the stages lack an input they need: a
     learned motion policy for ``mission.controller=policy`` (from the motion stage of this
@@ -93,30 +99,27 @@ def check_inputs(cfg) -> None:
                 else f"motion.pretrained: {message}"
             ) from err
     names = stage_names(cfg)
-    if str(getattr(cfg.mission.controller, "value", cfg.mission.controller)) == "policy_h":
+    from htamp.config.mission import ControllerKind
+
+    controller = str(getattr(cfg.mission.controller, "value", cfg.mission.controller))
+    flies = "mission" in names or "uncertainty" in names
+    if flies and controller == ControllerKind.policy_h.value:
         from htamp.motion.export_check import compiler
 
-        if ("mission" in names or "uncertainty" in names) and compiler() is None:
+        if compiler() is None:
             raise UserError(
                 "mission.controller: 'policy_h' compiles the motion policy's C header, and "
                 "no C compiler (cc, gcc or clang) is on this machine's PATH"
             )
     if "motion" in names:
         check_device(str(cfg.motion.device))
-    if "robustness" in names and "policy" in list(cfg.robustness.controllers):
-        trained = "motion" in names and names.index("motion") < names.index("robustness")
-        if not (trained or cfg.motion.get("pretrained")):
-            from htamp.pipeline.stages.robustness import NO_POLICY
+    flies_policy = "policy" in list(cfg.robustness.controllers)
+    if "robustness" in names and flies_policy and not _policy_before(cfg, names, "robustness"):
+        from htamp.pipeline.stages.robustness import NO_POLICY
 
-            raise UserError(NO_POLICY)
-    if "export" in names:
-        trained = "motion" in names and names.index("motion") < names.index("export")
-        if not (trained or cfg.motion.get("pretrained")):
-            raise UserError(NO_POLICY_TO_EXPORT)
-    flies = "mission" in names or "uncertainty" in names
-    from htamp.config.mission import ControllerKind
-
-    controller = str(getattr(cfg.mission.controller, "value", cfg.mission.controller))
+        raise UserError(NO_POLICY)
+    if "export" in names and not _policy_before(cfg, names, "export"):
+        raise UserError(NO_POLICY_TO_EXPORT)
     if (
         flies
         and ControllerKind(controller).learned

@@ -98,11 +98,6 @@ class QuadParams:
         return self.drag if bool((self.drag != 0).any()) else None
 
     @cached_property
-    def mixer_rows(self) -> tuple[tuple[float, ...], ...]:
-        """The mixer's rows as Python floats (one tuple per rotor)."""
-        return tuple(map(tuple, self.mixer.tolist()))
-
-    @cached_property
     def loads_follow_state(self) -> bool:
         """Whether the loads depend on the state (drag, an aerodynamic effect), so that
         the backends recompute them every physics step."""

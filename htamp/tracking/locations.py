@@ -13,12 +13,16 @@ DEFAULT_ARTIFACTS = Path("outputs") / "artifacts"
 LOCAL_UI = "http://127.0.0.1:5000"
 
 
+def configured_uri(uri: str | None) -> str | None:
+    """``uri``, else ``$MLFLOW_TRACKING_URI``, else None (the default store)."""
+    return uri or os.environ.get("MLFLOW_TRACKING_URI") or None
+
+
 def resolve_uri(uri: str | None, base: Path | None = None) -> str:
     """``uri``, else ``$MLFLOW_TRACKING_URI``, else SQLite under ``<base>/outputs``."""
-    if uri:
-        return uri
-    if os.environ.get("MLFLOW_TRACKING_URI"):
-        return os.environ["MLFLOW_TRACKING_URI"]
+    chosen = configured_uri(uri)
+    if chosen:
+        return chosen
     db = (base or Path.cwd()).resolve() / DEFAULT_DB
     db.parent.mkdir(parents=True, exist_ok=True)
     return f"sqlite:///{db}"

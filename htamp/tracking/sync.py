@@ -98,11 +98,12 @@ def _point(name: str, value: float, time: int, step: int) -> tuple:
     return (name, "nan" if math.isnan(value) else value, time, step)
 
 
-def _stored_artifacts(client: Any, run_id: str, path: str | None = None) -> dict[str, int]:
+def stored_artifacts(client: Any, run_id: str, path: str | None = None) -> dict[str, int]:
+    """Every artifact file of run ``run_id`` under ``path``: its path -> its size (bytes)."""
     out: dict[str, int] = {}
     for info in client.list_artifacts(run_id, path):
         if info.is_dir:
-            out.update(_stored_artifacts(client, run_id, info.path))
+            out.update(stored_artifacts(client, run_id, info.path))
         else:
             out[info.path] = int(info.file_size or 0)
     return out
@@ -155,7 +156,7 @@ def _sync_run(tracking: Tracking, key: str, run: _Run, synced: dict[str, str]) -
     for i in range(0, len(points), 1000):
         client.log_batch(run_id, metrics=points[i : i + 1000])
     sent["metric points"] = len(points)
-    stored_files = _stored_artifacts(client, run_id) if found else {}
+    stored_files = stored_artifacts(client, run_id) if found else {}
     for path, local in sorted(run.artifacts.items()):
         if stored_files.get(path) != os.path.getsize(local):
             folder = path.rsplit("/", 1)[0] if "/" in path else None

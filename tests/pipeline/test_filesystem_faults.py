@@ -7,11 +7,12 @@ from __future__ import annotations
 
 import sqlite3
 import subprocess
-import time
 from collections.abc import Iterator
 from pathlib import Path
 
 import pytest
+
+from tests.helpers import wait_for_stage
 
 TASK = ("stages=[task]", "uncertainty=none", "task.dqn.total_env_steps=6000")
 
@@ -45,16 +46,6 @@ def _fill(mount: Path) -> None:
             pass
 
 
-def _wait_for_stage(run_dir: Path, name: str, timeout_s: float = 120.0) -> None:
-    journal = run_dir / "tracking" / "journal.jsonl"
-    deadline = time.monotonic() + timeout_s
-    while time.monotonic() < deadline:
-        if journal.is_file() and f'"run_name": "{name}"' in journal.read_text():
-            return
-        time.sleep(0.1)
-    raise AssertionError(f"stage {name} did not start")
-
-
 def _failed_in_one_line(proc, path_part: str, words: str) -> None:
     _, err = proc.communicate(timeout=300)
     assert proc.returncode == 1, err[-3000:]
@@ -73,27 +64,24 @@ def _no_half_files(root: Path) -> None:
     assert not [p for p in root.rglob("*") if ".tmp" in p.name or p.name.startswith(".tmp")]
 
 
-def test_the_run_directory_disk_filling_fails_the_run_in_one_line(
-    small_filesystem: Path, tmp_path: Path, htamp_start
+@pytest.mark.parametrize("full", ["run directory", "store"])
+def test_a_disk_filling_fails_the_run_in_one_line_and_leaves_the_store_intact(
+    full: str, small_filesystem: Path, tmp_path: Path, htamp_start
 ) -> None:
-    run_dir, db = small_filesystem / "run", tmp_path / "store.db"
+    on_run_fs = full == "run directory"
+    run_dir = (small_filesystem if on_run_fs else tmp_path) / "run"
+    db = (tmp_path if on_run_fs else small_filesystem) / "store.db"
     proc = htamp_start(tmp_path, *TASK, f"hydra.run.dir={run_dir}", f"tracking.uri=sqlite:///{db}")
-    _wait_for_stage(run_dir, "task")
+    wait_for_stage(run_dir, "task")
     _fill(small_filesystem)
-    _failed_in_one_line(proc, str(small_filesystem), "no space left on the device")
-    assert sorted(status for _, status in _intact(db)) == ["FAILED", "FAILED"]
-    _no_half_files(run_dir)
-
-
-def test_the_store_disk_filling_leaves_the_store_intact(
-    small_filesystem: Path, tmp_path: Path, htamp_start
-) -> None:
-    run_dir, db = tmp_path / "run", small_filesystem / "store.db"
-    proc = htamp_start(tmp_path, *TASK, f"hydra.run.dir={run_dir}", f"tracking.uri=sqlite:///{db}")
-    _wait_for_stage(run_dir, "task")
-    _fill(small_filesystem)
-    _failed_in_one_line(proc, str(db), "no space left on the device")
-    assert len(_intact(db)) == 2  # both runs there; marking them needs space too
+    _failed_in_one_line(
+        proc, str(small_filesystem if on_run_fs else db), "no space left on the device"
+    )
+    runs = _intact(db)
+    if on_run_fs:  # the store has room to mark both runs
+        assert sorted(status for _, status in runs) == ["FAILED", "FAILED"]
+    else:  # both runs there; marking them needs space too
+        assert len(runs) == 2
     _no_half_files(run_dir)
 
 

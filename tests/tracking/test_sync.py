@@ -12,8 +12,8 @@ from pathlib import Path
 from mlflow.utils.mlflow_tags import MLFLOW_PARENT_RUN_ID
 
 from htamp.tracking.runs import open_client
-from htamp.tracking.sync import sync_run_dir
-from tests.helpers import all_runs
+from htamp.tracking.sync import stored_artifacts, sync_run_dir
+from tests.helpers import all_runs, wait_for_stage
 
 TASK = ("stages=[task]", "uncertainty=none", "task.dqn.total_env_steps=2000")
 
@@ -24,12 +24,6 @@ def _record(uri: str) -> dict[str, dict]:
     client = open_client(uri)
     runs = all_runs(uri)
     names = {r.info.run_id: r.info.run_name for r in runs}
-
-    def files(run_id: str, path: str | None = None) -> dict[str, int]:
-        out: dict[str, int] = {}
-        for info in client.list_artifacts(run_id, path):
-            out.update(files(run_id, info.path) if info.is_dir else {info.path: info.file_size})
-        return out
 
     record = {}
     for run in runs:
@@ -45,7 +39,7 @@ def _record(uri: str) -> dict[str, dict]:
                 for key in run.data.metrics
                 for m in client.get_metric_history(rid, key)
             ),
-            "artifacts": files(rid),
+            "artifacts": stored_artifacts(client, rid),
         }
     return record
 
@@ -83,16 +77,6 @@ def _journal_points(run_dir: Path) -> int:
     return sum(len(op["values"]) for op in map(json.loads, lines) if op["op"] == "metrics")
 
 
-def _wait_for_stage(run_dir: Path, name: str, timeout_s: float = 120.0) -> None:
-    journal = run_dir / "tracking" / "journal.jsonl"
-    deadline = time.monotonic() + timeout_s
-    while time.monotonic() < deadline:
-        if journal.is_file() and f'"run_name": "{name}"' in journal.read_text():
-            return
-        time.sleep(0.2)
-    raise AssertionError(f"stage {name} did not start")
-
-
 def test_a_server_killed_mid_run_costs_a_bounded_time_and_sync_brings_the_run_back(
     tracking_server, htamp_start, tmp_path: Path
 ) -> None:
@@ -107,7 +91,7 @@ def test_a_server_killed_mid_run_costs_a_bounded_time_and_sync_brings_the_run_ba
             "tracking.timeout_s=10",
             f"hydra.run.dir={run_dir}",
         )
-        _wait_for_stage(run_dir, "task")
+        wait_for_stage(run_dir, "task")
     killed = time.monotonic()
     out, err = proc.communicate(timeout=300)
     after_kill = time.monotonic() - killed
@@ -141,7 +125,7 @@ def test_a_server_lost_with_on_lost_stop_ends_the_run_in_one_line(
             "tracking.on_lost=stop",
             f"hydra.run.dir={run_dir}",
         )
-        _wait_for_stage(run_dir, "task")
+        wait_for_stage(run_dir, "task")
     _, err = proc.communicate(timeout=300)
     assert proc.returncode == 2
     (line,) = [x for x in err.splitlines() if x.startswith("htamp: error:")]
