@@ -193,13 +193,10 @@ def _sync(args: list[str]) -> NoReturn:
 
     from htamp.pipeline.resume import LOCK_FILE
     from htamp.tracking.errors import StoreError
-    from htamp.tracking.store_check import is_server, server_problem
     from htamp.tracking.sync import sync_run_dir
 
     run_dir = Path(args[0]).expanduser()
     uri = args[1] if len(args) == 2 else None
-    if uri and is_server(uri) and (problem := server_problem(uri)):
-        _fail(f"sync: {problem}")
     lock = FileLock(run_dir / LOCK_FILE)
     try:
         lock.acquire(timeout=0)

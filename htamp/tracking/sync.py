@@ -21,8 +21,11 @@ from typing import Any
 from mlflow.entities import Metric, Param, RunTag
 from mlflow.utils.mlflow_tags import MLFLOW_PARENT_RUN_ID
 
+from htamp.config.schema import TrackingConfig
+from htamp.tracking.errors import StoreError
 from htamp.tracking.journal import DIRECTORY, KEY_TAG, read_journal
 from htamp.tracking.runs import Tracking
+from htamp.tracking.store_check import bound_http_calls, is_server, server_problem
 
 #: The final status of a run whose journal has no end (its process was killed outright).
 UNENDED = "FAILED"
@@ -176,9 +179,16 @@ def sync_run_dir(run_dir: Path | str, uri: str | None = None) -> list[Synced]:
     Raises:
         FileNotFoundError: no journal in ``run_dir``.
         ValueError: a damaged journal.
+        StoreError: the store is a server that does not answer as MLflow does.
     """
     recorded_uri, runs = _collect(Path(run_dir))
-    tracking = Tracking(uri or recorded_uri or None, base=Path(run_dir).resolve().parent)
+    target = uri or recorded_uri or None
+    if is_server(target):  # asked once, then every call bounded, as a run's store is
+        problem = server_problem(str(target))
+        if problem:
+            raise StoreError(problem)
+        bound_http_calls(TrackingConfig.timeout_s)  # the default of a run's bound
+    tracking = Tracking(target, base=Path(run_dir).resolve().parent)
     synced: dict[str, str] = {}
     done = [_sync_run(tracking, key, run, synced) for key, run in runs.items()]
     return [d for d in done if d is not None]

@@ -14,6 +14,7 @@ from mlflow.utils.mlflow_tags import MLFLOW_PARENT_RUN_ID
 from htamp.tracking.runs import open_client
 from htamp.tracking.sync import stored_artifacts, sync_run_dir
 from tests.helpers import all_runs, wait_for_stage
+from tests.tracking.servers import free_port
 
 TASK = ("stages=[task]", "uncertainty=none", "task.dqn.total_env_steps=2000")
 
@@ -70,6 +71,16 @@ def test_sync_refuses_what_it_cannot_send(htamp, tmp_path: Path) -> None:
     assert len(proc.stderr.strip().splitlines()) == 1
     proc = htamp("sync")
     assert proc.returncode == 2 and "usage: htamp sync" in proc.stderr
+    # a journal recorded for a server that is gone now: refused at once, not after retries
+    dead = f"http://127.0.0.1:{free_port()}"
+    journal = tmp_path / "run" / "tracking" / "journal.jsonl"
+    journal.parent.mkdir(parents=True)
+    journal.write_text(json.dumps({"op": "journal", "format": 1, "uri": dead, "time": 0}) + "\n")
+    start = time.monotonic()
+    proc = htamp("sync", str(tmp_path / "run"))
+    assert proc.returncode == 2 and time.monotonic() - start < 30
+    (line,) = proc.stderr.strip().splitlines()
+    assert f"sync: nothing answers at {dead}" in line
 
 
 def _journal_points(run_dir: Path) -> int:
