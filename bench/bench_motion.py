@@ -2,7 +2,7 @@
 
 Trains the default curriculum's hover stage from scratch, as ``htamp stages=[motion]``
 would (the composed ``motion`` group, the hover stage's learning-rate scale and noise;
-``--paper``: the ``MotionConfig`` defaults instead, the paper's 2x64 networks), with a
+``--paper``: the paper's motion settings instead, :func:`htamp.config.motion.paper_motion`), with a
 quick torch-backend success check every few seconds (the stage's promotion check:
 the lower success rate of flights without and with the 5 g payload), stops at the first
 check >= ``--threshold`` (or at ``--seconds``), and evaluates that policy exactly
@@ -17,7 +17,7 @@ never passes counts as the time limit, so the median is then a lower bound, mark
     .venv/bin/python bench/bench_motion.py --paper --seeds 0       # the paper-size networks
 
 Trailing ``key=value`` arguments override :class:`htamp.config.motion.MotionConfig`
-(OmegaConf dot-list, on top of the composed group or, with ``--paper``, the defaults);
+(OmegaConf dot-list, on top of the composed group or, with ``--paper``, the paper's settings);
 ``--set`` passes an ``htamp`` (Hydra) override to the composition. ``time s`` is
 wall-clock training time to the passing check, evaluation excluded (the checks cost
 ~0.3-1 s each, counted separately in ``checks s``). Run it on an idle machine: the
@@ -36,7 +36,7 @@ import time
 import torch
 from table import composed_config, motion_groups, with_overrides
 
-from htamp.config.motion import MotionAlgo, MotionConfig
+from htamp.config.motion import MotionAlgo, MotionConfig, paper_motion
 from htamp.config.robot import RobotConfig
 from htamp.config.sim import SimConfig
 from htamp.config.store import typed_group
@@ -135,7 +135,7 @@ def main() -> None:
     parser.add_argument(
         "--paper",
         action="store_true",
-        help="MotionConfig defaults (2x64 networks, no curriculum settings) instead of htamp's",
+        help="the paper's motion settings (paper_motion: 2x64 networks, 12-D state) instead of htamp's",
     )
     parser.add_argument("--set", action="append", default=[], help="an htamp (Hydra) override")
     parser.add_argument(
@@ -144,7 +144,8 @@ def main() -> None:
     args = parser.parse_args()
     torch.set_num_threads(args.threads)
     if args.paper:
-        base, robot, sim, settings = MotionConfig(), RobotConfig(), SimConfig(), {}
+        base = paper_motion()
+        robot, sim, settings = RobotConfig(), SimConfig(), {}
     else:
         base, robot, sim, settings = default_setup(args.set)
     rows = []
@@ -177,7 +178,7 @@ def main() -> None:
         )
     print(
         f"\npeak RSS {resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024:.0f} MB; "
-        f"{'MotionConfig defaults' if args.paper else 'htamp config'}; stage settings "
+        f"{'the paper settings' if args.paper else 'htamp config'}; stage settings "
         f"{settings or 'none'}; overrides: {' '.join(args.set + args.overrides) or 'none'}"
     )
 

@@ -1,18 +1,26 @@
 """Typed config of motion learning: the algorithm, its networks, its loop, its evaluation.
 
-The defaults are the tuned values (``bench/bench_motion.py`` measures them); the files
-under ``conf/motion/`` pick the algorithm and repeat the numbers a reader looks for.
+Every motion default lives here, once: the values the default pipeline trains with
+(``htamp --cfg job`` shows them; evidence in docs/experiments/2026-12-13-default-curriculum.md).
+The files under ``conf/motion/`` pick the algorithm and state only where an option differs;
+a curriculum file holds its stages and no motion setting.
 """
 
 from __future__ import annotations
 
 import re
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from enum import Enum
 
 from htamp.config.checks import require
 from htamp.config.learners import APGConfig, PPOConfig, SACConfig
-from htamp.config.motion_env import HoverConfig, MotionEnvConfig, RewardConfig
+from htamp.config.motion_env import (
+    HoverConfig,
+    MotionEnvConfig,
+    ObservationConfig,
+    RewardConfig,
+    TrackConfig,
+)
 
 DEVICE_NAME = re.compile(r"cpu|cuda(:\d+)?|mps|xpu(:\d+)?")
 """The torch devices ``motion.device`` may name."""
@@ -104,10 +112,10 @@ class OffPolicyConfig:
     compile: bool = False
     """Compile the update's losses (forward and backward) with ``torch.compile``: the
     same results within float round-off (bench/bench_update.py measures the speed)."""
-    policy_average: float = 0.0
+    policy_average: float = 0.001
     """Polyak weight of a slow average of the actor that the promotion checks judge and
-    the stages hand on (0: the online actor itself). The online actor keeps learning
-    either way; 0.001 averages it over about a thousand updates."""
+    the stages hand on (0: the online actor itself); 0.001 averages about a thousand
+    updates, since the online actor's tracking swings widely from one check to the next."""
 
     def __post_init__(self) -> None:
         """Reject values the loop cannot use, naming the key."""
@@ -242,13 +250,17 @@ class ShapingConfig:
 
 
 def _tuned_env() -> MotionEnvConfig:
-    # The paper's reward: positive and growing as the distance shrinks, a penalty on a
-    # crash; distance_scale 0.3 m still pulls from 2 m away. Attitude terms: `shaping`.
-    # Starts tilted up to 30 deg: from the first minute the critic sees states where
-    # levelling off matters (the bench reached 95 % success sooner with them).
+    # The paper's reward (positive, growing as the distance shrinks; distance_scale 0.3 m
+    # still pulls from 2 m away) plus a precision term; starts tilted up to 30 deg, so the
+    # critic sees levelling off from the first minute. The error integral (3 inputs beyond
+    # the 12-D error state) lets the policy itself remove a steady offset; track episodes of
+    # 2.5 s repeat the catch-up after the start, where most tracking error lies; the 1.25 m
+    # circle with its thrust fed forward keeps 4 m/s within the cf2x's thrust.
     return MotionEnvConfig(
-        reward=RewardConfig(distance_scale=0.3, crash_reward=-10.0),
+        observation=ObservationConfig(integral_limit=0.03),
+        reward=RewardConfig(distance_scale=0.3, crash_reward=-10.0, precision_weight=1.0),
         hover=HoverConfig(start_tilt_deg=30.0),
+        track=TrackConfig(radius=1.25, thrust_feedforward=True, episode_s=2.5),
     )
 
 
@@ -258,13 +270,15 @@ class MotionConfig:
 
     algo: MotionAlgo = MotionAlgo.ddpg
     """Learning algorithm: the paper's DDPG, TD3 (its standard fix), or rsl-rl's PPO or SAC."""
-    actor_hidden: list[int] = field(default_factory=lambda: [64, 64])
-    """Hidden layer widths of the actor (paper: two layers of 64, ReLU, tanh output)."""
-    critic_hidden: list[int] = field(default_factory=lambda: [64, 64])
-    """Hidden layer widths of the critic (paper: two layers of 64, ReLU, linear output)."""
-    obs_scale: list[float] = field(default_factory=lambda: [1.0] * 6 + [0.5] * 3 + [0.2] * 3)
+    actor_hidden: list[int] = field(default_factory=lambda: [128, 128])
+    """Hidden layer widths of the actor (ReLU, tanh output); the paper's two layers of 64
+    track 4 m/s about half as precisely."""
+    critic_hidden: list[int] = field(default_factory=lambda: [128, 128])
+    """Hidden layer widths of the critic (ReLU, linear output; the paper's: two of 64)."""
+    obs_scale: list[float] = field(default_factory=lambda: [1.0] * 3 + [0.5] * 3 + [0.2] * 6)
     """Fixed factor per input of the 12-D error state (e_xyz m, e_rpy rad, de_xyz m/s,
-    de_rpy rad/s) in front of both networks; saved with the policy."""
+    de_rpy rad/s) in front of both networks, saved with the policy; with the clip at 1,
+    attitude inputs stop growing at 115 deg and velocities at 5 m/s."""
     obs_clip: float = 1.0
     """Scaled inputs are clipped to +-this (0 = no clip): a far target reads as 1 m away."""
     backend: SimBackend = SimBackend.torch
@@ -326,3 +340,26 @@ class MotionConfig:
                 f"got {self.device!r}"
             )
         require("motion", self, ">= 0", "checkpoint_every_s")
+
+
+def paper_motion(**fields: object) -> MotionConfig:
+    """The paper's networks, state, reward and circle in place of htamp's (docs/motion.md,
+    "Defaults beyond the paper"): 2x64 networks, the 12-D error state, the distance reward
+    alone, the 1 m circle of 5 s episodes without thrust fed forward, the online actor
+    handed on; 3-step targets, tilted starts and the 0.3 m distance scale stay. ``fields``
+    set further :class:`MotionConfig` fields."""
+    env = _tuned_env()
+    env = replace(
+        env,
+        observation=replace(env.observation, integral_limit=0.0),
+        reward=replace(env.reward, precision_weight=0.0),
+        track=replace(env.track, radius=1.0, thrust_feedforward=False, episode_s=5.0),
+    )
+    paper: dict[str, object] = {
+        "actor_hidden": [64, 64],
+        "critic_hidden": [64, 64],
+        "obs_scale": [1.0] * 6 + [0.5] * 3 + [0.2] * 3,
+        "env": env,
+        "off_policy": OffPolicyConfig(policy_average=0.0),
+    }
+    return MotionConfig(**{**paper, **fields})  # type: ignore[arg-type]

@@ -26,7 +26,7 @@ from typing import Any, Protocol
 
 import torch
 
-from htamp.config.schema import CurriculumStage, PromotionMetric
+from htamp.config.curriculum import CurriculumStage, PromotionMetric
 from htamp.contracts import MetricsCallback
 from htamp.learn.off_policy import TrainResult
 from htamp.learn.policy import MotionPolicy, policy_from_data

@@ -18,10 +18,10 @@ from typing import Any
 import torch
 
 from htamp import atomic
+from htamp.config.curriculum import CurriculumConfig, CurriculumStage, PromotionMetric
 from htamp.config.motion import MotionAlgo, MotionConfig
 from htamp.config.motion_env import MotionEnvConfig
 from htamp.config.robot import RobotConfig
-from htamp.config.schema import CurriculumConfig, CurriculumStage, PromotionMetric
 from htamp.config.sim import SimConfig
 from htamp.contracts import MetricsCallback
 from htamp.learn.actor_critic import ActorCritic

@@ -126,7 +126,7 @@ def test_speed_ramp_curricula_rehearse_hovering(compose_cfg, overrides) -> None:
     assert all(s.rehearse_env == "htamp/QuadHover-v0" and s.rehearsal > 0 for s in stages[1:])
     assert stages[-1].max_episodes == 30000  # the quick preset's track budget
     assert max(stages[-1].speeds) == (4.0 if not overrides else 2.0)
-    # The file also sets the motion settings it was measured with; the command line still wins.
+    # Both train with the motion group's settings; the command line still wins.
     assert cfg.motion.env.track.radius == 1.25 and cfg.motion.env.reward.precision_weight == 1.0
     assert compose_cfg(*overrides, "motion.env.track.radius=1.1").motion.env.track.radius == 1.1
 

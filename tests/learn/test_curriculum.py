@@ -7,8 +7,8 @@ import dataclasses
 import pytest
 import torch
 
+from htamp.config.curriculum import CurriculumConfig, CurriculumStage, PromotionMetric
 from htamp.config.motion import OffPolicyConfig
-from htamp.config.schema import CurriculumConfig, CurriculumStage, PromotionMetric
 from htamp.learn.actor_critic import ActorCritic
 from htamp.learn.off_policy import OffPolicyLearner
 from htamp.motion.curriculum import promoted, run_curriculum, stage_metric

@@ -82,7 +82,7 @@ def test_policy_average_is_what_the_learner_hands_on() -> None:
     assert torch.equal(other.actor_average(obs), agent.actor_average(obs))
     other.load_state_dict({**agent.state_dict(), "actor_average": None})
     assert torch.equal(other.actor_average(obs), agent.act(obs))
-    assert ActorCritic(12, 4, [8], [8], OffPolicyConfig()).actor_average is None
+    assert ActorCritic(12, 4, [8], [8], OffPolicyConfig(policy_average=0.0)).actor_average is None
 
 
 def test_terminal_transitions_do_not_bootstrap() -> None:

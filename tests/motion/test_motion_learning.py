@@ -8,7 +8,7 @@ import dataclasses
 import pytest
 import torch
 
-from htamp.config.motion import MotionConfig
+from htamp.config.motion import MotionConfig, paper_motion
 from htamp.config.motion_env import HoverConfig
 from htamp.config.robot import RobotConfig
 from htamp.config.sim import SimConfig
@@ -34,7 +34,7 @@ def _survival(agent: ActorCritic, env_cfg) -> float:
 
 def _setup(num_envs: int, **hover) -> tuple[MotionConfig, object, ActorCritic]:
     torch.manual_seed(0)
-    motion = MotionConfig(num_envs=num_envs)
+    motion = paper_motion(num_envs=num_envs)
     motion.off_policy = dataclasses.replace(motion.off_policy, n_step=3, learning_starts=5000)
     env_cfg = stage_env_config(motion.env, "htamp/QuadHover-v0")
     env_cfg = dataclasses.replace(env_cfg, hover=HoverConfig(**hover))
@@ -109,7 +109,7 @@ def test_apg_learns_to_stay_airborne_in_a_few_windows() -> None:
     from htamp.config.motion import MotionAlgo
     from htamp.motion.train import build_learner
 
-    motion = MotionConfig(algo=MotionAlgo.apg, num_envs=64, actor_hidden=[32, 32])
+    motion = paper_motion(algo=MotionAlgo.apg, num_envs=64, actor_hidden=[32, 32])
     env_cfg = stage_env_config(motion.env, "htamp/QuadHover-v0")
     env_cfg = dataclasses.replace(env_cfg, hover=HoverConfig(start_tilt_deg=30.0))
     learner = build_learner(motion, seed=0)

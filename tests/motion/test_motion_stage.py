@@ -17,9 +17,7 @@ from htamp.pipeline.runner import run_invocation
 # The default curriculum's stages between hover and track (its speed ramp), each given a toy budget.
 RAMP = [
     s["name"]
-    for s in yaml.safe_load((CONF_DIR / "curriculum" / "hover_track.yaml").read_text())[
-        "curriculum"
-    ]["stages"]
+    for s in yaml.safe_load((CONF_DIR / "curriculum" / "hover_track.yaml").read_text())["stages"]
 ][1:-1]
 TINY = [
     "stages=[motion]",

@@ -6,6 +6,7 @@ import pytest
 import torch
 
 from htamp.config.motion import MotionConfig, RandomizationConfig, ShapingConfig
+from htamp.config.motion_env import MotionEnvConfig
 from htamp.config.robot import RobotConfig
 from htamp.config.sim import SimConfig
 from htamp.envs.vec_env import MotionVecEnv
@@ -39,7 +40,8 @@ def test_shaping_penalty_formula_and_caps() -> None:
 
 def test_training_env_shapes_rewards_but_not_crashes_and_redraws_payloads() -> None:
     torch.manual_seed(0)
-    base = MotionVecEnv(64, stage_env_config(MotionConfig().env, "htamp/QuadHover-v0"), seed=1)
+    # the paper's environment: its reward is the distance term alone
+    base = MotionVecEnv(64, stage_env_config(MotionEnvConfig(), "htamp/QuadHover-v0"), seed=1)
     env = TrainingEnv(base, ShapingConfig(), RandomizationConfig(payload_kg=[0.001, 0.004]), seed=0)
     first = base.quads.payload.clone()
     assert ((first >= 0.001) & (first <= 0.004)).all() and first.std() > 0
@@ -100,8 +102,9 @@ def test_rehearsal_and_speed_mix_split_the_robots() -> None:
     speeds = [part.env.cfg.track.speed for part in env.envs[:3]]
     assert speeds == [1.0, 2.0, 3.0] and env.envs[3].env.cfg.task.value == "hover"
     obs, reward, done, extras = env.step(torch.zeros(40, 4))
-    assert obs["policy"].shape == (40, 12) and reward.shape == done.shape == (40,)
-    assert extras["final_observation"].shape == (40, 12)
+    # twelve states and the three-axis error integral
+    assert obs["policy"].shape == (40, 15) and reward.shape == done.shape == (40,)
+    assert extras["final_observation"].shape == (40, 15)
     env.episode_length_buf = torch.full((40,), 10_000)
     assert (env.episode_length_buf < env.max_episode_length).all()
     single = make_training_env(motion, hover, RobotConfig(), SimConfig())
