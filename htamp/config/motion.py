@@ -188,7 +188,9 @@ class MotionEvalConfig:
 
 @dataclass
 class RandomizationConfig:
-    """Domain randomisation while training (torch backend)."""
+    """Domain randomisation while training (torch backend): each range is drawn uniformly
+    per robot and episode, from the training environment's seeded generator; a range at
+    its ``NEUTRAL`` value draws nothing. The airframe factors act on top of ``sim.airframe``."""
 
     payload_kg: list[float] = field(default_factory=lambda: [0.0, 0.006])
     """Range of the payload mass drawn per training episode (kg), so that the policy
@@ -196,8 +198,37 @@ class RandomizationConfig:
     aero_scale: list[float] = field(default_factory=lambda: [1.0, 1.0])
     """Range of the factor drawn per robot and episode on every aerodynamic coefficient
     (``robot.aero``; acts only on the effects ``sim`` turns on). [1, 1]: none drawn."""
+    mass_scale: list[float] = field(default_factory=lambda: [1.0, 1.0])
+    """Range of the factor on the flown mass (the controller's model stays ``robot.mass``)."""
+    inertia_scale: list[float] = field(default_factory=lambda: [1.0, 1.0])
+    """Range of the factor on every principal moment of inertia."""
+    arm_scale: list[float] = field(default_factory=lambda: [1.0, 1.0])
+    """Range of the factor on the arm length, so on the roll and pitch torques."""
+    thrust_scale: list[float] = field(default_factory=lambda: [1.0, 1.0])
+    """Range of the factor on the thrust coefficient ``kf``."""
+    torque_scale: list[float] = field(default_factory=lambda: [1.0, 1.0])
+    """Range of the factor on the yaw coefficient ``km``."""
+    motor_time_constant: list[float] = field(default_factory=lambda: [0.0, 0.0])
+    """Range of the rotor time constant (s); [0, 0]: none drawn (``robot.motor_time_constant``)."""
+    latency_steps: list[int] = field(default_factory=lambda: [0, 0])
+    """Range of the control latency in whole steps, both ends included; [0, 0]: none
+    drawn (``sim.airframe.latency_steps``)."""
+    noise_scale: list[float] = field(default_factory=lambda: [1.0, 1.0])
+    """Range of the factor on every standard deviation of ``sim.airframe``'s observation
+    noise (which must be on for it to act)."""
 
-    NEUTRAL = {"payload_kg": [0.0, 0.0], "aero_scale": [1.0, 1.0]}
+    NEUTRAL = {
+        "payload_kg": [0.0, 0.0],
+        "aero_scale": [1.0, 1.0],
+        "mass_scale": [1.0, 1.0],
+        "inertia_scale": [1.0, 1.0],
+        "arm_scale": [1.0, 1.0],
+        "thrust_scale": [1.0, 1.0],
+        "torque_scale": [1.0, 1.0],
+        "motor_time_constant": [0.0, 0.0],
+        "latency_steps": [0.0, 0.0],
+        "noise_scale": [1.0, 1.0],
+    }
     """The value of each range that draws nothing (every robot as configured)."""
 
     def drawn(self) -> dict[str, tuple[float, float]]:
@@ -210,15 +241,18 @@ class RandomizationConfig:
         }
 
     def __post_init__(self) -> None:
-        """A range is two ordered non-negative numbers."""
-        for name in ("payload_kg", "aero_scale"):
+        """A range is two ordered non-negative numbers (factors positive, steps whole)."""
+        for name in self.NEUTRAL:
             value = getattr(self, name)
             lo, hi = value if len(value) == 2 else (-1.0, -1.0)
-            if not 0.0 <= lo <= hi:
+            positive = name.endswith("_scale") and name not in ("aero_scale", "noise_scale")
+            if (lo <= 0.0 if positive else lo < 0.0) or lo > hi:
+                bound = "0 < low" if positive else "0 <= low"
                 raise ValueError(
-                    f"motion.randomize.{name} must be [low, high] with 0 <= low <= high, "
-                    f"got {value}"
+                    f"motion.randomize.{name} must be [low, high] with {bound} <= high, got {value}"
                 )
+            if name == "latency_steps" and any(v != int(v) for v in value):
+                raise ValueError(f"motion.randomize.latency_steps must be whole steps, got {value}")
 
 
 @dataclass

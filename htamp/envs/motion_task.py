@@ -53,7 +53,7 @@ class MotionTaskRunner:
         self.max_steps = max(1, round(stage.episode_s / self.params.control_dt))
         """Episode length in control steps."""
         between = self.params.airframe.between
-        self._chain = AirframeChain(self.params, kit, n) if between else None
+        self._chain: AirframeChain | None = AirframeChain(self.params, kit, n) if between else None
         self._one_numpy_robot = n == 1 and not kit.torch and self._chain is None
         self._split = _floats if self._one_numpy_robot else components  # arrays -> components
         self._moving = cfg.task is MotionTask.TRACK  # whether targets move with the steps
@@ -84,8 +84,7 @@ class MotionTaskRunner:
         self._thrust_ratio = math.hypot(self._acc, g) / g if feedforward else 0.0  # thrust / weight
         self._thrust_dir = kit.zeros(n, 3) if feedforward else None  # unit a* + g z
 
-    # ------------------------------------------------------------------ checkpoints
-    # what the targets are computed from (see _update_targets), and the error integral
+    # ---------------------------------------------------------------- checkpoints
     _STATE = ("steps", "anchor", "phase", "integral")
 
     def state_dict(self) -> dict:
@@ -244,6 +243,12 @@ class MotionTaskRunner:
         xp = torch if self.kit.torch else np
         return xp.stack([r * xp.cos(phase), r * xp.sin(phase), phase * 0.0], -1)
 
+    def airframe_chain(self, max_latency: int) -> AirframeChain:
+        """What lies between controller and robots, made (or remade) to queue ``max_latency``."""
+        if self._chain is None or self._chain.max_latency < max_latency:
+            self._chain = AirframeChain(self.params, self.kit, self.num_envs, max_latency)
+        return self._chain
+
     def cut_graph(self) -> None:
         """Detach what a differentiable rollout carries between steps (the robots' state
         and the error integral) from the autograd history behind it."""
@@ -262,7 +267,6 @@ class MotionTaskRunner:
     # ------------------------------------------------------------------ step
     def observe(self, ids: Array | None = None) -> Array:
         """(N, D) current observations (D = ``cfg.observation.dim``), or (k, D) for robots ``ids``."""
-
         if self._one_numpy_robot and ids is None:
             own = None if self.integral is None else _floats(self.integral)
             return self._join(self._error_terms(self._state_parts(), self._target_floats, own))
@@ -273,7 +277,7 @@ class MotionTaskRunner:
         integral = None if self.integral is None else split(self.integral)
         parts = [split(x) for x in self.backend.state()[:4]]
         if self._chain is not None:
-            parts = self._chain.observed(parts)
+            parts = self._chain.observed(parts, ids)
         return columns(*self._error_terms(parts, self._targets(split), integral))
 
     def _error_terms(self, parts: Any, targets: tuple, integral: Components | None) -> tuple:

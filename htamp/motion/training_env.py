@@ -4,12 +4,14 @@ A stage names its environment by gymnasium id (``htamp/QuadHover-v0``,
 ``htamp/QuadTrack-v0``); training runs the same MDP as an rsl-rl
 :class:`~htamp.envs.vec_env.MotionVecEnv` of ``motion.num_envs`` robots on
 ``motion.backend``, in the scenario's workspace, through :class:`TrainingEnv`: the
-training-only reward penalties and a payload mass redrawn every episode.
+training-only reward penalties and the domain randomisation of ``motion.randomize``,
+redrawn every episode.
 """
 
 from __future__ import annotations
 
 import dataclasses
+import functools
 
 import torch
 from rsl_rl.env import VecEnv
@@ -22,6 +24,7 @@ from htamp.config.sim import SimConfig
 from htamp.contracts import VecEnvWrapper
 from htamp.envs.vec_env import MotionVecEnv
 from htamp.motion.concat_env import ConcatEnv
+from htamp.sim.dynamics import AIRFRAME_FACTORS
 
 #: Gymnasium ids of the motion environments and the task each trains.
 ENV_TASKS = {"htamp/QuadHover-v0": MotionTask.HOVER, "htamp/QuadTrack-v0": MotionTask.TRACK}
@@ -54,8 +57,8 @@ def shaping_penalty(cfg: ShapingConfig, obs: torch.Tensor, action: torch.Tensor)
 
 
 def randomisation_problem(randomize: RandomizationConfig, backend: str) -> str | None:
-    """Why ``randomize`` cannot be drawn on ``backend`` (only the torch backend draws
-    payloads and aerodynamic factors), or None."""
+    """Why ``randomize`` cannot be drawn on ``backend`` (only the torch backend draws),
+    or None."""
     for name in randomize.drawn():
         if backend != "torch":
             neutral = ",".join(f"{v:g}" for v in randomize.NEUTRAL[name])
@@ -69,9 +72,9 @@ def randomisation_problem(randomize: RandomizationConfig, backend: str) -> str |
 class TrainingEnv(VecEnvWrapper):
     """A MotionVecEnv as training sees it: the :class:`~htamp.config.motion.ShapingConfig`
     penalties subtracted from the reward (not on crash steps), and, on the torch backend,
-    every robot carrying a payload mass drawn uniformly in ``randomize.payload_kg`` and
-    its aerodynamic coefficients scaled by a factor drawn in ``randomize.aero_scale``,
-    both redrawn whenever its episode ends (after its reset)."""
+    every robot flying the payload, aerodynamic factor, airframe factors, motor lag,
+    latency and noise factor drawn in ``randomize``'s ranges, redrawn whenever its
+    episode ends (after its reset)."""
 
     def __init__(
         self,
@@ -89,14 +92,30 @@ class TrainingEnv(VecEnvWrapper):
         self.shaping = shaping
         """The training-only penalties."""
         self._gen = torch.Generator(env.device).manual_seed(seed + 7919)
+        self._setters = self._randomised(env, randomize)
         self._draw(torch.arange(self.num_envs, device=env.device))
 
-    def _draw(self, ids: torch.Tensor) -> None:
-        quads = self.env.quads
+    def _randomised(self, env: MotionVecEnv, randomize: RandomizationConfig) -> dict:
+        """Name -> the setter of each range that draws something."""
+        quads = env.quads
         setters = {"payload_kg": quads.set_payload, "aero_scale": quads.set_aero_scale}
+        for factor in AIRFRAME_FACTORS:
+            setters[f"{factor}_scale"] = functools.partial(quads.set_airframe_factor, factor)
+        setters["motor_time_constant"] = quads.set_motor_time_constant
+        if "latency_steps" in self._ranges or "noise_scale" in self._ranges:
+            chain = env.task.airframe_chain(int(randomize.latency_steps[1]))
+            setters["latency_steps"] = chain.set_latency
+            setters["noise_scale"] = chain.set_noise_scale
+        return {name: setters[name] for name in self._ranges}
+
+    def _draw(self, ids: torch.Tensor) -> None:
         for name, (low, high) in self._ranges.items():
             u = torch.rand(len(ids), generator=self._gen, device=self.env.device)
-            setters[name](ids, low + (high - low) * u)
+            if name == "latency_steps":  # whole steps, both ends included
+                value = (low + (high - low + 1) * u).floor().clamp(max=high)
+            else:
+                value = low + (high - low) * u
+            self._setters[name](ids, value)
 
     def get_observations(self) -> TensorDict:
         """As the wrapped env."""

@@ -16,7 +16,10 @@ Per physics step of length dt, for every robot (body frame b, world frame w):
    renormalised.
 
 A payload held by suction adds its mass at the body centre (``payload`` below), which
-is how the PyBullet fixed constraint acts on the robot too.
+is how the PyBullet fixed constraint acts on the robot too. Domain randomisation sets
+each robot's own airframe (:meth:`TorchQuads.set_airframe_factor`,
+:meth:`TorchQuads.set_motor_time_constant`): factors on its mass, inertia, arm length,
+thrust and yaw-torque coefficients, and its motor lag.
 
 Speed: the state is stored component-major, one contiguous (N,) row per coordinate, and
 the integrator is written out per component. On CPU an elementwise op on an (N,) row
@@ -37,6 +40,11 @@ from htamp.sim.params import QuadParams
 from htamp.sim.rotations import body_z_components, quat_rotate, quat_rotate_inverse
 
 _POS, _QUAT, _VEL, _ANGVEL = slice(0, 3), slice(3, 7), slice(7, 10), slice(10, 13)
+
+AIRFRAME_FACTORS = ("mass", "inertia", "arm", "thrust", "torque")
+"""Per-robot factors of :meth:`TorchQuads.set_airframe_factor`, on top of ``sim.airframe``:
+the flown mass, every principal moment of inertia, the arm length (the roll and pitch
+torques), the thrust coefficient (thrust and those torques) and the yaw coefficient."""
 
 # Rows of q * e_x, q * e_y, q * e_z (unit pure quaternions) as a linear map of q (x, y, z, w):
 # q * e_x = (w, z, -y, -x), q * e_y = (-z, w, x, -y), q * e_z = (y, -x, w, -z).
@@ -101,6 +109,11 @@ class TorchQuads:
         self.aero_scale = torch.ones(num_robots, **like)
         """(N,) factor on every aerodynamic coefficient (domain randomisation)."""
         self._scaled = False
+        self.airframe_factor = torch.ones(len(AIRFRAME_FACTORS), num_robots, **like)
+        """(5, N) each robot's factors named by :data:`AIRFRAME_FACTORS` (1: as configured)."""
+        self._factored = False
+        self.motor_alpha: torch.Tensor | None = None
+        """(N,) each robot's rotor-lag weight per physics step, or None: ``params.motor_alpha``."""
         self.differentiable = False
         """Whether :meth:`step` and :meth:`reset` replace the state tensors instead of
         writing into them, so that autograd follows a rollout through them (the views
@@ -112,6 +125,8 @@ class TorchQuads:
             torch.tensor([[(iz - iy) / ix], [(ix - iz) / iy], [(iy - ix) / iz]], **like) * dt
         )
         self._inv_inertia_dt = torch.tensor([[1.0 / ix], [1.0 / iy], [1.0 / iz]], **like) * dt
+        self._robot_inv_inertia_dt = self._inv_inertia_dt  # (3, N) once factors are set
+        self._wrench_factor: torch.Tensor | None = None  # (4, N) once factors are set
         self._next = torch.tensor([1, 2, 0], device=self.device)
         self._prev = torch.tensor([2, 0, 1], device=self.device)
         self._quat_right = torch.as_tensor(_QUAT_RIGHT, **like)
@@ -175,6 +190,28 @@ class TorchQuads:
         self.aero_scale[ids] = scale
         self._scaled = True
 
+    def set_airframe_factor(
+        self, name: str, ids: torch.Tensor, factor: torch.Tensor | float
+    ) -> None:
+        """Scale robots ``ids``' airframe quantity ``name`` (one of :data:`AIRFRAME_FACTORS`).
+        A uniform factor on the inertia leaves the gyroscopic term's ratios as they are,
+        so it divides the angular acceleration alone."""
+        self.airframe_factor[AIRFRAME_FACTORS.index(name), ids] = factor
+        mass, inertia, arm, thrust, torque = self.airframe_factor
+        self._wrench_factor = torch.stack([thrust, thrust * arm, thrust * arm, torque])
+        self._robot_inv_inertia_dt = self._inv_inertia_dt / inertia
+        self._factored = True
+
+    def set_motor_time_constant(self, ids: torch.Tensor, tau: torch.Tensor | float) -> None:
+        """Give robots ``ids`` the rotor time constant ``tau`` (s; 0: no lag)."""
+        if self.motor_alpha is None:
+            self.motor_alpha = torch.full(
+                (self.num_robots,), self.params.motor_alpha, device=self.device, dtype=self.dtype
+            )
+        tau = torch.as_tensor(tau, device=self.device, dtype=self.dtype)
+        lagged = 1.0 - torch.exp(-self.params.physics_dt / tau.clamp(min=1e-9))
+        self.motor_alpha[ids] = torch.where(tau > 0, lagged, torch.ones_like(lagged))
+
     def step(self, rpm_cmd: torch.Tensor) -> None:
         """Hold the (N, R) rotor command for ``params.substeps`` physics steps (in place:
         :meth:`advance` on the stored state, copied back)."""
@@ -209,8 +246,10 @@ class TorchQuads:
     ) -> tuple[torch.Tensor, torch.Tensor]:
         p = self.params
         cmd = rpm_cmd.to(self.dtype).T
-        inv_mass = 1.0 / (self.payload + p.physics_mass)
-        lag = p.motor_alpha < 1.0
+        mass: Any = p.physics_mass * self.airframe_factor[0] if self._factored else p.physics_mass
+        inv_mass = 1.0 / (self.payload + mass)
+        alpha: Any = p.motor_alpha if self.motor_alpha is None else self.motor_alpha
+        lag = self.motor_alpha is not None or p.motor_alpha < 1.0
         per_step = lag or p.loads_follow_state  # loads to recompute every physics step
         if not lag:
             rpm = cmd
@@ -218,7 +257,7 @@ class TorchQuads:
             loads = self._loads(x, rpm)
         for _ in range(p.substeps):
             if lag:
-                rpm = rpm + p.motor_alpha * (cmd - rpm)
+                rpm = rpm + alpha * (cmd - rpm)
             if per_step:
                 loads = self._loads(x, rpm)
             x = self._substep(x, *loads, inv_mass, p.physics_dt)
@@ -228,7 +267,16 @@ class TorchQuads:
         self, x: torch.Tensor, rpm: torch.Tensor
     ) -> tuple[torch.Tensor, torch.Tensor | None]:
         """(4, N) body wrench (thrust, torque x, y, z) and the (N, 3) body-frame force at
-        the centre of mass (drag, downwash; None without), from the state ``x``, ``rpm``."""
+        the centre of mass (drag, downwash; None without), from the state ``x``, ``rpm``,
+        the wrench times each robot's airframe factors."""
+        wrench, force = self._rotor_loads(x, rpm)
+        if self._wrench_factor is not None:
+            wrench = wrench * self._wrench_factor
+        return wrench, force
+
+    def _rotor_loads(
+        self, x: torch.Tensor, rpm: torch.Tensor
+    ) -> tuple[torch.Tensor, torch.Tensor | None]:
         w2 = rpm * rpm
         if not self.params.loads_follow_state:
             return self._mixer_t @ w2, None
@@ -273,7 +321,7 @@ class TorchQuads:
         pos = x[_POS] + vel * dt
         # Angular, body frame: Euler's equations w' = (tau - w x I w) / I, from the old w.
         gyro = w.index_select(0, self._next) * w.index_select(0, self._prev) * self._gyro_dt
-        w = w + wrench[1:] * self._inv_inertia_dt - gyro
+        w = w + wrench[1:] * self._robot_inv_inertia_dt - gyro
         # q <- q * (sin(h) w/|w|, cos(h)), h = |w| dt / 2; sinc keeps |w| -> 0 exact, and
         # the tiny offset under the root keeps its gradient finite there.
         half = ((w * w).sum(0) + self._tiny).sqrt() * (0.5 * dt)
@@ -290,6 +338,8 @@ class TorchQuads:
             "rpm": self._rpm.clone(),
             "payload": self.payload.clone(),
             "aero_scale": self.aero_scale.clone(),
+            "airframe_factor": self.airframe_factor.clone(),
+            "motor_alpha": None if self.motor_alpha is None else self.motor_alpha.clone(),
         }
 
     def load_state_dict(self, state: dict) -> None:
@@ -302,6 +352,14 @@ class TorchQuads:
         if "aero_scale" in state:  # checkpoints before domain randomisation have none
             self.aero_scale.copy_(state["aero_scale"])
             self._scaled = bool((self.aero_scale != 1.0).any())
+        if state.get("airframe_factor") is not None:  # checkpoints before per-robot airframes
+            everyone = torch.arange(self.num_robots, device=self.device)
+            for k, name in enumerate(AIRFRAME_FACTORS):
+                self.set_airframe_factor(name, everyone, state["airframe_factor"][k])
+            if not (self.airframe_factor != 1.0).any():
+                self._factored, self._wrench_factor = False, None
+        if state.get("motor_alpha") is not None:
+            self.motor_alpha = state["motor_alpha"].clone()
 
     def state(self) -> QuadState:
         """Current state (views); ``angvel`` is rotated to the world frame."""
