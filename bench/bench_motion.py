@@ -40,6 +40,7 @@ from htamp.config.motion import MotionAlgo, MotionConfig, paper_motion
 from htamp.config.robot import RobotConfig
 from htamp.config.sim import SimConfig
 from htamp.config.store import typed_group
+from htamp.learn.callback import StopWhen
 from htamp.motion.evaluate import evaluate_hover
 from htamp.motion.train import build_learner, hover_score
 from htamp.motion.training_env import make_training_env, stage_env_config
@@ -93,7 +94,12 @@ def run(
         return now >= seconds
 
     result = learner.train(
-        env, max_episodes=10**9, should_stop=should_stop, check_every=25, seed=seed, **settings
+        env,
+        max_episodes=10**9,
+        callback=StopWhen(should_stop),
+        check_every=25,
+        seed=seed,
+        **settings,
     )
     policy = learner.policy(meta={"bench": "bench_motion", "seed": seed})
     row = {

@@ -19,14 +19,13 @@ from __future__ import annotations
 import copy
 import dataclasses
 import time
-from collections.abc import Callable
 from typing import Any
 
 import torch
 from torch import nn
 
 from htamp.config.learners import APGConfig
-from htamp.contracts import MetricsCallback
+from htamp.learn.callback import TrainingCallback
 from htamp.learn.networks import InputScaling, gradient_step, init_last_layer, scaled_mlp
 from htamp.learn.off_policy import TrainResult, episode_bar, record_episodes
 from htamp.learn.policy import MotionPolicy
@@ -36,7 +35,8 @@ class APGLearner:
     """The actor, its value and their optimisers, trained stage after stage."""
 
     resumes_within_stage = True
-    """:meth:`train` takes ``resume`` and ``checkpoint`` (a stage continues where it stopped)."""
+    """:meth:`train` takes ``resume`` and calls ``callback.on_checkpoint`` (a stage
+    continues where it stopped)."""
     algo = "apg"
     """Algorithm name, for policy files."""
 
@@ -76,35 +76,29 @@ class APGLearner:
         *,
         max_episodes: int,
         metric_prefix: str = "motion",
-        on_metrics: MetricsCallback | None = None,
-        should_stop: Callable[[int], bool] | None = None,
+        callback: TrainingCallback | None = None,
         check_every: int = 100,
         progress: bool = False,
         seed: int = 0,
         resume: dict | None = None,
-        checkpoint: Callable[[Callable[[], dict]], None] | None = None,
     ) -> TrainResult:
         """Train on ``env`` (a torch-backend motion VecEnv) until ``max_episodes`` episodes
-        have finished or ``should_stop(episodes)``, asked once a window ends in which the
-        batched env's step count passed a multiple of ``check_every``, is true. The other
-        arguments are those of :func:`htamp.learn.off_policy.train_off_policy`."""
+        have finished or ``callback.should_stop(episodes)``, asked once a window ends in
+        which the batched env's step count passed a multiple of ``check_every``, is true.
+        The other arguments are those of :func:`htamp.learn.off_policy.train_off_policy`."""
+        callback = callback or TrainingCallback()
         loop = _Loop(self, env, seed, resume)
         bar = episode_bar(loop.result, max_episodes, metric_prefix, progress)
         env.set_differentiable(True)
         try:
             while len(loop.result.episode_returns) < max_episodes:
                 before = loop.steps
-                record_episodes(loop.result, loop.window(), metric_prefix, on_metrics, bar)
+                record_episodes(loop.result, loop.window(), metric_prefix, callback, bar)
                 crossed = loop.steps // check_every > before // check_every
-                if (
-                    crossed
-                    and should_stop is not None
-                    and should_stop(len(loop.result.episode_returns))
-                ):
+                if crossed and callback.should_stop(len(loop.result.episode_returns)):
                     loop.result.stopped_by = "threshold"
                     break
-                if checkpoint is not None:
-                    checkpoint(loop.state)
+                callback.on_checkpoint(loop.state)
         finally:
             env.set_differentiable(False)
             bar.close()

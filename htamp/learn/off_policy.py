@@ -11,15 +11,14 @@ from __future__ import annotations
 
 import dataclasses
 import time
-from collections.abc import Callable
 from dataclasses import dataclass, field
 
 import torch
 from tqdm import tqdm
 
 from htamp.config.motion import NoiseKind, OffPolicyConfig, WarmupKind
-from htamp.contracts import MetricsCallback
 from htamp.learn.actor_critic import ActorCritic
+from htamp.learn.callback import TrainingCallback
 from htamp.learn.noise import GaussianNoise, OUNoise
 from htamp.learn.nstep import NStepAccumulator
 from htamp.learn.policy import MotionPolicy
@@ -39,7 +38,7 @@ class TrainResult:
     wall_s: float = 0.0
     """Wall-clock seconds."""
     stopped_by: str = "budget"
-    """``budget`` or ``threshold`` (the ``should_stop`` callback said so)."""
+    """``budget`` or ``threshold`` (the callback's ``should_stop`` said so)."""
 
 
 def episode_bar(result: TrainResult, total: int, prefix: str, progress: bool) -> tqdm:
@@ -58,16 +57,15 @@ def record_episodes(
     result: TrainResult,
     returns: list[float],
     prefix: str,
-    on_metrics: MetricsCallback | None,
+    callback: TrainingCallback,
     bar: tqdm | None = None,
 ) -> None:
-    """Append finished episodes' ``returns`` to ``result``, report each as
-    ``<prefix>/train/episode_return`` (step = episode index), and advance ``bar``."""
+    """Append finished episodes' ``returns`` to ``result``, report each to ``callback``
+    as ``<prefix>/train/episode_return`` (step = episode index), and advance ``bar``."""
     first = len(result.episode_returns)
     result.episode_returns.extend(returns)
-    if on_metrics is not None:
-        for i, ret in enumerate(returns):
-            on_metrics({f"{prefix}/train/episode_return": ret}, first + i)
+    for i, ret in enumerate(returns):
+        callback.on_metrics({f"{prefix}/train/episode_return": ret}, first + i)
     if bar is not None and returns:
         bar.update(len(returns))
         bar.set_postfix(ret=f"{sum(returns) / len(returns):.1f}", refresh=False)
@@ -105,32 +103,31 @@ def train_off_policy(
     *,
     max_episodes: int,
     metric_prefix: str = "motion",
-    on_metrics: MetricsCallback | None = None,
-    should_stop: Callable[[int], bool] | None = None,
+    callback: TrainingCallback | None = None,
     check_every: int = 100,
     progress: bool = False,
     seed: int = 0,
     buffer: ReplayBuffer | None = None,
     resume: dict | None = None,
-    checkpoint: Callable[[Callable[[], dict]], None] | None = None,
 ) -> TrainResult:
     """Train ``agent`` on ``env`` until ``max_episodes`` episodes have finished (over all
-    robots) or ``should_stop(episodes)``, asked every ``check_every`` steps of the batched
-    env, is true. (Counting steps, not episodes, keeps the checks evenly spaced in time:
-    early on, robots crash within a second and episodes pour in.)
+    robots) or ``callback.should_stop(episodes)``, asked every ``check_every`` steps of
+    the batched env, is true. (Counting steps, not episodes, keeps the checks evenly
+    spaced in time: early on, robots crash within a second and episodes pour in.)
 
     Reports ``<metric_prefix>/train/episode_return`` for every finished episode (step =
-    episode index) through ``on_metrics``. ``buffer`` may carry
-    experience over from an earlier call (it must match ``cfg.n_step``).
+    episode index) to ``callback.on_metrics``. ``buffer`` may carry experience over from
+    an earlier call (it must match ``cfg.n_step``).
 
-    ``checkpoint`` is called after every batched step with a function that returns the
-    loop's state (episodes, counters, generator, replay buffer, the open n-step windows,
-    exploration noise, running returns and, for an env with
-    ``state_dict``/``load_state_dict``, the env's own state, observations included); it calls it when a
-    checkpoint is due. ``resume`` is such a state: the loop continues from it, and with
-    the env's state restored it takes exactly the steps and updates the uninterrupted
-    loop would have taken (an env without one starts new episodes instead).
+    ``callback.on_checkpoint`` is called after every batched step with a function that
+    returns the loop's state (episodes, counters, generator, replay buffer, the open
+    n-step windows, exploration noise, running returns and, for an env with
+    ``state_dict``/``load_state_dict``, the env's own state, observations included).
+    ``resume`` is such a state: the loop continues from it, and with the env's state
+    restored it takes exactly the steps and updates the uninterrupted loop would have
+    taken (an env without one starts new episodes instead).
     """
+    callback = callback or TrainingCallback()
     gen = torch.Generator().manual_seed(seed)
     obs = env.get_observations()["policy"].clone()
     n, obs_dim, action_dim = obs.shape[0], obs.shape[1], env.num_actions
@@ -187,7 +184,7 @@ def train_off_policy(
         result.env_steps += n
         running += reward
         if done.any():
-            record_episodes(result, running[done].tolist(), metric_prefix, on_metrics, bar)
+            record_episodes(result, running[done].tolist(), metric_prefix, callback, bar)
             running[done] = 0.0
             noise.reset(done.cpu())
         obs = next_obs["policy"].clone()
@@ -196,15 +193,10 @@ def train_off_policy(
             for _ in range(cfg.updates_per_step):
                 agent.update(buffer.sample(cfg.batch_size, gen))
                 result.updates += 1
-        if (
-            should_stop is not None
-            and steps % check_every == 0
-            and should_stop(len(result.episode_returns))
-        ):
+        if steps % check_every == 0 and callback.should_stop(len(result.episode_returns)):
             result.stopped_by = "threshold"
             break
-        if checkpoint is not None:
-            checkpoint(state)
+        callback.on_checkpoint(state)
     bar.close()
     result.wall_s = time.perf_counter() - start
     return result
@@ -215,7 +207,8 @@ class OffPolicyLearner:
     starts from the weights the previous one left; each gets a fresh replay buffer)."""
 
     resumes_within_stage = True
-    """:meth:`train` takes ``resume`` and ``checkpoint`` (a stage continues where it stopped)."""
+    """:meth:`train` takes ``resume`` and calls ``callback.on_checkpoint`` (a stage
+    continues where it stopped)."""
 
     def __init__(self, agent: ActorCritic) -> None:
         """Wrap ``agent``."""

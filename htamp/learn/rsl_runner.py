@@ -32,7 +32,8 @@ from tensordict import TensorDict
 from torch import nn
 
 from htamp.config.learners import PPOConfig, SACConfig
-from htamp.contracts import MetricsCallback, VecEnvWrapper
+from htamp.contracts import VecEnvWrapper
+from htamp.learn.callback import TrainingCallback
 from htamp.learn.networks import InputScaling
 from htamp.learn.off_policy import TrainResult, record_episodes
 from htamp.learn.policy import MotionPolicy, build_actor
@@ -125,15 +126,12 @@ class RunnerLearner:
         critic_hidden: list[int],
         obs_scale: list[float] | None,
         obs_clip: float,
-        scalar_sink: Callable[[str, float, int], None] | None = None,
     ) -> None:
         """Settings; the runner is built per stage, on that stage's environment."""
         self.cfg = cfg
         """The algorithm's hyperparameters."""
         self.actor_hidden, self.critic_hidden = list(actor_hidden), list(critic_hidden)
         self.obs_scale, self.obs_clip = obs_scale, obs_clip
-        self.scalar_sink = scalar_sink
-        """Receives rsl-rl's scalars (``<stage>/<algo>/<tag>``, iteration)."""
         self._state: dict[str, Any] | None = None  # rsl-rl's alg.save() after the last stage
         self._mlp: nn.Sequential | None = None
         # state and action sizes, until the first env trained on gives them
@@ -147,10 +145,14 @@ class RunnerLearner:
         """Gradient steps (or, for PPO, learning iterations) the runner has made."""
         return int(runner.current_learning_iteration or 0)
 
-    def _train_cfg(self, prefix: str) -> dict[str, Any]:
-        sink = self.scalar_sink
+    def _train_cfg(self, prefix: str, callback: TrainingCallback) -> dict[str, Any]:
+        """rsl-rl's train config; its scalars (``<stage>/<algo>/<tag>``, iteration) go to
+        ``callback.on_metrics``."""
+
         # A plain closure: rsl-rl deep-copies this dict, and a closure survives that intact.
-        forward = (lambda tag, value, step: sink(tag, value, step)) if sink is not None else None
+        def forward(tag: str, value: float, step: int) -> None:
+            callback.on_metrics({tag: value}, step)
+
         return {
             "num_steps_per_env": self.cfg.num_steps_per_env,
             "save_interval": 10**9,
@@ -169,29 +171,30 @@ class RunnerLearner:
         *,
         max_episodes: int,
         metric_prefix: str = "motion",
-        on_metrics: MetricsCallback | None = None,
-        should_stop: Callable[[int], bool] | None = None,
+        callback: TrainingCallback | None = None,
         check_every: int = 100,
         progress: bool = False,
         seed: int = 0,
     ) -> TrainResult:
-        """Run the rsl-rl algorithm on ``env`` until ``max_episodes`` episodes or ``should_stop``."""
+        """Run the rsl-rl algorithm on ``env`` until ``max_episodes`` episodes or
+        ``callback.should_stop``."""
+        callback = callback or TrainingCallback()
         torch.manual_seed(seed)
         self._dims = (env.get_observations()["policy"].shape[-1], env.num_actions)
         result = TrainResult()
         state = {"steps": 0}
 
         def on_episode(returns: torch.Tensor) -> None:
-            record_episodes(result, returns.tolist(), metric_prefix, on_metrics)
+            record_episodes(result, returns.tolist(), metric_prefix, callback)
 
         caller_stdout = sys.stdout  # rsl-rl's prints are kept from it; the check's are not
 
         def on_step() -> None:
             state["steps"] += 1
             result.env_steps += env.num_envs
-            if should_stop is not None and state["steps"] % check_every == 0:
+            if state["steps"] % check_every == 0:
                 with contextlib.redirect_stdout(caller_stdout):
-                    stop = should_stop(len(result.episode_returns))
+                    stop = callback.should_stop(len(result.episode_returns))
                 if stop:
                     result.stopped_by = "threshold"
                     raise _Stop
@@ -206,7 +209,10 @@ class RunnerLearner:
         console = io.StringIO()  # rsl-rl prints a block per iteration; keep the console to tqdm
         with contextlib.redirect_stdout(console):
             runner = self.runner_class(
-                wrapped, self._train_cfg(metric_prefix), log_dir=log_dir, device=str(env.device)
+                wrapped,
+                self._train_cfg(metric_prefix, callback),
+                log_dir=log_dir,
+                device=str(env.device),
             )
             if self._state is not None:
                 runner.alg.load(self._state, None, strict=True)

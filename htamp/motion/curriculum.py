@@ -27,7 +27,7 @@ from typing import Any, Protocol
 import torch
 
 from htamp.config.curriculum import CurriculumStage, PromotionMetric
-from htamp.contracts import MetricsCallback
+from htamp.learn.callback import CurriculumCallback, TrainingCallback
 from htamp.learn.off_policy import TrainResult
 from htamp.learn.policy import MotionPolicy, policy_from_data
 
@@ -167,17 +167,104 @@ def check_resumable(state: dict, names: list[str], algo: str) -> None:
         )
 
 
+class _StageHooks(TrainingCallback):
+    """One stage's training hooks: its promotion checks (which keep the best policy), its
+    checkpoints, and the caller's callback told of both."""
+
+    def __init__(self, run: _Run, k: int, current: dict | None) -> None:
+        self.run, self.k, self.stage = run, k, run.stages[k]
+        self.metric = stage_metric(self.stage)
+        self.checks: list[tuple[int, float]] = []
+        self.best: dict[str, Any] = {"score": None, "policy": None}
+        self.loop_state = None
+        if current is not None:  # the stage a resumed checkpoint was saved in
+            self.checks = [(int(e), float(v)) for e, v in current["checks"]]
+            if current["best_policy"] is not None:
+                where = f"checkpoint of {self.stage.name}"
+                self.best.update(
+                    score=current["best_score"],
+                    policy=policy_from_data(current["best_policy"], where),
+                )
+            self.loop_state = current["loop"]
+
+    def on_metrics(self, metrics: dict[str, float], step: int) -> None:
+        self.run.callback.on_metrics(metrics, step)
+
+    def should_stop(self, episodes: int) -> bool:
+        stage = self.stage
+        policy = self.run.learner.policy({"stage": stage.name, "episodes": episodes})
+        value = float(self.run.score(stage, policy))
+        self.checks.append((episodes, value))
+        if self.best["policy"] is None or better(self.metric, value, self.best["score"]):
+            self.best.update(score=value, policy=policy)
+        self.run.callback.on_check(stage.name, episodes, value)
+        return promoted(self.metric, value, stage.promotion_threshold)
+
+    def on_checkpoint(self, state: Callable[[], dict]) -> None:
+        checkpointer = self.run.checkpointer
+        if checkpointer is not None and checkpointer.due():
+            policy = self.best["policy"]
+            stage_state = {
+                "checks": [list(c) for c in self.checks],
+                "best_score": self.best["score"],
+                "best_policy": policy.to_data() if policy is not None else None,
+                "loop": state(),
+            }
+            checkpointer.save(self.run.snapshot(self.k, stage_state))
+
+    def outcome(self, result: TrainResult) -> CurriculumOutcome:
+        """What the stage did, after training ``result``."""
+        if result.stopped_by != "threshold":
+            self.should_stop(len(result.episode_returns))  # the score the stage ends with
+        final, stage = self.checks[-1][1], self.stage
+        return CurriculumOutcome(
+            stage.name,
+            stage.env,
+            self.metric.value,
+            stage.promotion_threshold,
+            result.stopped_by,
+            final,
+            promoted(self.metric, final, stage.promotion_threshold),
+            self.checks,
+            result,
+            self.best["policy"],
+            self.best["score"],
+        )
+
+
+@dataclass
+class _Run:
+    """What every stage of one curriculum run shares."""
+
+    stages: list[CurriculumStage]
+    learner: Learner
+    score: Score
+    callback: CurriculumCallback
+    checkpointer: Checkpointer | None
+    outcomes: list[CurriculumOutcome]
+
+    def snapshot(self, k: int, stage_state: dict | None) -> dict:
+        """The curriculum's state with ``k`` stages done and the next at ``stage_state``."""
+        return {
+            "version": STATE_VERSION,
+            "stages": [s.name for s in self.stages],
+            "algo": self.learner.algo,
+            "completed": [outcome_to_data(o) for o in self.outcomes],
+            "learner": self.learner.state_dict(),
+            "current": stage_state,
+            "torch_rng": torch.get_rng_state(),
+        }
+
+
 def run_curriculum(
     stages: list[CurriculumStage],
     learner: Learner,
     make_env: Callable[[CurriculumStage], Any],
     score: Score,
     *,
-    on_metrics: MetricsCallback | None = None,
+    callback: CurriculumCallback | None = None,
     progress: bool = False,
     seed: int = 0,
-    on_stage_end: Callable[[CurriculumOutcome], None] | None = None,
-    on_check: Callable[[str, int, float], None] | None = None,
     checkpointer: Checkpointer | None = None,
     resume: dict | None = None,
 ) -> list[CurriculumOutcome]:
@@ -188,126 +275,59 @@ def run_curriculum(
         learner: trained in place; each stage starts from the weights the previous left.
         make_env: builds the VecEnv of a stage (closed after the stage if it has ``close``).
         score: the promotion check, run every ``stage.check_every`` episodes.
-        on_metrics: receives ``<stage>/train/episode_return`` per finished episode.
+        callback: told each finished episode's ``<stage>/train/episode_return``, every
+            check's score and each stage's outcome as soon as it ends.
         progress: show a progress bar per stage.
         seed: base seed (stage k uses ``seed + k``).
-        on_stage_end: called with each stage's outcome as soon as it ends (e.g. to save it).
-        on_check: called with (stage name, episodes so far, score) after every check.
         checkpointer: saves the runner's state when due and after every stage.
         resume: a state a checkpointer saved: finished stages are not trained again, and
             the stage it was saved in continues (from its start for learners that do not
             resume within a stage).
     """
-    outcomes: list[CurriculumOutcome] = []
+    run = _Run(stages, learner, score, callback or CurriculumCallback(), checkpointer, [])
     current: dict | None = None
     if resume is not None:
         check_resumable(resume, [s.name for s in stages], learner.algo)
-        outcomes = [outcome_from_data(d) for d in resume["completed"]]
+        run.outcomes = [outcome_from_data(d) for d in resume["completed"]]
         learner.load_state_dict(resume["learner"])
         torch.set_rng_state(resume["torch_rng"])
         current = resume["current"] if learner_resumes(learner) else None
-
-    def snapshot(k: int, stage_state: dict | None) -> dict:
-        return {
-            "version": STATE_VERSION,
-            "stages": [s.name for s in stages],
-            "algo": learner.algo,
-            "completed": [outcome_to_data(o) for o in outcomes],
-            "learner": learner.state_dict(),
-            "current": stage_state,
-            "torch_rng": torch.get_rng_state(),
-        }
-
     for k, stage in enumerate(stages):
-        if k < len(outcomes):
+        if k < len(run.outcomes):
             continue  # finished before the resume
-        metric = stage_metric(stage)
-        checks: list[tuple[int, float]] = []
-        best: dict[str, Any] = {"score": None, "policy": None}
-        loop_state = None
-        if current is not None:
-            checks = [(int(e), float(v)) for e, v in current["checks"]]
-            if current["best_policy"] is not None:
-                best.update(
-                    score=current["best_score"],
-                    policy=policy_from_data(current["best_policy"], f"checkpoint of {stage.name}"),
-                )
-            loop_state, current = current["loop"], None
-
-        def should_stop(
-            episodes: int, stage: CurriculumStage = stage, metric=metric, checks=checks, best=best
-        ) -> bool:
-            policy = learner.policy({"stage": stage.name, "episodes": episodes})
-            value = float(score(stage, policy))
-            checks.append((episodes, value))
-            if best["policy"] is None or better(metric, value, best["score"]):
-                best.update(score=value, policy=policy)
-            if on_check is not None:
-                on_check(stage.name, episodes, value)
-            return promoted(metric, value, stage.promotion_threshold)
-
-        def checkpoint(loop: Callable[[], dict], k: int = k, checks=checks, best=best) -> None:
-            if checkpointer is not None and checkpointer.due():
-                policy = best["policy"]
-                stage_state = {
-                    "checks": [list(c) for c in checks],
-                    "best_score": best["score"],
-                    "best_policy": policy.to_data() if policy is not None else None,
-                    "loop": loop(),
-                }
-                checkpointer.save(snapshot(k, stage_state))
-
-        within = (
-            {"resume": loop_state, "checkpoint": checkpoint} if learner_resumes(learner) else {}
-        )
-        within.update(stage.off_policy_settings())
+        hooks, current = _StageHooks(run, k, current), None
+        within = {"resume": hooks.loop_state} if learner_resumes(learner) else {}
         env = make_env(stage)
         try:
             result = learner.train(
                 env,
                 max_episodes=stage.max_episodes,
                 metric_prefix=stage.name,
-                on_metrics=on_metrics,
-                should_stop=should_stop,
+                callback=hooks,
                 check_every=stage.check_every,
                 progress=progress,
                 seed=seed + k,
                 **within,
+                **stage.off_policy_settings(),
             )
         finally:
             if hasattr(env, "close"):
                 env.close()
-        if result.stopped_by != "threshold":
-            should_stop(len(result.episode_returns))  # the score the stage ends with
-        final = checks[-1][1]
-        outcome = CurriculumOutcome(
-            stage.name,
-            stage.env,
-            metric.value,
-            stage.promotion_threshold,
-            result.stopped_by,
-            final,
-            promoted(metric, final, stage.promotion_threshold),
-            checks,
-            result,
-            best["policy"],
-            best["score"],
-        )
-        outcomes.append(outcome)
+        outcome = hooks.outcome(result)
+        run.outcomes.append(outcome)
         log.info(
             "motion: curriculum stage %s ended at its %s after %d episodes in %.0f s (%s %.4g)",
             stage.name,
             result.stopped_by,
             len(result.episode_returns),
             result.wall_s,
-            metric.value,
-            final,
+            outcome.metric,
+            outcome.score,
         )
-        if on_stage_end is not None:
-            on_stage_end(outcome)
+        run.callback.on_stage_end(outcome)
         if checkpointer is not None:
-            checkpointer.save(snapshot(k + 1, None))
-    return outcomes
+            checkpointer.save(run.snapshot(k + 1, None))
+    return run.outcomes
 
 
 def learner_resumes(learner: Learner) -> bool:

@@ -11,7 +11,6 @@ from __future__ import annotations
 
 import dataclasses
 import math
-from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
@@ -23,8 +22,8 @@ from htamp.config.motion import MotionAlgo, MotionConfig
 from htamp.config.motion_env import MotionEnvConfig
 from htamp.config.robot import RobotConfig
 from htamp.config.sim import SimConfig
-from htamp.contracts import MetricsCallback
 from htamp.learn.actor_critic import ActorCritic
+from htamp.learn.callback import CurriculumCallback
 from htamp.learn.off_policy import OffPolicyLearner
 from htamp.learn.policy import MotionPolicy
 from htamp.motion.curriculum import (
@@ -38,13 +37,8 @@ from htamp.motion.evaluate import circle_phases, evaluate_hover, evaluate_track
 from htamp.motion.training_env import make_training_env, stage_env_config
 
 
-def build_learner(
-    motion: MotionConfig,
-    seed: int = 0,
-    scalar_sink: Callable[[str, float, int], None] | None = None,
-) -> Learner:
-    """The learner ``motion.algo`` names, with the paper's sizes unless configured otherwise
-    (``scalar_sink`` receives PPO's own rsl-rl scalars)."""
+def build_learner(motion: MotionConfig, seed: int = 0) -> Learner:
+    """The learner ``motion.algo`` names, with the sizes ``motion`` configures."""
     torch.manual_seed(seed)
     algo = MotionAlgo(motion.algo)
     if algo is MotionAlgo.apg:
@@ -73,7 +67,6 @@ def build_learner(
             motion.critic_hidden,
             motion.input_scale(),
             motion.obs_clip,
-            scalar_sink,
         )
     agent = ActorCritic(
         motion.env.observation.dim,
@@ -186,10 +179,8 @@ def train_curriculum(
     sim: SimConfig,
     *,
     seed: int = 0,
-    on_metrics: MetricsCallback | None = None,
+    callback: CurriculumCallback | None = None,
     checkpoint_dir: Path | None = None,
-    on_check: Callable[[str, int, float], None] | None = None,
-    scalar_sink: Callable[[str, float, int], None] | None = None,
     checkpointer: Checkpointer | None = None,
     resume: dict | None = None,
 ) -> list[CurriculumOutcome]:
@@ -201,10 +192,9 @@ def train_curriculum(
         env: the motion MDP (workspace already the scenario's).
         robot, sim: the quadrotor and the time steps.
         seed: seeds the networks, the environments and the checks.
-        on_metrics: receives ``<stage>/train/episode_return`` per episode.
+        callback: told every episode's return, a learner's own scalars (rsl-rl's), each
+            promotion check and each stage's outcome (see :func:`run_curriculum`).
         checkpoint_dir: where each stage's learner state is saved (``<stage>.pt``).
-        on_check: ``(stage name, episodes, score)`` after each promotion check.
-        scalar_sink: ``(tag, value, iteration)`` of PPO's own scalars (rsl-rl's logger).
         checkpointer: saves the curriculum's state for a resume (see :func:`run_curriculum`).
         resume: a state the checkpointer saved, to continue from.
     """
@@ -220,7 +210,7 @@ def train_curriculum(
                 f"curriculum stage {named[0][0]}: {named[0][1]} is a DDPG/TD3 setting, "
                 f"not {MotionAlgo(motion.algo).value}'s"
             )
-    learner = build_learner(motion, seed, scalar_sink)
+    learner = build_learner(motion, seed)
 
     def make_env(stage: CurriculumStage):
         k = stages.index(stage)
@@ -241,24 +231,35 @@ def train_curriculum(
     def score(stage: CurriculumStage, policy: MotionPolicy) -> float:
         return promotion_score(stage, policy, env, robot, sim, motion, seed + 1000)
 
-    def saved(outcome: CurriculumOutcome) -> None:
-        if checkpoint_dir is not None:
-            checkpoint_dir.mkdir(parents=True, exist_ok=True)
-            atomic.torch_save(
-                {"stage": outcome.name, "algo": learner.algo, "learner": learner.state_dict()},
-                checkpoint_dir / f"{outcome.name}.pt",
-            )
-
     return run_curriculum(
         stages,
         learner,
         make_env,
         score,
-        on_metrics=on_metrics,
+        callback=_SavingStages(callback or CurriculumCallback(), learner, checkpoint_dir),
         progress=motion.progress,
         seed=seed,
-        on_stage_end=saved,
-        on_check=on_check,
         checkpointer=checkpointer,
         resume=resume,
     )
+
+
+class _SavingStages(CurriculumCallback):
+    """The caller's callback, with each stage's learner state saved as the stage ends."""
+
+    def __init__(self, outer: CurriculumCallback, learner: Learner, where: Path | None) -> None:
+        self.outer, self.learner, self.where = outer, learner, where
+
+    def on_metrics(self, metrics: dict[str, float], step: int) -> None:
+        self.outer.on_metrics(metrics, step)
+
+    def on_check(self, stage: str, episodes: int, score: float) -> None:
+        self.outer.on_check(stage, episodes, score)
+
+    def on_stage_end(self, outcome: CurriculumOutcome) -> None:
+        if self.where is not None:
+            self.where.mkdir(parents=True, exist_ok=True)
+            learner = self.learner
+            state = {"stage": outcome.name, "algo": learner.algo, "learner": learner.state_dict()}
+            atomic.torch_save(state, self.where / f"{outcome.name}.pt")
+        self.outer.on_stage_end(outcome)

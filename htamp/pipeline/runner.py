@@ -114,51 +114,13 @@ def run_invocation(cfg: DictConfig) -> Invocation:
 
 def _run(cfg, scenario, stages, hc, out_dir: Path, record: RunRecord, multirun: bool) -> Invocation:
     seed_everything(cfg.seed, cfg.torch_threads)
-    resolved: dict = OmegaConf.to_container(cfg, resolve=True, enum_to_str=True)  # type: ignore[assignment]
-    resolved.pop("resume", None)  # params stay those of the first start
-    # mlflow (seconds to import) loads here, after validation and dry runs.
-    from htamp.tracking.recorder import NullRecorder
-    from htamp.tracking.runs import open_tracking
-
-    tr = cfg.tracking
-    # The default store lies where the command started, also for a job a launcher runs elsewhere.
-    base = Path(hc.runtime.cwd) if hc else None
-    tracking = open_tracking(
-        tr.enabled, tr.uri, tr.artifact_root, tr.metric_flush_every, base, out_dir, tr.on_lost
-    )
-    sweep_id = read_sweep_run_id(hc.sweep.dir) if multirun else None
-    if tracking is not None:
-        tracking.reconcile()
-        record.tracking_uri = tracking.uri
-    overrides = [o for o in (hc.overrides.task if hc else []) if not o.startswith("resume=")]
-    tags = {
-        "htamp.scenario": scenario.name,
-        "htamp.seed": cfg.seed,
-        "htamp.overrides": " ".join(overrides),
-        "htamp.overrides_json": json.dumps(overrides),
-        "htamp.output_dir": str(out_dir),
-        **owner_tags(),
-        **git_tags(),
-    }
-
-    def open_run(run_id: str | None, name: str, stage: str, parent: str | None):
-        """A recorder of a new run, or of ``run_id`` reopened (a resume)."""
-        if tracking is None:
-            return NullRecorder()
-        if run_id is not None:
-            return tracking.reopen_run(run_id, owner_tags())
-        return tracking.start_run(scenario.name, name, {**tags, "htamp.stage": stage}, parent)
-
+    runs = _Runs(cfg, scenario, hc, out_dir, record, multirun)
     resumed = record.run_id is not None
-    parent = open_run(record.run_id, _run_name(scenario, hc), "pipeline", sweep_id)
+    parent = runs.open_run(record.run_id, _run_name(scenario, hc), "pipeline", runs.sweep_id)
     record.run_id, record.status = parent.run_id, "RUNNING"
     record.write(out_dir)
-    outcome = Invocation(run_id=parent.run_id)
-    results = outcome.results
-    state_root = out_dir / STATE_DIR
+    runs.outcome.run_id = parent.run_id
     status = "FAILED"
-    lines: list[StageLine] = []
-    started = time.perf_counter()
     log.info(
         "%s, seed %s: stages %s; run directory %s",
         scenario.name,
@@ -170,95 +132,148 @@ def _run(cfg, scenario, stages, hc, out_dir: Path, record: RunRecord, multirun: 
         if resumed:
             parent.set_tags({"htamp.resumed": "true"})
         else:
-            parent.log_params(resolved)
+            parent.log_params(runs.resolved)
         parent.log_artifacts(out_dir / ".hydra", ".hydra")
         for name in stages:
-            stage_dir = out_dir / name
-            ctx = StageContext(
-                name,
-                cfg,
-                scenario,
-                stage_dir,
-                NullRecorder(),
-                results,
-                cfg.seed,
-                progress=sys.stderr.isatty(),
-                state_dir=state_root / name,
-                resuming=record.stage_status(name) is not None,
-            )
-            if record.stage_status(name) == FINISHED:
-                STAGES[name].restore(ctx)  # finished before the resume: its files hand on
-                outcome.metrics.update(results.metrics(name))
-                lines.append(
-                    StageLine(name, FINISHED, results.metrics(name), record.stages[name]["run_id"])
-                )
-                log.info("stage %s: finished before the resume; restored from %s", name, stage_dir)
-                continue
-            entry = record.stages.get(name) or {}
-            child = open_run(entry.get("run_id"), name, name, parent.run_id)
-            record.stages[name] = {"run_id": child.run_id, "status": "RUNNING"}
-            record.write(out_dir)
-            child_status = "FAILED"
-            t0 = time.perf_counter()
-            log.info("stage %s: started", name)
-            try:
-                if not entry:
-                    child.log_params(resolved)
-                stage_dir.mkdir(parents=True, exist_ok=True)
-                ctx.recorder = child
-                STAGES[name].run(ctx)
-                child.log_artifacts(stage_dir)
-                child_status = FINISHED
-                outcome.metrics.update(child.latest)
-            except KeyboardInterrupt:  # Ctrl-C, or SIGTERM (htamp.cli turns it into Terminated)
-                child_status = "KILLED"
-                raise
-            finally:
-                child.end(child_status)
-                record.stages[name]["status"] = child_status
-                record.write(out_dir)
-                line = StageLine(
-                    name,
-                    child_status,
-                    results.metrics(name),
-                    child.run_id,
-                    time.perf_counter() - t0,
-                )
-                lines.append(line)
-                log.info(
-                    "stage %s: %s in %.1f s: %s",
-                    name,
-                    child_status.lower(),
-                    line.wall_s,
-                    headline(name, line.metrics),
-                )
-            shutil.rmtree(state_root / name, ignore_errors=True)
+            runs.stage(name, parent)
         status = FINISHED
-        shutil.rmtree(state_root, ignore_errors=True)
+        shutil.rmtree(out_dir / STATE_DIR, ignore_errors=True)
     except KeyboardInterrupt:
         status = "KILLED"
         raise
     finally:
+        runs.close(parent, status)
+    return runs.outcome
+
+
+class _Runs:
+    """One invocation's MLflow runs: the invocation's, and one child run per stage."""
+
+    def __init__(
+        self, cfg, scenario: Scenario, hc, out_dir: Path, record: RunRecord, multirun: bool
+    ) -> None:
+        """Open the tracking store (after validation and dry runs: mlflow takes seconds to
+        import) and gather the tags every run carries."""
+        from htamp.tracking.runs import open_tracking
+
+        self.cfg, self.scenario, self.out_dir, self.record = cfg, scenario, out_dir, record
+        resolved: dict = OmegaConf.to_container(cfg, resolve=True, enum_to_str=True)  # type: ignore[assignment]
+        resolved.pop("resume", None)  # params stay those of the first start
+        self.resolved = resolved
+        tr = cfg.tracking
+        # The default store lies where the command started, also for a job a launcher runs elsewhere.
+        base = Path(hc.runtime.cwd) if hc else None
+        self.tracking = open_tracking(
+            tr.enabled, tr.uri, tr.artifact_root, tr.metric_flush_every, base, out_dir, tr.on_lost
+        )
+        self.sweep_id = read_sweep_run_id(hc.sweep.dir) if multirun else None
+        if self.tracking is not None:
+            self.tracking.reconcile()
+            record.tracking_uri = self.tracking.uri
+        overrides = [o for o in (hc.overrides.task if hc else []) if not o.startswith("resume=")]
+        self.tags = {
+            "htamp.scenario": scenario.name,
+            "htamp.seed": cfg.seed,
+            "htamp.overrides": " ".join(overrides),
+            "htamp.overrides_json": json.dumps(overrides),
+            "htamp.output_dir": str(out_dir),
+            **owner_tags(),
+            **git_tags(),
+        }
+        self.outcome = Invocation()
+        self.lines: list[StageLine] = []
+        self.started = time.perf_counter()
+
+    def open_run(self, run_id: str | None, name: str, stage: str, parent: str | None):
+        """A recorder of a new run, or of ``run_id`` reopened (a resume)."""
+        from htamp.tracking.recorder import NullRecorder
+
+        if self.tracking is None:
+            return NullRecorder()
+        if run_id is not None:
+            return self.tracking.reopen_run(run_id, owner_tags())
+        tags = {**self.tags, "htamp.stage": stage}
+        return self.tracking.start_run(self.scenario.name, name, tags, parent)
+
+    def stage(self, name: str, parent) -> None:
+        """Run stage ``name`` in its child run, or restore it when it finished before a resume."""
+        from htamp.tracking.recorder import NullRecorder
+
+        cfg, record, results = self.cfg, self.record, self.outcome.results
+        stage_dir, state_root = self.out_dir / name, self.out_dir / STATE_DIR
+        ctx = StageContext(
+            name,
+            cfg,
+            self.scenario,
+            stage_dir,
+            NullRecorder(),
+            results,
+            cfg.seed,
+            progress=sys.stderr.isatty(),
+            state_dir=state_root / name,
+            resuming=record.stage_status(name) is not None,
+        )
+        if record.stage_status(name) == FINISHED:
+            STAGES[name].restore(ctx)  # finished before the resume: its files hand on
+            self.outcome.metrics.update(results.metrics(name))
+            run_id = record.stages[name]["run_id"]
+            self.lines.append(StageLine(name, FINISHED, results.metrics(name), run_id))
+            log.info("stage %s: finished before the resume; restored from %s", name, stage_dir)
+            return
+        entry = record.stages.get(name) or {}
+        child = self.open_run(entry.get("run_id"), name, name, parent.run_id)
+        record.stages[name] = {"run_id": child.run_id, "status": "RUNNING"}
+        record.write(self.out_dir)
+        status = "FAILED"
+        t0 = time.perf_counter()
+        log.info("stage %s: started", name)
+        try:
+            if not entry:
+                child.log_params(self.resolved)
+            stage_dir.mkdir(parents=True, exist_ok=True)
+            ctx.recorder = child
+            STAGES[name].run(ctx)
+            child.log_artifacts(stage_dir)
+            status = FINISHED
+            self.outcome.metrics.update(child.latest)
+        except KeyboardInterrupt:  # Ctrl-C, or SIGTERM (htamp.cli turns it into Terminated)
+            status = "KILLED"
+            raise
+        finally:
+            child.end(status)
+            record.stages[name]["status"] = status
+            record.write(self.out_dir)
+            wall = time.perf_counter() - t0
+            line = StageLine(name, status, results.metrics(name), child.run_id, wall)
+            self.lines.append(line)
+            summary = headline(name, line.metrics)
+            log.info("stage %s: %s in %.1f s: %s", name, status.lower(), wall, summary)
+        shutil.rmtree(state_root / name, ignore_errors=True)
+
+    def close(self, parent, status: str) -> None:
+        """End the invocation's run (and a failed sweep's) and log the closing summary."""
         parent.end(status)
-        record.status = status
-        record.write(out_dir)
-        if tracking is not None and sweep_id and status != FINISHED:
-            tracking.link.call(tracking.client.set_terminated, sweep_id, status)
+        self.record.status = status
+        self.record.write(self.out_dir)
+        tracking, scenario = self.tracking, self.scenario
+        if tracking is not None and self.sweep_id and status != FINISHED:
+            tracking.link.call(tracking.client.set_terminated, self.sweep_id, status)
         where = None
         if tracking is not None and parent.run_id is not None and tracking.link.lost is None:
             try:  # the summary must not hide why the invocation failed
                 where = (tracking.uri, tracking.experiment_id(scenario.name), parent.run_id)
             except Exception:  # noqa: BLE001
                 log.warning(
-                    "the store %s did not answer; its run ids are in %s", tracking.uri, out_dir
+                    "the store %s did not answer; its run ids are in %s",
+                    tracking.uri,
+                    self.out_dir,
                 )
         summary = closing_summary(
-            f"{scenario.name}, seed {cfg.seed}",
+            f"{scenario.name}, seed {self.cfg.seed}",
             status,
-            time.perf_counter() - started,
-            lines,
-            out_dir,
+            time.perf_counter() - self.started,
+            self.lines,
+            self.out_dir,
             where,
         )
         log.log(logging.INFO if status == FINISHED else logging.WARNING, summary)
-    return outcome

@@ -5,11 +5,15 @@ from __future__ import annotations
 from collections.abc import Callable
 from dataclasses import dataclass
 
+import numpy as np
 import torch
 
 from htamp.envs.task_env import SteppedTaskEnv
+from htamp.learn.dqn import QNetwork, greedy_actions
 from htamp.plan.describe import describe_flags, describe_robots, describe_tables
+from htamp.plan.heuristic import heuristic_actions
 from htamp.plan.mmdp import TaskMMDP, TaskState
+from htamp.plan.transition_table import TransitionTable
 
 
 @dataclass
@@ -82,3 +86,34 @@ def rollout_markdown(mmdp: TaskMMDP, steps: list[RolloutStep], title: str, gamma
         "",
     ]
     return "\n".join(lines)
+
+
+def planner_rollouts(
+    one: Callable[[], SteppedTaskEnv],
+    q: QNetwork,
+    table: TransitionTable | None,
+    optimal: np.ndarray | None,
+) -> dict[str, list[RolloutStep]]:
+    """One episode of each planner, each in a fresh env from ``one``: the greedy DQN, the
+    heuristic and, on an enumerated model, the optimum."""
+    rollouts = {
+        "Greedy DQN policy": _rollout(one(), lambda env, obs: greedy_actions(q, obs)),
+        "Heuristic planner": _rollout(one(), heuristic_act),
+    }
+    if table is not None and optimal is not None:
+        rollouts["Optimal policy (value iteration)"] = _rollout(
+            one(), lambda env, obs: torch.from_numpy(optimal[table.index_of(env.states())])
+        )
+    return rollouts
+
+
+def heuristic_act(env: SteppedTaskEnv, obs: torch.Tensor | None) -> torch.Tensor:
+    """The heuristic planner's joint actions in ``env``'s current states."""
+    return torch.from_numpy(heuristic_actions(env.mmdp, env.states()))
+
+
+def _rollout(
+    env: SteppedTaskEnv, act: Callable[[SteppedTaskEnv, torch.Tensor], torch.Tensor]
+) -> list[RolloutStep]:
+    """One sampled episode of a policy that may read the env's states."""
+    return rollout(env, lambda obs: act(env, obs))

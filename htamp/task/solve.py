@@ -32,12 +32,12 @@ from htamp.envs.task_env import SteppedTaskEnv, TaskObservation, TaskVecEnv, sim
 from htamp.envs.task_sampled import SampledTaskVecEnv
 from htamp.learn.dqn import QNetwork, greedy_actions, train_dqn
 from htamp.plan.evaluation import FlagPolicy, evaluate_flag_policy, expected_steps
-from htamp.plan.heuristic import heuristic_actions, heuristic_policy
+from htamp.plan.heuristic import heuristic_policy
 from htamp.plan.mmdp import TaskMMDP
 from htamp.plan.size import dqn_for_model, enumerates
-from htamp.plan.transition_table import build_table
+from htamp.plan.transition_table import TransitionTable, build_table
 from htamp.plan.value_iteration import value_iteration
-from htamp.task.rollout import RolloutStep, rollout, rollout_markdown
+from htamp.task.rollout import RolloutStep, heuristic_act, planner_rollouts, rollout_markdown
 from htamp.viz.task_plots import plot_learning_curve
 
 #: Files written into ``out_dir``.
@@ -138,20 +138,7 @@ def run_task_planning(
         ValueError: ``task.dqn.gamma`` differs from ``task.gamma``, or a probability is invalid.
         MeasuredUncertaintyUnavailable: ``measured`` asked for without estimates.
     """
-    for cfg, kind, group in (
-        (task_cfg, TaskConfig, "task"),
-        (uncertainty_cfg, UncertaintyConfig, "uncertainty"),
-    ):
-        if not isinstance(cfg, kind):
-            raise TypeError(
-                f"run_task_planning needs a {kind.__name__}, got {type(cfg).__name__}; "
-                f"pass OmegaConf.to_object(cfg.{group})"
-            )
-    if task_cfg.dqn.gamma != task_cfg.gamma:
-        raise ValueError(
-            f"task.dqn.gamma ({task_cfg.dqn.gamma}) must equal task.gamma ({task_cfg.gamma}) so the "
-            "DQN optimises the return it is compared on; set task.dqn.gamma=${task.gamma}"
-        )
+    _check_configs(task_cfg, uncertainty_cfg)
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
     emit: Callable[[dict[str, float], int], None] = on_metrics or (lambda m, s: None)
@@ -164,25 +151,7 @@ def run_task_planning(
     info: dict[str, Any] = {"joint_actions": mmdp.n_joint_actions, "model": "sampled"}
     table, optimal = None, None
     if enumerates(task_cfg, scenario):
-        t0 = time.perf_counter()
-        table = build_table(mmdp, task_cfg.max_states, progress)
-        info["build_s"] = time.perf_counter() - t0
-        vi = value_iteration(
-            table, task_cfg.gamma, task_cfg.vi_tolerance, task_cfg.vi_max_iterations
-        )
-        optimal = vi.policy
-        optimal_steps = float(expected_steps(table, vi.policy)[table.initial])
-        metrics["task/vi/optimal_return"] = vi.start_value(table)
-        if np.isfinite(optimal_steps):  # infinite when the optimum may never finish (p_pick = 0):
-            metrics["task/vi/expected_steps"] = optimal_steps  # not logged (MLflow: 1.8e308)
-        info.update(
-            model="exact",
-            states=table.n_states,
-            optimal_expected_steps=optimal_steps,
-            outcomes=len(table.prob),
-            vi_s=vi.seconds,
-            vi_iterations=vi.iterations,
-        )
+        table, optimal = _solve_exactly(mmdp, task_cfg, progress, metrics, info)
     emit(dict(metrics), 0)
 
     def make_env(episodes: int, env_seed: int, device: str = "cpu") -> SteppedTaskEnv:
@@ -212,7 +181,7 @@ def run_task_planning(
         seed,
         on_metrics,
         progress,
-        guide=lambda: _heuristic_act(env, None),
+        guide=lambda: heuristic_act(env, None),
         check=check,
         action_factors=[mmdp.n_robot_actions] * mmdp.n_robots,
     )
@@ -224,6 +193,72 @@ def run_task_planning(
             *_heuristic_on(make_env(task_cfg.eval_episodes, seed + 1)), task_cfg.gamma
         ),
     }
+    final = _simulated_metrics(sims, info)
+    if table is not None:
+        v_star = metrics["task/vi/optimal_return"]
+        final.update(_exact_metrics(table, q, task_cfg, v_star, info))
+    metrics.update(final)
+    emit(
+        final,
+        int(result.episode_steps[-1]) if len(result.episode_steps) else dqn_cfg.total_env_steps,
+    )
+    info.update(
+        dqn_wall_s=result.wall_s,
+        dqn_gradient_steps=result.gradient_steps,
+        probabilities=asdict(probs),
+    )
+    rollouts = planner_rollouts(lambda: make_env(1, seed), q, table, optimal)
+    artifacts = _write_artifacts(
+        out_dir, mmdp, rollouts, q, result, metrics, info, task_cfg, uncertainty_cfg, seed
+    )
+    return {"metrics": metrics, "artifacts": artifacts, "info": info}
+
+
+def _check_configs(task_cfg: TaskConfig, uncertainty_cfg: UncertaintyConfig) -> None:
+    """Both configs are the dataclasses, and the DQN discounts as the comparison does."""
+    for cfg, kind, group in (
+        (task_cfg, TaskConfig, "task"),
+        (uncertainty_cfg, UncertaintyConfig, "uncertainty"),
+    ):
+        if not isinstance(cfg, kind):
+            raise TypeError(
+                f"run_task_planning needs a {kind.__name__}, got {type(cfg).__name__}; "
+                f"pass OmegaConf.to_object(cfg.{group})"
+            )
+    if task_cfg.dqn.gamma != task_cfg.gamma:
+        raise ValueError(
+            f"task.dqn.gamma ({task_cfg.dqn.gamma}) must equal task.gamma ({task_cfg.gamma}) so the "
+            "DQN optimises the return it is compared on; set task.dqn.gamma=${task.gamma}"
+        )
+
+
+def _solve_exactly(
+    mmdp: TaskMMDP, task_cfg: TaskConfig, progress: bool, metrics: dict, info: dict
+) -> tuple[TransitionTable, np.ndarray]:
+    """The enumerated model and its optimal policy by value iteration; V* and the
+    optimum's expected steps go into ``metrics``, the solve's sizes and times into ``info``."""
+    t0 = time.perf_counter()
+    table = build_table(mmdp, task_cfg.max_states, progress)
+    info["build_s"] = time.perf_counter() - t0
+    vi = value_iteration(table, task_cfg.gamma, task_cfg.vi_tolerance, task_cfg.vi_max_iterations)
+    optimal_steps = float(expected_steps(table, vi.policy)[table.initial])
+    metrics["task/vi/optimal_return"] = vi.start_value(table)
+    if np.isfinite(optimal_steps):  # infinite when the optimum may never finish (p_pick = 0):
+        metrics["task/vi/expected_steps"] = optimal_steps  # not logged (MLflow: 1.8e308)
+    info.update(
+        model="exact",
+        states=table.n_states,
+        optimal_expected_steps=optimal_steps,
+        outcomes=len(table.prob),
+        vi_s=vi.seconds,
+        vi_iterations=vi.iterations,
+    )
+    return table, vi.policy
+
+
+def _simulated_metrics(sims: dict[str, Any], info: dict) -> dict[str, float]:
+    """``task/<planner>/success_rate``, ``sim_return`` (with its interval) and
+    ``sim_steps`` of each simulated planner, and the DQN's return over the heuristic's."""
     final: dict[str, float] = {}
     for name, sim in sims.items():
         final[f"task/{name}/success_rate"] = sim.success_rate
@@ -236,60 +271,32 @@ def run_task_planning(
     final["task/dqn/return_over_heuristic"] = (
         sims["dqn"].mean_return - sims["heuristic"].mean_return
     )
-    if table is not None:
-        policy = network_policy(q, TaskObservation(table, task_cfg.observe_flags))
-        v_star = metrics["task/vi/optimal_return"]
-        for name, act in (("dqn", policy), ("heuristic", heuristic_policy(table))):
-            exact = evaluate_flag_policy(table, act, task_cfg.gamma)
-            prefix = "task/dqn/greedy" if name == "dqn" else "task/heuristic/exact"
-            final[f"{prefix}_return"] = exact.value
-            gap = "task/dqn/optimality_gap" if name == "dqn" else "task/heuristic/optimality_gap"
-            final[gap] = optimality_gap(v_star, exact.value)
-            info[f"{name}_expected_steps"] = exact.expected_steps
-            info[f"{name}_success_probability"] = exact.success_probability
-    metrics.update(final)
-    emit(
-        final,
-        int(result.episode_steps[-1]) if len(result.episode_steps) else dqn_cfg.total_env_steps,
-    )
-    info.update(
-        dqn_wall_s=result.wall_s,
-        dqn_gradient_steps=result.gradient_steps,
-        probabilities=asdict(probs),
-    )
-    rollouts = {
-        "Greedy DQN policy": _rollout(make_env(1, seed), lambda env, obs: greedy_actions(q, obs)),
-        "Heuristic planner": _rollout(make_env(1, seed), _heuristic_act),
-    }
-    if table is not None and optimal is not None:
-        best_actions = optimal
-        rollouts["Optimal policy (value iteration)"] = _rollout(
-            make_env(1, seed),
-            lambda env, obs: torch.from_numpy(best_actions[table.index_of(env.states())]),
-        )
-    artifacts = _write_artifacts(
-        out_dir, mmdp, rollouts, q, result, metrics, info, task_cfg, uncertainty_cfg, seed
-    )
-    return {"metrics": metrics, "artifacts": artifacts, "info": info}
+    return final
 
 
-def _heuristic_act(env: SteppedTaskEnv, obs: torch.Tensor | None) -> torch.Tensor:
-    """The heuristic planner's joint actions in ``env``'s current states."""
-    return torch.from_numpy(heuristic_actions(env.mmdp, env.states()))
+def _exact_metrics(
+    table: TransitionTable, q: QNetwork, task_cfg: TaskConfig, v_star: float, info: dict
+) -> dict[str, float]:
+    """The greedy DQN's and the heuristic's exact returns on the enumerated model and
+    their gaps to ``v_star``."""
+    final: dict[str, float] = {}
+    policy = network_policy(q, TaskObservation(table, task_cfg.observe_flags))
+    for name, act in (("dqn", policy), ("heuristic", heuristic_policy(table))):
+        exact = evaluate_flag_policy(table, act, task_cfg.gamma)
+        prefix = "task/dqn/greedy" if name == "dqn" else "task/heuristic/exact"
+        final[f"{prefix}_return"] = exact.value
+        gap = "task/dqn/optimality_gap" if name == "dqn" else "task/heuristic/optimality_gap"
+        final[gap] = optimality_gap(v_star, exact.value)
+        info[f"{name}_expected_steps"] = exact.expected_steps
+        info[f"{name}_success_probability"] = exact.success_probability
+    return final
 
 
 def _heuristic_on(
     env: SteppedTaskEnv,
 ) -> tuple[SteppedTaskEnv, Callable[[torch.Tensor], torch.Tensor]]:
     """``env`` and the heuristic acting in it, as :func:`simulate` takes them."""
-    return env, lambda obs: _heuristic_act(env, obs)
-
-
-def _rollout(
-    env: SteppedTaskEnv, act: Callable[[SteppedTaskEnv, torch.Tensor], torch.Tensor]
-) -> list[RolloutStep]:
-    """One sampled episode of a policy that may read the env's states."""
-    return rollout(env, lambda obs: act(env, obs))
+    return env, lambda obs: heuristic_act(env, obs)
 
 
 def _write_artifacts(

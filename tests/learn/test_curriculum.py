@@ -10,9 +10,25 @@ import torch
 from htamp.config.curriculum import CurriculumConfig, CurriculumStage, PromotionMetric
 from htamp.config.motion import OffPolicyConfig
 from htamp.learn.actor_critic import ActorCritic
+from htamp.learn.callback import CurriculumCallback
 from htamp.learn.off_policy import OffPolicyLearner
 from htamp.motion.curriculum import promoted, run_curriculum, stage_metric
 from tests.learn.toy_vec_env import PointMassVecEnv
+
+
+class Told(CurriculumCallback):
+    """A curriculum callback handing metrics and stage ends to the functions given."""
+
+    def __init__(self, on_metrics=None, on_stage_end=None) -> None:
+        self.metrics, self.stage_end = on_metrics, on_stage_end
+
+    def on_metrics(self, metrics, step) -> None:
+        if self.metrics is not None:
+            self.metrics(metrics, step)
+
+    def on_stage_end(self, outcome) -> None:
+        if self.stage_end is not None:
+            self.stage_end(outcome)
 
 
 def _learner() -> OffPolicyLearner:
@@ -65,7 +81,7 @@ def test_threshold_then_budget_and_weights_carry_over() -> None:
         learner,
         make_env,
         score,
-        on_metrics=lambda m, step: logged.append((next(iter(m)), step)),
+        callback=Told(on_metrics=lambda m, step: logged.append((next(iter(m)), step))),
     )
     assert envs == ["hover", "track"]
     hover, track = out
@@ -299,7 +315,9 @@ def test_a_stage_lr_scale_scales_its_learning_rates_only() -> None:
         learner,
         lambda stage: PointMassVecEnv(16, 10, seed=0),
         score,
-        on_stage_end=lambda o: weights.append(flat(agent.actor.parameters()).detach().clone()),
+        callback=Told(
+            on_stage_end=lambda o: weights.append(flat(agent.actor.parameters()).detach().clone())
+        ),
     )
     assert rates["slow"] == pytest.approx([cfg.actor_lr * 1e-6, cfg.critic_lr * 1e-6])
     assert rates["plain"] == [cfg.actor_lr, cfg.critic_lr]

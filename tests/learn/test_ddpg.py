@@ -7,6 +7,7 @@ import torch
 
 from htamp.config.motion import MotionAlgo, NoiseKind, OffPolicyConfig
 from htamp.learn.actor_critic import ActorCritic
+from htamp.learn.callback import StopWhen
 from htamp.learn.noise import OUNoise
 from htamp.learn.off_policy import make_noise, train_off_policy
 from tests.learn.toy_vec_env import PointMassVecEnv, greedy_return
@@ -140,7 +141,11 @@ def test_learns_the_toy_task(algo: MotionAlgo) -> None:
     before = greedy_return(PointMassVecEnv(256, 50, seed=1), agent.act)
     logged = []
     result = train_off_policy(
-        env, agent, cfg, max_episodes=1500, on_metrics=lambda m, s: logged.append(s)
+        env,
+        agent,
+        cfg,
+        max_episodes=1500,
+        callback=StopWhen(lambda _: False, lambda m, s: logged.append(s)),
     )
     after = greedy_return(PointMassVecEnv(256, 50, seed=1), agent.act)
     assert len(result.episode_returns) >= 1500 and logged[:3] == [0, 1, 2]
@@ -155,7 +160,12 @@ def test_should_stop_ends_training_early() -> None:
     cfg = OffPolicyConfig(learning_starts=100, batch_size=32)
     agent = ActorCritic(2, 1, [8], [8], cfg)
     result = train_off_policy(
-        env, agent, cfg, max_episodes=10_000, should_stop=lambda eps: eps >= 64, check_every=5
+        env,
+        agent,
+        cfg,
+        max_episodes=10_000,
+        callback=StopWhen(lambda eps: eps >= 64),
+        check_every=5,
     )  # batched steps: 16 robots x 5 steps = 8 episodes
     assert result.stopped_by == "threshold" and 64 <= len(result.episode_returns) <= 80
 

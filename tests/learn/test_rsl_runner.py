@@ -6,6 +6,7 @@ import pytest
 import torch
 
 from htamp.config.motion import PPOConfig
+from htamp.learn.callback import StopWhen
 from htamp.learn.rsl_runner import PPOLearner, RecorderLogWriter, SACLearner
 from tests.learn.toy_vec_env import PointMassVecEnv, greedy_return
 
@@ -21,23 +22,21 @@ def test_writer_forwards_scalars_with_a_prefix() -> None:
 @pytest.mark.slow
 def test_ppo_learns_the_toy_task_and_carries_weights_over(capsys) -> None:
     torch.manual_seed(0)
-    scalars: list[tuple[str, float, int]] = []
-    learner = PPOLearner(
-        PPOConfig(), [32, 32], [32, 32], None, 0.0, scalar_sink=lambda *a: scalars.append(a)
-    )
-    returns: list[int] = []
+    learner = PPOLearner(PPOConfig(), [32, 32], [32, 32], None, 0.0)
+    logged: list[tuple[str, int]] = []
     result = learner.train(
         PointMassVecEnv(64, 50, seed=0),
         max_episodes=2500,
         metric_prefix="hover",
-        on_metrics=lambda m, step: returns.append(step),
+        callback=StopWhen(lambda _: False, lambda m, step: logged.append((next(iter(m)), step))),
     )
     after = greedy_return(PointMassVecEnv(256, 50, seed=1), learner.policy())
     print(
         f"ppo: greedy return {after:.1f} after {len(result.episode_returns)} episodes, {result.wall_s:.1f} s"
     )
+    returns = [step for tag, step in logged if tag == "hover/train/episode_return"]
     assert after > 25.0 and len(result.episode_returns) >= 2500 and returns[:3] == [0, 1, 2]
-    tags = {t for t, _, _ in scalars}
+    tags = {tag for tag, _ in logged}
     assert "hover/ppo/Loss/surrogate" in tags
     assert "hover/ppo/Training/mean_reward" in tags
     # a second stage starts from the first one's weights: its policy is as good before training more
@@ -46,7 +45,7 @@ def test_ppo_learns_the_toy_task_and_carries_weights_over(capsys) -> None:
         PointMassVecEnv(64, 50, seed=2),
         max_episodes=10**6,
         metric_prefix="track",
-        should_stop=lambda episodes: print(f"check after {episodes} episodes") is None,
+        callback=StopWhen(lambda episodes: print(f"check after {episodes} episodes") is None),
         check_every=1,
     )
     assert stop.stopped_by == "threshold"

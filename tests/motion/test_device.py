@@ -10,6 +10,7 @@ from omegaconf import OmegaConf
 from htamp.config.motion import MotionConfig
 from htamp.config.robot import RobotConfig
 from htamp.config.sim import SimConfig
+from htamp.learn.callback import StopWhen
 from htamp.motion.train import build_learner
 from htamp.motion.training_env import make_training_env, stage_env_config
 from htamp.pipeline.checks import check_device
@@ -41,7 +42,9 @@ def _train(algo: str, device: str):
     )
     learner = build_learner(motion, seed=3)
     before = learner.policy().actor.state_dict()
-    learner.train(env, max_episodes=10**6, should_stop=lambda _: True, check_every=STEPS, seed=3)
+    learner.train(
+        env, max_episodes=10**6, callback=StopWhen(lambda _: True), check_every=STEPS, seed=3
+    )
     return env, learner, before
 
 

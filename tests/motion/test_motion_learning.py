@@ -14,6 +14,7 @@ from htamp.config.robot import RobotConfig
 from htamp.config.sim import SimConfig
 from htamp.envs.vec_env import MotionVecEnv
 from htamp.learn.actor_critic import ActorCritic
+from htamp.learn.callback import StopWhen
 from htamp.learn.off_policy import train_off_policy
 from htamp.motion.evaluate import evaluate_hover
 from htamp.motion.training_env import make_training_env, stage_env_config
@@ -90,7 +91,12 @@ def test_ddpg_hovers_anywhere_in_the_workspace() -> None:
         return res.success_rate >= 0.95
 
     train_off_policy(
-        env, agent, motion.off_policy, max_episodes=300_000, should_stop=passed, check_every=500
+        env,
+        agent,
+        motion.off_policy,
+        max_episodes=300_000,
+        callback=StopWhen(passed),
+        check_every=500,
     )
     from htamp.learn.policy import MotionPolicy
 
@@ -129,7 +135,7 @@ def test_apg_learns_to_stay_airborne_in_a_few_windows() -> None:
         return windows["n"] >= 30
 
     result = learner.train(
-        env, max_episodes=10**6, should_stop=thirty, check_every=motion.apg.horizon
+        env, max_episodes=10**6, callback=StopWhen(thirty), check_every=motion.apg.horizon
     )
     after = quick(learner.policy())
     print(f"final error, crash rate {before} -> {after} in {result.wall_s:.1f} s")

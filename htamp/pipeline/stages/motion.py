@@ -23,6 +23,7 @@ from omegaconf import OmegaConf
 from htamp import atomic
 from htamp.config.motion import MotionAlgo
 from htamp.config.store import typed_group
+from htamp.learn.callback import CurriculumCallback
 from htamp.pipeline.context import StageContext, UserError
 from htamp.pipeline.results import MotionOutput
 
@@ -56,6 +57,19 @@ def _summary(outcomes: list[CurriculumOutcome]) -> list[dict[str, Any]]:
         }
         for o in outcomes
     ]
+
+
+class _Recording(CurriculumCallback):
+    """Training's metrics and promotion scores into the run's recorder (MLflow)."""
+
+    def __init__(self, recorder: Any) -> None:
+        self.recorder = recorder
+
+    def on_metrics(self, metrics: dict[str, float], step: int) -> None:
+        self.recorder.log_metrics(metrics, step)
+
+    def on_check(self, stage: str, episodes: int, score: float) -> None:
+        self.recorder.log_metrics({f"{stage}/train/promotion_score": score}, episodes)
 
 
 def _checkpoints(ctx: StageContext, motion, curriculum) -> tuple[Any, dict | None]:
@@ -95,12 +109,8 @@ def _train(
         robot,
         sim,
         seed=ctx.seed,
-        on_metrics=rec.log_metrics,
+        callback=_Recording(rec),
         checkpoint_dir=ctx.out_dir / "checkpoints",
-        on_check=lambda name, episodes, score: rec.log_metrics(
-            {f"{name}/train/promotion_score": score}, episodes
-        ),
-        scalar_sink=lambda tag, value, step: rec.log_metrics({tag: value}, step),
         checkpointer=checkpointer,
         resume=resume,
     )
