@@ -162,6 +162,42 @@ def parse_scenario(data: Any, source: str = "<config>") -> Scenario:
         ScenarioError: on the first problem, naming ``source`` and the dotted key.
     """
     r = _Reader(source)
+    _check_keys(r, data)
+    name = r.string(data["name"], "name")
+    workspace = _workspace(r, data)
+    tables = _tables(r, data, workspace)
+    by_name = {t.name: t for t in tables}
+    goals = _goals(r, data, by_name)
+    objects = _objects(r, data, by_name, goals)
+    _check_slots_fit(r, tables, objects)
+    _unique(r, [o.name for o in objects], "objects")
+    for color, goal in goals.items():
+        bound = sum(1 for o in objects if goals[o.color] == goal)
+        if bound > by_name[goal].slots:
+            raise r.fail(
+                f"goals.{color}",
+                f"{bound} objects have goal {goal}, which has {by_name[goal].slots} slots",
+            )
+    if len(objects) > sum(t.slots for t in tables):
+        raise r.fail("objects", "more objects than slots")
+    robots = _robots(r, data, by_name)
+    description = data.get("description") or ""
+    if not isinstance(description, str):
+        raise r.fail("description", f"expected a string, got {description!r}")
+    return Scenario(
+        name=name,
+        workspace=workspace,
+        tables=tuple(tables),
+        objects=tuple(objects),
+        goals=goals,
+        robots=tuple(robots),
+        description=description,
+        source=source,
+    )
+
+
+def _check_keys(r: _Reader, data: Any) -> None:
+    """A mapping of known keys with every required one, and no ``_target_`` anywhere."""
     if not isinstance(data, Mapping):
         raise r.fail("", f"a scenario must be a mapping of keys, got {type(data).__name__}")
     target = find_target(data)
@@ -176,14 +212,18 @@ def parse_scenario(data: Any, source: str = "<config>") -> Scenario:
         if k not in data or data[k] is None:
             raise r.fail(k, "missing required key")
 
-    name = r.string(data["name"], "name")
+
+def _workspace(r: _Reader, data: Mapping) -> Workspace:
     ws_data = r.mapping(data.get("workspace", {"size": [3.0, 3.0, 3.0]}), "workspace")
     for k in ws_data:
         if k != "size":
             raise r.fail(f"workspace.{k}", "unknown key (allowed: size)")
-    workspace = Workspace(r.vector(ws_data.get("size"), "workspace.size", 3, positive=True))
-    lo, hi = workspace.low, workspace.high
+    return Workspace(r.vector(ws_data.get("size"), "workspace.size", 3, positive=True))
 
+
+def _tables(r: _Reader, data: Mapping, workspace: Workspace) -> list[Table]:
+    """The tables, each inside the workspace and lower than it, names unique."""
+    lo, hi = workspace.low, workspace.high
     tables = []
     for i, t in enumerate(r.items(data, "tables")):
         key = f"tables.{i}"
@@ -206,8 +246,11 @@ def parse_scenario(data: Any, source: str = "<config>") -> Scenario:
             )
         tables.append(table)
     _unique(r, [t.name for t in tables], "tables")
-    by_name = {t.name: t for t in tables}
+    return tables
 
+
+def _goals(r: _Reader, data: Mapping, by_name: dict[str, Table]) -> dict[str, str]:
+    """Colour -> goal table, each table a known one."""
     goals_data = r.mapping(data["goals"], "goals")
     if not goals_data:
         raise r.fail("goals", "expected at least one colour -> table entry")
@@ -219,7 +262,13 @@ def parse_scenario(data: Any, source: str = "<config>") -> Scenario:
             raise r.fail(
                 f"goals.{color}", f"unknown table {table!r} (tables: {', '.join(by_name)})"
             )
+    return goals
 
+
+def _objects(
+    r: _Reader, data: Mapping, by_name: dict[str, Table], goals: dict[str, str]
+) -> list[SceneObject]:
+    """The objects, each on a known table's free slot, its colour with a goal."""
     objects = []
     occupied: dict[tuple[str, int], int] = {}
     for i, o in enumerate(r.items(data, "objects")):
@@ -251,18 +300,11 @@ def parse_scenario(data: Any, source: str = "<config>") -> Scenario:
             )
         occupied[(obj.table, obj.slot)] = i
         objects.append(obj)
-    _check_slots_fit(r, tables, objects)
-    _unique(r, [o.name for o in objects], "objects")
-    for color, goal in goals.items():
-        bound = sum(1 for o in objects if goals[o.color] == goal)
-        if bound > by_name[goal].slots:
-            raise r.fail(
-                f"goals.{color}",
-                f"{bound} objects have goal {goal}, which has {by_name[goal].slots} slots",
-            )
-    if len(objects) > sum(t.slots for t in tables):
-        raise r.fail("objects", "more objects than slots")
+    return objects
 
+
+def _robots(r: _Reader, data: Mapping, by_name: dict[str, Table]) -> list[RobotSpec]:
+    """The robots, each starting at a known table, names unique."""
     robots = []
     for i, rb in enumerate(r.items(data, "robots")):
         key = f"robots.{i}"
@@ -276,17 +318,4 @@ def parse_scenario(data: Any, source: str = "<config>") -> Scenario:
             )
         robots.append(robot)
     _unique(r, [rb.name for rb in robots], "robots")
-
-    description = data.get("description") or ""
-    if not isinstance(description, str):
-        raise r.fail("description", f"expected a string, got {description!r}")
-    return Scenario(
-        name=name,
-        workspace=workspace,
-        tables=tuple(tables),
-        objects=tuple(objects),
-        goals=goals,
-        robots=tuple(robots),
-        description=description,
-        source=source,
-    )
+    return robots
