@@ -1,8 +1,8 @@
 # @package _global_
-# The quick preset's budgets with every airframe randomisation and realism switch on: each
-# training robot flies its own mass, inertia, arm, thrust, torque, motor lag, latency and
-# noise (ranges beyond the robustness stage's `all` case, so it is inside what was trained),
-# and every flight senses a Crazyflie's state-estimate noise through one step of latency.
+# The quick preset's budgets with each training robot on its own airframe: mass, inertia,
+# arm, thrust and torque factors and a motor lag drawn per robot and episode, wider than the
+# robustness stage's `all` case. Latency is left out: the error state cannot show a command
+# still on its way (docs/experiments/2026-12-22-robust-training.md).
 defaults:
   - quick
   - _self_
@@ -16,12 +16,3 @@ motion:
     thrust_scale: [0.88, 1.12]
     torque_scale: [0.85, 1.15]
     motor_time_constant: [0.0, 0.06]
-    latency_steps: [0, 2]
-    noise_scale: [0.0, 1.5]
-sim:
-  airframe:
-    latency_steps: 1
-    position_noise_m: 0.01
-    velocity_noise_ms: 0.02
-    attitude_noise_rad: 0.009
-    rate_noise_rads: 0.005

@@ -154,10 +154,10 @@ def test_dqn_learns_the_optimum_of_setting_a_without_uncertainty(table):
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("kind", ["none", "fixed"])
-@pytest.mark.parametrize("seed", [0, 1])
+@pytest.mark.parametrize(("kind", "seed"), [("fixed", 1)])
 def test_default_dqn_is_within_one_percent_of_the_optimum(kind, seed):
-    """The shipped defaults on setting A, several seeds (about 15 s each on a 2-core CPU)."""
+    """The shipped defaults on setting A with uncertainty, on a seed the test above does not
+    fly (bench/bench_task.py measures every setting over seeds 0-2)."""
     path = REPO / "scenarios/paper_setting_a.yaml"
     scenario = parse_scenario(yaml.safe_load(path.read_text()), str(path))
     table = make_table(scenario, TaskConfig(), UncertaintyConfig(kind=UncertaintyKind(kind)))

@@ -59,16 +59,19 @@ def test_sac_learns_the_toy_task_and_exports_its_squashed_mean() -> None:
     from htamp.config.motion import SACConfig
 
     torch.manual_seed(0)
-    scalars: list[tuple[str, float, int]] = []
+    tags: set[str] = set()
     cfg = SACConfig(learning_starts=1000, batch_size=128, num_updates=2)
-    learner = SACLearner(cfg, [32, 32], [32, 32], None, 0.0, lambda *a: scalars.append(a))
+    learner = SACLearner(cfg, [32, 32], [32, 32], None, 0.0)
     idle = greedy_return(PointMassVecEnv(256, 50, seed=1), lambda obs: torch.zeros(len(obs), 1))
-    result = learner.train(PointMassVecEnv(64, 50, seed=0), max_episodes=600, metric_prefix="hover")
+    told = StopWhen(lambda _: False, lambda metrics, _: tags.update(metrics))
+    result = learner.train(
+        PointMassVecEnv(64, 50, seed=0), max_episodes=600, metric_prefix="hover", callback=told
+    )
     policy = learner.policy()
     after = greedy_return(PointMassVecEnv(256, 50, seed=1), policy)
     print(f"sac: greedy return {after:.1f} (no action: {idle:.1f}), {result.wall_s:.1f} s")
     assert after > 25.0 > idle and result.updates > 500
-    assert {"hover/sac/Loss/critic", "hover/sac/Model/alpha"} <= {t for t, _, _ in scalars}
+    assert {"hover/sac/Loss/critic", "hover/sac/Model/alpha"} <= tags
     # the exported actor is rsl-rl's deterministic action: tanh of the Gaussian's mean
     obs = torch.randn(32, 2)
     theirs = learner._mlp(obs)[..., 0, :].tanh()

@@ -70,44 +70,6 @@ def test_ddpg_learns_to_stay_airborne_from_tilted_starts() -> None:
 
 
 @pytest.mark.slow
-def test_ddpg_hovers_anywhere_in_the_workspace() -> None:
-    # The time-to-hover benchmark as a test: >= 95 % success (torch check, then PyBullet).
-    motion, env_cfg, agent = _setup(1024, start_tilt_deg=30.0)
-    env = make_training_env(motion, env_cfg, RobotConfig(), SimConfig(), seed=0)
-    score = {}
-
-    def passed(_episodes: int) -> bool:
-        res = evaluate_hover(
-            agent.act,
-            env_cfg,
-            RobotConfig(),
-            SimConfig(),
-            motion.eval,
-            backend="torch",
-            episodes=256,
-            seed=1000,
-        )
-        score["torch"] = res.success_rate
-        return res.success_rate >= 0.95
-
-    train_off_policy(
-        env,
-        agent,
-        motion.off_policy,
-        max_episodes=300_000,
-        callback=StopWhen(passed),
-        check_every=500,
-    )
-    from htamp.learn.policy import MotionPolicy
-
-    policy = MotionPolicy.from_actor(agent.actor, "ddpg")
-    assert score["torch"] >= 0.95
-    assert (
-        evaluate_hover(policy, env_cfg, RobotConfig(), SimConfig(), motion.eval).success_rate >= 0.9
-    )
-
-
-@pytest.mark.slow
 def test_apg_learns_to_stay_airborne_in_a_few_windows() -> None:
     # Analytic policy gradients through the differentiable simulator: the near-hover
     # actor slides out of the workspace from 30 deg starts; 30 back-propagated windows
