@@ -192,31 +192,12 @@ def train_dqn(
     sets the top-level ``torch_threads``; one thread is fastest for networks this small).
     """
     t0 = time.perf_counter()
-    device = torch.device(cfg.device)
     torch.manual_seed(seed)
-    gen = torch.Generator().manual_seed(seed)
-    n = env.num_envs
-    if QHead(cfg.head) is QHead.factored and not action_factors:
-        raise ValueError("task.dqn.head=factored needs the sizes of the joint action's parts")
-    factors = action_factors if QHead(cfg.head) is QHead.factored else None
-    q = QNetwork(env.obs_dim, env.num_actions, list(cfg.hidden_sizes), factors).to(device)
-    target = copy.deepcopy(q)
-    optim = torch.optim.Adam(q.parameters(), lr=cfg.learning_rate, fused=True)
-    f32 = torch.float32
-    buffer = ReplayBuffer(
-        cfg.buffer_size,
-        {
-            "obs": ((env.obs_dim,), f32),
-            "action": ((), torch.int64),
-            "reward": ((), f32),
-            "next_obs": ((env.obs_dim,), f32),
-            "done": ((), f32),
-        },
-        device,
-    )
+    learner = _DQNLearner(env, cfg, seed, action_factors)
+    q, n = learner.q, env.num_envs
     stats = _Returns(n, cfg.gamma)
-    obs = env.reset().to(device)
-    next_log, updates = cfg.log_interval, 0
+    obs = env.reset().to(learner.device)
+    next_log = cfg.log_interval
     iterations = math.ceil(cfg.total_env_steps / n)
     checks = sorted(
         {iterations - 1 - round(k * iterations / (2 * cfg.checks)) for k in range(cfg.checks)}
@@ -229,50 +210,16 @@ def train_dqn(
     )
     for it in range(iterations):
         env_step = (it + 1) * n
-        # act epsilon-greedily in every env, store the transitions
-        actions = greedy_actions(q, obs)
-        explore = (torch.rand(n, generator=gen) < epsilon_at(cfg, it * n)).to(device)
-        random = torch.randint(0, env.num_actions, (n,), generator=gen).to(device)
-        if guide is not None and cfg.guided_exploration > 0:
-            guided = torch.rand(n, generator=gen) < cfg.guided_exploration
-            if (guided & explore.cpu()).any():  # the planner only where it is followed
-                random = torch.where(guided.to(device), guide().to(device), random)
-        actions = torch.where(explore, random, actions)
-        out = env.step(actions)
-        buffer.add(
-            obs=obs,
-            action=actions,
-            reward=out.reward * cfg.reward_scale,
-            next_obs=out.final_obs,
-            done=out.terminated.float(),
-        )
-        stats.add(out.reward.cpu(), (out.terminated | out.truncated).cpu(), env_step)
-        obs = out.obs.to(device)
-        # learn: lr falls linearly over the run
+        obs = learner.collect(obs, it, guide, stats, env_step)
         if env_step >= cfg.learning_starts and it % cfg.train_frequency == 0:
-            lr = cfg.learning_rate + it / max(1, iterations - 1) * (
-                cfg.learning_rate_end - cfg.learning_rate
-            )
-            for group in optim.param_groups:
-                group["lr"] = lr
-            for _ in range(cfg.gradient_steps):
-                loss = _td_loss(cfg, q, target, buffer.sample(cfg.batch_size, gen))
-                optim.zero_grad(set_to_none=True)
-                loss.backward()
-                if cfg.max_grad_norm > 0:
-                    nn.utils.clip_grad_norm_(q.parameters(), cfg.max_grad_norm)
-                optim.step()
-                updates += 1
-                if updates % cfg.target_update_period == 0:
-                    _update_target(q, target, cfg.tau)
+            learner.learn(it / max(1, iterations - 1))
         if checks and it == checks[0]:
             assert check is not None  # checks are scheduled only with a check
             checks.pop(0)
             score = check(q)
             if best is None or score > best[0]:
                 best = (score, copy.deepcopy(q.state_dict()))
-        # report
-        if env_step >= next_log:
+        if env_step >= next_log:  # report
             next_log += cfg.log_interval
             mean = stats.take_mean()
             if mean is not None and on_metrics is not None:
@@ -289,9 +236,84 @@ def train_dqn(
         q,
         np.concatenate(stats.steps) if stats.steps else empty.astype(np.int64),
         np.concatenate(stats.returns) if stats.returns else empty,
-        updates,
+        learner.updates,
         time.perf_counter() - t0,
     )
+
+
+class _DQNLearner:
+    """The Q-network, its target, optimiser and replay buffer, and the draws of one run."""
+
+    def __init__(
+        self, env: DiscreteVecEnv, cfg: DQNConfig, seed: int, action_factors: list[int] | None
+    ) -> None:
+        if QHead(cfg.head) is QHead.factored and not action_factors:
+            raise ValueError("task.dqn.head=factored needs the sizes of the joint action's parts")
+        self.env, self.cfg, self.device = env, cfg, torch.device(cfg.device)
+        self.gen = torch.Generator().manual_seed(seed)
+        factors = action_factors if QHead(cfg.head) is QHead.factored else None
+        self.q = QNetwork(env.obs_dim, env.num_actions, list(cfg.hidden_sizes), factors)
+        self.q = self.q.to(self.device)
+        self.target = copy.deepcopy(self.q)
+        self.optim = torch.optim.Adam(self.q.parameters(), lr=cfg.learning_rate, fused=True)
+        f32 = torch.float32
+        fields = {
+            "obs": ((env.obs_dim,), f32),
+            "action": ((), torch.int64),
+            "reward": ((), f32),
+            "next_obs": ((env.obs_dim,), f32),
+            "done": ((), f32),
+        }
+        self.buffer = ReplayBuffer(cfg.buffer_size, fields, self.device)
+        self.updates = 0
+
+    def collect(
+        self,
+        obs: torch.Tensor,
+        it: int,
+        guide: Callable[[], torch.Tensor] | None,
+        stats: _Returns,
+        env_step: int,
+    ) -> torch.Tensor:
+        """Act epsilon-greedily in every env (a share of the exploration after ``guide``),
+        store the transitions; the next observations."""
+        cfg, env, gen, device, n = self.cfg, self.env, self.gen, self.device, self.env.num_envs
+        actions = greedy_actions(self.q, obs)
+        explore = (torch.rand(n, generator=gen) < epsilon_at(cfg, it * n)).to(device)
+        random = torch.randint(0, env.num_actions, (n,), generator=gen).to(device)
+        if guide is not None and cfg.guided_exploration > 0:
+            guided = torch.rand(n, generator=gen) < cfg.guided_exploration
+            if (guided & explore.cpu()).any():  # the planner only where it is followed
+                random = torch.where(guided.to(device), guide().to(device), random)
+        actions = torch.where(explore, random, actions)
+        out = env.step(actions)
+        self.buffer.add(
+            obs=obs,
+            action=actions,
+            reward=out.reward * cfg.reward_scale,
+            next_obs=out.final_obs,
+            done=out.terminated.float(),
+        )
+        stats.add(out.reward.cpu(), (out.terminated | out.truncated).cpu(), env_step)
+        return out.obs.to(device)
+
+    def learn(self, progress: float) -> None:
+        """``cfg.gradient_steps`` TD steps, the learning rate ``progress`` (0-1) of the way
+        from its start to its end value; the target follows every ``target_update_period``."""
+        cfg, q = self.cfg, self.q
+        lr = cfg.learning_rate + progress * (cfg.learning_rate_end - cfg.learning_rate)
+        for group in self.optim.param_groups:
+            group["lr"] = lr
+        for _ in range(cfg.gradient_steps):
+            loss = _td_loss(cfg, q, self.target, self.buffer.sample(cfg.batch_size, self.gen))
+            self.optim.zero_grad(set_to_none=True)
+            loss.backward()
+            if cfg.max_grad_norm > 0:
+                nn.utils.clip_grad_norm_(q.parameters(), cfg.max_grad_norm)
+            self.optim.step()
+            self.updates += 1
+            if self.updates % cfg.target_update_period == 0:
+                _update_target(q, self.target, cfg.tau)
 
 
 def greedy_actions(q: QNetwork, obs: torch.Tensor) -> torch.Tensor:

@@ -28,6 +28,11 @@ HEADLINES: dict[str, tuple[str, ...]] = {
         "export/mlflow_max_abs_error",
         "export/c_forward_us",
     ),
+    "robustness": (
+        "robustness/nominal/hover_success_rate",
+        "robustness/all/hover_success_rate",
+        "robustness/all/track_rmse_m",
+    ),
 }
 
 

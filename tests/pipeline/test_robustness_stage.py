@@ -30,6 +30,8 @@ def test_the_stage_records_the_envelope_of_the_policy_and_the_controllers(
             for name in ("hover_success_rate", "hover_final_error_m", "track_rmse_m"):
                 assert f"robustness/{who}{case}/{name}" in metrics
     assert metrics["robustness/nominal/hover_success_rate"] >= 0.9
+    all_rate = metrics["robustness/all/hover_success_rate"]
+    assert f"robustness/all/hover_success_rate {all_rate:.4g}" in proc.stdout  # the summary's
     (out,) = (tmp_path / "outputs" / "runs").glob("*/*/robustness")
     rows = json.loads((out / "robustness.json").read_text())["rows"]
     assert len(rows) == 4 * 3
