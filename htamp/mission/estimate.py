@@ -218,80 +218,25 @@ def estimate_uncertainty(
     """
     wall0 = time.perf_counter()
     est = UncertaintyEstimator(w, controller, cfg, seed)
-    sc, n_trials, conf = w.scenario, cfg.estimate.trials, cfg.estimate.confidence
-    names = [t.name for t in sc.tables]
-    trips = list(est.trips.values())
-    pick = {d: Rate() for d in trips}
-    move = {(d.source[0], d.target[0]): Rate() for d in trips}
-    drop = {d: Rate() for d in trips}
-    for d in trips:
-        for _ in range(n_trials):
-            est.delivery(d, pick[d], move[d.source[0], d.target[0]], drop[d])
-    pairs: dict[str, dict[tuple[str, str], Rate]] = {}  # kind -> lane pair -> rate
-    at_risk: set[str] = set()  # kinds the task model puts at risk
-    same_table: dict[int, Rate] = {}
-    if len(sc.robots) >= 2:
-        for a, b in move_pairs(trips):
-            kind = move_kind(a, b)
-            rate = pairs.setdefault(kind, {}).setdefault((a.name, b.name), Rate())
-            if est.modelled(a, b):
-                at_risk.add(kind)
-            for _ in range(n_trials):
-                rate.add(est.two_moves(a, b))
-        for t in sorted({d.source[0] for d in trips}):
-            if sum(d.source[0] == t for d in trips) >= 2:
-                same_table[t] = Rate()
-                for _ in range(n_trials):
-                    same_table[t].add(est.one_table(t))
-    p_pick, p_move, p_drop = pooled(pick.values()), pooled(move.values()), pooled(drop.values())
-    rates = {kind: pooled(by_pair.values()) for kind, by_pair in pairs.items()}
-    tables = pooled(same_table.values())
-    measured = [r for r in (*(rates[k] for k in sorted(at_risk)), tables) if r.trials]
+    names = [t.name for t in w.scenario.tables]
+    trials = _Trials(list(est.trips.values()))
+    trials.fly(est, cfg.estimate.trials, len(w.scenario.robots) >= 2)
     combine = CollisionCombine(cfg.estimate.collision_combine)
-    if not measured:
-        p_col = 0.0
-    elif combine is CollisionCombine.max:
-        p_col = max(r.value for r in measured)
-    else:
-        p_col = pooled(measured).value
-    probs = TransitionProbabilities(
-        p_pick.value if p_pick.trials else 1.0,
-        p_drop.value if p_drop.trials else 1.0,
-        p_move.value if p_move.trials else 1.0,
-        p_col,
-    )
-
-    def slot(where: tuple[int, int]) -> str:
-        return f"{names[where[0]]}/{where[1]}"
-
-    def lane(name: str) -> str:
-        d = next(d for d in trips if d.name == name)
-        return f"{name} {slot(d.source)}->{slot(d.target)}"
-
-    def moves_report(kind: str) -> dict[str, Any]:
-        by_pair = pairs.get(kind, {})
-        return {
-            **pooled(by_pair.values()).report(conf),
-            "in_task_model": kind in at_risk if by_pair else kind in MODELLED_KINDS,
-            "per_lane_pair": {
-                f"{lane(a)} vs {lane(b)}": r.report(conf) for (a, b), r in by_pair.items()
-            },
-        }
-
-    unknown = [k for k, r in rates.items() if k not in at_risk and r.successes]
+    probs = trials.probabilities(combine)
+    unknown = [k for k, r in trials.rates().items() if k not in trials.at_risk and r.successes]
     if unknown:
         log.warning(
             "%s: robots collided in move pairs the task model does not put at risk (%s); "
             "see p_collision.other_moves in %s",
-            sc.name,
+            w.scenario.name,
             ", ".join(unknown),
             "the measured-uncertainty report",
         )
     report = {
-        "scenario": sc.name,
+        "scenario": w.scenario.name,
         "controller": type(controller).__name__,
-        "trials_per_case": n_trials,
-        "confidence": conf,
+        "trials_per_case": cfg.estimate.trials,
+        "confidence": cfg.estimate.confidence,
         "sim_time_s": round(est.sim_time_s, 2),
         "wall_s": round(time.perf_counter() - wall0, 2),
         "probabilities": {
@@ -300,23 +245,114 @@ def estimate_uncertainty(
             "p_move": probs.p_move,
             "p_collision": probs.p_collision,
         },
-        "p_pick": {
-            **p_pick.report(conf),
-            "per_slot": {slot(d.source): pick[d].report(conf) for d in trips},
-        },
-        "p_move": {
-            **p_move.report(conf),
-            "per_direction": {
-                f"{names[a]}->{names[b]}": r.report(conf) for (a, b), r in move.items()
-            },
-        },
-        "p_drop": {
-            **p_drop.report(conf),
-            "per_slot": {slot(d.target): drop[d].report(conf) for d in trips},
-        },
+        **trials.report(names, cfg.estimate.confidence),
         "p_collision": {
-            "value": p_col,
+            "value": probs.p_collision,
             "combine": combine.value,
+            **trials.collision_report(names, cfg.estimate.confidence),
+        },
+    }
+    return probs, report
+
+
+class _Trials:
+    """The success counts of every trial kind, by slot, direction, lane pair or table."""
+
+    def __init__(self, trips: list) -> None:
+        self.trips = trips
+        self.pick = {d: Rate() for d in trips}
+        self.move = {(d.source[0], d.target[0]): Rate() for d in trips}
+        self.drop = {d: Rate() for d in trips}
+        self.pairs: dict[str, dict[tuple[str, str], Rate]] = {}  # kind -> lane pair -> rate
+        self.at_risk: set[str] = set()  # kinds the task model puts at risk
+        self.same_table: dict[int, Rate] = {}
+
+    def fly(self, est: UncertaintyEstimator, n: int, pairs: bool) -> None:
+        """``n`` trials of each delivery, then (with two robots or more) of each pair of
+        moves and of two robots at each table that two deliveries leave from."""
+        for d in self.trips:
+            for _ in range(n):
+                est.delivery(d, self.pick[d], self.move[d.source[0], d.target[0]], self.drop[d])
+        if not pairs:
+            return
+        for a, b in move_pairs(self.trips):
+            kind = move_kind(a, b)
+            rate = self.pairs.setdefault(kind, {}).setdefault((a.name, b.name), Rate())
+            if est.modelled(a, b):
+                self.at_risk.add(kind)
+            for _ in range(n):
+                rate.add(est.two_moves(a, b))
+        for t in sorted({d.source[0] for d in self.trips}):
+            if sum(d.source[0] == t for d in self.trips) >= 2:
+                self.same_table[t] = Rate()
+                for _ in range(n):
+                    self.same_table[t].add(est.one_table(t))
+
+    def rates(self) -> dict[str, Rate]:
+        """Each kind of move pair's pooled collision rate."""
+        return {kind: pooled(by_pair.values()) for kind, by_pair in self.pairs.items()}
+
+    def probabilities(self, combine: CollisionCombine) -> TransitionProbabilities:
+        """The task model's probabilities; p_collision combines the kinds at risk and the
+        one-table trials (1.0 where nothing was flown, 0 collision without pairs)."""
+        rates = self.rates()
+        tables = pooled(self.same_table.values())
+        measured = [r for r in (*(rates[k] for k in sorted(self.at_risk)), tables) if r.trials]
+        if not measured:
+            p_col = 0.0
+        elif combine is CollisionCombine.max:
+            p_col = max(r.value for r in measured)
+        else:
+            p_col = pooled(measured).value
+        pick, drop, move = (pooled(getattr(self, k).values()) for k in ("pick", "drop", "move"))
+        return TransitionProbabilities(
+            pick.value if pick.trials else 1.0,
+            drop.value if drop.trials else 1.0,
+            move.value if move.trials else 1.0,
+            p_col,
+        )
+
+    def report(self, names: list[str], conf: float) -> dict[str, Any]:
+        """The pick, move and drop entries of the report (``names``: the tables')."""
+        pick, move, drop = (pooled(getattr(self, k).values()) for k in ("pick", "move", "drop"))
+        slot = _slot_namer(names)
+        return {
+            "p_pick": {
+                **pick.report(conf),
+                "per_slot": {slot(d.source): self.pick[d].report(conf) for d in self.trips},
+            },
+            "p_move": {
+                **move.report(conf),
+                "per_direction": {
+                    f"{names[a]}->{names[b]}": r.report(conf) for (a, b), r in self.move.items()
+                },
+            },
+            "p_drop": {
+                **drop.report(conf),
+                "per_slot": {slot(d.target): self.drop[d].report(conf) for d in self.trips},
+            },
+        }
+
+    def collision_report(self, names: list[str], conf: float) -> dict[str, Any]:
+        """The move-pair and one-table entries of the report's ``p_collision``."""
+        slot = _slot_namer(names)
+
+        def lane(name: str) -> str:
+            d = next(d for d in self.trips if d.name == name)
+            return f"{name} {slot(d.source)}->{slot(d.target)}"
+
+        def moves_report(kind: str) -> dict[str, Any]:
+            by_pair = self.pairs.get(kind, {})
+            return {
+                **pooled(by_pair.values()).report(conf),
+                "in_task_model": kind in self.at_risk if by_pair else kind in MODELLED_KINDS,
+                "per_lane_pair": {
+                    f"{lane(a)} vs {lane(b)}": r.report(conf) for (a, b), r in by_pair.items()
+                },
+            }
+
+        pairs = self.pairs
+        return {
             **{
                 f"{kind}_moves": moves_report(kind)
                 for kind in MODELLED_KINDS
@@ -324,9 +360,12 @@ def estimate_uncertainty(
             },
             "other_moves": {k: moves_report(k) for k in sorted(pairs) if k not in MODELLED_KINDS},
             "one_table": {
-                **tables.report(conf),
-                "per_table": {names[t]: r.report(conf) for t, r in same_table.items()},
+                **pooled(self.same_table.values()).report(conf),
+                "per_table": {names[t]: r.report(conf) for t, r in self.same_table.items()},
             },
-        },
-    }
-    return probs, report
+        }
+
+
+def _slot_namer(names: list[str]):
+    """``(table index, slot) -> "table/slot"``."""
+    return lambda where: f"{names[where[0]]}/{where[1]}"
