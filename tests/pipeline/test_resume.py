@@ -221,4 +221,6 @@ def test_a_damaged_or_foreign_checkpoint_and_a_second_resume_are_refused(
     _, err = htamp_start(tmp_path, f"resume={run_dir}").communicate(timeout=120)
     assert "is running in another process" in err and "Traceback" not in err
     assert "FINISHED" not in err
-    _finish(first)
+    first.send_signal(signal.SIGTERM)  # the resume itself is the test above's
+    _, err = first.communicate(timeout=120)
+    assert "Traceback" not in err and _record(tmp_path)["status"] == "KILLED"

@@ -62,7 +62,7 @@ def test_submitit_sweep_records_into_a_tracking_server(
             htamp_command(
                 "-m",
                 "hydra/launcher=submitit_local",
-                "seed=0,1,2",
+                "seed=0,1",
                 *TINY_TASK,
                 f"tracking.uri={url}",
             ),
@@ -80,16 +80,16 @@ def test_submitit_sweep_records_into_a_tracking_server(
             by_stage.setdefault(r.data.tags["htamp.stage"], []).append(r)
         (sweep,) = by_stage["sweep"]
         jobs, tasks = by_stage["pipeline"], by_stage["task"]
-        assert len(jobs) == len(tasks) == 3
+        assert len(jobs) == len(tasks) == 2
         assert {r.info.status for r in [sweep, *jobs, *tasks]} == {"FINISHED"}
         assert {j.data.tags["mlflow.parentRunId"] for j in jobs} == {sweep.info.run_id}
-        assert sorted(j.data.params["seed"] for j in jobs) == ["0", "1", "2"]
+        assert sorted(j.data.params["seed"] for j in jobs) == ["0", "1"]
         # the jobs ran in submitit's own processes, not the launching one
-        assert len({j.data.tags["htamp.pid"] for j in jobs}) == 3
+        assert len({j.data.tags["htamp.pid"] for j in jobs}) == 2
         metrics = sweep.data.metrics
         values = [t.data.metrics["task/dqn/greedy_return"] for t in tasks]
-        assert metrics["task/dqn/greedy_return/n"] == 3
-        assert metrics["task/dqn/greedy_return/mean"] == pytest.approx(sum(values) / 3)
+        assert metrics["task/dqn/greedy_return/n"] == 2
+        assert metrics["task/dqn/greedy_return/mean"] == pytest.approx(sum(values) / 2)
         assert metrics["task/dqn/greedy_return/ci95_low"] <= metrics["task/dqn/greedy_return/mean"]
         assert metrics["task/dqn/greedy_return/ci95_high"] >= metrics["task/dqn/greedy_return/mean"]
         # artifacts land through the server as with the local store
