@@ -122,7 +122,6 @@ def build_table(
     Raises:
         ValueError: more than ``max_states`` states are reachable.
     """
-    n_act = mmdp.n_joint_actions
     start = mmdp.encode(mmdp.batch([mmdp.initial_state]))
     seen = start.copy()
     frontier = start
@@ -134,27 +133,7 @@ def build_table(
         layer_start = len(parts)
         batch = mmdp.decode(frontier)
         frontier = frontier[~mmdp.is_terminal(batch)]  # terminal states are absorbing
-        total = len(frontier) * n_act
-        for lo in range(0, total, _CHUNK_ROWS):
-            bar.set_postfix_str(f"layer {layer}: {lo:,}/{total:,} state-action pairs")
-            pairs = np.arange(lo, min(lo + _CHUNK_ROWS, len(frontier) * n_act))
-            src = frontier[pairs // n_act]
-            act = mmdp.joint_actions[pairs % n_act]
-            rows = mmdp.decode(src)
-            row, collide, success, prob = mmdp.realizations(rows, act)
-            res = mmdp.resolve(StateBatch(*(a[row] for a in rows)), act[row], collide, success)
-            packed = pack_flags(res.flags)
-            parts.append(
-                (
-                    src[row],
-                    pairs[row] % n_act,
-                    mmdp.encode(res.states),
-                    prob,
-                    res.reward,
-                    packed,
-                    res.terminal,
-                )
-            )
+        parts.extend(_outcomes(mmdp, frontier, bar, layer))
         reached = [p[2] for p in parts[layer_start:]]
         new = np.setdiff1d(np.concatenate(reached), seen) if reached else seen[:0]
         seen = np.union1d(seen, new)
@@ -168,7 +147,46 @@ def build_table(
             )
         frontier = new
     bar.close()
-    codes = np.sort(seen)
+    return _assemble(mmdp, np.sort(seen), start, parts)
+
+
+def _outcomes(
+    mmdp: TaskMMDP, frontier: np.ndarray, bar: tqdm, layer: int
+) -> list[tuple[np.ndarray, ...]]:
+    """Every outcome of every joint action in the (non-terminal) ``frontier`` states, in
+    chunks: (source code, action, next code, probability, reward, packed flags, terminal)."""
+    n_act = mmdp.n_joint_actions
+    total = len(frontier) * n_act
+    parts: list[tuple[np.ndarray, ...]] = []
+    for lo in range(0, total, _CHUNK_ROWS):
+        bar.set_postfix_str(f"layer {layer}: {lo:,}/{total:,} state-action pairs")
+        pairs = np.arange(lo, min(lo + _CHUNK_ROWS, total))
+        src = frontier[pairs // n_act]
+        act = mmdp.joint_actions[pairs % n_act]
+        rows = mmdp.decode(src)
+        row, collide, success, prob = mmdp.realizations(rows, act)
+        res = mmdp.resolve(StateBatch(*(a[row] for a in rows)), act[row], collide, success)
+        parts.append(
+            (
+                src[row],
+                pairs[row] % n_act,
+                mmdp.encode(res.states),
+                prob,
+                res.reward,
+                pack_flags(res.flags),
+                res.terminal,
+            )
+        )
+    return parts
+
+
+def _assemble(
+    mmdp: TaskMMDP, codes: np.ndarray, start: np.ndarray, parts: list[tuple[np.ndarray, ...]]
+) -> TransitionTable:
+    """The table of the sorted state ``codes`` from the outcome ``parts``: terminal states
+    loop on themselves, and outcomes that agree on everything but the random bits that
+    produced them are merged (their probabilities summed)."""
+    n_act = mmdp.n_joint_actions
     terminal = mmdp.is_terminal(mmdp.decode(codes))
     term_idx = np.nonzero(terminal)[0]
     empty = (np.zeros(0, dtype=np.int64),) * 7  # a start state that is already terminal
@@ -182,7 +200,6 @@ def build_table(
     reward = np.concatenate([cols[4], np.zeros(len(loops))])
     flags = np.concatenate([cols[5], np.zeros(len(loops))]).astype(np.int64)
     pair = src * n_act + act
-    # Merge records that agree on everything but the random bits that produced them.
     order = np.lexsort((flags, reward, nxt, pair))
     pair, nxt, reward, flags, prob = (
         pair[order],
