@@ -128,78 +128,111 @@ def train_off_policy(
     taken (an env without one starts new episodes instead).
     """
     callback = callback or TrainingCallback()
-    gen = torch.Generator().manual_seed(seed)
-    obs = env.get_observations()["policy"].clone()
-    n, obs_dim, action_dim = obs.shape[0], obs.shape[1], env.num_actions
-    device = obs.device  # the env's, which the agent shares; draws come from the CPU generator
-    buffer = buffer if buffer is not None else make_buffer(cfg, obs_dim, action_dim, device)
-    nstep = NStepAccumulator(cfg.n_step, cfg.gamma, n, obs_dim, action_dim, device)
-    keep_discount = "discount" in buffer.storage
-    noise = make_noise(cfg, n, action_dim, gen)
-    running = torch.zeros(n, device=device)
-    result = TrainResult()
-    steps = 0
-    if resume is not None:
-        saved = resume["result"]
-        result = TrainResult(**{**saved, "episode_returns": list(saved["episode_returns"])})
-        steps = int(resume["steps"])
-        gen.set_state(resume["generator"])
-        buffer.load_state_dict(resume["buffer"])
-        nstep.load_state_dict(resume["nstep"])
-        noise.load_state_dict(resume["noise"])
-        running = resume["running"].to(device)
-        if resume.get("env") is not None and hasattr(env, "load_state_dict"):
-            env.load_state_dict(resume["env"])
-            obs = env.get_observations()["policy"].clone()
-    start = time.perf_counter() - result.wall_s
+    loop = _OffPolicyLoop(env, agent, cfg, seed, buffer, resume)
+    result = loop.result
+    bar = episode_bar(result, max_episodes, metric_prefix, progress)
+    while len(result.episode_returns) < max_episodes:
+        finished = loop.step()
+        if finished:
+            record_episodes(result, finished, metric_prefix, callback, bar)
+        if loop.steps % check_every == 0 and callback.should_stop(len(result.episode_returns)):
+            result.stopped_by = "threshold"
+            break
+        callback.on_checkpoint(loop.state)
+    bar.close()
+    result.wall_s = time.perf_counter() - loop.start
+    return result
 
-    def state() -> dict:
-        done = dataclasses.replace(result, wall_s=time.perf_counter() - start)
+
+class _OffPolicyLoop:
+    """What one :func:`train_off_policy` call carries from step to step, and its state."""
+
+    def __init__(
+        self,
+        env,
+        agent: ActorCritic,
+        cfg: OffPolicyConfig,
+        seed: int,
+        buffer: ReplayBuffer | None,
+        resume: dict | None,
+    ) -> None:
+        """A fresh loop on ``env``'s current observations, or the one ``resume`` saved."""
+        self.env, self.agent, self.cfg = env, agent, cfg
+        self.gen = torch.Generator().manual_seed(seed)
+        self.obs = env.get_observations()["policy"].clone()
+        n, obs_dim, action_dim = self.obs.shape[0], self.obs.shape[1], env.num_actions
+        device = self.obs.device  # the env's, which the agent shares; draws: the CPU generator
+        self.n, self.action_dim, self.device = n, action_dim, device
+        self.buffer = (
+            buffer if buffer is not None else make_buffer(cfg, obs_dim, action_dim, device)
+        )
+        self.nstep = NStepAccumulator(cfg.n_step, cfg.gamma, n, obs_dim, action_dim, device)
+        self.noise = make_noise(cfg, n, action_dim, self.gen)
+        self.running = torch.zeros(n, device=device)
+        self.result = TrainResult()
+        self.steps = 0
+        if resume is not None:
+            saved = resume["result"]
+            self.result = TrainResult(
+                **{**saved, "episode_returns": list(saved["episode_returns"])}
+            )
+            self.steps = int(resume["steps"])
+            self.gen.set_state(resume["generator"])
+            self.buffer.load_state_dict(resume["buffer"])
+            self.nstep.load_state_dict(resume["nstep"])
+            self.noise.load_state_dict(resume["noise"])
+            self.running = resume["running"].to(device)
+            if resume.get("env") is not None and hasattr(env, "load_state_dict"):
+                env.load_state_dict(resume["env"])
+                self.obs = env.get_observations()["policy"].clone()
+        self.start = time.perf_counter() - self.result.wall_s
+
+    def state(self) -> dict:
+        """Everything a resume continues from (see :func:`train_off_policy`)."""
+        done = dataclasses.replace(self.result, wall_s=time.perf_counter() - self.start)
+        env = self.env
         return {
             "result": dataclasses.asdict(done),
-            "steps": steps,
-            "generator": gen.get_state(),
-            "buffer": buffer.state_dict(),
-            "nstep": nstep.state_dict(),
-            "noise": noise.state_dict(),
-            "running": running.clone(),
+            "steps": self.steps,
+            "generator": self.gen.get_state(),
+            "buffer": self.buffer.state_dict(),
+            "nstep": self.nstep.state_dict(),
+            "noise": self.noise.state_dict(),
+            "running": self.running.clone(),
             "env": env.state_dict() if hasattr(env, "state_dict") else None,
         }
 
-    bar = episode_bar(result, max_episodes, metric_prefix, progress)
-    while len(result.episode_returns) < max_episodes:
+    def step(self) -> list[float]:
+        """One batched step of exploration, its transitions stored, then the updates; the
+        returns of the episodes that ended."""
+        cfg, n, device, result, buffer = self.cfg, self.n, self.device, self.result, self.buffer
         if len(buffer) < cfg.learning_starts and WarmupKind(cfg.warmup) is WarmupKind.uniform:
-            action = (torch.rand((n, action_dim), generator=gen) * 2 - 1).to(device)
+            action = (torch.rand((n, self.action_dim), generator=self.gen) * 2 - 1).to(device)
         else:
-            action = (agent.act(obs) + noise.sample().to(device)).clamp(-1.0, 1.0)
-        next_obs, reward, done, extras = env.step(action)
+            action = (self.agent.act(self.obs) + self.noise.sample().to(device)).clamp(-1.0, 1.0)
+        next_obs, reward, done, extras = self.env.step(action)
         reward, done = reward.float().clone(), done.bool().clone()
         time_out = extras.get("time_outs", torch.zeros(n, device=device)).bool()
         final = extras.get("final_observation", next_obs["policy"])
-        ready = nstep.push(obs, action, reward, final, done & ~time_out, done)
+        ready = self.nstep.push(self.obs, action, reward, final, done & ~time_out, done)
         if ready:
-            if not keep_discount:
+            if "discount" not in buffer.storage:
                 ready.pop("discount")
             buffer.add(**ready)
         result.env_steps += n
-        running += reward
+        self.running += reward
+        finished: list[float] = []
         if done.any():
-            record_episodes(result, running[done].tolist(), metric_prefix, callback, bar)
-            running[done] = 0.0
-            noise.reset(done.cpu())
-        obs = next_obs["policy"].clone()
-        steps += 1
+            finished = self.running[done].tolist()
+            self.running[done] = 0.0
+            self.noise.reset(done.cpu())
+        self.obs = next_obs["policy"].clone()
+        self.steps += 1
         if len(buffer) >= cfg.learning_starts:
             for _ in range(cfg.updates_per_step):
-                agent.update(buffer.sample(cfg.batch_size, gen))
+                self.agent.update(buffer.sample(cfg.batch_size, self.gen))
                 result.updates += 1
-        if steps % check_every == 0 and callback.should_stop(len(result.episode_returns)):
-            result.stopped_by = "threshold"
-            break
-        callback.on_checkpoint(state)
-    bar.close()
-    result.wall_s = time.perf_counter() - start
-    return result
+        return finished
 
 
 class OffPolicyLearner:
