@@ -147,6 +147,28 @@ def test_a_robot_whose_episode_ends_flies_a_new_airframe() -> None:
     assert ended.any() and torch.equal(changed, ended)
 
 
+def test_a_checkpoint_carries_every_robot_s_drawn_airframe() -> None:
+    env_cfg = stage_env_config(MotionConfig().env, "htamp/QuadHover-v0")
+    sim = SimConfig(airframe=AirframeConfig(position_noise_m=0.01))
+
+    def make(seed: int) -> TrainingEnv:
+        return TrainingEnv(
+            MotionVecEnv(64, env_cfg, sim=sim, seed=1), ShapingConfig(), EVERY_RANGE, seed
+        )
+
+    flown = make(seed=0)
+    for _ in range(40):  # crashes redraw some robots' airframes
+        flown.step(torch.rand(64, 4) * 2 - 1)
+    restored = make(seed=5)
+    restored.load_state_dict(flown.state_dict())
+    a, b = flown.env, restored.env
+    assert torch.equal(a.quads.airframe_factor, b.quads.airframe_factor)
+    assert torch.equal(a.quads.motor_alpha, b.quads.motor_alpha)
+    chain_a, chain_b = a.task.airframe_chain(0), b.task.airframe_chain(0)
+    assert torch.equal(chain_a.latency, chain_b.latency)
+    assert torch.equal(chain_a.noise_scale, chain_b.noise_scale)
+
+
 @pytest.mark.parametrize(
     ("name", "value"),
     [
