@@ -36,7 +36,7 @@ import torch
 
 from htamp.sim.aero import body_force, ground_effect_gain, rotor_points
 from htamp.sim.backend import QuadState
-from htamp.sim.params import QuadParams
+from htamp.sim.params import QuadParams, lag_weight
 from htamp.sim.rotations import body_z_components, quat_rotate, quat_rotate_inverse
 
 _POS, _QUAT, _VEL, _ANGVEL = slice(0, 3), slice(3, 7), slice(7, 10), slice(10, 13)
@@ -111,7 +111,6 @@ class TorchQuads:
         self._scaled = False
         self.airframe_factor = torch.ones(len(AIRFRAME_FACTORS), num_robots, **like)
         """(5, N) each robot's factors named by :data:`AIRFRAME_FACTORS` (1: as configured)."""
-        self._factored = False
         self.motor_alpha: torch.Tensor | None = None
         """(N,) each robot's rotor-lag weight per physics step, or None: ``params.motor_alpha``."""
         self.differentiable = False
@@ -125,8 +124,7 @@ class TorchQuads:
             torch.tensor([[(iz - iy) / ix], [(ix - iz) / iy], [(iy - ix) / iz]], **like) * dt
         )
         self._inv_inertia_dt = torch.tensor([[1.0 / ix], [1.0 / iy], [1.0 / iz]], **like) * dt
-        self._robot_inv_inertia_dt = self._inv_inertia_dt  # (3, N) once factors are set
-        self._wrench_factor: torch.Tensor | None = None  # (4, N) once factors are set
+        self._apply_factors(factored=False)
         self._next = torch.tensor([1, 2, 0], device=self.device)
         self._prev = torch.tensor([2, 0, 1], device=self.device)
         self._quat_right = torch.as_tensor(_QUAT_RIGHT, **like)
@@ -197,10 +195,19 @@ class TorchQuads:
         A uniform factor on the inertia leaves the gyroscopic term's ratios as they are,
         so it divides the angular acceleration alone."""
         self.airframe_factor[AIRFRAME_FACTORS.index(name), ids] = factor
-        mass, inertia, arm, thrust, torque = self.airframe_factor
-        self._wrench_factor = torch.stack([thrust, thrust * arm, thrust * arm, torque])
-        self._robot_inv_inertia_dt = self._inv_inertia_dt / inertia
-        self._factored = True
+        self._apply_factors(factored=True)
+
+    def _apply_factors(self, factored: bool) -> None:
+        """Derive what a step uses from :attr:`airframe_factor`: the flown mass, the
+        wrench's factors and the inverse inertia (the configured ones unless ``factored``)."""
+        self._mass: Any = self.params.physics_mass  # (N,) once factors are set
+        self._wrench_factor: torch.Tensor | None = None  # (4, N) once factors are set
+        self._robot_inv_inertia_dt = self._inv_inertia_dt  # (3, N) once factors are set
+        if factored:
+            mass, inertia, arm, thrust, torque = self.airframe_factor
+            self._mass = self.params.physics_mass * mass
+            self._wrench_factor = torch.stack([thrust, thrust * arm, thrust * arm, torque])
+            self._robot_inv_inertia_dt = self._inv_inertia_dt / inertia
 
     def set_motor_time_constant(self, ids: torch.Tensor, tau: torch.Tensor | float) -> None:
         """Give robots ``ids`` the rotor time constant ``tau`` (s; 0: no lag)."""
@@ -209,8 +216,7 @@ class TorchQuads:
                 (self.num_robots,), self.params.motor_alpha, device=self.device, dtype=self.dtype
             )
         tau = torch.as_tensor(tau, device=self.device, dtype=self.dtype)
-        lagged = 1.0 - torch.exp(-self.params.physics_dt / tau.clamp(min=1e-9))
-        self.motor_alpha[ids] = torch.where(tau > 0, lagged, torch.ones_like(lagged))
+        self.motor_alpha[ids] = lag_weight(tau, self.params.physics_dt)
 
     def step(self, rpm_cmd: torch.Tensor) -> None:
         """Hold the (N, R) rotor command for ``params.substeps`` physics steps (in place:
@@ -246,8 +252,7 @@ class TorchQuads:
     ) -> tuple[torch.Tensor, torch.Tensor]:
         p = self.params
         cmd = rpm_cmd.to(self.dtype).T
-        mass: Any = p.physics_mass * self.airframe_factor[0] if self._factored else p.physics_mass
-        inv_mass = 1.0 / (self.payload + mass)
+        inv_mass = 1.0 / (self.payload + self._mass)
         alpha: Any = p.motor_alpha if self.motor_alpha is None else self.motor_alpha
         lag = self.motor_alpha is not None or p.motor_alpha < 1.0
         per_step = lag or p.loads_follow_state  # loads to recompute every physics step
@@ -353,11 +358,8 @@ class TorchQuads:
             self.aero_scale.copy_(state["aero_scale"])
             self._scaled = bool((self.aero_scale != 1.0).any())
         if state.get("airframe_factor") is not None:  # checkpoints before per-robot airframes
-            everyone = torch.arange(self.num_robots, device=self.device)
-            for k, name in enumerate(AIRFRAME_FACTORS):
-                self.set_airframe_factor(name, everyone, state["airframe_factor"][k])
-            if not (self.airframe_factor != 1.0).any():
-                self._factored, self._wrench_factor = False, None
+            self.airframe_factor.copy_(state["airframe_factor"])
+            self._apply_factors(factored=bool((self.airframe_factor != 1.0).any()))
         if state.get("motor_alpha") is not None:
             self.motor_alpha = state["motor_alpha"].clone()
 

@@ -21,6 +21,15 @@ from htamp.sim.aero import AeroParams
 from htamp.sim.body import principal_inertia, rotor_positions
 
 
+def lag_weight(tau: Any, dt: float) -> Any:
+    """Weight of a physics step of ``dt`` in a first-order rotor lag of time constant
+    ``tau`` (s): ``1 - exp(-dt / tau)``, the exact discretisation; 1 (no lag) where tau is
+    0. ``tau`` a float, or a torch tensor of time constants (elementwise)."""
+    if isinstance(tau, int | float):
+        return 1.0 - math.exp(-dt / tau) if tau > 0 else 1.0
+    return (1.0 - (-dt / tau.clamp(min=1e-12)).exp()).where(tau > 0, 1.0)
+
+
 def hover_rpm(mass: float, kf: float, gravity: float, num_rotors: int = 4) -> float:
     """Rotor speed at which ``num_rotors`` equal rotors carry ``mass``: sqrt(m g / (n kf))."""
     return math.sqrt(mass * gravity / (num_rotors * kf))
@@ -156,7 +165,7 @@ class QuadParams:
             mixer=mixer,
             hover_rpm=hover_rpm(robot.mass, robot.kf, sim.gravity, n),
             action_range=action_range,
-            motor_alpha=1.0 - math.exp(-dt / tau) if tau > 0 else 1.0,
+            motor_alpha=lag_weight(tau, dt),
             drag=np.asarray(robot.drag, dtype=float),
             physics_dt=dt,
             substeps=sim.physics_hz // sim.control_hz,
