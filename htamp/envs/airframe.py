@@ -77,6 +77,19 @@ class AirframeChain:
             self.noise_scale = self.kit.zeros(self.n, 1) + 1.0
         self.noise_scale[ids, 0] = factor.to(self.noise_scale.dtype)
 
+    def state_dict(self) -> dict:
+        """Each robot's drawn latency and noise factor (None where nothing was drawn)."""
+        return {
+            "max_latency": self.max_latency,
+            "latency": None if self.latency is None else self.latency.clone(),
+            "noise_scale": None if self.noise_scale is None else self.noise_scale.clone(),
+        }
+
+    def load_state_dict(self, state: dict) -> None:
+        """Restore :meth:`state_dict` (the queue starts at hover, as after a reset)."""
+        self.latency = None if state["latency"] is None else state["latency"].clone()
+        self.noise_scale = None if state["noise_scale"] is None else state["noise_scale"].clone()
+
     def command(self, rpm: Any, steps: Any) -> Any:
         """The (N, R) rotor speeds that reach the motors this step, for the commanded
         ``rpm`` and the (N,) control ``steps`` since each robot's reset (this one counted)."""

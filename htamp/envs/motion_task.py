@@ -42,10 +42,8 @@ class MotionTaskRunner:
 
     def __init__(self, cfg: MotionEnvConfig, backend: QuadBackend, kit: ArrayKit) -> None:
         """Set up the task for ``backend.num_robots`` robots; call :meth:`reset` before use."""
-        self.cfg = cfg
-        self.backend = backend
+        self.cfg, self.backend, self.kit = cfg, backend, kit
         self.params = backend.params
-        self.kit = kit
         n = backend.num_robots
         self.num_envs = n
         """N."""
@@ -88,9 +86,9 @@ class MotionTaskRunner:
     _STATE = ("steps", "anchor", "phase", "integral")
 
     def state_dict(self) -> dict:
-        """Episode clocks, the targets' anchors and phases, the error integral and the draw
-        generator (torch tensors, copies), so that a restored runner has the same targets
-        and draws the same next starts."""
+        """Episode clocks, the targets' anchors and phases, the error integral, the draw
+        generator and each robot's drawn latency and noise factor (torch tensors, copies),
+        so that a restored runner has the same targets and draws the same next starts."""
         arrays = {
             name: torch.as_tensor(getattr(self, name)).clone()
             for name in self._STATE
@@ -98,7 +96,8 @@ class MotionTaskRunner:
         }
         rng = self.kit.rng
         draws = rng.get_state() if self.kit.torch else rng.bit_generator.state
-        return {"arrays": arrays, "rng": draws}
+        chain = None if self._chain is None else self._chain.state_dict()
+        return {"arrays": arrays, "rng": draws, "chain": chain}
 
     def load_state_dict(self, state: dict) -> None:
         """Restore :meth:`state_dict` (same config and N)."""
@@ -108,6 +107,8 @@ class MotionTaskRunner:
             self.kit.rng.set_state(state["rng"])
         else:
             self.kit.rng.bit_generator.state = state["rng"]
+        if state.get("chain") is not None:  # checkpoints before per-robot draws have none
+            self.airframe_chain(state["chain"]["max_latency"]).load_state_dict(state["chain"])
         self._update_targets()
 
     # ------------------------------------------------------------------ targets

@@ -140,28 +140,14 @@ class TrainingEnv(VecEnvWrapper):
         return obs, reward, done, extras
 
     def state_dict(self) -> dict:
-        """The wrapped env's state, the draw generator and each robot's drawn latency and
-        noise factor (the simulator holds the other draws), for checkpoints."""
-        chained = {"latency_steps", "noise_scale"} & set(self._setters)
-        chain = self.env.task.airframe_chain(0) if chained else None
-        drawn = (
-            {} if chain is None else {"latency": chain.latency, "noise_scale": chain.noise_scale}
-        )
-        drawn = {k: v.clone() for k, v in drawn.items() if v is not None}
-        return {"env": self.env.state_dict(), "generator": self._gen.get_state(), "drawn": drawn}
+        """The wrapped env's state (every robot's draws included) and the draw generator,
+        for checkpoints."""
+        return {"env": self.env.state_dict(), "generator": self._gen.get_state()}
 
     def load_state_dict(self, state: dict) -> None:
         """Restore :meth:`state_dict`."""
         self.env.load_state_dict(state["env"])
         self._gen.set_state(state["generator"])
-        drawn = state.get("drawn") or {}  # checkpoints before per-robot latency have none
-        if drawn:
-            chain = self.env.task.airframe_chain(0)
-            everyone = torch.arange(self.num_envs, device=self.env.device)
-            if "latency" in drawn:
-                chain.set_latency(everyone, drawn["latency"])
-            if "noise_scale" in drawn:
-                chain.set_noise_scale(everyone, drawn["noise_scale"][:, 0])
 
     def close(self) -> None:
         """Close the wrapped env."""
