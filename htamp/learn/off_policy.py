@@ -167,6 +167,7 @@ class _OffPolicyLoop:
             buffer if buffer is not None else make_buffer(cfg, obs_dim, action_dim, device)
         )
         self.nstep = NStepAccumulator(cfg.n_step, cfg.gamma, n, obs_dim, action_dim, device)
+        self.keep_discount = "discount" in self.buffer.storage  # n-step targets
         self.noise = make_noise(cfg, n, action_dim, self.gen)
         self.running = torch.zeros(n, device=device)
         self.result = TrainResult()
@@ -216,7 +217,7 @@ class _OffPolicyLoop:
         final = extras.get("final_observation", next_obs["policy"])
         ready = self.nstep.push(self.obs, action, reward, final, done & ~time_out, done)
         if ready:
-            if "discount" not in buffer.storage:
+            if not self.keep_discount:
                 ready.pop("discount")
             buffer.add(**ready)
         result.env_steps += n

@@ -14,18 +14,13 @@ def check_tracking(cfg) -> None:
     """Raise UserError, within seconds, when the tracking server the invocation records
     into does not answer as an MLflow server; bound every later call to it."""
     from htamp.tracking.locations import configured_uri
-    from htamp.tracking.store_check import bound_http_calls, is_server, server_problem
+    from htamp.tracking.store_check import checked_store
 
     if not cfg.tracking.enabled:
         return
-    uri = configured_uri(cfg.tracking.uri)
-    if not is_server(uri):
-        return
-    timeout = float(cfg.tracking.timeout_s)
-    problem = server_problem(str(uri))
+    problem = checked_store(configured_uri(cfg.tracking.uri), float(cfg.tracking.timeout_s))
     if problem:
         raise UserError(f"tracking.uri: {problem}")
-    bound_http_calls(timeout)
 
 
 def check_device(name: str) -> None:

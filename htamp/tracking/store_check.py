@@ -77,3 +77,14 @@ def bound_http_calls(timeout_s: float) -> None:
     os.environ["MLFLOW_HTTP_REQUEST_BACKOFF_FACTOR"] = "1"
     os.environ["MLFLOW_HTTP_REQUEST_BACKOFF_JITTER"] = "0.5"
     os.environ["MLFLOW_HTTP_REQUEST_TIMEOUT"] = str(int(per_try))
+
+
+def checked_store(uri: str | None, timeout_s: float) -> str | None:
+    """For a tracking server: why it cannot be used (one line), or None after bounding
+    every later MLflow call of this process to ``timeout_s``; a local store: None."""
+    if not is_server(uri):
+        return None
+    problem = server_problem(str(uri))
+    if problem is None:
+        bound_http_calls(timeout_s)
+    return problem

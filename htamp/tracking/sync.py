@@ -25,7 +25,7 @@ from htamp.config.schema import TrackingConfig
 from htamp.tracking.errors import StoreError
 from htamp.tracking.journal import DIRECTORY, KEY_TAG, read_journal
 from htamp.tracking.runs import Tracking
-from htamp.tracking.store_check import bound_http_calls, is_server, server_problem
+from htamp.tracking.store_check import checked_store
 
 #: The final status of a run whose journal has no end (its process was killed outright).
 UNENDED = "FAILED"
@@ -183,11 +183,9 @@ def sync_run_dir(run_dir: Path | str, uri: str | None = None) -> list[Synced]:
     """
     recorded_uri, runs = _collect(Path(run_dir))
     target = uri or recorded_uri or None
-    if is_server(target):  # asked once, then every call bounded, as a run's store is
-        problem = server_problem(str(target))
-        if problem:
-            raise StoreError(problem)
-        bound_http_calls(TrackingConfig.timeout_s)  # the default of a run's bound
+    problem = checked_store(target, TrackingConfig.timeout_s)  # a run's default bound
+    if problem:
+        raise StoreError(problem)
     tracking = Tracking(target, base=Path(run_dir).resolve().parent)
     synced: dict[str, str] = {}
     done = [_sync_run(tracking, key, run, synced) for key, run in runs.items()]
