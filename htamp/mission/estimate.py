@@ -288,6 +288,10 @@ class _Trials:
                 for _ in range(n):
                     self.same_table[t].add(est.one_table(t))
 
+    def pooled(self, kind: str) -> Rate:
+        """The pooled rate of ``pick``, ``move`` or ``drop`` over every slot or direction."""
+        return pooled(getattr(self, kind).values())
+
     def rates(self) -> dict[str, Rate]:
         """Each kind of move pair's pooled collision rate."""
         return {kind: pooled(by_pair.values()) for kind, by_pair in self.pairs.items()}
@@ -304,7 +308,7 @@ class _Trials:
             p_col = max(r.value for r in measured)
         else:
             p_col = pooled(measured).value
-        pick, drop, move = (pooled(getattr(self, k).values()) for k in ("pick", "drop", "move"))
+        pick, drop, move = (self.pooled(k) for k in ("pick", "drop", "move"))
         return TransitionProbabilities(
             pick.value if pick.trials else 1.0,
             drop.value if drop.trials else 1.0,
@@ -314,7 +318,7 @@ class _Trials:
 
     def report(self, names: list[str], conf: float) -> dict[str, Any]:
         """The pick, move and drop entries of the report (``names``: the tables')."""
-        pick, move, drop = (pooled(getattr(self, k).values()) for k in ("pick", "move", "drop"))
+        pick, move, drop = (self.pooled(k) for k in ("pick", "move", "drop"))
         slot = _slot_namer(names)
         return {
             "p_pick": {
