@@ -79,16 +79,28 @@ def _finish(proc, timeout: int = 240) -> str:
     return err
 
 
-def test_a_sigkilled_motion_stage_resumes_from_its_checkpoint(tmp_path: Path, htamp_start) -> None:
+def _refused(cwd: Path, htamp_start, checkpoint: Path, content: bytes, expected: str) -> None:
+    """A resume from ``content`` in place of the checkpoint fails in one line naming it."""
+    checkpoint.write_bytes(content)
+    _, err = htamp_start(cwd, f"resume={_run_dir(cwd)}").communicate(timeout=180)
+    lines = [x for x in err.splitlines() if x.startswith("htamp: error:")]
+    assert len(lines) == 1, err[-3000:]
+    line = lines[0]
+    assert expected in line and str(checkpoint) in line and "Traceback" not in err
+    assert "delete it to train this stage from the start" in line
+
+
+def test_a_sigkilled_motion_stage_resumes_from_its_checkpoint_and_only_from_a_good_one(
+    tmp_path: Path, htamp_start
+) -> None:
     proc = htamp_start(tmp_path, *MOTION)
     _wait_for(lambda: _track_checkpoint(tmp_path), what="a checkpoint inside the track stage")
     time.sleep(1.5)  # past that checkpoint
     proc.kill()
     proc.wait(timeout=60)
     killed_at_ms = time.time() * 1000
-    saved = torch.load(
-        _run_dir(tmp_path) / "resume" / "motion" / "motion.pt", weights_only=True
-    )  # the last checkpoint before the kill
+    checkpoint = _run_dir(tmp_path) / "resume" / "motion" / "motion.pt"
+    saved = torch.load(checkpoint, weights_only=True)  # the last checkpoint before the kill
     done = len(saved["current"]["loop"]["result"]["episode_returns"])
     (parent_id,) = [
         r.info.run_id
@@ -96,13 +108,26 @@ def test_a_sigkilled_motion_stage_resumes_from_its_checkpoint(tmp_path: Path, ht
         if r.data.tags["htamp.stage"] == "pipeline"
     ]
 
-    _finish(
-        htamp_start(
-            tmp_path.parent,
-            f"resume={parent_id}",
-            f"tracking.uri=sqlite:///{tmp_path}/outputs/mlflow.db",
-        )
+    # A damaged or foreign checkpoint is refused, naming it; nothing of the run changes.
+    good = checkpoint.read_bytes()
+    _refused(tmp_path, htamp_start, checkpoint, good[: len(good) // 2], "not a readable motion")
+    foreign = tmp_path / "foreign.pt"
+    torch.save({"completed": [], "learner": {}, "stages": ["hover", "elsewhere"]}, foreign)
+    _refused(tmp_path, htamp_start, checkpoint, foreign.read_bytes(), "resume:")
+    checkpoint.write_bytes(good)
+
+    # The good checkpoint back: a resume by run id from elsewhere runs, and a second resume
+    # at the same time is refused.
+    first = htamp_start(
+        tmp_path.parent,
+        f"resume={parent_id}",
+        f"tracking.uri=sqlite:///{tmp_path}/outputs/mlflow.db",
     )
+    _wait_for(lambda: _record(tmp_path).get("status") == "RUNNING", what="the first resume")
+    _, err = htamp_start(tmp_path, f"resume={_run_dir(tmp_path)}").communicate(timeout=120)
+    assert "is running in another process" in err and "Traceback" not in err
+    assert "FINISHED" not in err
+    _finish(first)
 
     runs = {r.data.tags["htamp.stage"]: r for r in all_runs(tmp_path / "outputs" / "mlflow.db")}
     assert sorted(runs) == ["motion", "pipeline"]  # the same two runs, reopened
@@ -188,39 +213,3 @@ def test_resume_refuses_other_overrides_and_unknown_runs(tmp_path: Path, htamp_s
     proc = htamp_start(tmp_path, f"resume={tmp_path}")
     _, err = proc.communicate(timeout=120)
     assert proc.returncode == 2 and "holds no htamp_run.json" in err
-
-
-def test_a_damaged_or_foreign_checkpoint_and_a_second_resume_are_refused(
-    tmp_path: Path, htamp_start
-) -> None:
-    proc = htamp_start(tmp_path, *MOTION)
-    _wait_for(lambda: _track_checkpoint(tmp_path), what="a checkpoint inside the track stage")
-    proc.kill()
-    proc.wait(timeout=60)
-    run_dir = _run_dir(tmp_path)
-    checkpoint = run_dir / "resume" / "motion" / "motion.pt"
-    good = checkpoint.read_bytes()
-
-    def refused(content: bytes, expected: str) -> None:
-        checkpoint.write_bytes(content)
-        _, err = htamp_start(tmp_path, f"resume={run_dir}").communicate(timeout=180)
-        lines = [x for x in err.splitlines() if x.startswith("htamp: error:")]
-        assert len(lines) == 1, err[-3000:]
-        line = lines[0]
-        assert expected in line and str(checkpoint) in line and "Traceback" not in err
-        assert "delete it to train this stage from the start" in line
-
-    refused(good[: len(good) // 2], "not a readable motion checkpoint")  # cut short
-    foreign = tmp_path / "foreign.pt"
-    torch.save({"completed": [], "learner": {}, "stages": ["hover", "elsewhere"]}, foreign)
-    refused(foreign.read_bytes(), "resume:")
-    # The good checkpoint back: one resume runs, a second one at the same time is refused.
-    checkpoint.write_bytes(good)
-    first = htamp_start(tmp_path, f"resume={run_dir}")
-    _wait_for(lambda: _record(tmp_path).get("status") == "RUNNING", what="the first resume")
-    _, err = htamp_start(tmp_path, f"resume={run_dir}").communicate(timeout=120)
-    assert "is running in another process" in err and "Traceback" not in err
-    assert "FINISHED" not in err
-    first.send_signal(signal.SIGTERM)  # the resume itself is the test above's
-    _, err = first.communicate(timeout=120)
-    assert "Traceback" not in err and _record(tmp_path)["status"] == "KILLED"
