@@ -358,10 +358,8 @@ class MotionConfig:
     ``htamp/assets``)."""
 
     def input_scale(self) -> list[float]:
-        """The networks' input scaling: ``obs_scale``, and with the error integral
-        (``env.observation.integral_limit`` L > 0) 1/L for each of its three inputs."""
-        limit = self.env.observation.integral_limit
-        return list(self.obs_scale) + ([1.0 / limit] * 3 if limit > 0 else [])
+        """The networks' input scaling (:meth:`ObservationConfig.input_scale` of ``obs_scale``)."""
+        return self.env.observation.input_scale(self.obs_scale)
 
     def __post_init__(self) -> None:
         """Check sizes, naming the key."""

@@ -8,8 +8,12 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, field
 from enum import Enum
+from typing import Any
 
 from htamp.config.checks import require
+
+ACTIONS = 4
+"""A motion policy's outputs: one command per rotor."""
 
 
 class MotionTask(Enum):
@@ -34,6 +38,10 @@ class ObservationConfig:
     position error ``p* - p`` since the episode began (m s), each component clipped to
     +-this (anti-windup): what a robot needs to find the thrust of a mass it was not
     trained at, which the 12-D state cannot show (a steady offset looks like a target)."""
+    last_action: bool = False
+    """True: four more inputs (after the integral's), the actions of the previous control
+    step (zeros after a reset): what a robot needs to fly with a control latency, where
+    the commands still on their way act on it and the error state cannot show them."""
 
     def __post_init__(self) -> None:
         """Check the integral limit, naming the key."""
@@ -44,26 +52,44 @@ class ObservationConfig:
 
     @property
     def dim(self) -> int:
-        """Inputs of the observation: 12, or 15 with the integral."""
-        return 15 if self.integral_limit > 0 else 12
+        """Inputs of the observation: 12, 3 more with the integral, 4 more with the last
+        action."""
+        return 12 + (3 if self.integral_limit > 0 else 0) + (ACTIONS if self.last_action else 0)
+
+    def input_scale(self, error_scale: list[float]) -> list[float]:
+        """A network's input factors: ``error_scale`` for the 12-D error state, 1/L for each
+        of the error integral's three inputs (limit L), 1 for each of the last action's
+        four (already in [-1, 1]); :meth:`of_inputs` reads them back."""
+        limit = self.integral_limit
+        integral = [1.0 / limit] * 3 if limit > 0 else []
+        return [*error_scale, *integral, *([1.0] * ACTIONS if self.last_action else [])]
 
     @staticmethod
-    def integral_limit_of(obs_dim: int, obs_scale: list[float] | None) -> float:
-        """The integral limit a policy was trained with, read off its input layer: 0 for
-        the 12-D state; for 15 inputs the input scaling maps the clipped integral to
-        [-1, 1], so the limit is the inverse of its factor.
+    def of_inputs(obs_dim: int, obs_scale: list[float] | None, **fields: Any) -> ObservationConfig:
+        """The observation a policy was trained on, read off its input layer (``fields``
+        set the rest): 12 inputs, the 12-D state; 3 more, the error integral, whose limit
+        is the inverse of its input factor (the scaling maps the clipped integral to
+        [-1, 1]); 4 more, the last action.
 
         Raises:
-            ValueError: an input size that is neither.
+            ValueError: an input size that is none of these.
         """
-        if obs_dim == 12:
-            return 0.0
-        if obs_dim == 15 and obs_scale is not None and len(obs_scale) == 15 and obs_scale[12] > 0:
-            return 1.0 / float(obs_scale[12])
+        last_action = obs_dim in (12 + ACTIONS, 15 + ACTIONS)
+        integral = obs_dim - (ACTIONS if last_action else 0) == 15
+        if obs_dim == 12 or last_action and not integral:
+            return ObservationConfig(**fields, integral_limit=0.0, last_action=last_action)
+        if integral and obs_scale is not None and len(obs_scale) == obs_dim and obs_scale[12] > 0:
+            limit = 1.0 / float(obs_scale[12])
+            return ObservationConfig(**fields, integral_limit=limit, last_action=last_action)
         raise ValueError(
-            f"a motion policy observes the 12-D error state, or 15 inputs with the error "
-            f"integral behind its input scaling; this one has {obs_dim} inputs"
+            f"a motion policy observes the 12-D error state, with the error integral behind "
+            f"its input scaling (15) and the last action (16 or 19); this one has {obs_dim} inputs"
         )
+
+
+INPUT_FIELDS = frozenset({"integral_limit", "last_action"})
+"""The :class:`ObservationConfig` fields a policy's input layer shows (its other fields
+come from the config a policy file records)."""
 
 
 @dataclass

@@ -15,15 +15,15 @@ from typing import Any
 import numpy as np
 import torch
 
-from htamp.config.motion_env import MotionEnvConfig, MotionTask
+from htamp.config.motion_env import ACTIONS, MotionEnvConfig, MotionTask
 from htamp.envs.airframe import AirframeChain
 from htamp.envs.array_kit import ArrayKit
+from htamp.envs.motion_starts import circle_offset, draw_start
 from htamp.envs.motion_terms import (
     StepOutcome,
     error_components,
     integrate_components,
     outcome_components,
-    workspace_bounds,
 )
 from htamp.sim.backend import QuadBackend
 from htamp.sim.rotations import (
@@ -32,7 +32,6 @@ from htamp.sim.rotations import (
     body_z_components,
     columns,
     components,
-    euler_to_quat,
     math_of,
 )
 
@@ -74,6 +73,9 @@ class MotionTaskRunner:
         """(N, 3) their rates (rad/s)."""
         self.integral: Array | None = kit.zeros(n, 3) if cfg.observation.integral_limit else None
         """(N, 3) with ``observation.integral_limit``: the position-error integral (m s)."""
+        seen = cfg.observation
+        self.last_action: Array | None = kit.zeros(n, ACTIONS) if seen.last_action else None
+        """(N, 4) with ``observation.last_action``: the previous step's actions."""
         track = cfg.track
         self._omega = (-1.0 if track.clockwise else 1.0) * track.speed / track.radius
         self._acc = track.radius * self._omega * self._omega  # centripetal acceleration (m/s^2)
@@ -83,10 +85,11 @@ class MotionTaskRunner:
         self._thrust_dir = kit.zeros(n, 3) if feedforward else None  # unit a* + g z
 
     # ---------------------------------------------------------------- checkpoints
-    _STATE = ("steps", "anchor", "phase", "integral")
+    _STATE = ("steps", "anchor", "phase", "integral", "last_action")
 
     def state_dict(self) -> dict:
-        """Episode clocks, the targets' anchors and phases, the error integral, the draw
+        """Episode clocks, the targets' anchors and phases, the error integral and the last
+        action, the draw
         generator and each robot's drawn latency and noise factor (torch tensors, copies),
         so that a restored runner has the same targets and draws the same next starts."""
         arrays = {
@@ -102,7 +105,11 @@ class MotionTaskRunner:
     def load_state_dict(self, state: dict) -> None:
         """Restore :meth:`state_dict` (same config and N)."""
         for name, value in state["arrays"].items():
-            getattr(self, name)[:] = value if self.kit.torch else value.numpy()
+            old = getattr(self, name)  # replaced, not written into: it may be an inference tensor
+            if self.kit.torch:
+                setattr(self, name, value.to(old.device, old.dtype).clone())
+            else:
+                setattr(self, name, value.numpy().astype(old.dtype))
         if self.kit.torch:
             self.kit.rng.set_state(state["rng"])
         else:
@@ -187,62 +194,22 @@ class MotionTaskRunner:
         lists, m) and, for ``track``, ``phase`` (rad): the target starts at ``target``
         and moves on a circle of the configured radius through it.
         """
-        options = options or {}
-        kit, cfg, k = self.kit, self.cfg, len(ids)
-        zeros = kit.zeros(k, 3)
-        quat = kit.zeros(k, 4)
-        quat[:, 3] = 1.0
-        vel = zeros
-        if cfg.task is MotionTask.HOVER:
-            h = cfg.hover
-            target = self._uniform_in_workspace(h.target_margin, k)
-            pos = self._uniform_in_workspace(h.start_margin, k)
-            if h.start_tilt_deg or h.start_yaw_deg:
-                tilt, yaw = math.radians(h.start_tilt_deg), math.radians(h.start_yaw_deg)
-                quat = euler_to_quat(kit.uniform([-tilt, -tilt, -yaw], [tilt, tilt, yaw], k, 3))
-            if h.start_speed:
-                vel = kit.uniform(-h.start_speed, h.start_speed, k, 3)
-        else:
-            t = cfg.track
-            phase = kit.uniform(0.0, 2.0 * math.pi, k) if t.random_phase else kit.zeros(k)
-            if "phase" in options:
-                phase = phase * 0.0 + kit.array(options["phase"])
-            center = kit.zeros(k, 3) + kit.array(t.center)
-            target = center + self._circle_offset(phase)
-            pos = target + (
-                kit.uniform(-t.start_jitter, t.start_jitter, k, 3) if t.start_jitter else zeros
-            )
-        if "target" in options:
-            target = zeros + kit.array(options["target"])
-        if "position" in options:
-            pos = zeros + kit.array(options["position"])
-        if cfg.task is MotionTask.HOVER:
+        start = draw_start(self.cfg, self.kit, len(ids), options or {})
+        target, phase = start.target, start.phase
+        if self.cfg.task is MotionTask.HOVER:
             self.anchor[ids] = target
         else:
             self.phase[ids] = phase
-            self.anchor[ids] = target - self._circle_offset(phase)
+            self.anchor[ids] = target - circle_offset(phase, self.cfg.track.radius)
         self.steps[ids] = 0
         if self.integral is not None:
             self.integral[ids] = 0.0
+        if self.last_action is not None:
+            self.last_action[ids] = 0.0
         if self._chain is not None:
             self._chain.reset(ids)
-        self.backend.reset(ids, pos, quat, vel, zeros)
+        self.backend.reset(ids, start.pos, start.quat, start.vel, self.kit.zeros(len(ids), 3))
         self._update_targets()
-
-    def _uniform_in_workspace(self, margin: float, k: int) -> Array:
-        low = [v + margin for v in workspace_bounds(self.cfg.termination)[0]]
-        high = [v - margin for v in workspace_bounds(self.cfg.termination)[1]]
-        if any(lo >= hi for lo, hi in zip(low, high, strict=True)):
-            raise ValueError(
-                f"motion margin {margin} m leaves no room in the workspace "
-                f"{self.cfg.termination.workspace_size}"
-            )
-        return self.kit.uniform(low, high, k, 3)
-
-    def _circle_offset(self, phase: Array) -> Array:
-        r = self.cfg.track.radius
-        xp = torch if self.kit.torch else np
-        return xp.stack([r * xp.cos(phase), r * xp.sin(phase), phase * 0.0], -1)
 
     def airframe_chain(self, max_latency: int) -> AirframeChain:
         """What lies between controller and robots, made (or remade) to queue ``max_latency``."""
@@ -251,11 +218,13 @@ class MotionTaskRunner:
         return self._chain
 
     def cut_graph(self) -> None:
-        """Detach what a differentiable rollout carries between steps (the robots' state
-        and the error integral) from the autograd history behind it."""
+        """Detach what a differentiable rollout carries between steps (the robots' state,
+        the error integral and the last action) from the autograd history behind it."""
         self.backend.cut_graph()
-        if self.integral is not None and isinstance(self.integral, torch.Tensor):
-            self.integral = self.integral.detach()
+        for name in ("integral", "last_action"):
+            value = getattr(self, name)
+            if isinstance(value, torch.Tensor):
+                setattr(self, name, value.detach())
 
     def set_steps(self, steps: Array) -> None:
         """Overwrite the step counters (rsl-rl randomises them at the start of training);
@@ -269,25 +238,31 @@ class MotionTaskRunner:
     def observe(self, ids: Array | None = None) -> Array:
         """(N, D) current observations (D = ``cfg.observation.dim``), or (k, D) for robots ``ids``."""
         if self._one_numpy_robot and ids is None:
-            own = None if self.integral is None else _floats(self.integral)
-            return self._join(self._error_terms(self._state_parts(), self._target_floats, own))
+            own = [None if a is None else _floats(a) for a in (self.integral, self.last_action)]
+            return self._join(self._error_terms(self._state_parts(), self._target_floats, *own))
 
         def split(a: Array) -> tuple:
             return components(a if ids is None else a[ids])
 
-        integral = None if self.integral is None else split(self.integral)
+        seen = [None if a is None else split(a) for a in (self.integral, self.last_action)]
         parts = [split(x) for x in self.backend.state()[:4]]
         if self._chain is not None:
             parts = self._chain.observed(parts, ids)
-        return columns(*self._error_terms(parts, self._targets(split), integral))
+        return columns(*self._error_terms(parts, self._targets(split), *seen))
 
-    def _error_terms(self, parts: Any, targets: tuple, integral: Components | None) -> tuple:
+    def _error_terms(
+        self,
+        parts: Any,
+        targets: tuple,
+        integral: Components | None,
+        last_action: Components | None = None,
+    ) -> tuple:
         """The observation components of a state's (pos, quat, vel, angvel) ``parts``
         against the :meth:`_targets`, taken apart as the parts were (columns, rows of
-        them, or floats)."""
+        them, or floats), then the error integral's and the last action's, where given."""
         pos, quat, vel, angvel = parts
         target_pos, target_vel, att, att_rate = targets
-        return error_components(
+        terms = error_components(
             pos,
             quat,
             vel,
@@ -299,6 +274,7 @@ class MotionTaskRunner:
             att_rate,
             integral,
         )
+        return terms if last_action is None else (*terms, *last_action)
 
     def action_offset(self) -> Array | float:
         """Track with ``thrust_feedforward``: (N, 1) actions added to every rotor command,
@@ -377,7 +353,11 @@ class MotionTaskRunner:
                 self.cfg.observation.integral_limit,
             )
             self.integral = self._join(integral)  # a new array (see _put)
-        obs = self._error_terms(seen, targets, integral)
+        last = None
+        if self.last_action is not None:
+            last = tuple(action)
+            self.last_action = self._join(last)  # a new array, as the integral
+        obs = self._error_terms(seen, targets, integral, last)
         result = outcome_components(
             pos, quat, angvel, action, target_pos, self.cfg.reward, self.cfg.termination
         )

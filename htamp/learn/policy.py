@@ -27,7 +27,7 @@ import torch
 from torch import nn
 
 from htamp import atomic
-from htamp.config.motion_env import ObservationConfig
+from htamp.config.motion_env import INPUT_FIELDS, ObservationConfig
 from htamp.learn.networks import InputScaling, scaled_mlp
 
 FORMAT = "htamp.motion_policy/1"
@@ -107,13 +107,11 @@ class MotionPolicy:
     def observation(self) -> ObservationConfig:
         """The error state this policy was trained on: its motion env's observation
         settings where the file records them, else what its input layer implies."""
-        limit = ObservationConfig.integral_limit_of(
-            self.spec["obs_dim"], self.spec.get("obs_scale")
-        )
         trained = self.meta.get("config", {}).get("motion", {}).get("env", {}).get("observation")
-        known = {f.name for f in dataclasses.fields(ObservationConfig)} - {"integral_limit"}
-        kept = {k: v for k, v in (trained or {}).items() if k in known}
-        return ObservationConfig(**kept, integral_limit=limit)
+        known = {f.name for f in dataclasses.fields(ObservationConfig)}
+        kept = {k: v for k, v in (trained or {}).items() if k in known - INPUT_FIELDS}
+        spec = self.spec
+        return ObservationConfig.of_inputs(spec["obs_dim"], spec.get("obs_scale"), **kept)
 
     @property
     def meta(self) -> dict[str, Any]:

@@ -16,7 +16,7 @@ import torch
 from torch import nn
 
 from htamp.config.mission import PidConfig, TrimConfig
-from htamp.config.motion_env import ObservationConfig
+from htamp.config.motion_env import ACTIONS, ObservationConfig
 from htamp.envs.motion_terms import error_state, integrate_error
 from htamp.learn.networks import InputScaling
 from htamp.sim.backend import QuadState
@@ -40,7 +40,7 @@ def _observation_of(actor: nn.Module) -> ObservationConfig:
     scaling = next((m for m in actor.modules() if isinstance(m, InputScaling)), None)
     inputs = linears[0].in_features if linears else 12  # an opaque module: the 12-D state
     factors = scaling.factors if scaling is not None else None
-    return ObservationConfig(integral_limit=ObservationConfig.integral_limit_of(inputs, factors))
+    return ObservationConfig.of_inputs(inputs, factors)
 
 
 class PolicyController:
@@ -55,15 +55,16 @@ class PolicyController:
         control_dt: float = 1.0 / 48.0,
         num_robots: int = 1,
     ) -> None:
-        """Wrap ``actor`` ((N, 12) -> (N, 4) in [-1, 1]; an actor of 15 inputs also sees
-        each robot's position-error integral, kept here and zeroed by :meth:`reset`).
+        """Wrap ``actor`` ((N, 12) -> (N, 4) in [-1, 1]; an actor trained on more inputs
+        also sees each robot's position-error integral and its last action, kept here and
+        zeroed by :meth:`reset`).
 
         Args:
             actor: the motion policy's network; any fixed input scaling it was trained with
                 is part of it (:class:`htamp.learn.networks.InputScaling`).
             observation: the error state the actor was trained on
                 (:attr:`htamp.learn.policy.MotionPolicy.observation`); None reads it off
-                the actor's input layer (the 12-D state, or 15 inputs with the integral).
+                the actor's input layer (:meth:`ObservationConfig.of_inputs`).
             trim: the reference trim; ``None`` or a gain of 0 flies the raw policy.
             control_dt: control period (s), the trim's integration step.
             num_robots: N.
@@ -80,6 +81,8 @@ class PolicyController:
         """(N, 3) current reference offsets (m)."""
         self.integral = np.zeros((num_robots, 3))
         """(N, 3) position-error integrals (m s), for an actor that observes them."""
+        self.last_action = np.zeros((num_robots, ACTIONS))
+        """(N, 4) the actions of the previous step, for an actor that observes them."""
 
     @property
     def integral_limit(self) -> float:
@@ -87,10 +90,12 @@ class PolicyController:
         return self.observation.integral_limit
 
     def reset(self, robots: np.ndarray | None = None) -> None:
-        """Zero the reference offsets and error integrals of ``robots`` (all when None)."""
+        """Zero the reference offsets, error integrals and last actions of ``robots`` (all
+        when None)."""
         rows = slice(None) if robots is None else np.asarray(robots)
         self.offset[rows] = 0.0
         self.integral[rows] = 0.0
+        self.last_action[rows] = 0.0
 
     def act(self, state: QuadState, target_pos: np.ndarray, target_vel: np.ndarray) -> np.ndarray:
         """Run the actor on the error state to the trimmed reference; float64 actions in [-1, 1]."""
@@ -114,9 +119,12 @@ class PolicyController:
             )
             integral = self.integral
         obs = error_state(state, reference, target_vel, self.observation, integral=integral)
+        if self.observation.last_action:
+            obs = np.concatenate([obs, self.last_action], axis=1)
         with torch.no_grad():
             out = self.actor(torch.as_tensor(obs, dtype=torch.float32))
-        return np.clip(out.double().numpy(), -1.0, 1.0)
+        self.last_action = np.clip(out.double().numpy(), -1.0, 1.0)
+        return self.last_action.copy()
 
 
 def rotation_matrices(quat: np.ndarray) -> np.ndarray:

@@ -43,7 +43,7 @@ from htamp.sim.payload import attach_payloads
 from htamp.sim.pybullet_quad import PyBulletQuads
 
 Policy = Callable[[Any], Any]
-"""(N, 12) error states (15 with the error integral) -> (N, 4) actions, numpy (PyBullet)
+"""(N, D) observations (:attr:`ObservationConfig.dim`) -> (N, 4) actions, numpy (PyBullet)
 or torch (torch backend)."""
 
 
@@ -79,13 +79,16 @@ def _actor(policy: Policy | ControllerSpec, quads: Any, task: MotionTaskRunner) 
 
 
 def _observing(env: MotionEnvConfig, policy: Any) -> MotionEnvConfig:
-    """``env`` observing what a policy file's actor was trained on (the 12-D state, or
-    with the error integral); other policies and controllers get ``env`` as it is."""
+    """``env`` observing what a policy file's actor was trained on (the 12-D state, with
+    or without the error integral and the last action); other policies and controllers
+    get ``env`` as it is."""
     spec = getattr(policy, "spec", None)
     if not isinstance(spec, dict):
         return env
-    limit = ObservationConfig.integral_limit_of(spec["obs_dim"], spec.get("obs_scale"))
-    observation = dataclasses.replace(env.observation, integral_limit=limit)
+    seen = ObservationConfig.of_inputs(spec["obs_dim"], spec.get("obs_scale"))
+    observation = dataclasses.replace(
+        env.observation, integral_limit=seen.integral_limit, last_action=seen.last_action
+    )
     return dataclasses.replace(env, observation=observation)
 
 

@@ -3,8 +3,9 @@
 Both formats are written from one reading of the actor (:func:`policy_layers`): the
 fixed input scaling (``x * scale``, clipped to ``+-clip``), the linear layers with ReLU
 between them, and the head (``tanh``, or a clip to [-1, 1]). Input: the raw error state
-of paper eq. (5) (12 numbers, or 15 with the error integral), target minus robot,
-world frame, in m, rad, m/s and rad/s. Output: four normalised rotor commands in
+of paper eq. (5) (12 numbers), target minus robot, world frame, in m, rad, m/s and
+rad/s, then the error integral (3, m s) and the previous step's actions (4) where the
+policy observes them (:meth:`ObservationConfig.of_inputs`). Output: four normalised rotor commands in
 [-1, 1]; rotor speed = hover_rpm * (1 + action_range * action) (docs/architecture.md
 section 4), the robot's constants being recorded beside the weights.
 """

@@ -287,3 +287,47 @@ def test_the_error_integral_accumulates_clips_and_restarts_with_the_episode():
         np.testing.assert_array_equal(obs[12:], 0.0)
     finally:
         env.close()
+
+
+@pytest.mark.parametrize("backend", ["torch", "pybullet"])
+def test_the_last_action_is_observed_and_restarts_with_the_episode(backend):
+    """With ``observation.last_action`` the state ends in the previous step's four actions
+    (zeros after a reset), on both backends and through a checkpoint."""
+    import torch
+
+    from htamp.config.motion_env import ObservationConfig
+    from htamp.envs.vec_env import MotionVecEnv
+
+    seen = ObservationConfig(integral_limit=0.05, last_action=True)
+    cfg = MotionEnvConfig(observation=seen)
+    env = MotionVecEnv(3, cfg, backend=backend, seed=0)
+    obs = env.get_observations()["policy"]
+    assert obs.shape == (3, 19) and seen.dim == 19
+    torch.testing.assert_close(obs[:, 15:], torch.zeros(3, 4))
+    actions = torch.tensor([[0.1, -0.2, 0.3, -0.4], [0.5, 0.0, -0.5, 0.2], [0.0, 0.0, 0.0, 1.0]])
+    out, *_, extras = env.step(actions)
+    torch.testing.assert_close(out["policy"][:, 15:].float(), actions)
+    torch.testing.assert_close(extras["final_observation"][:, 15:].float(), actions)
+    saved = env.state_dict()
+    env.step(actions * 0.5)
+    env.load_state_dict(saved)
+    torch.testing.assert_close(env.get_observations()["policy"][:, 15:].float(), actions)
+    env.reset()
+    torch.testing.assert_close(env.get_observations()["policy"][:, 15:].float(), torch.zeros(3, 4))
+
+
+def test_a_policy_files_inputs_say_what_it_observes():
+    from htamp.config.motion_env import ObservationConfig
+
+    for seen in (
+        ObservationConfig(),
+        ObservationConfig(integral_limit=0.03),
+        ObservationConfig(last_action=True),
+        ObservationConfig(integral_limit=0.05, last_action=True),
+    ):
+        scale = seen.input_scale([1.0] * 12)
+        back = ObservationConfig.of_inputs(len(scale), scale)
+        assert (back.dim, back.last_action) == (seen.dim, seen.last_action)
+        assert back.integral_limit == pytest.approx(seen.integral_limit)
+    with pytest.raises(ValueError, match="this one has 13 inputs"):
+        ObservationConfig.of_inputs(13, [1.0] * 13)

@@ -114,3 +114,22 @@ def test_policy_controller_gives_an_actor_of_15_inputs_the_error_integral(quad):
     ctrl.reset()
     ctrl.act(quad.state(), target, np.zeros((1, 3)))
     np.testing.assert_allclose(seen[-1][0, 12:].numpy(), [0.01, 0.0, -0.04], atol=1e-6)
+
+
+def test_policy_controller_gives_an_actor_of_19_inputs_its_last_action(quad):
+    from htamp.learn.policy import build_actor
+
+    actor = build_actor(19, 4, [8], [1.0] * 12 + [10.0] * 3 + [1.0] * 4, 0.0)
+    seen = []
+    actor.register_forward_hook(lambda m, inp, out: seen.append(inp[0].clone()))
+    ctrl = PolicyController(actor, control_dt=0.02)
+    assert ctrl.observation.last_action and ctrl.integral_limit == pytest.approx(0.1)
+    target = quad.state().pos + np.array([[0.5, 0.0, -2.0]])
+    first = ctrl.act(quad.state(), target, np.zeros((1, 3)))
+    np.testing.assert_array_equal(seen[-1][0, 15:].numpy(), 0.0)  # nothing flown yet
+    ctrl.act(quad.state(), target, np.zeros((1, 3)))
+    np.testing.assert_allclose(seen[-1][0, 15:].numpy(), first[0], atol=1e-6)
+    assert np.abs(first).max() > 0.01  # the check above could fail
+    ctrl.reset()
+    ctrl.act(quad.state(), target, np.zeros((1, 3)))
+    np.testing.assert_array_equal(seen[-1][0, 15:].numpy(), 0.0)
