@@ -12,7 +12,8 @@ class AirframeConfig:
     ideal quadrotor. The mass, inertia, thrust and torque errors change the physics of
     both backends;
     the latency, the battery sag and the observation noise act between the controller and
-    the robot in the motion task (training, the motion evaluations), identically for both.
+    the robot in the motion task (training, the motion evaluations), identically for both,
+    and in every mission flight (the missions and the uncertainty stage's).
 
     Noise magnitudes of a Crazyflie 2.1's state estimate with a motion-capture or
     Lighthouse system: the firmware's own standard deviations of an external pose

@@ -3,7 +3,10 @@
 Per task-level step: read the task state from the world -> the task policy picks a joint
 action -> each robot's action becomes a primitive (:mod:`htamp.mission.waypoints`) -> the
 primitives move reference points -> the controller turns them into rotor commands ->
-``Warehouse.step``. The step ends when every primitive is done, or at
+``Warehouse.step``. With ``sim.airframe``'s latency, battery sag or noise on, they act
+between the controller and the robots as in the motion task (:class:`AirframeChain`):
+the controller sees the noisy estimate, its commands reach the motors late and sagging;
+the world, the safety checks and the primitives read the true state. The step ends when every primitive is done, or at
 ``safety.step_time_limit_s`` (a robot still busy has failed its action). Collisions are
 checked every control step; with ``safety.response=retreat`` both robots abort and fly
 back to where the step began, so a colliding robot's action has no effect, as in the task
@@ -21,6 +24,8 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from htamp.config.mission import CollisionResponse, MissionConfig
+from htamp.envs.airframe import AirframeChain
+from htamp.envs.array_kit import ArrayKit
 from htamp.mission.controllers import Controller
 from htamp.mission.primitives import Primitive, PrimitiveRunner
 from htamp.mission.safety import SafetyMonitor, step_flags
@@ -29,6 +34,8 @@ from htamp.mission.world import abstract_state, read_placements, reset_world
 from htamp.plan.evaluation import FlagPolicy
 from htamp.plan.mmdp import TaskMMDP, TaskState, pack_flags
 from htamp.plan.transition_table import TransitionTable
+from htamp.sim.backend import QuadState
+from htamp.sim.rotations import columns, components
 from htamp.sim.warehouse import Warehouse, robot_start_positions
 
 FrameHook = Callable[[float], None]
@@ -112,6 +119,16 @@ class MissionExecutor:
         """(n, 3) each robot's current reference point (m)."""
         self.on_frame: FrameHook | None = None
         """Optional hook run after every control step."""
+        self.chain: AirframeChain | None = None
+        """What acts between the controller and the robots (``sim.airframe``), or None."""
+        self._flown = np.zeros(len(w.scenario.robots), dtype=np.int64)
+        self._new_chain(np.random.default_rng(0))
+
+    def _new_chain(self, rng: np.random.Generator) -> None:
+        """The latency queue at hover, the flight clock at 0, the noise drawn from ``rng``."""
+        if self.w.params.airframe.between:
+            self.chain = AirframeChain(self.w.params, ArrayKit(rng), len(self._flown))
+        self._flown[:] = 0
 
     def reset(self, rng: np.random.Generator | None = None) -> None:
         """A fresh mission: objects back in their slots, robots at their starts (jittered by ``rng``)."""
@@ -122,6 +139,7 @@ class MissionExecutor:
             )
         reset_world(self.w, starts)
         self.controller.reset()
+        self._new_chain(rng if rng is not None else np.random.default_rng(0))
         self.refs = starts.copy()
         self.time = 0.0
 
@@ -192,7 +210,7 @@ class MissionExecutor:
                 r.tick(i, state.pos[i], state.vel[i], w.suction)
             refs = np.stack([r.ref for r in runners])
             vels = np.stack([r.ref_vel for r in runners])
-            w.step(self.controller.act(state, refs, vels))
+            self._control(state, refs, vels)
             self.time += self.dt
             for pair in self.monitor.check(self.time):
                 if pair in collided:
@@ -209,6 +227,18 @@ class MissionExecutor:
                 self.on_frame(self.time)
         self.refs = np.stack([r.ref for r in runners])
         return runners, collided, when, [i for i, r in enumerate(runners) if not r.done]
+
+    def _control(self, state: QuadState, refs: np.ndarray, vels: np.ndarray) -> None:
+        """One control step of the controller on the state it sees, through the chain."""
+        w, chain = self.w, self.chain
+        if chain is None:
+            w.step(self.controller.act(state, refs, vels))
+            return
+        seen = chain.observed([components(x) for x in state[:4]])
+        pos, quat, vel, angvel = (columns(*parts) for parts in seen)
+        actions = self.controller.act(QuadState(pos, quat, vel, angvel, state.rpm), refs, vels)
+        self._flown += 1
+        w.step_rpm(chain.command(w.params.action_to_rpm(np.asarray(actions, float)), self._flown))
 
     def joint_step(
         self, actions: Sequence[int], index: int = 0, deadline_s: float = np.inf

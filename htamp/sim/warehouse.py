@@ -180,7 +180,11 @@ class Warehouse:
     # ------------------------------------------------------------------ running
     def step(self, actions: np.ndarray) -> None:
         """Apply (n, 4) normalised rotor actions in [-1, 1] for one control step."""
-        self.quads.step(self.params.action_to_rpm(np.asarray(actions, dtype=float)))
+        self.step_rpm(self.params.action_to_rpm(np.asarray(actions, dtype=float)))
+
+    def step_rpm(self, rpm: np.ndarray) -> None:
+        """Hold (n, 4) commanded rotor speeds (rpm) for one control step."""
+        self.quads.step(rpm)
 
     def state(self) -> QuadState:
         """The robots' state."""

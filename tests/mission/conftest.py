@@ -20,14 +20,17 @@ from tests.mission.helpers import load_scenario
 
 @pytest.fixture
 def make_executor() -> Iterator[Callable[..., MissionExecutor]]:
-    """``make_executor(name, controller="pid", **mission_fields)``: a fresh warehouse and an
-    executor flown by the PID baseline or (``controller="policy"``) the shipped motion policy."""
+    """``make_executor(name, controller="pid", sim=None, **mission_fields)``: a fresh
+    warehouse (of ``sim``, a SimConfig) and an executor flown by the PID baseline or
+    (``controller="policy"``) the shipped motion policy."""
     made: list[Warehouse] = []
 
-    def _make(name: str = "paper_setting_a", controller: str = "pid", **fields) -> MissionExecutor:
+    def _make(
+        name: str = "paper_setting_a", controller: str = "pid", sim=None, **fields
+    ) -> MissionExecutor:
         scenario = load_scenario(name)
         cfg = MissionConfig(controller=ControllerKind(controller), **fields)
-        w = Warehouse(scenario)
+        w = Warehouse(scenario, sim=sim)
         made.append(w)
         mmdp = TaskMMDP(scenario, TransitionProbabilities(1.0, 1.0, 1.0, 0.0))
         ctrl = make_controller(cfg, w.params, len(scenario.robots), load_policy(PACKAGED_POLICY))

@@ -206,3 +206,49 @@ def test_the_plan_that_fears_converging_moves_gets_three_tables_through(make_exe
         and s.state.loc[0] == s.state.loc[1]
     ]
     assert converging == []
+
+
+class _Ramp:
+    """Commands a ramp of actions, one step higher each call, and keeps the positions it
+    is shown."""
+
+    def __init__(self) -> None:
+        self.seen: list[np.ndarray] = []
+
+    def reset(self, robots=None) -> None:
+        self.seen = []
+
+    def act(self, state, target_pos, target_vel):
+        self.seen.append(state.pos.copy())
+        return np.full((len(state.pos), 4), 0.01 * len(self.seen))
+
+
+def test_the_airframes_latency_and_noise_act_between_the_controller_and_the_robots(
+    make_executor,
+):
+    from htamp.config.sim import AirframeConfig, SimConfig
+
+    sim = SimConfig(airframe=AirframeConfig(latency_steps=2, position_noise_m=0.01))
+    ex = make_executor("paper_setting_a", sim=sim)
+    w, ramp = ex.w, _Ramp()
+    ex.controller = ramp
+    applied, truth = [], []
+    step_rpm = w.step_rpm
+    w.step_rpm = lambda rpm: (applied.append(rpm.copy()), step_rpm(rpm))
+    refs, vels = ex.refs.copy(), np.zeros_like(ex.refs)
+    for _ in range(150):
+        truth.append(w.state().pos.copy())
+        ex._control(w.state(), refs, vels)
+    hover = w.params.hover_rpm
+    np.testing.assert_allclose(applied[0], hover)  # two steps of latency: hover first
+    np.testing.assert_allclose(applied[1], hover)
+    for k in (2, 3, 50):  # then the command of two steps before
+        np.testing.assert_allclose(
+            applied[k], w.params.action_to_rpm(np.full((2, 4), 0.01 * (k - 1)))
+        )
+    error = np.stack(ramp.seen) - np.stack(truth)  # the controller sees the noisy estimate
+    assert abs(error.std() - 0.01) < 0.001 and abs(error.mean()) < 0.001
+    ex.reset()
+    applied.clear()
+    ex._control(w.state(), refs, vels)
+    np.testing.assert_allclose(applied[0], hover)  # a new mission starts its queue at hover
