@@ -16,8 +16,7 @@ from __future__ import annotations
 
 import time
 from collections.abc import Callable
-from dataclasses import asdict
-from enum import Enum
+from dataclasses import asdict, dataclass
 from pathlib import Path
 from typing import Any
 
@@ -37,44 +36,8 @@ from htamp.plan.mmdp import TaskMMDP
 from htamp.plan.size import dqn_for_model, enumerates
 from htamp.plan.transition_table import TransitionTable, build_table
 from htamp.plan.value_iteration import value_iteration
-from htamp.task.rollout import RolloutStep, heuristic_act, planner_rollouts, rollout_markdown
-from htamp.viz.task_plots import plot_learning_curve
-
-#: Files written into ``out_dir``.
-PLOT_FILE, ROLLOUT_FILE, WEIGHTS_FILE, SUMMARY_FILE = (
-    "task_learning_curve.png",
-    "task_rollout.md",
-    "task_dqn.pt",
-    "task_summary.json",
-)
-#: The artifacts of :func:`run_task_planning`'s result, by name.
-ARTIFACT_FILES = {
-    "plot": PLOT_FILE,
-    "rollout": ROLLOUT_FILE,
-    "weights": WEIGHTS_FILE,
-    "summary": SUMMARY_FILE,
-}
-
-
-def plain(value: Any) -> Any:
-    """A config dataclass (or part of one) as plain Python: dicts, lists, str enums."""
-    if hasattr(value, "__dataclass_fields__"):
-        value = asdict(value)
-    if isinstance(value, dict):
-        return {k: plain(v) for k, v in value.items()}
-    if isinstance(value, list | tuple):
-        return [plain(v) for v in value]
-    return value.value if isinstance(value, Enum) else value
-
-
-def _finite(value: Any) -> Any:
-    """JSON-safe copy: numpy scalars to Python, inf and nan to None (strict JSON has neither)."""
-    if isinstance(value, dict):
-        return {k: _finite(v) for k, v in value.items()}
-    if isinstance(value, np.generic):
-        value = value.item()
-    return None if isinstance(value, float) and not np.isfinite(value) else value
-
+from htamp.task.artifacts import SUMMARY_FILE, finite, plain, plot, write_rollouts, write_weights
+from htamp.task.rollout import heuristic_act, planner_rollouts
 
 #: The DQN settings :func:`dqn_for_model` derives, recorded in the summary.
 _SCALED = (
@@ -153,29 +116,69 @@ def run_task_planning(
     if enumerates(task_cfg, scenario):
         table, optimal = _solve_exactly(mmdp, task_cfg, progress, metrics, info)
     emit(dict(metrics), 0)
+    model = _Model(mmdp, task_cfg, table)
+    result = _train(model, seed, on_metrics, progress, info)
+    q = result.q_network.cpu().eval()
+    final = _evaluate(model, q, seed, metrics, info)
+    metrics.update(final)
+    steps = result.episode_steps
+    emit(final, int(steps[-1]) if len(steps) else info["dqn"]["total_env_steps"])
+    info.update(
+        dqn_wall_s=result.wall_s,
+        dqn_gradient_steps=result.gradient_steps,
+        probabilities=asdict(probs),
+    )
+    rollouts = planner_rollouts(lambda: model.env(1, seed), q, table, optimal)
+    artifacts = {
+        "plot": plot(out_dir, model.mmdp, result, metrics),
+        "rollout": write_rollouts(out_dir, model.mmdp, model.task_cfg, rollouts, metrics, seed),
+        "weights": write_weights(out_dir, model.mmdp, model.task_cfg, q, uncertainty_cfg, seed),
+        "summary": out_dir / SUMMARY_FILE,
+    }
+    atomic.write_json(artifacts["summary"], finite({"metrics": metrics, "info": info}))
+    return {"metrics": metrics, "artifacts": artifacts, "info": info}
 
-    def make_env(episodes: int, env_seed: int, device: str = "cpu") -> SteppedTaskEnv:
-        if table is not None:
+
+@dataclass(frozen=True)
+class _Model:
+    """The task model the environments are made of: the enumerated table when there is one,
+    else the MMDP sampled."""
+
+    mmdp: TaskMMDP
+    task_cfg: TaskConfig
+    table: TransitionTable | None
+
+    def env(self, episodes: int, env_seed: int, device: str = "cpu") -> SteppedTaskEnv:
+        """``episodes`` parallel episodes of the task, seeded by ``env_seed``."""
+        cfg = self.task_cfg
+        if self.table is not None:
             return TaskVecEnv(
-                table, episodes, task_cfg.horizon, env_seed, task_cfg.observe_flags, device
+                self.table, episodes, cfg.horizon, env_seed, cfg.observe_flags, device
             )
         return SampledTaskVecEnv(
-            mmdp, episodes, task_cfg.horizon, env_seed, task_cfg.observe_flags, device
+            self.mmdp, episodes, cfg.horizon, env_seed, cfg.observe_flags, device
         )
 
+
+def _train(
+    model: _Model, seed: int, on_metrics: MetricsCallback | None, progress: bool, info: dict
+) -> Any:
+    """The DQN trained on ``model`` (its settings scaled to the model when asked, and
+    recorded in ``info["dqn"]``), checked on held-out episodes."""
+    task_cfg, mmdp = model.task_cfg, model.mmdp
     dqn_cfg = task_cfg.dqn
     if dqn_cfg.scale_to_model:
-        dqn_cfg = dqn_for_model(dqn_cfg, mmdp.n_joint_actions, len(scenario.objects))
+        dqn_cfg = dqn_for_model(dqn_cfg, mmdp.n_joint_actions, len(mmdp.scenario.objects))
     info["dqn"] = {k: plain(getattr(dqn_cfg, k)) for k in _SCALED}
-    env = make_env(dqn_cfg.num_envs, seed, dqn_cfg.device)
-    held_out = make_env(max(1, task_cfg.eval_episodes // 4), seed + 2)
+    env = model.env(dqn_cfg.num_envs, seed, dqn_cfg.device)
+    held_out = model.env(max(1, task_cfg.eval_episodes // 4), seed + 2)
 
     def check(net: QNetwork) -> float:
         device = next(net.parameters()).device
         act = lambda obs: greedy_actions(net, obs.to(device))  # noqa: E731
         return simulate(held_out, act, task_cfg.gamma).mean_return
 
-    result = train_dqn(
+    return train_dqn(
         env,
         dqn_cfg,
         seed,
@@ -185,33 +188,26 @@ def run_task_planning(
         check=check,
         action_factors=[mmdp.n_robot_actions] * mmdp.n_robots,
     )
-    q = result.q_network.cpu().eval()
-    greedy = make_env(task_cfg.eval_episodes, seed + 1)
+
+
+def _evaluate(
+    model: _Model, q: QNetwork, seed: int, metrics: dict[str, float], info: dict
+) -> dict[str, float]:
+    """The greedy DQN and the heuristic simulated over ``task.eval_episodes`` episodes, and
+    on an enumerated model evaluated exactly against V* (``metrics`` holds it)."""
+    task_cfg = model.task_cfg
+    greedy = model.env(task_cfg.eval_episodes, seed + 1)
     sims = {
         "dqn": simulate(greedy, lambda obs: greedy_actions(q, obs), task_cfg.gamma),
         "heuristic": simulate(
-            *_heuristic_on(make_env(task_cfg.eval_episodes, seed + 1)), task_cfg.gamma
+            *_heuristic_on(model.env(task_cfg.eval_episodes, seed + 1)), task_cfg.gamma
         ),
     }
     final = _simulated_metrics(sims, info)
-    if table is not None:
+    if model.table is not None:
         v_star = metrics["task/vi/optimal_return"]
-        final.update(_exact_metrics(table, q, task_cfg, v_star, info))
-    metrics.update(final)
-    emit(
-        final,
-        int(result.episode_steps[-1]) if len(result.episode_steps) else dqn_cfg.total_env_steps,
-    )
-    info.update(
-        dqn_wall_s=result.wall_s,
-        dqn_gradient_steps=result.gradient_steps,
-        probabilities=asdict(probs),
-    )
-    rollouts = planner_rollouts(lambda: make_env(1, seed), q, table, optimal)
-    artifacts = _write_artifacts(
-        out_dir, mmdp, rollouts, q, result, metrics, info, task_cfg, uncertainty_cfg, seed
-    )
-    return {"metrics": metrics, "artifacts": artifacts, "info": info}
+        final.update(_exact_metrics(model.table, q, task_cfg, v_star, info))
+    return final
 
 
 def _check_configs(task_cfg: TaskConfig, uncertainty_cfg: UncertaintyConfig) -> None:
@@ -297,75 +293,3 @@ def _heuristic_on(
 ) -> tuple[SteppedTaskEnv, Callable[[torch.Tensor], torch.Tensor]]:
     """``env`` and the heuristic acting in it, as :func:`simulate` takes them."""
     return env, lambda obs: heuristic_act(env, obs)
-
-
-def _write_artifacts(
-    out_dir: Path,
-    mmdp: TaskMMDP,
-    rollouts: dict[str, list[RolloutStep]],
-    q: QNetwork,
-    result: Any,
-    metrics: dict[str, float],
-    info: dict[str, Any],
-    task_cfg: TaskConfig,
-    uncertainty_cfg: UncertaintyConfig,
-    seed: int,
-) -> dict[str, Path]:
-    """Plot, rollout markdown, weights and summary; returns their paths by name."""
-    exact = "task/vi/optimal_return" in metrics
-    lines = (
-        (("V*", "task/vi/optimal_return"), ("greedy DQN", "task/dqn/greedy_return"))
-        + (("heuristic", "task/heuristic/exact_return"),)
-        if exact
-        else (
-            ("greedy DQN, simulated", "task/dqn/sim_return"),
-            ("heuristic, simulated", "task/heuristic/sim_return"),
-        )
-    )
-    references = {label: metrics[key] for label, key in lines}
-    plot = plot_learning_curve(
-        result.episode_steps,
-        result.episode_returns,
-        references,
-        out_dir / PLOT_FILE,
-        f"Task DQN on {mmdp.scenario.name}",
-    )
-    gamma = task_cfg.gamma
-    if exact:
-        against = (
-            f"V* = {metrics['task/vi/optimal_return']:.3f}, greedy DQN = "
-            f"{metrics['task/dqn/greedy_return']:.3f} (exact, discounted)"
-        )
-    else:
-        against = (
-            f"the model is sampled, not enumerated: greedy DQN {metrics['task/dqn/sim_return']:.3f}, "
-            f"heuristic {metrics['task/heuristic/sim_return']:.3f} (mean discounted return over "
-            f"{task_cfg.eval_episodes} simulated episodes)"
-        )
-    text = [
-        f"# Task rollouts: {mmdp.scenario.name}",
-        "",
-        f"One sampled episode per policy (seed {seed}); {against}.",
-        "",
-        *(rollout_markdown(mmdp, steps, title, gamma) for title, steps in rollouts.items()),
-    ]
-    rollout_path = out_dir / ROLLOUT_FILE
-    atomic.write_text(rollout_path, "\n".join(text))
-    weights = out_dir / WEIGHTS_FILE
-    atomic.torch_save(
-        {
-            "state_dict": q.state_dict(),
-            "obs_dim": q.net[0].in_features,
-            "hidden_sizes": q.hidden_sizes,
-            "factors": q.factors,
-            "num_actions": mmdp.n_joint_actions,
-            "joint_actions": [mmdp.joint_name(a) for a in range(mmdp.n_joint_actions)],
-            "task": plain(task_cfg),
-            "uncertainty": plain(uncertainty_cfg),
-            "seed": seed,
-        },
-        weights,
-    )
-    summary = out_dir / SUMMARY_FILE
-    atomic.write_json(summary, _finite({"metrics": metrics, "info": info}))
-    return {"plot": plot, "rollout": rollout_path, "weights": weights, "summary": summary}

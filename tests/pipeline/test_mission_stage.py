@@ -19,7 +19,7 @@ from htamp.motion.pretrained import PACKAGED_POLICY
 from htamp.pipeline.context import StageContext, UserError
 from htamp.pipeline.results import MotionOutput, StageOutput, StageResults
 from htamp.pipeline.stages.mission import run_mission
-from htamp.task.solve import plain
+from htamp.task.artifacts import plain
 from tests.mission.helpers import load_scenario
 
 METRICS = {

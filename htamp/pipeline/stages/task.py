@@ -34,7 +34,7 @@ def run_task(ctx: StageContext) -> None:
 def restore_task(ctx: StageContext) -> None:
     """Put the result of a finished task stage, read back from ``ctx.out_dir``, into
     ``ctx.results.task`` (a resume does this for a stage that finished before)."""
-    from htamp.task.solve import ARTIFACT_FILES, SUMMARY_FILE
+    from htamp.task.artifacts import ARTIFACT_FILES, SUMMARY_FILE
 
     summary = ctx.read_finished(SUMMARY_FILE)
     artifacts = {k: ctx.out_dir / f for k, f in ARTIFACT_FILES.items()}
