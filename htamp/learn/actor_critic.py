@@ -99,6 +99,21 @@ class ActorCritic:
         # Initialised on the CPU, then moved: a seed gives the same weights on any device.
         self.actor.to(self.device)
         self.critics.to(self.device)
+        self._make_targets_and_optimisers()
+        self.updates = 0
+        """Critic updates done so far."""
+        self._critic_loss_fn = self._critic_loss
+        self._actor_loss_fn = self._actor_loss
+        if cfg.compile:
+            # Both losses' forward and backward fused by torch.compile; the optimisers'
+            # fused Adam steps stay eager.
+            self._critic_loss_fn = torch.compile(self._critic_loss, dynamic=False)
+            self._actor_loss_fn = torch.compile(self._actor_loss, dynamic=False)
+
+    def _make_targets_and_optimisers(self) -> None:
+        """Target copies of the networks, the actor's slow average when asked, and the
+        optimisers (fused Adam where the build has it)."""
+        cfg = self.cfg
         self.actor_target = copy.deepcopy(self.actor).requires_grad_(False)
         self.actor_average = (
             copy.deepcopy(self.actor).requires_grad_(False) if cfg.policy_average > 0 else None
@@ -116,15 +131,6 @@ class ActorCritic:
             if self.actor_average is not None
             else None
         )
-        self.updates = 0
-        """Critic updates done so far."""
-        self._critic_loss_fn = self._critic_loss
-        self._actor_loss_fn = self._actor_loss
-        if cfg.compile:
-            # Both losses' forward and backward fused by torch.compile; the optimisers'
-            # fused Adam steps stay eager.
-            self._critic_loss_fn = torch.compile(self._critic_loss, dynamic=False)
-            self._actor_loss_fn = torch.compile(self._actor_loss, dynamic=False)
 
     @torch.no_grad()
     def act(self, obs: torch.Tensor) -> torch.Tensor:

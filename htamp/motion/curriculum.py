@@ -285,34 +285,12 @@ def run_curriculum(
             resume within a stage).
     """
     run = _Run(stages, learner, score, callback or CurriculumCallback(), checkpointer, [])
-    current: dict | None = None
-    if resume is not None:
-        check_resumable(resume, [s.name for s in stages], learner.algo)
-        run.outcomes = [outcome_from_data(d) for d in resume["completed"]]
-        learner.load_state_dict(resume["learner"])
-        torch.set_rng_state(resume["torch_rng"])
-        current = resume["current"] if learner_resumes(learner) else None
+    current = _restore(run, resume, stages, learner) if resume is not None else None
     for k, stage in enumerate(stages):
         if k < len(run.outcomes):
             continue  # finished before the resume
         hooks, current = _StageHooks(run, k, current), None
-        within = {"resume": hooks.loop_state} if learner_resumes(learner) else {}
-        env = make_env(stage)
-        try:
-            result = learner.train(
-                env,
-                max_episodes=stage.max_episodes,
-                metric_prefix=stage.name,
-                callback=hooks,
-                check_every=stage.check_every,
-                progress=progress,
-                seed=seed + k,
-                **within,
-                **stage.off_policy_settings(),
-            )
-        finally:
-            if hasattr(env, "close"):
-                env.close()
+        result = _train_stage(learner, stage, make_env(stage), hooks, progress, seed + k)
         outcome = hooks.outcome(result)
         run.outcomes.append(outcome)
         log.info(
@@ -328,6 +306,47 @@ def run_curriculum(
         if checkpointer is not None:
             checkpointer.save(run.snapshot(k + 1, None))
     return run.outcomes
+
+
+def _restore(
+    run: _Run, resume: dict, stages: list[CurriculumStage], learner: Learner
+) -> dict | None:
+    """The finished stages' outcomes, the learner and the torch RNG as ``resume`` saved
+    them; returns the state within the stage it was saved in (None for learners that start
+    a stage over)."""
+    check_resumable(resume, [s.name for s in stages], learner.algo)
+    run.outcomes = [outcome_from_data(d) for d in resume["completed"]]
+    learner.load_state_dict(resume["learner"])
+    torch.set_rng_state(resume["torch_rng"])
+    return resume["current"] if learner_resumes(learner) else None
+
+
+def _train_stage(
+    learner: Learner,
+    stage: CurriculumStage,
+    env: Any,
+    hooks: _StageHooks,
+    progress: bool,
+    seed: int,
+) -> Any:
+    """One stage's training on ``env`` (closed afterwards when it can be), continuing from
+    the hooks' saved state when the learner resumes within a stage."""
+    within = {"resume": hooks.loop_state} if learner_resumes(learner) else {}
+    try:
+        return learner.train(
+            env,
+            max_episodes=stage.max_episodes,
+            metric_prefix=stage.name,
+            callback=hooks,
+            check_every=stage.check_every,
+            progress=progress,
+            seed=seed,
+            **within,
+            **stage.off_policy_settings(),
+        )
+    finally:
+        if hasattr(env, "close"):
+            env.close()
 
 
 def learner_resumes(learner: Learner) -> bool:

@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
+from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
@@ -198,6 +199,30 @@ def train_curriculum(
         checkpointer: saves the curriculum's state for a resume (see :func:`run_curriculum`).
         resume: a state the checkpointer saved, to continue from.
     """
+    stages = _checked_stages(motion, curriculum)
+    learner = build_learner(motion, seed)
+
+    make_env = _stage_envs(stages, motion, env, robot, sim, seed)
+
+    def score(stage: CurriculumStage, policy: MotionPolicy) -> float:
+        return promotion_score(stage, policy, env, robot, sim, motion, seed + 1000)
+
+    return run_curriculum(
+        stages,
+        learner,
+        make_env,
+        score,
+        callback=_SavingStages(callback or CurriculumCallback(), learner, checkpoint_dir),
+        progress=motion.progress,
+        seed=seed,
+        checkpointer=checkpointer,
+        resume=resume,
+    )
+
+
+def _checked_stages(motion: MotionConfig, curriculum: CurriculumConfig) -> list[CurriculumStage]:
+    """The curriculum's stages resolved, refused when there are none or when a stage sets a
+    DDPG/TD3 setting for another algorithm."""
     if not curriculum.stages:
         raise ValueError(
             "curriculum.stages is empty: nothing to train (pick curriculum=hover_track)"
@@ -210,7 +235,19 @@ def train_curriculum(
                 f"curriculum stage {named[0][0]}: {named[0][1]} is a DDPG/TD3 setting, "
                 f"not {MotionAlgo(motion.algo).value}'s"
             )
-    learner = build_learner(motion, seed)
+    return stages
+
+
+def _stage_envs(
+    stages: list[CurriculumStage],
+    motion: MotionConfig,
+    env: MotionEnvConfig,
+    robot: RobotConfig,
+    sim: SimConfig,
+    seed: int,
+) -> Callable[[CurriculumStage], Any]:
+    """Each stage's training environment: its task, shaping and speeds, rehearsing its own
+    ``rehearse_env`` or the stage before it."""
 
     def make_env(stage: CurriculumStage):
         k = stages.index(stage)
@@ -228,20 +265,7 @@ def train_curriculum(
             speeds=stage.speeds,
         )
 
-    def score(stage: CurriculumStage, policy: MotionPolicy) -> float:
-        return promotion_score(stage, policy, env, robot, sim, motion, seed + 1000)
-
-    return run_curriculum(
-        stages,
-        learner,
-        make_env,
-        score,
-        callback=_SavingStages(callback or CurriculumCallback(), learner, checkpoint_dir),
-        progress=motion.progress,
-        seed=seed,
-        checkpointer=checkpointer,
-        resume=resume,
-    )
+    return make_env
 
 
 class _SavingStages(CurriculumCallback):
