@@ -17,6 +17,7 @@ from mlflow.exceptions import MlflowException
 from mlflow.tracking import MlflowClient
 from mlflow.utils.mlflow_tags import MLFLOW_PARENT_RUN_ID, MLFLOW_RUN_NAME
 
+from htamp.tracking import store_template
 from htamp.tracking.errors import StoreError
 from htamp.tracking.journal import KEY_TAG, Journal, now_ms
 from htamp.tracking.link import StoreLink
@@ -88,16 +89,26 @@ def open_client(uri: str) -> MlflowClient:
         return MlflowClient(tracking_uri=uri)
     path.parent.mkdir(parents=True, exist_ok=True)
     with FileLock(f"{path}.lock", timeout=600):
-        try:
-            client = retry_locked(lambda: MlflowClient(tracking_uri=uri))
-            retry_locked(lambda: client.search_experiments(max_results=1))
-        except Exception as err:  # noqa: BLE001 - SQLAlchemy, alembic and MLflow each raise their own
-            cause = str(getattr(err, "orig", None) or err).strip().splitlines()
-            raise StoreError(
-                f"tracking store {path}: cannot be opened as an MLflow store "
-                f"({cause[0] if cause else type(err).__name__}); move the file away to start a "
-                "new store, or choose another with tracking.uri=..."
-            ) from err
+        new = not path.exists()
+        copied = new and store_template.copy_template(path)
+        client = _opened(uri, path)
+        if new and not copied:
+            store_template.keep_as_template(path)
+    return client
+
+
+def _opened(uri: str, path: Path) -> MlflowClient:
+    """An MlflowClient of the SQLite store at ``path``, its schema made or migrated."""
+    try:
+        client = retry_locked(lambda: MlflowClient(tracking_uri=uri))
+        retry_locked(lambda: client.search_experiments(max_results=1))
+    except Exception as err:  # noqa: BLE001 - SQLAlchemy, alembic and MLflow each raise their own
+        cause = str(getattr(err, "orig", None) or err).strip().splitlines()
+        raise StoreError(
+            f"tracking store {path}: cannot be opened as an MLflow store "
+            f"({cause[0] if cause else type(err).__name__}); move the file away to start a "
+            "new store, or choose another with tracking.uri=..."
+        ) from err
     return client
 
 
