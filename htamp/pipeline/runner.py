@@ -34,10 +34,13 @@ from htamp.tracking.sweep import read_sweep_run_id
 log = logging.getLogger(__name__)
 
 
-def seed_everything(seed: int, torch_threads: int = 1) -> None:
-    """Seed Python, NumPy and torch; set torch's intra-op thread count."""
+def seed_everything(seed: int, torch_threads: int = 1, with_torch: bool = True) -> None:
+    """Seed Python, NumPy and (``with_torch``: an invocation with stages to run) torch;
+    set torch's intra-op thread count."""
     random.seed(seed)
     np.random.seed(seed % 2**32)
+    if not with_torch:
+        return  # nothing runs that uses torch, and importing it costs a second
     import torch
 
     torch.manual_seed(seed)
@@ -113,7 +116,7 @@ def run_invocation(cfg: DictConfig) -> Invocation:
 
 
 def _run(cfg, scenario, stages, hc, out_dir: Path, record: RunRecord, multirun: bool) -> Invocation:
-    seed_everything(cfg.seed, cfg.torch_threads)
+    seed_everything(cfg.seed, cfg.torch_threads, with_torch=bool(stages))
     runs = _Runs(cfg, scenario, hc, out_dir, record, multirun)
     resumed = record.run_id is not None
     parent = runs.open_run(record.run_id, _run_name(scenario, hc), "pipeline", runs.sweep_id)
