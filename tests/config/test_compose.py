@@ -131,6 +131,21 @@ def test_speed_ramp_curricula_rehearse_hovering(compose_cfg, overrides) -> None:
     assert compose_cfg(*overrides, "motion.env.track.radius=1.1").motion.env.track.radius == 1.1
 
 
+def test_the_robust_preset_draws_airframes_and_latency_for_a_policy_that_sees_its_command(
+    compose_cfg,
+) -> None:
+    from htamp.config.store import typed_group
+
+    motion = typed_group(compose_cfg("preset=robust"), "motion")
+    default = typed_group(compose_cfg(), "motion")
+    drawn = motion.randomize.drawn()
+    assert drawn["latency_steps"] == (0.0, 1.0) and drawn["motor_time_constant"] == (0.0, 0.06)
+    assert {"mass_scale", "inertia_scale", "thrust_scale"} <= drawn.keys()
+    assert "noise_scale" not in drawn and default.randomize.drawn().keys() == {"payload_kg"}
+    assert motion.env.observation.dim == default.env.observation.dim + 4  # the last command
+    assert compose_cfg("preset=robust").curriculum.budgets == {"hover": 80000, "track": 30000}
+
+
 def _with_hydra(*overrides: str):
     from hydra import compose, initialize_config_dir
 
