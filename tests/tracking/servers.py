@@ -13,6 +13,8 @@ import urllib.request
 from collections.abc import Iterator
 from pathlib import Path
 
+from htamp.tracking.store_template import copy_template
+
 
 def free_port() -> int:
     """A TCP port nobody listens on at 127.0.0.1 right now."""
@@ -39,6 +41,7 @@ def mlflow_server(root: Path, startup_s: float = 120.0) -> Iterator[str]:
     port = free_port()
     url = f"http://127.0.0.1:{port}"
     root.mkdir(parents=True, exist_ok=True)
+    copy_template(root / "server.db")  # the schema htamp's stores start from, when made
     log = (root / "server.log").open("w")
     venv = Path(sys.executable).parents[1]
     stamp = venv / ".htamp-installed"
