@@ -29,11 +29,14 @@ def resolve_uri(uri: str | None, base: Path | None = None) -> str:
 
 
 def sqlite_path(uri: str) -> Path | None:
-    """The database file of a ``sqlite:///`` URI (None for any other store)."""
+    """The database file of a ``sqlite:`` URI, read as SQLAlchemy reads it: three slashes
+    then a path relative to the working directory (``sqlite:///mlflow.db``), four for an
+    absolute one (``sqlite:////tmp/mlflow.db``); None for memory or any other store."""
     if not uri.startswith("sqlite:"):
         return None
     path = urlparse(uri).path
-    return Path(path) if path and path != "/:memory:" else None
+    path = path[1:] if path.startswith("/") else path
+    return Path(path) if path and path != ":memory:" else None
 
 
 def run_url(uri: str, experiment_id: str, run_id: str) -> str:
