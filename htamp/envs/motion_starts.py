@@ -6,13 +6,10 @@ from __future__ import annotations
 import math
 from typing import Any, NamedTuple
 
-import numpy as np
-import torch
-
 from htamp.config.motion_env import MotionEnvConfig, MotionTask
 from htamp.envs.array_kit import ArrayKit
 from htamp.envs.motion_terms import workspace_bounds
-from htamp.sim.rotations import Array, euler_to_quat
+from htamp.sim.rotations import Array, array_module, euler_to_quat
 
 
 class Start(NamedTuple):
@@ -66,7 +63,7 @@ def draw_start(cfg: MotionEnvConfig, kit: ArrayKit, k: int, options: dict[str, A
 
 def circle_offset(phase: Array, radius: float) -> Array:
     """(k, 3) offsets from the circle's centre at angles ``phase`` (rad)."""
-    xp: Any = torch if isinstance(phase, torch.Tensor) else np
+    xp: Any = array_module(phase)
     return xp.stack([radius * xp.cos(phase), radius * xp.sin(phase), phase * 0.0], -1)
 
 

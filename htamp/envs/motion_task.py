@@ -89,9 +89,9 @@ class MotionTaskRunner:
 
     def state_dict(self) -> dict:
         """Episode clocks, the targets' anchors and phases, the error integral and the last
-        action, the draw
-        generator and each robot's drawn latency and noise factor (torch tensors, copies),
-        so that a restored runner has the same targets and draws the same next starts."""
+        action, the draw generator and each robot's drawn latency and noise factor (torch
+        tensors, copies), so that a restored runner has the same targets and draws the same
+        next starts."""
         arrays = {
             name: torch.as_tensor(getattr(self, name)).clone()
             for name in self._STATE

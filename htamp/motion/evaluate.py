@@ -31,7 +31,7 @@ import numpy as np
 import torch
 
 from htamp.config.motion import MotionEvalConfig
-from htamp.config.motion_env import MotionEnvConfig, MotionTask, ObservationConfig
+from htamp.config.motion_env import INPUT_FIELDS, MotionEnvConfig, MotionTask, ObservationConfig
 from htamp.config.robot import RobotConfig
 from htamp.config.sim import SimConfig
 from htamp.envs.array_kit import ArrayKit
@@ -87,7 +87,7 @@ def _observing(env: MotionEnvConfig, policy: Any) -> MotionEnvConfig:
         return env
     seen = ObservationConfig.of_inputs(spec["obs_dim"], spec.get("obs_scale"))
     observation = dataclasses.replace(
-        env.observation, integral_limit=seen.integral_limit, last_action=seen.last_action
+        env.observation, **{name: getattr(seen, name) for name in INPUT_FIELDS}
     )
     return dataclasses.replace(env, observation=observation)
 

@@ -201,7 +201,6 @@ def train_curriculum(
     """
     stages = _checked_stages(motion, curriculum)
     learner = build_learner(motion, seed)
-
     make_env = _stage_envs(stages, motion, env, robot, sim, seed)
 
     def score(stage: CurriculumStage, policy: MotionPolicy) -> float:
