@@ -121,17 +121,17 @@ def _run(cfg, scenario, stages, hc, out_dir: Path, record: RunRecord, multirun: 
     resumed = record.run_id is not None
     parent = runs.open_run(record.run_id, _run_name(scenario, hc), "pipeline", runs.sweep_id)
     record.run_id, record.status = parent.run_id, "RUNNING"
-    record.write(out_dir)
     runs.outcome.run_id = parent.run_id
     status = "FAILED"
-    log.info(
-        "%s, seed %s: stages %s; run directory %s",
-        scenario.name,
-        cfg.seed,
-        " -> ".join(stages) or "none",
-        out_dir,
-    )
-    try:
+    try:  # from here on the run is ended whatever fails, the record's write included
+        record.write(out_dir)
+        log.info(
+            "%s, seed %s: stages %s; run directory %s",
+            scenario.name,
+            cfg.seed,
+            " -> ".join(stages) or "none",
+            out_dir,
+        )
         if resumed:
             parent.set_tags({"htamp.resumed": "true"})
         else:
@@ -226,11 +226,11 @@ class _Runs:
         entry = record.stages.get(name) or {}
         child = self.open_run(entry.get("run_id"), name, name, parent.run_id)
         record.stages[name] = {"run_id": child.run_id, "status": "RUNNING"}
-        record.write(self.out_dir)
         status = "FAILED"
         t0 = time.perf_counter()
-        log.info("stage %s: started", name)
-        try:
+        try:  # from here on the run is ended whatever fails, the record's write included
+            record.write(self.out_dir)
+            log.info("stage %s: started", name)
             if not entry:
                 child.log_params(self.resolved)
             stage_dir.mkdir(parents=True, exist_ok=True)
