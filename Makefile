@@ -37,11 +37,12 @@ run: $(STAMP)
 	$(VENV)/bin/htamp stages=$(RUN_STAGES) $(RUN_ARGS)
 
 # Every tier (unit, in-process integration, the htamp command and servers in subprocesses,
-# learning to thresholds), the tests spread over the cores; `make test-fast` (= `pytest`)
-# runs the unit and in-process tier between edits.
+# learning to thresholds), the tests spread over the cores and handed out one at a time,
+# slow ones first (tests/conftest.py); `make test-fast` (= `pytest`) runs the unit and
+# in-process tier between edits.
 TEST_WORKERS ?= auto
 test: $(STAMP)
-	$(PY) -m pytest -m "" -n $(TEST_WORKERS) --dist worksteal
+	$(PY) -m pytest -m "" -n $(TEST_WORKERS) --dist load --maxschedchunk 1
 
 test-fast: $(STAMP)
 	$(PY) -m pytest
@@ -55,7 +56,7 @@ test-latest:
 	$(LATEST)/bin/python -m pip install --quiet "torch==2.13.0"
 	$(LATEST)/bin/python -m pip install --quiet -e ".[$(EXTRAS)]"
 	$(LATEST)/bin/python -m pip freeze --exclude-editable > $(LATEST)/versions.txt
-	HTAMP_UNLOCKED=1 $(LATEST)/bin/python -m pytest -m "" -n $(TEST_WORKERS) --dist worksteal
+	HTAMP_UNLOCKED=1 $(LATEST)/bin/python -m pytest -m "" -n $(TEST_WORKERS) --dist load --maxschedchunk 1
 
 # Re-resolve the lock after pyproject.toml changed (keeping the pins it can keep);
 # lock-upgrade moves every pin to the newest release the ranges admit.

@@ -20,6 +20,7 @@ from hydra import compose, initialize_config_dir
 
 from bench.hostile_corpus import run_measured
 from htamp.cli import CONF_DIR
+from tests import forked
 from tests.helpers import all_runs, htamp_cmd, htamp_env, reap_started, start_htamp
 from tests.tracking.servers import mlflow_server
 
@@ -36,11 +37,22 @@ INTEGRATION_FIXTURES = frozenset(
 )
 
 
+def _tier(item) -> int:
+    """0 for slow tests, 1 for the rest of the integration tier, 2 for the fast tier."""
+    if item.get_closest_marker("slow"):
+        return 0
+    return 1 if item.get_closest_marker("integration") else 2
+
+
 def pytest_collection_modifyitems(config, items) -> None:
-    """Mark the tests that use a subprocess fixture ``integration``."""
+    """Mark the tests that use a subprocess fixture ``integration``, and run the slow tier
+    first, then the integration tier: handed out one at a time (``make test``'s
+    ``--dist load --maxschedchunk 1``), the longest tests start first and the suite ends
+    on short ones, keeping every worker busy to the end."""
     for item in items:
         if INTEGRATION_FIXTURES.intersection(getattr(item, "fixturenames", ())):
             item.add_marker(pytest.mark.integration)
+    items.sort(key=_tier)
 
 
 @pytest.fixture(autouse=True)
@@ -49,16 +61,20 @@ def _fast_tier_starts_no_cli(request, monkeypatch):
     if request.node.get_closest_marker("integration") is None:
         real = subprocess.Popen.__init__
 
+        def refuse(argv: list[str]) -> None:
+            raise RuntimeError(
+                f"{request.node.nodeid} starts {argv[:3]} in a subprocess: take one of "
+                f"the fixtures {sorted(INTEGRATION_FIXTURES)} so it is marked integration"
+            )
+
         def guarded(self, args, *rest, **kwargs):
             argv = [args] if isinstance(args, (str, bytes)) else [str(a) for a in args]
             if "htamp.cli" in argv or any(a.endswith("/htamp") for a in argv[:1]):
-                raise RuntimeError(
-                    f"{request.node.nodeid} starts {argv[:3]} in a subprocess: take one of "
-                    f"the fixtures {sorted(INTEGRATION_FIXTURES)} so it is marked integration"
-                )
+                refuse(argv)
             real(self, args, *rest, **kwargs)
 
         monkeypatch.setattr(subprocess.Popen, "__init__", guarded)
+        monkeypatch.setattr(forked, "Forked", lambda args, *_, **__: refuse(["htamp", *args]))
     yield
 
 
@@ -100,17 +116,11 @@ def compose_cfg():
 
 @pytest.fixture
 def htamp(tmp_path):
-    """Run the ``htamp`` command in a fresh directory; returns CompletedProcess."""
+    """Run the ``htamp`` command (forked warm, :mod:`tests.forked`) in a fresh directory;
+    returns a CompletedProcess."""
 
     def _run(*args: str, cwd: Path | None = None, env: dict | None = None, timeout: int = 180):
-        return subprocess.run(
-            htamp_cmd(*args),
-            cwd=cwd or tmp_path,
-            env=htamp_env(**(env or {})),
-            capture_output=True,
-            text=True,
-            timeout=timeout,
-        )
+        return forked.run(list(args), cwd or tmp_path, htamp_env(**(env or {})), timeout)
 
     return _run
 

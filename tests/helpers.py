@@ -5,7 +5,6 @@ from __future__ import annotations
 import contextlib
 import os
 import signal
-import subprocess
 import sys
 import time
 from pathlib import Path
@@ -37,7 +36,7 @@ def all_runs(store: Path | str) -> list:
 
 
 #: Processes :func:`start_htamp` started (the conftest kills those a failed test left running).
-STARTED: list[subprocess.Popen] = []
+STARTED: list = []
 
 
 def wait_for_stage(run_dir: Path, name: str, timeout_s: float = 120.0) -> None:
@@ -54,19 +53,13 @@ def wait_for_stage(run_dir: Path, name: str, timeout_s: float = 120.0) -> None:
     raise AssertionError(f"stage {name} did not start in {run_dir} within {timeout_s} s")
 
 
-def start_htamp(cwd: Path, *args: str) -> subprocess.Popen:
-    """``htamp args`` started in ``cwd`` in its own process group, as from a terminal (a
-    shell's background jobs, such as CI's, inherit SIGINT ignored), output captured."""
-    proc = subprocess.Popen(
-        htamp_cmd(*args),
-        cwd=cwd,
-        env=htamp_env(),
-        stdout=subprocess.PIPE,
-        stderr=subprocess.PIPE,
-        text=True,
-        start_new_session=True,
-        preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL),
-    )
+def start_htamp(cwd: Path, *args: str):
+    """``htamp args`` started in ``cwd`` in its own session, as from a terminal (SIGINT
+    raises KeyboardInterrupt even where the test runner ignores it), forked from the warm
+    interpreter of :mod:`tests.forked`; its output is read with ``communicate``."""
+    from tests.forked import Forked
+
+    proc = Forked(list(args), cwd, htamp_env(), new_session=True)
     STARTED.append(proc)
     return proc
 

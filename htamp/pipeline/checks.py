@@ -25,12 +25,12 @@ def check_tracking(cfg) -> None:
 
 def check_device(name: str) -> None:
     """Raise UserError when ``motion.device`` names a device this torch cannot reach."""
-    import torch
-
     kind = name.split(":")[0]
-    backend = {"cuda": torch.cuda, "mps": torch.backends.mps, "xpu": getattr(torch, "xpu", None)}
     if kind == "cpu":
         return
+    import torch
+
+    backend = {"cuda": torch.cuda, "mps": torch.backends.mps, "xpu": getattr(torch, "xpu", None)}
     module = backend.get(kind)
     if module is None or not module.is_available():
         raise UserError(

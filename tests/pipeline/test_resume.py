@@ -20,14 +20,14 @@ QUICK_EVAL = (
     "motion.eval.pair=false",
     "motion.eval.extra_track_speeds=[]",
 )
-#: A toy motion stage whose track stage runs long enough (a 4000-episode budget with 32
-#: robots, ~30 s here) to be killed in the middle, with a checkpoint every second.
+#: A toy motion stage whose track stage runs long enough (a 1500-episode budget with 32
+#: robots, ~11 s here) to be killed in the middle, with a checkpoint every second.
 MOTION = (
     "stages=[motion]",
     "curriculum=hover_track_4ms",
     "motion.num_envs=32",
     "curriculum.budgets.hover=400",
-    "curriculum.budgets.track=4000",
+    "curriculum.budgets.track=1500",
     "motion.off_policy.learning_starts=256",
     "motion.off_policy.batch_size=64",
     "motion.off_policy.updates_per_step=1",
@@ -35,7 +35,7 @@ MOTION = (
     "motion.checkpoint_every_s=1",
     *QUICK_EVAL,
 )
-TRACK_BUDGET = 4000
+TRACK_BUDGET = 1500
 
 
 def _run_dir(cwd: Path) -> Path:
