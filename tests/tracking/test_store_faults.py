@@ -1,5 +1,5 @@
 """Faults of the tracking server: nothing listening, something that is not MLflow, a
-server that hangs or goes away mid-run, and a live one (the check lets it through)."""
+server that hangs or goes away mid-run (a live one passes the check in test_sync.py)."""
 
 from __future__ import annotations
 
@@ -9,7 +9,6 @@ import threading
 import time
 from collections.abc import Iterator
 from contextlib import contextmanager
-from pathlib import Path
 
 import pytest
 from mlflow import MlflowClient
@@ -112,8 +111,3 @@ def test_a_hanging_server_costs_a_call_at_most_the_timeout(monkeypatch) -> None:
             MlflowClient(tracking_uri=url).search_experiments()
         took = time.monotonic() - start
     assert took <= 12.0 + 2.0, took  # MLflow's defaults: 7 retries of 120 s each
-
-
-def test_a_live_server_passes_the_check(tracking_server, tmp_path: Path) -> None:
-    with tracking_server(tmp_path / "server") as url:
-        assert server_problem(url) is None

@@ -12,6 +12,7 @@ from pathlib import Path
 from mlflow.utils.mlflow_tags import MLFLOW_PARENT_RUN_ID
 
 from htamp.tracking.runs import open_client
+from htamp.tracking.store_check import server_problem
 from htamp.tracking.sync import stored_artifacts, sync_run_dir
 from tests.helpers import all_runs, wait_for_stage
 from tests.tracking.servers import free_port
@@ -113,6 +114,7 @@ def test_a_server_killed_mid_run_costs_a_bounded_time_and_sync_brings_the_run_ba
     assert waited <= 10.0  # tracking.timeout_s: the one call that found the server gone
     assert after_kill < 120, after_kill  # and no later call waits: the work left, then exit
     with tracking_server(tmp_path / "server2") as url2:
+        assert server_problem(url2) is None  # a live server passes htamp's check
         synced = sync_run_dir(run_dir, url2)
         assert [s.status for s in synced] == ["FINISHED", "FINISHED"]
         record = _record(url2)
