@@ -26,19 +26,9 @@ TINY_TASK = (
 
 
 def test_concurrent_starts_on_a_new_sqlite_store_are_all_recorded(
-    tmp_path: Path, htamp_command
+    tmp_path: Path, htamp_start
 ) -> None:
-    procs = [
-        subprocess.Popen(
-            htamp_command("stages=[]", f"seed={i}"),
-            cwd=tmp_path,
-            env=htamp_env(),
-            stdout=subprocess.PIPE,
-            stderr=subprocess.PIPE,
-            text=True,
-        )
-        for i in range(5)
-    ]
+    procs = [htamp_start(tmp_path, "stages=[]", f"seed={i}") for i in range(5)]
     outs = [p.communicate(timeout=300) for p in procs]
     assert [p.returncode for p in procs] == [0] * 5, [err[-800:] for _, err in outs]
     runs = all_runs(tmp_path / "outputs" / "mlflow.db")
@@ -55,21 +45,15 @@ def test_concurrent_starts_on_a_new_sqlite_store_are_all_recorded(
 
 
 def test_submitit_sweep_records_into_a_tracking_server(
-    tmp_path: Path, htamp_command, tracking_server
+    tmp_path: Path, htamp, tracking_server
 ) -> None:
     with tracking_server(tmp_path / "server") as url:
-        proc = subprocess.run(
-            htamp_command(
-                "-m",
-                "hydra/launcher=submitit_local",
-                "seed=0,1",
-                *TINY_TASK,
-                f"tracking.uri={url}",
-            ),
-            cwd=tmp_path,
-            env=htamp_env(),
-            capture_output=True,
-            text=True,
+        proc = htamp(
+            "-m",
+            "hydra/launcher=submitit_local",
+            "seed=0,1",
+            *TINY_TASK,
+            f"tracking.uri={url}",
             timeout=600,
         )
         assert proc.returncode == 0, proc.stderr[-3000:]
@@ -105,15 +89,8 @@ def test_submitit_sweep_records_into_a_tracking_server(
         assert not (tmp_path / "outputs" / "mlflow.db").exists()
 
 
-def test_optuna_search_ranks_trials_and_records_the_best(tmp_path: Path, htamp_command) -> None:
-    proc = subprocess.run(
-        htamp_command("-m", "search=task_dqn", "hydra.sweeper.n_trials=3", *TINY_TASK[1:]),
-        cwd=tmp_path,
-        env=htamp_env(),
-        capture_output=True,
-        text=True,
-        timeout=600,
-    )
+def test_optuna_search_ranks_trials_and_records_the_best(tmp_path: Path, htamp) -> None:
+    proc = htamp("-m", "search=task_dqn", "hydra.sweeper.n_trials=3", *TINY_TASK[1:], timeout=600)
     assert proc.returncode == 0, proc.stderr[-3000:]
     client = MlflowClient(f"sqlite:///{tmp_path / 'outputs' / 'mlflow.db'}")
     runs = all_runs(tmp_path / "outputs" / "mlflow.db")
