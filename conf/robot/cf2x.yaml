@@ -1,4 +1,4 @@
-# Crazyflie 2.x (cf2x): public parameters, DESIGN section 3. Field names are those of
+# Crazyflie 2.x (cf2x): public parameters (docs/architecture.md section 3). Field names are those of
 # htamp.config.robot.RobotConfig; see its docstrings for units and frames.
 name: cf2x
 mass: 0.027                                # kg, without payload
