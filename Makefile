@@ -38,14 +38,14 @@ run: $(STAMP)
 
 # Every tier (unit, in-process integration, the htamp command and servers in subprocesses,
 # learning to thresholds), the tests spread over the cores and handed out one at a time,
-# slow ones first (tests/conftest.py); `make test-fast` (= `pytest`) runs the unit and
+# slow ones first (tests/conftest.py); `make test-fast` (`pytest` over the cores) runs the unit and
 # in-process tier between edits.
 TEST_WORKERS ?= auto
 test: $(STAMP)
 	$(PY) -m pytest -m "" -n $(TEST_WORKERS) --dist load --maxschedchunk 1
 
 test-fast: $(STAMP)
-	$(PY) -m pytest
+	$(PY) -m pytest -n $(TEST_WORKERS)
 
 # No lock: a fresh venv gets the newest release of everything in pyproject.toml's ranges
 # (torch stays at 2.13.0, installed first, since it satisfies them).
