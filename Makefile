@@ -41,8 +41,9 @@ run: $(STAMP)
 # slow ones first (tests/conftest.py); `make test-fast` (`pytest` over the cores) runs the unit and
 # in-process tier between edits.
 TEST_WORKERS ?= auto
+ALL_TIERS := -m "" -n $(TEST_WORKERS) --dist load --maxschedchunk 1
 test: $(STAMP)
-	$(PY) -m pytest -m "" -n $(TEST_WORKERS) --dist load --maxschedchunk 1
+	$(PY) -m pytest $(ALL_TIERS)
 
 test-fast: $(STAMP)
 	$(PY) -m pytest -n $(TEST_WORKERS)
@@ -56,7 +57,7 @@ test-latest:
 	$(LATEST)/bin/python -m pip install --quiet "torch==2.13.0"
 	$(LATEST)/bin/python -m pip install --quiet -e ".[$(EXTRAS)]"
 	$(LATEST)/bin/python -m pip freeze --exclude-editable > $(LATEST)/versions.txt
-	HTAMP_UNLOCKED=1 $(LATEST)/bin/python -m pytest -m "" -n $(TEST_WORKERS) --dist load --maxschedchunk 1
+	HTAMP_UNLOCKED=1 $(LATEST)/bin/python -m pytest $(ALL_TIERS)
 
 # Re-resolve the lock after pyproject.toml changed (keeping the pins it can keep);
 # lock-upgrade moves every pin to the newest release the ranges admit.

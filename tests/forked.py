@@ -26,6 +26,7 @@ import tempfile
 import threading
 import traceback
 from pathlib import Path
+from typing import Any
 
 #: What every ``htamp`` process imports before its first stage (and the stages' heavy
 #: dependencies): imported once in the fork server, never run there.
@@ -39,10 +40,10 @@ PRELOAD = [
     "htamp.pipeline.stages",
 ]
 
-_context: multiprocessing.context.BaseContext | None = None
+_context: Any = None
 
 
-def _fork_server() -> multiprocessing.context.BaseContext:
+def _fork_server() -> Any:
     global _context
     if _context is None:
         _context = multiprocessing.get_context("forkserver")
@@ -108,12 +109,20 @@ class Forked:
             daemon=False,
         )
         self._process.start()
-        self.pid: int = self._process.pid  # type: ignore[assignment]
+        self.pid: int = self._process.pid
         self.returncode: int | None = None
+        self._output = ("", "")
 
     def poll(self) -> int | None:
+        """The exit status once the process has ended (its output then read and its
+        files removed), else None."""
         if self.returncode is None and self._process.exitcode is not None:
             self.returncode = self._process.exitcode
+            out, err = (
+                Path(p).read_text(errors="backslashreplace") for p in (self._out, self._err)
+            )
+            self._output = (out, err)
+            shutil.rmtree(self._dir, ignore_errors=True)
         return self.returncode
 
     def wait(self, timeout: float | None = None) -> int:
@@ -124,9 +133,7 @@ class Forked:
 
     def communicate(self, timeout: float | None = None) -> tuple[str, str]:
         self.wait(timeout)
-        out, err = (Path(p).read_text(errors="backslashreplace") for p in (self._out, self._err))
-        shutil.rmtree(self._dir, ignore_errors=True)
-        return out, err
+        return self._output
 
     def send_signal(self, sig: int) -> None:
         if self.poll() is None:
@@ -146,4 +153,4 @@ def run(args: list[str], cwd: Path, env: dict, timeout: float) -> subprocess.Com
         proc.kill()
         proc.wait(30)
         raise
-    return subprocess.CompletedProcess(proc.args, proc.returncode or 0, out, err)
+    return subprocess.CompletedProcess(proc.args, proc.wait(), out, err)

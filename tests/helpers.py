@@ -8,6 +8,10 @@ import signal
 import sys
 import time
 from pathlib import Path
+from typing import TYPE_CHECKING
+
+if TYPE_CHECKING:
+    from tests.forked import Forked
 
 
 def htamp_env(**extra: str) -> dict[str, str]:
@@ -36,7 +40,7 @@ def all_runs(store: Path | str) -> list:
 
 
 #: Processes :func:`start_htamp` started (the conftest kills those a failed test left running).
-STARTED: list = []
+STARTED: list[Forked] = []
 
 
 def wait_for_stage(run_dir: Path, name: str, timeout_s: float = 120.0) -> None:
@@ -53,7 +57,7 @@ def wait_for_stage(run_dir: Path, name: str, timeout_s: float = 120.0) -> None:
     raise AssertionError(f"stage {name} did not start in {run_dir} within {timeout_s} s")
 
 
-def start_htamp(cwd: Path, *args: str):
+def start_htamp(cwd: Path, *args: str) -> Forked:
     """``htamp args`` started in ``cwd`` in its own session, as from a terminal (SIGINT
     raises KeyboardInterrupt even where the test runner ignores it), forked from the warm
     interpreter of :mod:`tests.forked`; its output is read with ``communicate``."""
