@@ -13,6 +13,7 @@ import hydra
 from hydra.core.override_parser.overrides_parser import OverridesParser
 from omegaconf import DictConfig, OmegaConf
 
+from htamp.config import hydra_start
 from htamp.config.scenario import ScenarioError
 from htamp.config.scenario_file import load_scenario_file, resolve_scenario, shipped_scenarios
 from htamp.config.scenario_source import register
@@ -29,6 +30,7 @@ warnings.filterwarnings(
 
 register()
 register_configs()
+hydra_start.install()
 # `htamp --help` lists the shipped scenarios through this resolver (conf/hydra/help/htamp.yaml).
 OmegaConf.register_new_resolver(
     "htamp_scenarios", lambda: ", ".join(shipped_scenarios()), replace=True

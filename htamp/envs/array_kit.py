@@ -45,6 +45,17 @@ class ArrayKit:
             return torch.zeros(n, device=self.device, dtype=torch.long)
         return np.zeros(n, dtype=np.int64)
 
+    def draws(self) -> Any:
+        """The generator's state: :meth:`set_draws` makes it draw the same numbers again."""
+        return self.rng.get_state() if self.torch else self.rng.bit_generator.state
+
+    def set_draws(self, state: Any) -> None:
+        """Restore a state of :meth:`draws`."""
+        if self.torch:
+            self.rng.set_state(state)
+        else:
+            self.rng.bit_generator.state = state
+
     def uniform(self, low: Any, high: Any, *shape: int) -> Array:
         """Uniform draws in [low, high), broadcast to ``shape``."""
         if self.torch:

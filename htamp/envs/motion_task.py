@@ -97,10 +97,8 @@ class MotionTaskRunner:
             for name in self._STATE
             if getattr(self, name) is not None
         }
-        rng = self.kit.rng
-        draws = rng.get_state() if self.kit.torch else rng.bit_generator.state
         chain = None if self._chain is None else self._chain.state_dict()
-        return {"arrays": arrays, "rng": draws, "chain": chain}
+        return {"arrays": arrays, "rng": self.kit.draws(), "chain": chain}
 
     def load_state_dict(self, state: dict) -> None:
         """Restore :meth:`state_dict` (same config and N)."""
@@ -110,10 +108,7 @@ class MotionTaskRunner:
                 setattr(self, name, value.to(old.device, old.dtype).clone())
             else:
                 setattr(self, name, value.numpy().astype(old.dtype))
-        if self.kit.torch:
-            self.kit.rng.set_state(state["rng"])
-        else:
-            self.kit.rng.bit_generator.state = state["rng"]
+        self.kit.set_draws(state["rng"])
         if state.get("chain") is not None:  # checkpoints before per-robot draws have none
             self.airframe_chain(state["chain"]["max_latency"]).load_state_dict(state["chain"])
         self._update_targets()

@@ -166,22 +166,62 @@ def evaluate_hover(
     seed: int | None = None,
 ) -> HoverResult:
     """Hover success rate and final error (module docstring), ``episodes`` robots at once."""
+    (result,) = evaluate_hovers(
+        policy, env, robot, sim, cfg, [payload_kg], episodes=episodes, backend=backend, seed=seed
+    )
+    return result
+
+
+def evaluate_hovers(
+    policy: Policy | ControllerSpec,
+    env: MotionEnvConfig,
+    robot: RobotConfig,
+    sim: SimConfig,
+    cfg: MotionEvalConfig,
+    payloads: list[float],
+    *,
+    episodes: int | None = None,
+    backend: str = "pybullet",
+    seed: int | None = None,
+) -> list[HoverResult]:
+    """:func:`evaluate_hover` once per payload, each group of ``episodes`` robots from the
+    starts a world of its own would draw; the torch backend flies every group in one batch
+    (a step of 2N robots costs about one of N)."""
+    if backend == "pybullet" and len(payloads) > 1:  # a PyBullet world carries one payload
+        return [
+            evaluate_hover(
+                policy,
+                env,
+                robot,
+                sim,
+                cfg,
+                payload_kg=kg,
+                episodes=episodes,
+                backend=backend,
+                seed=seed,
+            )
+            for kg in payloads
+        ]
     n = episodes or cfg.hover_episodes
+    total = n * len(payloads)
     env = dataclasses.replace(_observing(env, policy), task=MotionTask.HOVER)
-    with _world(backend, n, robot, sim, cfg.seed if seed is None else seed) as (quads, kit):
+    with _world(backend, total, robot, sim, cfg.seed if seed is None else seed) as (quads, kit):
         task = MotionTaskRunner(env, quads, kit)
-        ids = np.arange(n) if backend == "pybullet" else torch.arange(n)
-        task.reset(ids)
-        if payload_kg > 0:
-            if backend == "pybullet":
-                attach_payloads(quads, robot, payload_kg, cfg.payload_size)
-            else:
-                quads.set_payload(ids, payload_kg)
+        draws = kit.draws()
+        for group, kg in enumerate(payloads):
+            kit.set_draws(draws)
+            span = np.arange(group * n, (group + 1) * n)
+            ids: Any = span if backend == "pybullet" else torch.as_tensor(span)
+            task.reset(ids)
+            if kg > 0 and backend == "pybullet":
+                attach_payloads(quads, robot, kg, cfg.payload_size)
+            elif kg > 0:
+                quads.set_payload(ids, kg)
         act = _actor(policy, quads, task)
         hold = max(1, round(cfg.hold_s / quads.params.control_dt))
-        alive = np.ones(n, dtype=bool)
-        inside = np.ones(n, dtype=bool)
-        final = np.zeros(n)
+        alive = np.ones(total, dtype=bool)
+        inside = np.ones(total, dtype=bool)
+        final = np.zeros(total)
         obs = task.observe()
         for t in range(task.max_steps):
             obs, out, _ = task.step(act(obs))
@@ -191,9 +231,16 @@ def evaluate_hover(
             if t >= task.max_steps - hold:
                 inside &= distance <= cfg.success_radius
     final = _finite(final, env)  # a diverged robot's NaN distance compares false above
-    return HoverResult(
-        float(np.mean(alive & inside)), float(np.mean(final)), float(np.mean(~alive)), n, payload_kg
-    )
+    return [
+        HoverResult(
+            float(np.mean((alive & inside)[g])),
+            float(np.mean(final[g])),
+            float(np.mean(~alive[g])),
+            n,
+            kg,
+        )
+        for g, kg in ((slice(i * n, (i + 1) * n), kg) for i, kg in enumerate(payloads))
+    ]
 
 
 def _finite(distance: np.ndarray, env: MotionEnvConfig) -> np.ndarray:

@@ -17,7 +17,7 @@ from htamp.motion.evaluate import (
     HoverResult,
     TrackResult,
     circle_phases,
-    evaluate_hover,
+    evaluate_hovers,
     evaluate_track,
 )
 from htamp.viz.motion_plots import plot_learning_curves, plot_pair, plot_tracking
@@ -99,8 +99,7 @@ def baseline_metrics(
     """A controller (or another policy) through the policy's reported evaluation (hover
     with and without the payload, the tracking starts, the extra speeds), as
     ``<prefix><metric>``."""
-    hover = evaluate_hover(spec, env, robot, sim, cfg)
-    payload = evaluate_hover(spec, env, robot, sim, cfg, payload_kg=cfg.payload_kg)
+    hover, payload = evaluate_hovers(spec, env, robot, sim, cfg, [0.0, cfg.payload_kg])
     track = evaluate_track(spec, env, robot, sim, cfg, phases=circle_phases(cfg.track_phases))
     out = {
         HOVER_SUCCESS: hover.success_rate,
@@ -127,8 +126,7 @@ def evaluate_policy(
     hover_only: MotionPolicy | None = None,
 ) -> MotionReport:
     """Hover (with and without payload), tracking (and the hover-only policy's), the pair."""
-    hover = evaluate_hover(policy, env, robot, sim, cfg)
-    payload = evaluate_hover(policy, env, robot, sim, cfg, payload_kg=cfg.payload_kg)
+    hover, payload = evaluate_hovers(policy, env, robot, sim, cfg, [0.0, cfg.payload_kg])
     phases = circle_phases(cfg.track_phases)
     track = evaluate_track(policy, env, robot, sim, cfg, phases=phases)
     baseline = (

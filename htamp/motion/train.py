@@ -34,7 +34,7 @@ from htamp.motion.curriculum import (
     run_curriculum,
     stage_metric,
 )
-from htamp.motion.evaluate import circle_phases, evaluate_hover, evaluate_track
+from htamp.motion.evaluate import circle_phases, evaluate_hovers, evaluate_track
 from htamp.motion.training_env import make_training_env, stage_env_config
 
 
@@ -115,20 +115,17 @@ def hover_error_score(
 def _quick_hovers(policy, env, robot, sim, motion: MotionConfig, seed: int) -> list:
     cfg = motion.eval
     payloads = [0.0, cfg.payload_kg] if cfg.promote_with_payload else [0.0]
-    return [
-        evaluate_hover(
-            policy,
-            env,
-            robot,
-            sim,
-            cfg,
-            backend="torch",
-            payload_kg=kg,
-            episodes=cfg.promotion_episodes,
-            seed=seed,
-        )
-        for kg in payloads
-    ]
+    return evaluate_hovers(
+        policy,
+        env,
+        robot,
+        sim,
+        cfg,
+        payloads,
+        episodes=cfg.promotion_episodes,
+        backend="torch",
+        seed=seed,
+    )
 
 
 def promotion_score(

@@ -15,7 +15,7 @@ from htamp.config.robot import RobotConfig
 from htamp.config.sim import SimConfig
 from htamp.envs.array_kit import ArrayKit
 from htamp.envs.motion_task import MotionTaskRunner
-from htamp.motion.evaluate import evaluate_hover, evaluate_track, track_steps
+from htamp.motion.evaluate import evaluate_hover, evaluate_hovers, evaluate_track, track_steps
 from htamp.sim.bullet import connect_direct, disconnect
 from htamp.sim.params import QuadParams
 from htamp.sim.pybullet_quad import PyBulletQuads
@@ -120,6 +120,22 @@ def test_the_hover_error_score_is_the_final_distance_and_inf_below_the_floor() -
     # with the 5 g payload the zero policy falls out of the workspace: below the floor
     floor = dataclasses.replace(quick, promote_with_payload=True, track_hover_floor=0.5)
     assert hover_error_score(_zero, env, robot, sim, MotionConfig(eval=floor), seed=3) == math.inf
+
+
+def test_hovers_with_and_without_a_payload_fly_in_one_batch_from_the_same_starts() -> None:
+    env, robot, sim, cfg = _tight_hover(), RobotConfig(), SimConfig(), MotionEvalConfig()
+    payloads = [0.0, 0.005, 0.0]
+    batch = evaluate_hovers(_zero, env, robot, sim, cfg, payloads, episodes=16, backend="torch")
+    alone = [
+        evaluate_hover(_zero, env, robot, sim, cfg, payload_kg=kg, episodes=16, backend="torch")
+        for kg in payloads
+    ]
+    assert [r.payload_kg for r in batch] == payloads
+    for together, single in zip(batch, alone, strict=True):
+        assert together.success_rate == single.success_rate
+        assert together.crash_rate == single.crash_rate
+        assert together.final_error_m == pytest.approx(single.final_error_m, rel=1e-6)
+    assert batch[0] == batch[2] and batch[1].crash_rate > batch[0].crash_rate
 
 
 @pytest.mark.parametrize("backend", ["torch", "pybullet"])
