@@ -30,7 +30,7 @@ def _wait_for_running(tmp_path: Path, stage: str, count: int = 1, timeout_s: flo
             if r.data.tags.get("htamp.stage") == stage and r.info.status == "RUNNING"
         ]
         if len(running) >= count:
-            time.sleep(2.0)  # into the stage's work
+            time.sleep(1.0)  # into the stage's work
             return
         time.sleep(0.5)
     raise AssertionError(f"no {count} RUNNING {stage} run(s) within {timeout_s} s")

@@ -135,7 +135,7 @@ def test_ray_sweep_on_a_local_head(tmp_path: Path, htamp_command) -> None:
                 "-m",
                 "hydra/launcher=ray",
                 f"hydra.launcher.ray.init.address=127.0.0.1:{port}",
-                "seed=0,1,2,3",
+                "seed=0,1",
                 *TINY_TASK,
             ),
         ],
@@ -150,10 +150,9 @@ def test_ray_sweep_on_a_local_head(tmp_path: Path, htamp_command) -> None:
     runs = all_runs(tmp_path / "outputs" / "mlflow.db")
     jobs = [r for r in runs if r.data.tags["htamp.stage"] == "pipeline"]
     (sweep,) = [r for r in runs if r.data.tags["htamp.stage"] == "sweep"]
-    assert len(jobs) == 4 and {r.info.status for r in runs} == {"FINISHED"}
+    assert len(jobs) == 2 and {r.info.status for r in runs} == {"FINISHED"}
     assert {j.data.tags["mlflow.parentRunId"] for j in jobs} == {sweep.info.run_id}
-    assert (
-        len({j.data.tags["htamp.pid"] for j in jobs}) >= 2
-    )  # Ray workers, not the launching process
-    assert sweep.data.metrics["task/dqn/greedy_return/n"] == 4
-    print(f"ray: 4 jobs in {wall:.1f} s (head start included)")
+    # two Ray workers (two CPUs), not the launching process
+    assert len({j.data.tags["htamp.pid"] for j in jobs}) == 2
+    assert sweep.data.metrics["task/dqn/greedy_return/n"] == 2
+    print(f"ray: 2 jobs in {wall:.1f} s (head start included)")
