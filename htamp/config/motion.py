@@ -216,18 +216,14 @@ class RandomizationConfig:
     noise_scale: list[float] = field(default_factory=lambda: [1.0, 1.0])
     """Range of the factor on every standard deviation of ``sim.airframe``'s observation
     noise (which must be on for it to act)."""
+    in_checks: bool = False
+    """Whether the promotion checks' hovers fly robots drawn as training's are (the payload
+    aside), so that a stage hands on a policy that holds on the airframes it trained on."""
 
     NEUTRAL = {
-        "payload_kg": [0.0, 0.0],
-        "aero_scale": [1.0, 1.0],
-        "mass_scale": [1.0, 1.0],
-        "inertia_scale": [1.0, 1.0],
-        "arm_scale": [1.0, 1.0],
-        "thrust_scale": [1.0, 1.0],
-        "torque_scale": [1.0, 1.0],
-        "motor_time_constant": [0.0, 0.0],
-        "latency_steps": [0.0, 0.0],
-        "noise_scale": [1.0, 1.0],
+        name: [1.0, 1.0] if name.endswith("_scale") else [0.0, 0.0]
+        for name in ("payload_kg", "aero_scale", "mass_scale", "inertia_scale", "arm_scale")
+        + ("thrust_scale", "torque_scale", "motor_time_constant", "latency_steps", "noise_scale")
     }
     """The value of each range that draws nothing (every robot as configured)."""
 

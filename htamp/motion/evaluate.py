@@ -30,12 +30,13 @@ from typing import Any
 import numpy as np
 import torch
 
-from htamp.config.motion import MotionEvalConfig
+from htamp.config.motion import MotionEvalConfig, RandomizationConfig
 from htamp.config.motion_env import INPUT_FIELDS, MotionEnvConfig, MotionTask, ObservationConfig
 from htamp.config.robot import RobotConfig
 from htamp.config.sim import SimConfig
 from htamp.envs.array_kit import ArrayKit
 from htamp.envs.motion_task import MotionTaskRunner
+from htamp.motion.airframe_draws import AirframeDraws
 from htamp.sim.bullet import connect_direct, disconnect
 from htamp.sim.dynamics import TorchQuads
 from htamp.sim.params import QuadParams
@@ -183,10 +184,14 @@ def evaluate_hovers(
     episodes: int | None = None,
     backend: str = "pybullet",
     seed: int | None = None,
+    randomize: RandomizationConfig | None = None,
 ) -> list[HoverResult]:
     """:func:`evaluate_hover` once per payload, each group of ``episodes`` robots from the
     starts a world of its own would draw; the torch backend flies every group in one batch
-    (a step of 2N robots costs about one of N)."""
+    (a step of 2N robots costs about one of N) and, given ``randomize``, each robot on an
+    airframe drawn in its ranges (the payload's aside, drawn from ``seed``)."""
+    if backend == "pybullet" and randomize is not None:
+        raise ValueError("drawn airframes fly on the torch backend only")
     if backend == "pybullet" and len(payloads) > 1:  # a PyBullet world carries one payload
         return [
             evaluate_hover(
@@ -217,6 +222,11 @@ def evaluate_hovers(
                 attach_payloads(quads, robot, kg, cfg.payload_size)
             elif kg > 0:
                 quads.set_payload(ids, kg)
+        if randomize is not None:
+            generator = torch.Generator().manual_seed(cfg.seed if seed is None else seed)
+            AirframeDraws(quads, task, randomize, generator, skip=("payload_kg",)).draw(
+                torch.arange(total)
+            )
         act = _actor(policy, quads, task)
         hold = max(1, round(cfg.hold_s / quads.params.control_dt))
         alive = np.ones(total, dtype=bool)

@@ -125,6 +125,7 @@ def _quick_hovers(policy, env, robot, sim, motion: MotionConfig, seed: int) -> l
         episodes=cfg.promotion_episodes,
         backend="torch",
         seed=seed,
+        randomize=motion.randomize if motion.randomize.in_checks else None,
     )
 
 

@@ -11,7 +11,6 @@ redrawn every episode.
 from __future__ import annotations
 
 import dataclasses
-import functools
 
 import torch
 from rsl_rl.env import VecEnv
@@ -23,8 +22,8 @@ from htamp.config.robot import RobotConfig
 from htamp.config.sim import SimConfig
 from htamp.contracts import VecEnvWrapper
 from htamp.envs.vec_env import MotionVecEnv
+from htamp.motion.airframe_draws import AirframeDraws
 from htamp.motion.concat_env import ConcatEnv
-from htamp.sim.dynamics import AIRFRAME_FACTORS
 
 #: Gymnasium ids of the motion environments and the task each trains.
 ENV_TASKS = {"htamp/QuadHover-v0": MotionTask.HOVER, "htamp/QuadTrack-v0": MotionTask.TRACK}
@@ -84,7 +83,6 @@ class TrainingEnv(VecEnvWrapper):
         seed: int = 0,
     ) -> None:
         """Wrap ``env`` and draw every robot's first payload and aerodynamic factor."""
-        self._ranges = randomize.drawn()
         problem = randomisation_problem(randomize, env.backend)
         if problem:
             raise ValueError(problem)
@@ -92,30 +90,8 @@ class TrainingEnv(VecEnvWrapper):
         self.shaping = shaping
         """The training-only penalties."""
         self._gen = torch.Generator(env.device).manual_seed(seed + 7919)
-        self._setters = self._randomised(env, randomize)
-        self._draw(torch.arange(self.num_envs, device=env.device))
-
-    def _randomised(self, env: MotionVecEnv, randomize: RandomizationConfig) -> dict:
-        """Name -> the setter of each range that draws something."""
-        quads = env.quads
-        setters = {"payload_kg": quads.set_payload, "aero_scale": quads.set_aero_scale}
-        for factor in AIRFRAME_FACTORS:
-            setters[f"{factor}_scale"] = functools.partial(quads.set_airframe_factor, factor)
-        setters["motor_time_constant"] = quads.set_motor_time_constant
-        if "latency_steps" in self._ranges or "noise_scale" in self._ranges:
-            chain = env.task.airframe_chain(int(randomize.latency_steps[1]))
-            setters["latency_steps"] = chain.set_latency
-            setters["noise_scale"] = chain.set_noise_scale
-        return {name: setters[name] for name in self._ranges}
-
-    def _draw(self, ids: torch.Tensor) -> None:
-        for name, (low, high) in self._ranges.items():
-            u = torch.rand(len(ids), generator=self._gen, device=self.env.device)
-            if name == "latency_steps":  # whole steps, both ends included
-                value = (low + (high - low + 1) * u).floor().clamp(max=high)
-            else:
-                value = low + (high - low) * u
-            self._setters[name](ids, value)
+        self._draws = AirframeDraws(env.quads, env.task, randomize, self._gen)
+        self._draws.draw(torch.arange(self.num_envs, device=env.device))
 
     def get_observations(self) -> TensorDict:
         """As the wrapped env."""
@@ -124,7 +100,7 @@ class TrainingEnv(VecEnvWrapper):
     def reset(self, options=None) -> TensorDict:
         """Reset every robot and redraw every payload."""
         obs = self.env.reset(options)
-        self._draw(torch.arange(self.num_envs, device=self.env.device))
+        self._draws.draw(torch.arange(self.num_envs, device=self.env.device))
         return obs
 
     def step(self, actions: torch.Tensor):
@@ -136,7 +112,7 @@ class TrainingEnv(VecEnvWrapper):
         reward = torch.where(extras["terminated"], reward, reward - penalty)
         ids = done.nonzero().squeeze(-1)
         if len(ids):
-            self._draw(ids)
+            self._draws.draw(ids)
         return obs, reward, done, extras
 
     def state_dict(self) -> dict:

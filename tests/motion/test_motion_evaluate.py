@@ -138,6 +138,23 @@ def test_hovers_with_and_without_a_payload_fly_in_one_batch_from_the_same_starts
     assert batch[0] == batch[2] and batch[1].crash_rate > batch[0].crash_rate
 
 
+def test_checks_on_drawn_airframes_fly_the_drawn_robots_and_leave_the_payload_to_the_check():
+    from htamp.config.motion import RandomizationConfig
+
+    env, robot, sim, cfg = _tight_hover(), RobotConfig(), SimConfig(), MotionEvalConfig()
+
+    def fly(randomize):
+        return evaluate_hovers(
+            _zero, env, robot, sim, cfg, [0.0], episodes=16, backend="torch", randomize=randomize
+        )[0]
+
+    nominal = fly(None)
+    assert fly(RandomizationConfig()) == nominal  # only the payload drawn: the check's own
+    heavy = RandomizationConfig(mass_scale=[1.2, 1.3], latency_steps=[0, 1])
+    assert fly(heavy) == fly(heavy)  # seeded
+    assert fly(heavy).final_error_m > nominal.final_error_m + 0.05  # a heavier robot sinks
+
+
 @pytest.mark.parametrize("backend", ["torch", "pybullet"])
 def test_a_diverging_robot_is_a_failure_with_a_finite_error(backend: str) -> None:
     def diverge(obs):
