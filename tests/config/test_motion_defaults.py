@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import functools
 import re
 from pathlib import Path
 
@@ -29,6 +30,7 @@ def _flat_config(motion: MotionConfig) -> dict[str, object]:
     return _flat(OmegaConf.to_container(OmegaConf.structured(motion), enum_to_str=True))
 
 
+@functools.cache
 def _dataclass_defaults() -> dict[str, object]:
     return _flat_config(MotionConfig())
 
