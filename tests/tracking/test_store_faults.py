@@ -101,7 +101,7 @@ def _silent_server() -> Iterator[str]:
 def test_a_hanging_server_costs_a_call_at_most_the_timeout(monkeypatch) -> None:
     for key in ("MAX_RETRIES", "BACKOFF_FACTOR", "BACKOFF_JITTER", "TIMEOUT"):
         monkeypatch.setenv(f"MLFLOW_HTTP_REQUEST_{key}", "")  # restored after the test
-    bound_http_calls(12.0)
+    bound_http_calls(8.0)
     with _silent_server() as url:
         start = time.monotonic()
         assert "did not answer within 2 s" in (server_problem(url, timeout_s=2.0) or "")
@@ -110,4 +110,4 @@ def test_a_hanging_server_costs_a_call_at_most_the_timeout(monkeypatch) -> None:
         with pytest.raises(Exception):  # noqa: B017 (MLflow raises its own wrapper of it)
             MlflowClient(tracking_uri=url).search_experiments()
         took = time.monotonic() - start
-    assert took <= 12.0 + 2.0, took  # MLflow's defaults: 7 retries of 120 s each
+    assert took <= 8.0 + 2.0, took  # MLflow's defaults: 7 retries of 120 s each
