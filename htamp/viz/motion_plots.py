@@ -27,19 +27,25 @@ def _frame(ax, center: list[float], radius: float, margin: float = 0.8) -> None:
     ax.set_ylim(center[1] - radius - margin, center[1] + radius + margin)
 
 
+#: Panels per row of figure 4: the default curriculum's eight stages in two rows of four.
+LEARNING_CURVE_COLUMNS = 4
+
+
 def plot_learning_curves(
     curves: dict[str, dict], path: Path, title: str = "Motion curriculum"
 ) -> Path:
-    """Figure 4: every stage's training episode returns (one panel per stage), raw and
-    smoothed over 1 % of the points. ``curves``: stage -> ``{"episodes": total episodes,
-    "returns": [...]}`` (the returns may be bin means of consecutive episodes). Episodes are
-    counted over all parallel robots."""
-    fig = new_figure((5.0 * max(1, len(curves)), 3.8))
+    """Figure 4: every stage's training episode returns (one panel per stage, in rows of
+    :data:`LEARNING_CURVE_COLUMNS`), raw and smoothed over 1 % of the points. ``curves``:
+    stage -> ``{"episodes": total episodes, "returns": [...]}`` (the returns may be bin
+    means of consecutive episodes). Episodes are counted over all parallel robots."""
+    cols = min(LEARNING_CURVE_COLUMNS, max(1, len(curves)))
+    rows = math.ceil(max(1, len(curves)) / cols)
+    fig = new_figure((5.0 * cols, 3.8 * rows))
     for k, (name, curve) in enumerate(curves.items()):
         curve = (
             curve if isinstance(curve, dict) else {"returns": curve}
         )  # a bare list: one point per episode
-        ax = fig.add_subplot(1, max(1, len(curves)), k + 1)
+        ax = fig.add_subplot(rows, cols, k + 1)
         values = np.asarray(curve["returns"], dtype=np.float64)
         episodes = np.linspace(0, curve.get("episodes", len(values)), len(values), endpoint=False)
         ax.plot(episodes, values, color="tab:blue", alpha=0.15, linewidth=0.5, label="episode")
