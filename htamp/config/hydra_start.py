@@ -12,6 +12,7 @@
 
 from __future__ import annotations
 
+import sys
 from typing import Any
 
 from hydra._internal.hydra import Hydra
@@ -28,8 +29,6 @@ def _store_copy(self: ConfigStore, memo: dict[int, Any]) -> ConfigStore:
 
 
 def _get_mode(self: Hydra, config_name: str | None, overrides: list[str]) -> Any:
-    import sys
-
     if any(word in arg for arg in [*sys.argv[1:], *overrides] for word in MODE_WORDS):
         return _hydra_get_mode(self, config_name, overrides)
     return None

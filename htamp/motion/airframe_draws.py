@@ -31,8 +31,7 @@ class AirframeDraws:
         ranges left undrawn."""
         self.ranges = {k: v for k, v in randomize.drawn().items() if k not in skip}
         """Name -> (low, high) of each range drawn."""
-        self.generator = generator
-        """Where the draws come from."""
+        self._generator = generator
         setters: dict[str, Callable] = {
             "payload_kg": quads.set_payload,
             "aero_scale": quads.set_aero_scale,
@@ -49,7 +48,7 @@ class AirframeDraws:
     def draw(self, ids: torch.Tensor) -> None:
         """New draws for robots ``ids``."""
         for name, (low, high) in self.ranges.items():
-            u = torch.rand(len(ids), generator=self.generator, device=ids.device)
+            u = torch.rand(len(ids), generator=self._generator, device=ids.device)
             if name == "latency_steps":  # whole steps, both ends included
                 value = (low + (high - low + 1) * u).floor().clamp(max=high)
             else:

@@ -189,28 +189,34 @@ def evaluate_hovers(
     """:func:`evaluate_hover` once per payload, each group of ``episodes`` robots from the
     starts a world of its own would draw; the torch backend flies every group in one batch
     (a step of 2N robots costs about one of N) and, given ``randomize``, each robot on an
-    airframe drawn in its ranges (the payload's aside, drawn from ``seed``)."""
+    airframe drawn in its ranges (the payload's aside, drawn from ``seed``). A PyBullet
+    world carries one payload, so there each payload flies in a world of its own."""
     if backend == "pybullet" and randomize is not None:
         raise ValueError("drawn airframes fly on the torch backend only")
-    if backend == "pybullet" and len(payloads) > 1:  # a PyBullet world carries one payload
-        return [
-            evaluate_hover(
-                policy,
-                env,
-                robot,
-                sim,
-                cfg,
-                payload_kg=kg,
-                episodes=episodes,
-                backend=backend,
-                seed=seed,
-            )
-            for kg in payloads
-        ]
+    worlds = [payloads] if backend == "torch" else [[kg] for kg in payloads]
     n = episodes or cfg.hover_episodes
-    total = n * len(payloads)
+    seed = cfg.seed if seed is None else seed
     env = dataclasses.replace(_observing(env, policy), task=MotionTask.HOVER)
-    with _world(backend, total, robot, sim, cfg.seed if seed is None else seed) as (quads, kit):
+    args = (policy, env, robot, sim, cfg, n, backend, seed, randomize)
+    return [result for world in worlds for result in _fly_hovers(*args, world)]
+
+
+def _fly_hovers(
+    policy: Policy | ControllerSpec,
+    env: MotionEnvConfig,
+    robot: RobotConfig,
+    sim: SimConfig,
+    cfg: MotionEvalConfig,
+    n: int,
+    backend: str,
+    seed: int,
+    randomize: RandomizationConfig | None,
+    payloads: list[float],
+) -> list[HoverResult]:
+    """One world of ``n`` robots for each of ``payloads``, every group reset from the same
+    generator state, flown for one hover episode."""
+    total = n * len(payloads)
+    with _world(backend, total, robot, sim, seed) as (quads, kit):
         task = MotionTaskRunner(env, quads, kit)
         draws = kit.draws()
         for group, kg in enumerate(payloads):
@@ -223,7 +229,7 @@ def evaluate_hovers(
             elif kg > 0:
                 quads.set_payload(ids, kg)
         if randomize is not None:
-            generator = torch.Generator().manual_seed(cfg.seed if seed is None else seed)
+            generator = torch.Generator().manual_seed(seed)
             AirframeDraws(quads, task, randomize, generator, skip=("payload_kg",)).draw(
                 torch.arange(total)
             )
@@ -241,6 +247,7 @@ def evaluate_hovers(
             if t >= task.max_steps - hold:
                 inside &= distance <= cfg.success_radius
     final = _finite(final, env)  # a diverged robot's NaN distance compares false above
+    groups = [slice(i * n, (i + 1) * n) for i in range(len(payloads))]
     return [
         HoverResult(
             float(np.mean((alive & inside)[g])),
@@ -249,7 +256,7 @@ def evaluate_hovers(
             n,
             kg,
         )
-        for g, kg in ((slice(i * n, (i + 1) * n), kg) for i, kg in enumerate(payloads))
+        for g, kg in zip(groups, payloads, strict=True)
     ]
 
 
