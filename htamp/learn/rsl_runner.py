@@ -205,9 +205,12 @@ class RunnerLearner:
             InputScaling(self.obs_scale, self.obs_clip) if self.obs_scale is not None else None
         )
         wrapped = _EpisodeEnv(env, scaling, on_episode, on_step)
-        log_dir = tempfile.mkdtemp(prefix="htamp-ppo-")
         console = io.StringIO()  # rsl-rl prints a block per iteration; keep the console to tqdm
-        with contextlib.redirect_stdout(console):
+        # rsl-rl writes its git-state files into log_dir; htamp records into MLflow instead.
+        with (
+            tempfile.TemporaryDirectory(prefix="htamp-ppo-") as log_dir,
+            contextlib.redirect_stdout(console),
+        ):
             runner = self.runner_class(
                 wrapped,
                 self._train_cfg(metric_prefix, callback),

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import re
+import tempfile
 from pathlib import Path
 
 from htamp.learn.policy import MotionPolicy, load_policy
@@ -71,5 +72,8 @@ def resolve_pretrained(spec: str, tracking_uri: str | None = None) -> tuple[Moti
         return load_policy(path), str(path)
     from htamp.tracking.artifacts import download_run_artifact
 
-    local = download_run_artifact(spec, POLICY_ARTIFACT, stage="motion", uri=tracking_uri)
-    return load_policy(local), f"mlflow-run:{spec}"
+    with tempfile.TemporaryDirectory(prefix="htamp-artifact-") as scratch:
+        local = download_run_artifact(
+            spec, POLICY_ARTIFACT, stage="motion", uri=tracking_uri, dst=scratch
+        )
+        return load_policy(local), f"mlflow-run:{spec}"

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import tempfile
+
 import pytest
 import torch
 
@@ -17,6 +19,19 @@ def test_writer_forwards_scalars_with_a_prefix() -> None:
         log_dir="ignored", sink=lambda *a: got.append(a), prefix="hover/ppo"
     ).add_scalar("Loss/value", torch.tensor(2.5), 7)
     assert got == [("hover/ppo/Loss/value", 2.5, 7)]
+
+
+def test_training_leaves_no_scratch_directory(tmp_path, monkeypatch) -> None:
+    # rsl-rl's runner needs a log directory; it lives only as long as the training
+    monkeypatch.setattr(tempfile, "tempdir", str(tmp_path))
+    learner = PPOLearner(PPOConfig(num_steps_per_env=4), [8], [8], None, 0.0)
+    result = learner.train(
+        PointMassVecEnv(8, 10, seed=0),
+        max_episodes=8,
+        metric_prefix="hover",
+        callback=StopWhen(lambda _: False),
+    )
+    assert len(result.episode_returns) >= 8 and list(tmp_path.glob("htamp-*")) == []
 
 
 @pytest.mark.slow

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import tempfile
 from pathlib import Path
 
 import pytest
@@ -56,7 +57,10 @@ def _runs(store: Path) -> dict[str, object]:
 
 
 @pytest.mark.slow
-def test_motion_stage_records_and_reloads(compose_cfg, store: Path) -> None:
+def test_motion_stage_records_and_reloads(compose_cfg, store: Path, tmp_path, monkeypatch) -> None:
+    scratch = tmp_path / "scratch"
+    scratch.mkdir()
+    monkeypatch.setattr(tempfile, "tempdir", str(scratch))
     results = run_invocation(compose_cfg(*TINY)).results
     motion = results.motion
     client = MlflowClient(f"sqlite:///{store}")
@@ -95,6 +99,8 @@ def test_motion_stage_records_and_reloads(compose_cfg, store: Path) -> None:
         loaded, source = resolve_pretrained(run_id, f"sqlite:///{store}")
         assert source == f"mlflow-run:{run_id}" and torch.equal(loaded(obs), saved(obs))
         assert torch.equal(loaded.stage("hover")(obs), saved.stage("hover")(obs))
+    # a policy downloaded from a run leaves no copy behind
+    assert list(scratch.glob("htamp-*")) == []
     # a pretrained run trains nothing but evaluates, logs and plots the same policy
     again = run_invocation(
         compose_cfg(*TINY, f"motion.pretrained={child.info.run_id}")
