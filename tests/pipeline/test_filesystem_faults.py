@@ -5,8 +5,10 @@ path, exit 1, the store intact (SQLite's integrity check), no half-written file.
 
 from __future__ import annotations
 
+import contextlib
 import sqlite3
 import subprocess
+import time
 from collections.abc import Iterator
 from pathlib import Path
 
@@ -54,6 +56,16 @@ def _failed_in_one_line(proc, path_part: str, words: str) -> None:
     assert path_part in line and words in line, line
 
 
+def _wait_for_runs(db: Path, count: int, timeout_s: float = 60.0) -> None:
+    deadline = time.monotonic() + timeout_s
+    while time.monotonic() < deadline:
+        with contextlib.suppress(sqlite3.Error), sqlite3.connect(f"file:{db}?mode=ro", uri=True) as con:
+            if con.execute("select count(*) from runs").fetchone()[0] >= count:
+                return
+        time.sleep(0.1)
+    raise AssertionError(f"{db} did not hold {count} runs within {timeout_s} s")
+
+
 def _intact(db: Path) -> list[tuple[str, str]]:
     with sqlite3.connect(db) as con:
         assert con.execute("pragma integrity_check").fetchone() == ("ok",)
@@ -73,6 +85,8 @@ def test_a_disk_filling_fails_the_run_in_one_line_and_leaves_the_store_intact(
     db = (tmp_path if on_run_fs else small_filesystem) / "store.db"
     proc = htamp_start(tmp_path, *TASK, f"hydra.run.dir={run_dir}", f"tracking.uri=sqlite:///{db}")
     wait_for_stage(run_dir, "task")
+    if not on_run_fs:  # the journal names the stage before the store has its run
+        _wait_for_runs(db, 2)
     _fill(small_filesystem)
     _failed_in_one_line(
         proc, str(small_filesystem if on_run_fs else db), "no space left on the device"
