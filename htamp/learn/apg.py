@@ -206,8 +206,10 @@ class _Loop:
             # The value where the return goes on: the state reached by a time-out (a crash
             # ends it), and every open return at the window's end; differentiable in both.
             tail = torch.zeros(n, device=device)
-            if time_out.any():
-                tail = torch.where(time_out, learner.value_target(final).squeeze(-1), tail)
+            if time_out.any():  # V of the timed-out rows alone (a few a step)
+                tail = tail.masked_scatter(
+                    time_out, learner.value_target(final[time_out]).squeeze(-1)
+                )
             ended = done
             if t == cfg.horizon - 1:
                 ended = torch.ones_like(done)
@@ -242,7 +244,10 @@ class _Loop:
         cfg, value = self.learner.cfg, self.learner.value_target
         with torch.no_grad():
             v_next = value(states[1:]).squeeze(-1)  # (H, N): V of each step's next state
-            v_final = value(finals).squeeze(-1)
+            # V of the states time-outs reached (few: one step in an episode's length)
+            timed_out = torch.stack([time_out for _, time_out in ends])
+            v_final = torch.zeros_like(v_next)
+            v_final[timed_out] = value(finals[timed_out]).squeeze(-1)
             lam_return = v_next[-1]
             out = []
             for t in reversed(range(len(rewards))):
