@@ -59,7 +59,10 @@ def _failed_in_one_line(proc, path_part: str, words: str) -> None:
 def _wait_for_runs(db: Path, count: int, timeout_s: float = 60.0) -> None:
     deadline = time.monotonic() + timeout_s
     while time.monotonic() < deadline:
-        with contextlib.suppress(sqlite3.Error), sqlite3.connect(f"file:{db}?mode=ro", uri=True) as con:
+        with (
+            contextlib.suppress(sqlite3.Error),
+            contextlib.closing(sqlite3.connect(f"file:{db}?mode=ro", uri=True)) as con,
+        ):
             if con.execute("select count(*) from runs").fetchone()[0] >= count:
                 return
         time.sleep(0.1)
