@@ -1,7 +1,8 @@
 """Motion learning: time to hover from scratch, then the PyBullet evaluation, as a table.
 
 Trains the default curriculum's hover stage from scratch, as ``htamp stages=[motion]``
-would (the composed ``motion`` group, the hover stage's learning-rate scale and noise;
+would (the composed ``motion`` group with each algorithm's option, ``motion=<algo>``, the
+hover stage's learning-rate scale and noise;
 ``--paper``: the paper's motion settings instead, :func:`htamp.config.motion.paper_motion`), with a
 quick torch-backend success check every few seconds (the stage's promotion check:
 the lower success rate of flights without and with the 5 g payload), stops at the first
@@ -149,13 +150,16 @@ def main() -> None:
     )
     args = parser.parse_args()
     torch.set_num_threads(args.threads)
-    if args.paper:
-        base = paper_motion()
-        robot, sim, settings = RobotConfig(), SimConfig(), {}
-    else:
-        base, robot, sim, settings = default_setup(args.set)
     rows = []
     for algo in args.algos:
+        if args.paper:
+            base = paper_motion()
+            robot, sim, settings = RobotConfig(), SimConfig(), {}
+        else:  # the algorithm's motion option, as `htamp motion=<algo>` composes it
+            chosen = any(o.startswith("motion=") for o in args.set)
+            base, robot, sim, settings = default_setup(
+                args.set if chosen else [f"motion={algo}", *args.set]
+            )
         motion: MotionConfig = with_overrides(base, [*args.overrides, f"algo={algo}"])
         rows += [run(s, motion, robot, sim, settings, args) for s in args.seeds]
     keys = list(rows[0])
