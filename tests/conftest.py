@@ -9,6 +9,7 @@ fails, naming the fixtures to use.
 
 from __future__ import annotations
 
+import os
 import subprocess
 import sys
 from collections.abc import Callable
@@ -29,6 +30,9 @@ REPO = Path(__file__).resolve().parents[1]
 # The networks here are tiny: one intra-op thread is many times faster than two on a
 # loaded 2-core machine (thread contention), and results do not depend on timing.
 torch.set_num_threads(1)
+# torch.compile's tests compile in their own process, not in a pool of compile workers
+# that each import torch: 48 against 65 core-seconds with an empty inductor cache.
+os.environ.setdefault("TORCHINDUCTOR_COMPILE_THREADS", "1")
 
 
 #: Fixtures that start a subprocess: a test taking any of them is in the integration tier.
