@@ -37,6 +37,7 @@ import time
 import torch
 from table import composed_config, motion_groups, with_overrides
 
+from htamp.config.curriculum import LEARNER_SETTINGS
 from htamp.config.motion import MotionAlgo, MotionConfig, paper_motion
 from htamp.config.robot import RobotConfig
 from htamp.config.sim import SimConfig
@@ -56,7 +57,7 @@ def default_setup(hydra_overrides: list[str]) -> tuple:
     motion, robot, sim, _ = motion_groups(cfg)
     stages = typed_group(cfg, "curriculum").stages
     hover = next((s for s in stages if s.env == "htamp/QuadHover-v0"), None)
-    return motion, robot, sim, hover.off_policy_settings() if hover is not None else {}
+    return motion, robot, sim, hover.learner_settings() if hover is not None else {}
 
 
 def run(
@@ -68,9 +69,9 @@ def run(
     args: argparse.Namespace,
 ) -> dict:
     """Train from scratch until the quick check passes; evaluate in PyBullet. ``settings``:
-    the hover stage's DDPG/TD3 settings (see :func:`default_setup`), for DDPG and TD3."""
+    the hover stage's learner settings (see :func:`default_setup`), those the algorithm takes."""
     algo = MotionAlgo(motion.algo)
-    settings = settings if algo.actor_critic else {}
+    settings = {k: v for k, v in settings.items() if algo.value in LEARNER_SETTINGS[k]}
     threshold, seconds, every_s = args.threshold, args.seconds, args.every
     torch.manual_seed(seed)
     env_cfg = stage_env_config(motion.env, "htamp/QuadHover-v0")

@@ -27,6 +27,10 @@ class PromotionMetric(str, Enum):
     says), +inf below ``motion.eval.track_hover_floor`` success; at or below the threshold."""
 
 
+#: Stage settings a learner's ``train`` takes, and the algorithms (``motion.algo``) that take them.
+LEARNER_SETTINGS = {"noise_sigma": ("ddpg", "td3"), "lr_scale": ("ddpg", "td3", "apg")}
+
+
 @dataclass
 class CurriculumStage:
     """One stage of the motion curriculum (paper section IV-B)."""
@@ -64,14 +68,14 @@ class CurriculumStage:
     """DDPG/TD3: this stage's exploration noise std (action units); null:
     ``motion.off_policy.noise_sigma``. A last stage at low noise fine-tunes precision."""
     lr_scale: float | None = None
-    """DDPG/TD3: this stage's actor and critic learning rates as a multiple of
-    ``motion.off_policy.actor_lr`` and ``critic_lr``; null: 1 (the config's)."""
+    """DDPG/TD3/APG: this stage's learning rates as a multiple of the algorithm's
+    (``motion.off_policy.actor_lr`` and ``critic_lr``, ``motion.apg.actor_lr`` and
+    ``critic_lr``); null: 1 (the config's)."""
 
-    def off_policy_settings(self) -> dict[str, float]:
-        """The DDPG/TD3-only settings this stage sets (``noise_sigma``, ``lr_scale``), by key:
-        what the learner's ``train`` takes, and what other algorithms refuse."""
-        keys = ("noise_sigma", "lr_scale")
-        return {k: getattr(self, k) for k in keys if getattr(self, k) is not None}
+    def learner_settings(self) -> dict[str, float]:
+        """The settings this stage gives its learner's ``train`` (those of
+        :data:`LEARNER_SETTINGS` it sets), by key."""
+        return {k: getattr(self, k) for k in LEARNER_SETTINGS if getattr(self, k) is not None}
 
     def __post_init__(self) -> None:
         """Budgets must be positive."""

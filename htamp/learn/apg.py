@@ -81,11 +81,17 @@ class APGLearner:
         progress: bool = False,
         seed: int = 0,
         resume: dict | None = None,
+        lr_scale: float = 1.0,
     ) -> TrainResult:
         """Train on ``env`` (a torch-backend motion VecEnv) until ``max_episodes`` episodes
         have finished or ``callback.should_stop(episodes)``, asked once a window ends in
         which the batched env's step count passed a multiple of ``check_every``, is true.
-        The other arguments are those of :func:`htamp.learn.off_policy.train_off_policy`."""
+        ``lr_scale`` times the config's learning rates, set for every call (a stage never
+        inherits its predecessor's). The other arguments are those of
+        :func:`htamp.learn.off_policy.train_off_policy`."""
+        for opt, lr in ((self.actor_opt, self.cfg.actor_lr), (self.value_opt, self.cfg.critic_lr)):
+            for group in opt.param_groups:
+                group["lr"] = lr * lr_scale
         callback = callback or TrainingCallback()
         loop = _Loop(self, env, seed, resume)
         bar = episode_bar(loop.result, max_episodes, metric_prefix, progress)

@@ -342,7 +342,7 @@ def _train_stage(
             progress=progress,
             seed=seed,
             **within,
-            **stage.off_policy_settings(),
+            **stage.learner_settings(),
         )
     finally:
         if hasattr(env, "close"):

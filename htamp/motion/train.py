@@ -18,7 +18,12 @@ from typing import Any
 import torch
 
 from htamp import atomic
-from htamp.config.curriculum import CurriculumConfig, CurriculumStage, PromotionMetric
+from htamp.config.curriculum import (
+    LEARNER_SETTINGS,
+    CurriculumConfig,
+    CurriculumStage,
+    PromotionMetric,
+)
 from htamp.config.motion import MotionAlgo, MotionConfig
 from htamp.config.motion_env import MotionEnvConfig
 from htamp.config.robot import RobotConfig
@@ -219,19 +224,20 @@ def train_curriculum(
 
 def _checked_stages(motion: MotionConfig, curriculum: CurriculumConfig) -> list[CurriculumStage]:
     """The curriculum's stages resolved, refused when there are none or when a stage sets a
-    DDPG/TD3 setting for another algorithm."""
+    learner setting the algorithm does not take."""
     if not curriculum.stages:
         raise ValueError(
             "curriculum.stages is empty: nothing to train (pick curriculum=hover_track)"
         )
     stages = curriculum.resolved_stages()
-    if not MotionAlgo(motion.algo).actor_critic:
-        named = [(s.name, key) for s in stages for key in s.off_policy_settings()]
-        if named:
-            raise ValueError(
-                f"curriculum stage {named[0][0]}: {named[0][1]} is a DDPG/TD3 setting, "
-                f"not {MotionAlgo(motion.algo).value}'s"
-            )
+    algo = MotionAlgo(motion.algo).value
+    for stage in stages:
+        for key in stage.learner_settings():
+            if algo not in LEARNER_SETTINGS[key]:
+                takers = "/".join(a.upper() for a in LEARNER_SETTINGS[key])
+                raise ValueError(
+                    f"curriculum stage {stage.name}: {key} is a {takers} setting, not {algo}'s"
+                )
     return stages
 
 

@@ -327,16 +327,53 @@ def test_a_stage_lr_scale_scales_its_learning_rates_only() -> None:
     assert 0 < slow_moved < 1e-3 * plain_moved
 
 
-@pytest.mark.parametrize("key, value", [("noise_sigma", 0.01), ("lr_scale", 0.3)])
-def test_ddpg_stage_settings_are_refused_for_ppo(key: str, value: float) -> None:
+@pytest.mark.parametrize(
+    "algo, key, value, takers",
+    [
+        ("ppo", "noise_sigma", 0.01, "DDPG/TD3"),
+        ("ppo", "lr_scale", 0.3, "DDPG/TD3/APG"),
+        ("apg", "noise_sigma", 0.01, "DDPG/TD3"),
+    ],
+)
+def test_stage_settings_an_algorithm_does_not_take_are_refused(
+    algo: str, key: str, value: float, takers: str
+) -> None:
     from htamp.config.motion import MotionConfig
     from htamp.config.robot import RobotConfig
     from htamp.config.sim import SimConfig
     from htamp.motion.train import train_curriculum
 
-    motion = MotionConfig(algo="ppo")
+    motion = MotionConfig(algo=algo)
     stage = dataclasses.replace(_stage("fine", 0.99, 10), **{key: value})
-    with pytest.raises(ValueError, match=f"curriculum stage fine: {key} is a DDPG/TD3 setting"):
+    match = f"curriculum stage fine: {key} is a {takers} setting, not {algo}'s"
+    with pytest.raises(ValueError, match=match):
         train_curriculum(
             motion, CurriculumConfig(stages=[stage]), motion.env, RobotConfig(), SimConfig()
         )
+
+
+def test_an_apg_stage_lr_scale_sets_its_learning_rates_for_that_call() -> None:
+    from htamp.config.learners import APGConfig
+    from htamp.config.motion import MotionConfig
+    from htamp.config.robot import RobotConfig
+    from htamp.config.sim import SimConfig
+    from htamp.learn.callback import StopWhen
+    from htamp.motion.train import build_learner
+    from htamp.motion.training_env import make_training_env, stage_env_config
+
+    motion = MotionConfig(
+        algo="apg", num_envs=4, actor_hidden=[8], critic_hidden=[8], apg=APGConfig(horizon=2)
+    )
+    learner = build_learner(motion, seed=0)
+    hover = stage_env_config(motion.env, "htamp/QuadHover-v0")
+    rates = []
+    for scale in (0.1, None):  # a stage with lr_scale, then one without
+        env = make_training_env(motion, hover, RobotConfig(), SimConfig(), seed=0)
+        given = {} if scale is None else {"lr_scale": scale}
+        stop = StopWhen(lambda _: True)  # asked after the first window
+        learner.train(env, max_episodes=10**6, callback=stop, check_every=2, **given)
+        opts = (learner.actor_opt, learner.value_opt)
+        rates.append([g["lr"] for opt in opts for g in opt.param_groups])
+    cfg = motion.apg
+    assert rates[0] == pytest.approx([0.1 * cfg.actor_lr, 0.1 * cfg.critic_lr])
+    assert rates[1] == [cfg.actor_lr, cfg.critic_lr] and learner.updates == 2
