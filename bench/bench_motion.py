@@ -152,12 +152,12 @@ def main() -> None:
     args = parser.parse_args()
     torch.set_num_threads(args.threads)
     rows = []
+    chosen = any(o.startswith("motion=") for o in args.set)  # a motion option named by --set
     for algo in args.algos:
         if args.paper:
             base = paper_motion()
             robot, sim, settings = RobotConfig(), SimConfig(), {}
         else:  # the algorithm's motion option, as `htamp motion=<algo>` composes it
-            chosen = any(o.startswith("motion=") for o in args.set)
             base, robot, sim, settings = default_setup(
                 args.set if chosen else [f"motion={algo}", *args.set]
             )

@@ -7,6 +7,7 @@ import os
 import signal
 import sys
 import time
+from collections.abc import Callable
 from pathlib import Path
 from typing import TYPE_CHECKING
 
@@ -43,18 +44,28 @@ def all_runs(store: Path | str) -> list:
 STARTED: list[Forked] = []
 
 
+def wait_until(holds: Callable[[], bool], what: str, timeout_s: float) -> None:
+    """Return once ``holds()`` is true (asked every 0.1 s); fail naming ``what`` (what was
+    awaited) after ``timeout_s`` seconds."""
+    deadline = time.monotonic() + timeout_s
+    while time.monotonic() < deadline:
+        if holds():
+            return
+        time.sleep(0.1)
+    raise AssertionError(f"not within {timeout_s} s: {what}")
+
+
 def wait_for_stage(run_dir: Path, name: str, timeout_s: float = 120.0) -> None:
     """Return once the invocation in ``run_dir`` has started its stage ``name`` (its run
     is in the run directory's tracking journal)."""
     from htamp.tracking.journal import journal_path
 
     journal = journal_path(run_dir)
-    deadline = time.monotonic() + timeout_s
-    while time.monotonic() < deadline:
-        if journal.is_file() and f'"run_name": "{name}"' in journal.read_text():
-            return
-        time.sleep(0.1)
-    raise AssertionError(f"stage {name} did not start in {run_dir} within {timeout_s} s")
+    wait_until(
+        lambda: journal.is_file() and f'"run_name": "{name}"' in journal.read_text(),
+        f"stage {name} started in {run_dir}",
+        timeout_s,
+    )
 
 
 def start_htamp(cwd: Path, *args: str) -> Forked:

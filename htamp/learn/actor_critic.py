@@ -16,7 +16,14 @@ import torch.nn.functional as F
 from torch import nn
 
 from htamp.config.motion import MotionAlgo, OffPolicyConfig
-from htamp.learn.networks import InputScaling, gradient_step, init_last_layer, mlp, scaled_mlp
+from htamp.learn.networks import (
+    InputScaling,
+    gradient_step,
+    init_last_layer,
+    mlp,
+    scaled_mlp,
+    set_learning_rates,
+)
 
 
 class Critic(nn.Module):
@@ -211,9 +218,10 @@ class ActorCritic:
 
     def set_lr_scale(self, scale: float) -> None:
         """Actor and critic learning rates: ``scale`` times the config's."""
-        for opt, lr in ((self.actor_opt, self.cfg.actor_lr), (self.critic_opt, self.cfg.critic_lr)):
-            for group in opt.param_groups:
-                group["lr"] = lr * scale
+        cfg = self.cfg
+        set_learning_rates(
+            [(self.actor_opt, cfg.actor_lr), (self.critic_opt, cfg.critic_lr)], scale
+        )
 
     def state_dict(self) -> dict:
         """Weights and optimiser states, for checkpoints."""

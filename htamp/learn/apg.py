@@ -26,7 +26,13 @@ from torch import nn
 
 from htamp.config.learners import APGConfig
 from htamp.learn.callback import TrainingCallback
-from htamp.learn.networks import InputScaling, gradient_step, init_last_layer, scaled_mlp
+from htamp.learn.networks import (
+    InputScaling,
+    gradient_step,
+    init_last_layer,
+    scaled_mlp,
+    set_learning_rates,
+)
 from htamp.learn.off_policy import TrainResult, episode_bar, record_episodes
 from htamp.learn.policy import MotionPolicy
 
@@ -89,9 +95,10 @@ class APGLearner:
         ``lr_scale`` times the config's learning rates, set for every call (a stage never
         inherits its predecessor's). The other arguments are those of
         :func:`htamp.learn.off_policy.train_off_policy`."""
-        for opt, lr in ((self.actor_opt, self.cfg.actor_lr), (self.value_opt, self.cfg.critic_lr)):
-            for group in opt.param_groups:
-                group["lr"] = lr * lr_scale
+        cfg = self.cfg
+        set_learning_rates(
+            [(self.actor_opt, cfg.actor_lr), (self.value_opt, cfg.critic_lr)], lr_scale
+        )
         callback = callback or TrainingCallback()
         loop = _Loop(self, env, seed, resume)
         bar = episode_bar(loop.result, max_episodes, metric_prefix, progress)

@@ -82,3 +82,11 @@ def gradient_step(
     if max_grad_norm > 0:
         nn.utils.clip_grad_norm_(params, max_grad_norm)
     optimizer.step()
+
+
+def set_learning_rates(rates: list[tuple[torch.optim.Optimizer, float]], scale: float) -> None:
+    """Give each optimiser ``scale`` times its base learning rate, as (optimiser, rate) pairs
+    (a curriculum stage's ``lr_scale``)."""
+    for optimizer, rate in rates:
+        for group in optimizer.param_groups:
+            group["lr"] = rate * scale

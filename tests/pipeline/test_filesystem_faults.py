@@ -8,13 +8,12 @@ from __future__ import annotations
 import contextlib
 import sqlite3
 import subprocess
-import time
 from collections.abc import Iterator
 from pathlib import Path
 
 import pytest
 
-from tests.helpers import wait_for_stage
+from tests.helpers import wait_for_stage, wait_until
 
 TASK = ("stages=[task]", "uncertainty=none", "task.dqn.total_env_steps=6000")
 
@@ -56,17 +55,14 @@ def _failed_in_one_line(proc, path_part: str, words: str) -> None:
     assert path_part in line and words in line, line
 
 
-def _wait_for_runs(db: Path, count: int, timeout_s: float = 60.0) -> None:
-    deadline = time.monotonic() + timeout_s
-    while time.monotonic() < deadline:
-        with (
-            contextlib.suppress(sqlite3.Error),
-            contextlib.closing(sqlite3.connect(f"file:{db}?mode=ro", uri=True)) as con,
-        ):
-            if con.execute("select count(*) from runs").fetchone()[0] >= count:
-                return
-        time.sleep(0.1)
-    raise AssertionError(f"{db} did not hold {count} runs within {timeout_s} s")
+def _runs_in(db: Path) -> int:
+    """How many runs the store holds now (0 while it cannot be read)."""
+    with (
+        contextlib.suppress(sqlite3.Error),
+        contextlib.closing(sqlite3.connect(f"file:{db}?mode=ro", uri=True)) as con,
+    ):
+        return con.execute("select count(*) from runs").fetchone()[0]
+    return 0
 
 
 def _intact(db: Path) -> list[tuple[str, str]]:
@@ -89,7 +85,7 @@ def test_a_disk_filling_fails_the_run_in_one_line_and_leaves_the_store_intact(
     proc = htamp_start(tmp_path, *TASK, f"hydra.run.dir={run_dir}", f"tracking.uri=sqlite:///{db}")
     wait_for_stage(run_dir, "task")
     if not on_run_fs:  # the journal names the stage before the store has its run
-        _wait_for_runs(db, 2)
+        wait_until(lambda: _runs_in(db) >= 2, f"both runs in {db}", 60.0)
     _fill(small_filesystem)
     _failed_in_one_line(
         proc, str(small_filesystem if on_run_fs else db), "no space left on the device"

@@ -11,7 +11,7 @@ from pathlib import Path
 
 import torch
 
-from tests.helpers import all_runs
+from tests.helpers import all_runs, wait_until
 
 #: A quick PyBullet evaluation: a few hover episodes, two start angles, no pair flight.
 QUICK_EVAL = (
@@ -51,15 +51,6 @@ def _record(cwd: Path) -> dict:
         return {}
 
 
-def _wait_for(predicate, timeout_s: float = 180, what: str = "") -> None:
-    deadline = time.monotonic() + timeout_s
-    while time.monotonic() < deadline:
-        if predicate():
-            return
-        time.sleep(0.3)
-    raise AssertionError(f"not within {timeout_s} s: {what}")
-
-
 def _track_checkpoint(cwd: Path) -> dict | None:
     """The motion checkpoint once it was written inside the track stage."""
     try:
@@ -94,7 +85,7 @@ def test_a_sigkilled_motion_stage_resumes_from_its_checkpoint_and_only_from_a_go
     tmp_path: Path, htamp_start
 ) -> None:
     proc = htamp_start(tmp_path, *MOTION)
-    _wait_for(lambda: _track_checkpoint(tmp_path), what="a checkpoint inside the track stage")
+    wait_until(lambda: _track_checkpoint(tmp_path), "a checkpoint inside the track stage", 180.0)
     time.sleep(1.5)  # past that checkpoint
     proc.kill()
     proc.wait(timeout=60)
@@ -123,7 +114,7 @@ def test_a_sigkilled_motion_stage_resumes_from_its_checkpoint_and_only_from_a_go
         f"resume={parent_id}",
         f"tracking.uri=sqlite:///{tmp_path}/outputs/mlflow.db",
     )
-    _wait_for(lambda: _record(tmp_path).get("status") == "RUNNING", what="the first resume")
+    wait_until(lambda: _record(tmp_path).get("status") == "RUNNING", "the first resume", 180.0)
     _, err = htamp_start(tmp_path, f"resume={_run_dir(tmp_path)}").communicate(timeout=120)
     assert "is running in another process" in err and "Traceback" not in err
     assert "FINISHED" not in err
@@ -175,7 +166,9 @@ def test_a_resume_restores_finished_stages_and_redoes_the_killed_one(
         "task.dqn.learning_starts=500",
     )
     proc = htamp_start(tmp_path, *args)
-    _wait_for(lambda: "task" in _record(tmp_path).get("stages", {}), what="the task stage started")
+    wait_until(
+        lambda: "task" in _record(tmp_path).get("stages", {}), "the task stage started", 180.0
+    )
     time.sleep(2.0)
     proc.send_signal(signal.SIGTERM)
     proc.communicate(timeout=120)
