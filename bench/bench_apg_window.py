@@ -1,7 +1,7 @@
 """Seconds an APG window costs, for variants of the motion settings side by side in one process.
 
-Builds the default curriculum's hover stage once per variant (the composed ``motion`` group
-with ``algo=apg``, then the variant's ``MotionConfig`` overrides, space-separated), flies
+Builds the default curriculum's hover stage once per variant (the composed ``motion=apg``
+group, then the variant's ``MotionConfig`` overrides, space-separated), flies
 two windows of each (a compiled variant pays its compile there), then alternates blocks
 of three windows between them and prints each one's median seconds a window and where
 its time goes: the environment's steps, the actor's backward and Adam step, the value's
@@ -68,7 +68,7 @@ def main() -> None:
     )
     args = parser.parse_args()
     torch.set_num_threads(1)
-    motion, robot, sim, _ = default_setup([])
+    motion, robot, sim, _ = default_setup(["motion=apg"])
     parts = {v: defaultdict(float) for v in args.variants}
     loops = {}
     for variant in args.variants:
