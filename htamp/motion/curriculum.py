@@ -6,8 +6,9 @@ spent, whichever comes first, and records which. The checks are a caller-supplie
 (a quick evaluation); the comparison direction follows the stage's metric: a success
 rate is promoted at or above the threshold, an RMSE at or below it. A stage hands on
 the best policy its checks saw (DDPG's policy keeps moving after it is good: the one at
-the end of a budget can be worse than one a few checks earlier); the learner itself
-carries on from its current weights.
+the end of a budget can be worse than one a few checks earlier), or, when every check
+failed outright (an infinite score: crashes, or the hover floor lost), the policy its
+predecessor handed on; the learner itself carries on from its current weights.
 
 With a :class:`Checkpointer` the runner saves its whole state (finished stages, learner
 weights and optimisers, the current stage's checks, and, for learners that resume within
@@ -20,6 +21,7 @@ from __future__ import annotations
 
 import dataclasses
 import logging
+import math
 from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Any, Protocol
@@ -121,7 +123,8 @@ class CurriculumOutcome:
     train: TrainResult
     """Episodes, steps, updates, wall-clock of the stage's training."""
     policy: MotionPolicy
-    """The best-scoring policy of the stage's checks (the one that passed, if one did)."""
+    """The best-scoring policy of the stage's checks (the one that passed, if one did);
+    the predecessor's when every check scored inf."""
     best_score: float
     """Its score."""
 
@@ -217,6 +220,16 @@ class _StageHooks(TrainingCallback):
         if result.stopped_by != "threshold":
             self.should_stop(len(result.episode_returns))  # the score the stage ends with
         final, stage = self.checks[-1][1], self.stage
+        policy = self.best["policy"]
+        if not math.isfinite(self.best["score"]) and self.run.outcomes:
+            # Every check failed outright (inf: below the hover floor or crashed): hand on
+            # what the stage started from, not a policy that lost what came before.
+            policy = self.run.outcomes[-1].policy
+            log.info(
+                "motion: curriculum stage %s: no check held, handing on %s's policy",
+                stage.name,
+                self.run.outcomes[-1].name,
+            )
         return CurriculumOutcome(
             stage.name,
             stage.env,
@@ -227,7 +240,7 @@ class _StageHooks(TrainingCallback):
             promoted(self.metric, final, stage.promotion_threshold),
             self.checks,
             result,
-            self.best["policy"],
+            policy,
             self.best["score"],
         )
 

@@ -107,6 +107,30 @@ def test_threshold_then_budget_and_weights_carry_over() -> None:
     assert min(s for n, s in logged if n.startswith("track")) == 0  # each stage counts from 0
 
 
+def test_a_stage_whose_every_check_fails_hands_on_its_predecessors_policy() -> None:
+    torch.manual_seed(0)
+    learner = _learner()
+    scores = {"hover": iter([0.97]), "track": iter([])}
+
+    def make_env(stage):
+        return PointMassVecEnv(num_envs=16, horizon=10, seed=1)
+
+    def score(stage, policy):  # hover passes at once; every track check is inf (floor lost)
+        return next(scores[stage.name], float("inf"))
+
+    stages = [_stage("hover", 0.95, 10_000), _stage("track", 0.15, 48)]
+    hover, track = run_curriculum(stages, learner, make_env, score)
+    assert len(track.checks) >= 2 and all(s == float("inf") for _, s in track.checks)
+    assert track.best_score == float("inf") and not track.passed
+    assert track.policy is hover.policy  # not the first failed check's snapshot
+    assert not all(  # the learner itself trained on
+        torch.equal(a, b)
+        for a, b in zip(
+            learner.agent.actor.parameters(), hover.policy.actor.parameters(), strict=True
+        )
+    )
+
+
 def test_budgets_replace_stage_budgets_by_name() -> None:
     cfg = CurriculumConfig(
         [_stage("hover", 0.95, 1000), _stage("track", 0.15, 1100)], {"hover": 5, "other": 9}
