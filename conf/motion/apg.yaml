@@ -8,3 +8,9 @@ algo: apg
 # The value network (critic_hidden is APG's value): 2 x 64 fits each window's states in
 # a third of 2 x 128's time and learns hover as well (docs/experiments/2026-12-24-apg-window-cost.md).
 critic_hidden: [64, 64]
+# Windows of 16 control steps at half the actor's rate: each costs half a 32-step window
+# and the hover stage passes in fewer seconds on every seed tried
+# (docs/experiments/2026-12-25-apg-fast-tracking.md).
+apg:
+  horizon: 16
+  actor_lr: 0.005
