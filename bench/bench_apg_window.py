@@ -90,8 +90,9 @@ def main() -> None:
     windows = 3 * args.blocks
     for variant, values in times.items():
         split = ", ".join(f"{p} {parts[variant][p] / windows:.3f}" for p in PARTS)
+        robots = loops[variant].env.num_envs
         print(
-            f"{variant}, {args.robots} robots: median {statistics.median(values):.3f} s a window "
+            f"{variant}, {robots} robots: median {statistics.median(values):.3f} s a window "
             f"(blocks {min(values):.3f}-{max(values):.3f}; {split})"
         )
 
