@@ -11,7 +11,7 @@ mean cosine between two windows' gradients, the share of windows whose norm exce
 ``motion.apg.max_grad_norm`` (the clip), and the seconds a window costs. One torch thread.
 
     .venv/bin/python bench/bench_apg_gradient.py
-    .venv/bin/python bench/bench_apg_gradient.py --horizons 8 32 --checkpoint run/checkpoints/hover.pt
+    .venv/bin/python bench/bench_apg_gradient.py --checkpoint RUN_DIR/motion/checkpoints/hover.pt
 """
 
 from __future__ import annotations
