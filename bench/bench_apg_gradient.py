@@ -21,22 +21,16 @@ import statistics
 import time
 
 import torch
+from bench_apg_window import hover_loop
 from bench_motion import default_setup
-from table import with_overrides
-
-from htamp.learn import apg
-from htamp.motion.train import build_learner
-from htamp.motion.training_env import make_training_env, stage_env_config
 
 
 def gradients(motion, robot, sim, args, horizon: int) -> tuple[list[torch.Tensor], float]:
     """The actor's flattened gradients of ``args.windows`` windows of ``horizon`` steps (after
     ``args.warmup`` windows that only fly), and the seconds a recorded window took."""
-    m = with_overrides(
-        motion, ["progress=false", f"num_envs={args.robots}", f"apg.horizon={horizon}"]
-    )
-    env = make_training_env(m, stage_env_config(m.env, "htamp/QuadHover-v0"), robot, sim, args.seed)
-    learner = build_learner(m, args.seed)
+    overrides = [f"num_envs={args.robots}", f"apg.horizon={horizon}"]
+    loop = hover_loop(motion, robot, sim, overrides, args.seed)
+    learner = loop.learner
     if args.checkpoint:
         learner.load_state_dict(torch.load(args.checkpoint, weights_only=False)["learner"])
     params = list(learner.actor.parameters())
@@ -47,8 +41,6 @@ def gradients(motion, robot, sim, args, horizon: int) -> tuple[list[torch.Tensor
 
     learner.actor_step = record  # the policy stays fixed: gradients are read, not applied
     learner.value_steps = lambda *_: None
-    loop = apg._Loop(learner, env, args.seed, None)
-    env.set_differentiable(True)
     for _ in range(args.warmup):
         loop.window()
     grads.clear()

@@ -31,13 +31,19 @@ from htamp.motion.training_env import make_training_env, stage_env_config
 PARTS = ("env steps", "actor backward", "value targets", "value regression")
 
 
+def hover_loop(motion, robot, sim, overrides: list[str], seed: int = 0) -> apg._Loop:
+    """APG's window loop on the hover stage's differentiable env, with ``motion`` and its
+    ``MotionConfig`` dot-list ``overrides`` (a fresh learner: ``loop.learner``)."""
+    m = with_overrides(motion, ["progress=false", *overrides])
+    env = make_training_env(m, stage_env_config(m.env, "htamp/QuadHover-v0"), robot, sim, seed)
+    env.set_differentiable(True)
+    return apg._Loop(build_learner(m, seed), env, seed, None)
+
+
 def _timed_loop(motion, robot, sim, robots: int, overrides: list[str], parts: dict) -> apg._Loop:
     """A window loop of the variant whose parts add their seconds to ``parts``."""
-    m = with_overrides(motion, ["algo=apg", "progress=false", f"num_envs={robots}", *overrides])
-    env = make_training_env(m, stage_env_config(m.env, "htamp/QuadHover-v0"), robot, sim, 0)
-    learner = build_learner(m, 0)
-    loop = apg._Loop(learner, env, 0, None)
-    env.set_differentiable(True)
+    loop = hover_loop(motion, robot, sim, [f"num_envs={robots}", *overrides])
+    env, learner = loop.env, loop.learner
 
     def timed(part: str, fn):
         def run(*args):

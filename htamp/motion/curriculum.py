@@ -126,7 +126,7 @@ class CurriculumOutcome:
     """The best-scoring policy of the stage's checks (the one that passed, if one did);
     the predecessor's when every check scored inf."""
     best_score: float
-    """Its score."""
+    """The best check's score (inf when none held: the policy is then the predecessor's)."""
 
 
 log = logging.getLogger(__name__)

@@ -110,13 +110,12 @@ def test_threshold_then_budget_and_weights_carry_over() -> None:
 def test_a_stage_whose_every_check_fails_hands_on_its_predecessors_policy() -> None:
     torch.manual_seed(0)
     learner = _learner()
-    scores = {"hover": iter([0.97]), "track": iter([])}
 
     def make_env(stage):
         return PointMassVecEnv(num_envs=16, horizon=10, seed=1)
 
     def score(stage, policy):  # hover passes at once; every track check is inf (floor lost)
-        return next(scores[stage.name], float("inf"))
+        return 0.97 if stage.name == "hover" else float("inf")
 
     stages = [_stage("hover", 0.95, 10_000), _stage("track", 0.15, 48)]
     hover, track = run_curriculum(stages, learner, make_env, score)
