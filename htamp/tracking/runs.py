@@ -13,6 +13,7 @@ from pathlib import Path
 from typing import Any
 
 from filelock import FileLock
+from mlflow.entities import Run
 from mlflow.exceptions import MlflowException
 from mlflow.tracking import MlflowClient
 from mlflow.utils.mlflow_tags import MLFLOW_PARENT_RUN_ID, MLFLOW_RUN_NAME
@@ -222,21 +223,30 @@ class Tracking:
         experiments = [e.experiment_id for e in self.client.search_experiments()]
         if not experiments:
             return []
-        ended = []
-        for run in self.client.search_runs(
+        found = self.client.search_runs(
             experiments, "attributes.status = 'RUNNING'", max_results=5000
-        ):
-            if owner_alive(run.data.tags) is False:
-                tags = run.data.tags
-                reason = f"owner process {tags['htamp.pid']} on {tags['htamp.host']} ended without ending the run"
-                self.client.set_tag(run.info.run_id, "htamp.end_reason", reason)
-                self.client.set_terminated(run.info.run_id, "FAILED")
-                ended.append(run.info.run_id)
+        )
+        ended = [run.info.run_id for run in found if self.end_orphan(run)]
         if ended:
             log.warning(
                 "marked %d run(s) FAILED whose process had died: %s", len(ended), ", ".join(ended)
             )
         return ended
+
+    def end_orphan(self, seen: Run) -> bool:
+        """Mark FAILED a run ``seen`` RUNNING if its owner on this host has died and the store
+        still says RUNNING; returns whether it did. The status is read again once the owner
+        is known dead: an owner that ended its run and exited after ``seen`` was read must
+        keep its FINISHED (a dead owner writes nothing more, so the second read is final)."""
+        tags = seen.data.tags
+        if owner_alive(tags) is not False:
+            return False
+        if self.status(seen.info.run_id) != "RUNNING":
+            return False
+        reason = f"owner process {tags['htamp.pid']} on {tags['htamp.host']} ended without ending the run"
+        self.client.set_tag(seen.info.run_id, "htamp.end_reason", reason)
+        self.client.set_terminated(seen.info.run_id, "FAILED")
+        return True
 
     def status(self, run_id: str) -> str:
         """Current status of a run (``RUNNING``, ``FINISHED``, ``FAILED``, ``KILLED``)."""

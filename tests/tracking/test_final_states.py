@@ -5,11 +5,15 @@ from __future__ import annotations
 
 import os
 import signal
+import socket
+import subprocess
+import sys
 import time
 from pathlib import Path
 
 import pytest
 
+from htamp.tracking.runs import Tracking
 from tests.helpers import all_runs
 
 #: A task stage of about 20 s: long enough to be interrupted in the middle.
@@ -96,3 +100,23 @@ def test_a_corrupt_store_is_one_line(tmp_path: Path, htamp_start) -> None:
     assert proc.returncode == 2
     (line,) = [x for x in err.splitlines() if x.strip()]
     assert "mlflow.db" in line and "tracking.uri" in line and "Traceback" not in err
+
+
+def test_a_run_its_dead_owner_finished_after_it_was_seen_running_stays_finished(
+    tmp_path: Path,
+) -> None:
+    """Two invocations on one store: one reads the other's run RUNNING, the other finishes
+    it and exits, then the first finds the owner gone. The run must stay FINISHED."""
+    owner = subprocess.Popen([sys.executable, "-c", "pass"])  # a process that has ended
+    owner.wait()
+    tracking = Tracking(base=tmp_path)
+    tags = {"htamp.host": socket.gethostname(), "htamp.pid": str(owner.pid)}
+    finished = tracking.start_run("e", "finished", tags).run_id
+    orphan = tracking.start_run("e", "orphan", tags).run_id
+    experiment = tracking.experiment_id("e")
+    seen = tracking.client.search_runs([experiment], "attributes.status = 'RUNNING'")
+    assert len(seen) == 2
+    tracking.client.set_terminated(finished, "FINISHED")  # the owner's last write
+    assert sorted(tracking.end_orphan(run) for run in seen) == [False, True]
+    assert tracking.status(finished) == "FINISHED"
+    assert tracking.status(orphan) == "FAILED"
