@@ -10,8 +10,10 @@
   carries a payload held by a suction constraint (:mod:`htamp.sim.payload`).
 - **Track**: each robot starts at rest on its target, which then moves on the configured
   circle (4 m/s); RMSE of the position error over ``track_laps`` full laps after a
-  ``track_transient_s`` (1 s) transient. Robots keep flying after a crash (the error
-  grows, nothing is hidden). Several robots fly together, each after its own target.
+  ``track_transient_s`` (1 s) transient, and the settling time, after which the error
+  stays within ``success_radius`` to the end (the catch-up from rest, which the RMSE
+  window sees the tail of). Robots keep flying after a crash (the error grows, nothing
+  is hidden). Several robots fly together, each after its own target.
 
 All robots of one evaluation share one world (PyBullet: one DIRECT client, collisions
 off), so 100 hover episodes cost one 5 s episode of 100 robots. The ``torch`` backend
@@ -123,6 +125,30 @@ class TrackResult:
     """(T + 1, N, 3) target positions (m)."""
     window: tuple[int, int]
     """First and one-past-last index into ``positions`` of the RMSE window."""
+    control_dt: float
+    """Seconds between two rows of ``positions`` (one control step)."""
+
+    @property
+    def errors_m(self) -> np.ndarray:
+        """(T + 1, N) distance of each robot from its target at every control step (m)."""
+        return np.linalg.norm(self.positions - self.targets, axis=-1)
+
+    def settle_s(self, radius: float) -> list[float]:
+        """Per robot: the time from the start after which its error stays within ``radius``
+        to the end of the flight (s); the flight's whole length if it never settles (a
+        crashed robot never does)."""
+        inside = self.errors_m <= radius  # (T + 1, N); NaN (diverged) is outside
+        flight = (len(inside) - 1) * self.control_dt
+        out = []
+        for robot, crashed in enumerate(self.crashed):
+            outside = np.flatnonzero(~inside[:, robot])
+            settled = (outside[-1] + 1) * self.control_dt if outside.size else 0.0
+            out.append(flight if crashed else float(min(settled, flight)))
+        return out
+
+    def median_settle_s(self, radius: float) -> float:
+        """The median of :meth:`settle_s` over the robots (s)."""
+        return float(np.median(self.settle_s(radius)))
 
     @property
     def mean_rmse_m(self) -> float:
@@ -322,4 +348,6 @@ def evaluate_track(
         np.linalg.norm(pos[window[0] : window[1]] - tgt[window[0] : window[1]], axis=-1), env
     )
     rmse = np.sqrt(np.mean(err**2, axis=0))
-    return TrackResult([float(r) for r in rmse], [bool(c) for c in crashed], pos, tgt, window)
+    return TrackResult(
+        [float(r) for r in rmse], [bool(c) for c in crashed], pos, tgt, window, params.control_dt
+    )

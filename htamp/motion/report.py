@@ -20,7 +20,13 @@ from htamp.motion.evaluate import (
     evaluate_hovers,
     evaluate_track,
 )
-from htamp.viz.motion_plots import plot_learning_curves, plot_pair, plot_tracking
+from htamp.viz.motion_plots import (
+    ErrorTrace,
+    plot_learning_curves,
+    plot_pair,
+    plot_tracking,
+    plot_tracking_error,
+)
 
 HOVER_SUCCESS = "hover/eval/success_rate"
 HOVER_ERROR = "hover/eval/final_error_m"
@@ -31,14 +37,17 @@ TRACK_RMSE_HOVER_ONLY = "track/eval/rmse_hover_only_m"
 TRACK_PAIR_RMSE = "track/eval/pair_rmse_m"
 TRACK_RMSE_PHASES = "track/eval/rmse_phases_m"
 TRACK_RMSE_HOVER_ONLY_PHASES = "track/eval/rmse_hover_only_phases_m"
+TRACK_SETTLE = "track/eval/settle_s"
 TRAIN_WALL = "motion/train/wall_s"
 TRAIN_STEPS = "motion/train/env_steps"
 
-#: Figure files written next to the policy (paper figures 4, 5 and 6).
-FIG_CURVES, FIG_TRACKING, FIG_PAIR = (
+#: Figure files written next to the policy (paper figures 4, 5 and 6, and figure 5's
+#: error over time).
+FIG_CURVES, FIG_TRACKING, FIG_PAIR, FIG_TRACK_ERROR = (
     "fig4_learning_curves.png",
     "fig5_tracking.png",
     "fig6_two_quadrotors.png",
+    "fig5_tracking_error.png",
 )
 
 
@@ -60,6 +69,8 @@ class MotionReport:
     """Two robots half a lap apart, same policy (None when ``pair`` is off)."""
     by_speed: dict[float, tuple[TrackResult, TrackResult | None]]
     """Speed -> the curriculum and the hover-only policy at each of ``extra_track_speeds``."""
+    settle_radius_m: float
+    """Error within which a tracking robot counts as settled (``success_radius``)."""
 
     @property
     def metrics(self) -> dict[str, float]:
@@ -71,6 +82,7 @@ class MotionReport:
             HOVER_PAYLOAD_ERROR: self.hover_payload.final_error_m,
             TRACK_RMSE: self.track.rmse_m[0],
             TRACK_RMSE_PHASES: self.track.mean_rmse_m,
+            TRACK_SETTLE: self.track.median_settle_s(self.settle_radius_m),
         }
         if self.track_hover_only is not None:
             out[TRACK_RMSE_HOVER_ONLY] = self.track_hover_only.rmse_m[0]
@@ -97,28 +109,30 @@ def baseline_metrics(
     prefix: str = GEOMETRIC_PREFIX,
 ) -> dict[str, float]:
     """A controller (or another policy) through the policy's reported evaluation (hover
-    with and without the payload, the tracking starts, the extra speeds), as
+    with and without the payload, the tracking starts, the extra speeds; no pair), as
     ``<prefix><metric>``."""
-    hover, payload = evaluate_hovers(spec, env, robot, sim, cfg, [0.0, cfg.payload_kg])
-    track = evaluate_track(spec, env, robot, sim, cfg, phases=circle_phases(cfg.track_phases))
-    out = {
-        HOVER_SUCCESS: hover.success_rate,
-        HOVER_ERROR: hover.final_error_m,
-        HOVER_PAYLOAD_SUCCESS: payload.success_rate,
-        HOVER_PAYLOAD_ERROR: payload.final_error_m,
-        TRACK_RMSE: track.rmse_m[0],
-        TRACK_RMSE_PHASES: track.mean_rmse_m,
-    }
-    for speed in cfg.extra_track_speeds:
-        at = dataclasses.replace(env, track=dataclasses.replace(env.track, speed=float(speed)))
-        out[f"track/eval/rmse_at_{speed:g}ms_m"] = evaluate_track(spec, at, robot, sim, cfg).rmse_m[
-            0
-        ]
-    return {prefix + k: v for k, v in out.items()}
+    return prefixed(evaluate_baseline(spec, env, robot, sim, cfg), prefix)
+
+
+def evaluate_baseline(
+    spec: ControllerSpec | MotionPolicy,
+    env: MotionEnvConfig,
+    robot: RobotConfig,
+    sim: SimConfig,
+    cfg: MotionEvalConfig,
+) -> MotionReport:
+    """:func:`evaluate_policy` of a controller or policy compared with the trained one:
+    no hover-only policy, no pair."""
+    return evaluate_policy(spec, env, robot, sim, dataclasses.replace(cfg, pair=False))
+
+
+def prefixed(report: MotionReport, prefix: str = GEOMETRIC_PREFIX) -> dict[str, float]:
+    """``report``'s metrics as ``<prefix><metric>``."""
+    return {prefix + k: v for k, v in report.metrics.items()}
 
 
 def evaluate_policy(
-    policy: MotionPolicy,
+    policy: MotionPolicy | ControllerSpec,
     env: MotionEnvConfig,
     robot: RobotConfig,
     sim: SimConfig,
@@ -153,7 +167,7 @@ def evaluate_policy(
             evaluate_track(policy, at, robot, sim, cfg),
             evaluate_track(hover_only, at, robot, sim, cfg) if hover_only else None,
         )
-    return MotionReport(hover, payload, track, baseline, pair, by_speed)
+    return MotionReport(hover, payload, track, baseline, pair, by_speed, cfg.success_radius)
 
 
 def write_figures(
@@ -162,12 +176,35 @@ def write_figures(
     env: MotionEnvConfig,
     out_dir: Path,
     pair_speed: float | None = None,
+    baseline: tuple[str, MotionReport] | None = None,
 ) -> list[Path]:
-    """Figures 4 (if there are curves), 5 and 6 (if the pair flew) into ``out_dir``."""
+    """Figures 4 (if there are curves), 5, its error over time (with ``baseline``'s, a
+    name and its report, when given) and 6 (if the pair flew) into ``out_dir``."""
     reference = (env.track.center, env.track.radius)
     files = []
     if curves:
         files.append(plot_learning_curves(curves, out_dir / FIG_CURVES))
+    flown = {"curriculum": report.track}
+    if report.track_hover_only is not None:
+        flown["hover only"] = report.track_hover_only
+    if baseline is not None:
+        flown[baseline[0]] = baseline[1].track
+    radius = report.settle_radius_m
+    traces = {
+        label: ErrorTrace(
+            res.errors_m, res.control_dt, res.mean_rmse_m, res.median_settle_s(radius)
+        )
+        for label, res in flown.items()
+    }
+    files.append(
+        plot_tracking_error(
+            traces,
+            radius,
+            report.track.window[0] * report.track.control_dt,
+            out_dir / FIG_TRACK_ERROR,
+            title=f"Distance to a target at {env.track.speed:g} m/s, from rest",
+        )
+    )
     flights = [(env.track.speed, report.track, report.track_hover_only, out_dir / FIG_TRACKING)]
     flights += [
         (v, res, base, out_dir / FIG_TRACKING.replace(".png", f"_{v:g}ms.png"))

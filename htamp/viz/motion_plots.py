@@ -1,5 +1,6 @@
 """Plots of the motion level, after the paper's figures 4 (learning curves), 5 (tracking,
-curriculum vs hover-only, top view) and 6 (two quadrotors on the circle).
+curriculum vs hover-only, top view, and the distance to the target over time) and 6 (two
+quadrotors on the circle).
 
 Matplotlib's Agg canvas is used directly: no display and no pyplot state.
 """
@@ -8,11 +9,25 @@ from __future__ import annotations
 
 import math
 from pathlib import Path
+from typing import NamedTuple
 
 import numpy as np
 
 from htamp.viz.curves import moving_average
 from htamp.viz.figure import new_figure, save_figure
+
+
+class ErrorTrace(NamedTuple):
+    """One tracking flight of several robots, as the error-over-time figure draws it."""
+
+    errors_m: np.ndarray
+    """(T + 1, N) distance of each robot to its target at every control step (m)."""
+    control_dt: float
+    """Seconds between two rows."""
+    rmse_m: float
+    """The flight's RMSE, for the legend (m)."""
+    settle_s: float
+    """Its settling time, for the legend (s)."""
 
 
 def _circle(center: list[float], radius: float) -> tuple[np.ndarray, np.ndarray]:
@@ -139,4 +154,40 @@ def plot_pair(
     side.set_ylabel("z (m), target dashed")
     side.grid(alpha=0.3)
     fig.suptitle(title)
+    return save_figure(fig, path)
+
+
+def plot_tracking_error(
+    flights: dict[str, ErrorTrace],
+    radius: float,
+    window_start_s: float,
+    path: Path,
+    title: str = "Distance to the target",
+) -> Path:
+    """Figure 5's error over time: per flight (label -> its robots started around the
+    circle) the median distance to the target over the robots and their range, on a log
+    scale, with the settled radius and the start of the RMSE window."""
+    fig = new_figure((7.0, 4.2))
+    ax = fig.add_subplot(1, 1, 1)
+    colors = ["tab:orange", "tab:green", "tab:gray", "tab:purple"]
+    for (label, trace), color in zip(flights.items(), colors, strict=False):
+        err = np.maximum(trace.errors_m, 1e-3)  # the start is on the target: 0 on a log axis
+        time = np.arange(len(err)) * trace.control_dt
+        ax.fill_between(time, err.min(axis=1), err.max(axis=1), color=color, alpha=0.2)
+        ax.plot(
+            time,
+            np.median(err, axis=1),
+            color=color,
+            linewidth=1.5,
+            label=f"{label} (RMSE {trace.rmse_m:.3f} m, settled {trace.settle_s:.2f} s)",
+        )
+    ax.axvline(window_start_s, color="black", linestyle=":", linewidth=1.0)
+    ax.axhline(radius, color="black", linestyle="--", linewidth=0.8, label=f"{radius:g} m")
+    ax.set_yscale("log")
+    ax.set_ylim(top=min(ax.get_ylim()[1], 10.0))  # a crashed robot's distance grows on
+    ax.set_xlabel("time from rest (s); dotted: the RMSE window begins")
+    ax.set_ylabel("distance to target (m)")
+    ax.set_title(title)
+    ax.grid(alpha=0.3, which="both")
+    ax.legend(loc="upper right", fontsize=8)
     return save_figure(fig, path)

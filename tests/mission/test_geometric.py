@@ -46,6 +46,8 @@ def test_tracks_a_circle_within_centimetres(speed: float, bound: float) -> None:
     ev = MotionConfig().eval
     result = evaluate_track(_spec(), _env(speed), ROBOT, SIM, ev, phases=[0.0, 2.0])
     assert max(result.rmse_m) < bound and not any(result.crashed)
+    # it catches up from rest before the RMSE window opens (1 s)
+    assert max(result.settle_s(ev.success_radius)) < ev.track_transient_s
 
 
 def test_feedforward_is_what_makes_fast_circles_tight() -> None:

@@ -77,9 +77,28 @@ def test_track_rmse_of_a_robot_left_behind_is_the_chord_length() -> None:
     )  # a lap of pi/2 s at 48 Hz is 75.4 steps, at 2 m/s 150.8
 
 
+def test_settling_time_is_when_the_error_last_leaves_the_radius() -> None:
+    from htamp.motion.evaluate import TrackResult
+
+    dt = 0.02
+    errors = np.array([0.0, 0.5, 0.2, 0.05, 0.12, 0.05, 0.0])  # out last at step 4
+    targets = np.zeros((7, 3, 3))
+    positions = targets.copy()
+    positions[:, 0, 0] = errors
+    positions[:, 1, 1] = errors
+    positions[:, 2, 2] = 0.01  # always within
+    res = TrackResult([0.0] * 3, [False, True, False], positions, targets, (1, 7), dt)
+    assert res.settle_s(0.10) == pytest.approx([5 * dt, 6 * dt, 0.0])  # crashed: the flight
+    assert res.settle_s(0.15) == pytest.approx([3 * dt, 6 * dt, 0.0])
+    # a real flight: a robot left behind by its target never settles
+    env, cfg = MotionEnvConfig(), MotionEvalConfig()
+    behind = evaluate_track(_zero, env, RobotConfig(), SimConfig(), cfg)
+    assert behind.settle_s(0.10) == pytest.approx([(len(behind.positions) - 1) * behind.control_dt])
+
+
 def test_report_flies_the_contract_robot_among_robots_around_the_circle() -> None:
     from htamp.motion.evaluate import circle_phases
-    from htamp.motion.report import TRACK_RMSE, TRACK_RMSE_PHASES, evaluate_policy
+    from htamp.motion.report import TRACK_RMSE, TRACK_RMSE_PHASES, TRACK_SETTLE, evaluate_policy
 
     assert circle_phases(4) == pytest.approx([0.0, math.pi / 2, math.pi, 1.5 * math.pi])
     env = MotionEnvConfig()
@@ -99,6 +118,7 @@ def test_report_flies_the_contract_robot_among_robots_around_the_circle() -> Non
     )  # robot 0 starts at angle 0
     assert report.metrics[TRACK_RMSE] == report.track.rmse_m[0]
     assert report.metrics[TRACK_RMSE_PHASES] == pytest.approx(report.track.mean_rmse_m)
+    assert report.metrics[TRACK_SETTLE] == np.median(report.track.settle_s(cfg.success_radius))
     assert (
         len(report.track.rmse_m) == 4 and max(report.track.rmse_m) - min(report.track.rmse_m) > 0.01
     )

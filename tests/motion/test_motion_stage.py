@@ -68,7 +68,12 @@ def test_motion_stage_records_and_reloads(compose_cfg, store: Path, tmp_path, mo
     child, parent = runs["motion"], runs["pipeline"]
     assert child.info.status == "FINISHED"
     assert set(child.data.metrics) >= DESIGN_METRICS
-    assert set(motion.metrics) >= {"hover/eval/payload_success_rate", "track/eval/pair_rmse_m"}
+    assert set(motion.metrics) >= {
+        "hover/eval/payload_success_rate",
+        "track/eval/pair_rmse_m",
+        "track/eval/settle_s",
+        "baseline/geometric/track/eval/settle_s",
+    }
     history = client.get_metric_history(child.info.run_id, "hover/train/episode_return")
     assert len(history) >= 40 and sorted(m.step for m in history)[:3] == [
         0,
@@ -83,6 +88,7 @@ def test_motion_stage_records_and_reloads(compose_cfg, store: Path, tmp_path, mo
         "motion_metrics.json",
         "fig4_learning_curves.png",
         "fig5_tracking.png",
+        "fig5_tracking_error.png",
         "fig6_two_quadrotors.png",
         "checkpoints",
     } <= artifacts

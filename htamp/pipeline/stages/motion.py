@@ -204,13 +204,18 @@ def run_motion(ctx: StageContext) -> None:
     hover_only = policy.stage(hover_stage) if hover_stage is not None else None
     report = rep.evaluate_policy(policy, env, robot, sim, motion.eval, hover_only)
     metrics = report.metrics
+    geometric = None
     if motion.eval.compare_geometric:
-        metrics.update(
-            rep.baseline_metrics(_geometric(ctx, robot, sim), env, robot, sim, motion.eval)
-        )
+        geometric = rep.evaluate_baseline(_geometric(ctx, robot, sim), env, robot, sim, motion.eval)
+        metrics.update(rep.prefixed(geometric))
     ctx.recorder.log_metrics(metrics, 0)
     figures = rep.write_figures(
-        report, info.get("curves", {}), env, ctx.out_dir, motion.eval.pair_speed
+        report,
+        info.get("curves", {}),
+        env,
+        ctx.out_dir,
+        motion.eval.pair_speed,
+        None if geometric is None else ("geometric", geometric),
     )
     train = {k: v for k, v in info.items() if k != "curves"}
     meta = {**policy.meta, "metrics": metrics, "scenario": ctx.scenario.name}
