@@ -63,6 +63,11 @@ class AirframeChain:
             else:
                 queued[ids] = self.hover_rpm
 
+    def cut_graph(self) -> None:
+        """Detach the queued commands from the autograd history of the actions that made
+        them (a differentiable rollout back-propagates through one window)."""
+        self._queue = [q.detach() if isinstance(q, torch.Tensor) else q for q in self._queue]
+
     def set_latency(self, ids: torch.Tensor, steps: torch.Tensor) -> None:
         """Give robots ``ids`` a latency of ``steps`` control steps (at most :attr:`max_latency`)."""
         if self.latency is None:
@@ -75,7 +80,10 @@ class AirframeChain:
         """Scale robots ``ids``' observation noise by ``factor``."""
         if self.noise_scale is None:
             self.noise_scale = self.kit.zeros(self.n, 1) + 1.0
-        self.noise_scale[ids, 0] = factor.to(self.noise_scale.dtype)
+        rows = torch.as_tensor(ids, device=self.noise_scale.device)  # out of place, as reset
+        self.noise_scale = self.noise_scale.index_put(
+            (rows, torch.zeros_like(rows)), factor.to(self.noise_scale.dtype)
+        )
 
     def state_dict(self) -> dict:
         """Each robot's drawn latency and noise factor (None where nothing was drawn)."""

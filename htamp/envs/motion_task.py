@@ -214,8 +214,11 @@ class MotionTaskRunner:
 
     def cut_graph(self) -> None:
         """Detach what a differentiable rollout carries between steps (the robots' state,
-        the error integral and the last action) from the autograd history behind it."""
+        the error integral, the last action and the commands a latency still holds) from
+        the autograd history behind it."""
         self.backend.cut_graph()
+        if self._chain is not None:
+            self._chain.cut_graph()
         for name in ("integral", "last_action"):
             value = getattr(self, name)
             if isinstance(value, torch.Tensor):

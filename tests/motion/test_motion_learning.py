@@ -104,3 +104,43 @@ def test_apg_learns_to_stay_airborne_in_a_few_windows() -> None:
     assert result.updates == 30 and result.stopped_by == "threshold"
     # seed 0 here: 2.17 -> 1.67 m final error, every robot crashing -> 65 %
     assert after[0] < 0.9 * before[0] and after[1] < before[1] - 0.2, (before, after)
+
+
+def test_apg_back_propagates_with_every_airframe_switch_and_draw_on() -> None:
+    # Episodes of 5 control steps end inside every 16-step window, so robots are re-drawn
+    # (lag, latency, aerodynamic scale, payload) while a window's graph holds the old
+    # values, and the latency queue carries commands from one window into the next.
+    from htamp.config.motion import MotionAlgo, RandomizationConfig
+    from htamp.config.sim import AirframeConfig
+    from htamp.motion.train import build_learner
+
+    randomize = RandomizationConfig(
+        mass_scale=[0.8, 1.2],
+        thrust_scale=[0.9, 1.1],
+        aero_scale=[0.5, 1.5],
+        motor_time_constant=[0.0, 0.06],
+        latency_steps=[0, 1],
+        noise_scale=[0.5, 1.5],
+    )
+    motion = paper_motion(
+        algo=MotionAlgo.apg, num_envs=16, actor_hidden=[16, 16], randomize=randomize
+    )
+    motion = dataclasses.replace(motion, apg=dataclasses.replace(motion.apg, horizon=16))
+    airframe = AirframeConfig(battery_sag_per_min=0.1, position_noise_m=0.005)
+    sim = SimConfig(rotor_drag=True, downwash=True, airframe=airframe)
+    env_cfg = stage_env_config(motion.env, "htamp/QuadHover-v0")
+    env_cfg = dataclasses.replace(env_cfg, hover=HoverConfig(episode_s=5 / 48))
+    learner = build_learner(motion, seed=0)
+    before = [p.detach().clone() for p in learner.actor.parameters()]
+    env = make_training_env(motion, env_cfg, RobotConfig(), sim, seed=0)
+    windows = {"n": 0}
+
+    def three(_episodes: int) -> bool:
+        windows["n"] += 1
+        return windows["n"] >= 3
+
+    result = learner.train(env, max_episodes=10**6, callback=StopWhen(three), check_every=16)
+    after = list(learner.actor.parameters())
+    assert result.updates == 3 and len(result.episode_returns) >= 3 * 16 * 3
+    assert all(torch.isfinite(p).all() for p in after)
+    assert any(not torch.equal(a, b) for a, b in zip(after, before, strict=True))
