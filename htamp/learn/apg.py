@@ -18,6 +18,7 @@ from __future__ import annotations
 
 import copy
 import dataclasses
+import logging
 import time
 from typing import Any
 
@@ -35,6 +36,8 @@ from htamp.learn.networks import (
 )
 from htamp.learn.off_policy import TrainResult, episode_bar, record_episodes
 from htamp.learn.policy import MotionPolicy
+
+log = logging.getLogger(__name__)
 
 
 class APGLearner:
@@ -118,10 +121,14 @@ class APGLearner:
         loop.result.wall_s = time.perf_counter() - loop.start
         return loop.result
 
-    def actor_step(self, loss: torch.Tensor) -> None:
-        """One clipped Adam step of the actor on ``loss``."""
-        gradient_step(self.actor_opt, loss, self.actor.parameters(), self.cfg.max_grad_norm)
-        self.updates += 1
+    def actor_step(self, loss: torch.Tensor) -> bool:
+        """One clipped Adam step of the actor on ``loss``; returns whether it was taken (a
+        gradient that is not finite is dropped)."""
+        stepped = gradient_step(
+            self.actor_opt, loss, self.actor.parameters(), self.cfg.max_grad_norm, True
+        )
+        self.updates += stepped
+        return stepped
 
     def value_steps(self, obs: torch.Tensor, target: torch.Tensor, gen: torch.Generator) -> None:
         """Regress V on the window's states ``obs`` (M, D) and their targets (M,)."""
@@ -130,7 +137,7 @@ class APGLearner:
             order = torch.randperm(len(obs), generator=gen).to(obs.device)
             for batch in order.split(cfg.critic_batch):
                 loss = (self.value(obs[batch]).squeeze(-1) - target[batch]).pow(2).mean()
-                gradient_step(self.value_opt, loss, self.value.parameters())
+                gradient_step(self.value_opt, loss, self.value.parameters(), finite_only=True)
         with torch.no_grad():
             targets: list[torch.Tensor] = [*self.value_target.parameters()]
             online: list[torch.Tensor] = [*self.value.parameters()]
@@ -239,11 +246,15 @@ class _Loop:
                 finished += self.running[done].tolist()
                 self.running[done] = 0.0
             obs = next_obs
-        learner.actor_step(loss / (n * cfg.horizon))
+        if learner.actor_step(loss / (n * cfg.horizon)):
+            self.result.updates += 1
+        else:
+            if not self.result.dropped_updates:
+                log.warning("apg: a window's gradient is not finite (diverged physics); dropped")
+            self.result.dropped_updates += 1
         env.cut_graph()
         self.steps += cfg.horizon
         self.result.env_steps += n * cfg.horizon
-        self.result.updates += 1
         states.append(env.get_observations()["policy"])  # the state after the last step
         target = self._targets(torch.stack(states), rewards, ends, torch.stack(finals))
         learner.value_steps(torch.cat(states[:-1]), target, self.gen)

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import math
+
 import torch
 from torch import nn
 
@@ -73,15 +75,25 @@ def init_last_layer(net: nn.Sequential, scale: float) -> None:
 
 
 def gradient_step(
-    optimizer: torch.optim.Optimizer, loss: torch.Tensor, params, max_grad_norm: float = 0.0
-) -> None:
+    optimizer: torch.optim.Optimizer,
+    loss: torch.Tensor,
+    params,
+    max_grad_norm: float = 0.0,
+    finite_only: bool = False,
+) -> bool:
     """One optimiser step on ``loss``, its gradient norm clipped at ``max_grad_norm`` (0:
-    not clipped)."""
+    not clipped); returns whether it stepped. With ``finite_only`` a gradient that is not
+    finite everywhere is dropped and the parameters kept (one diverged robot's NaN state
+    in a differentiable rollout reaches every weight through the backward pass)."""
     optimizer.zero_grad(set_to_none=True)
     loss.backward()
-    if max_grad_norm > 0:
-        nn.utils.clip_grad_norm_(params, max_grad_norm)
+    if max_grad_norm > 0 or finite_only:
+        norm = nn.utils.clip_grad_norm_(params, max_grad_norm if max_grad_norm > 0 else math.inf)
+        if finite_only and not bool(torch.isfinite(norm)):
+            optimizer.zero_grad(set_to_none=True)
+            return False
     optimizer.step()
+    return True
 
 
 def set_learning_rates(rates: list[tuple[torch.optim.Optimizer, float]], scale: float) -> None:

@@ -35,6 +35,9 @@ class TrainResult:
     """Robot control steps simulated (transitions collected)."""
     updates: int = 0
     """Gradient steps."""
+    dropped_updates: int = 0
+    """APG: actor steps dropped because their gradient was not finite (a robot's physics
+    diverged inside the window)."""
     wall_s: float = 0.0
     """Wall-clock seconds."""
     stopped_by: str = "budget"

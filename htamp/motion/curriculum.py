@@ -315,6 +315,13 @@ def run_curriculum(
             outcome.metric,
             outcome.score,
         )
+        if result.dropped_updates:
+            log.warning(
+                "motion: curriculum stage %s dropped %d of %d updates (gradient not finite)",
+                stage.name,
+                result.dropped_updates,
+                result.updates + result.dropped_updates,
+            )
         run.callback.on_stage_end(outcome)
         if checkpointer is not None:
             checkpointer.save(run.snapshot(k + 1, None))

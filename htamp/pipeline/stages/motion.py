@@ -52,6 +52,7 @@ def _summary(outcomes: list[CurriculumOutcome]) -> list[dict[str, Any]]:
             "episodes": len(o.train.episode_returns),
             "env_steps": o.train.env_steps,
             "updates": o.train.updates,
+            "dropped_updates": o.train.dropped_updates,
             "wall_s": o.train.wall_s,
             "checks": o.checks,
         }
