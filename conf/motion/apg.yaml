@@ -14,3 +14,10 @@ critic_hidden: [64, 64]
 apg:
   horizon: 16
   actor_lr: 0.005
+
+# Promotion checks fly robots drawn as training draws them (acts where motion.randomize
+# draws airframes, e.g. preset=robust): APG passes that check within the hover budget,
+# and hands on a policy that holds on every airframe, not only the nominal one
+# (docs/experiments/2026-12-25-apg-robust-hover.md).
+randomize:
+  in_checks: true
