@@ -11,8 +11,23 @@ from collections.abc import Callable
 from pathlib import Path
 from typing import TYPE_CHECKING
 
+from htamp.config.motion import RandomizationConfig
+
 if TYPE_CHECKING:
     from tests.forked import Forked
+
+#: Every airframe range drawn (the payload not), wide enough to see each act.
+EVERY_RANGE = RandomizationConfig(
+    payload_kg=[0.0, 0.0],
+    mass_scale=[0.8, 1.2],
+    inertia_scale=[0.8, 1.2],
+    arm_scale=[0.9, 1.1],
+    thrust_scale=[0.9, 1.1],
+    torque_scale=[0.9, 1.1],
+    motor_time_constant=[0.0, 0.05],
+    latency_steps=[0, 2],
+    noise_scale=[0.0, 3.0],
+)
 
 
 def htamp_env(**extra: str) -> dict[str, str]:

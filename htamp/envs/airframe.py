@@ -26,6 +26,7 @@ import numpy as np
 import torch
 
 from htamp.envs.array_kit import ArrayKit
+from htamp.sim.dynamics import put_rows
 from htamp.sim.params import QuadParams
 from htamp.sim.rotations import columns, components, math_of, quat_mul
 
@@ -80,10 +81,7 @@ class AirframeChain:
         """Scale robots ``ids``' observation noise by ``factor``."""
         if self.noise_scale is None:
             self.noise_scale = self.kit.zeros(self.n, 1) + 1.0
-        rows = torch.as_tensor(ids, device=self.noise_scale.device)  # out of place, as reset
-        self.noise_scale = self.noise_scale.index_put(
-            (rows, torch.zeros_like(rows)), factor.to(self.noise_scale.dtype)
-        )
+        self.noise_scale = put_rows(self.noise_scale, ids, factor[:, None])
 
     def state_dict(self) -> dict:
         """Each robot's drawn latency and noise factor (None where nothing was drawn)."""

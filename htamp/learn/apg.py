@@ -18,7 +18,6 @@ from __future__ import annotations
 
 import copy
 import dataclasses
-import logging
 import time
 from typing import Any
 
@@ -36,8 +35,6 @@ from htamp.learn.networks import (
 )
 from htamp.learn.off_policy import TrainResult, episode_bar, record_episodes
 from htamp.learn.policy import MotionPolicy
-
-log = logging.getLogger(__name__)
 
 
 class APGLearner:
@@ -248,9 +245,7 @@ class _Loop:
             obs = next_obs
         if learner.actor_step(loss / (n * cfg.horizon)):
             self.result.updates += 1
-        else:
-            if not self.result.dropped_updates:
-                log.warning("apg: a window's gradient is not finite (diverged physics); dropped")
+        else:  # reported with the stage's end (htamp.motion.curriculum)
             self.result.dropped_updates += 1
         env.cut_graph()
         self.steps += cfg.horizon

@@ -176,10 +176,10 @@ def write_figures(
     env: MotionEnvConfig,
     out_dir: Path,
     pair_speed: float | None = None,
-    baseline: tuple[str, MotionReport] | None = None,
+    baseline: tuple[str, TrackResult] | None = None,
 ) -> list[Path]:
     """Figures 4 (if there are curves), 5, its error over time (with ``baseline``'s, a
-    name and its report, when given) and 6 (if the pair flew) into ``out_dir``."""
+    name and its tracking flight, when given) and 6 (if the pair flew) into ``out_dir``."""
     reference = (env.track.center, env.track.radius)
     files = []
     if curves:
@@ -188,7 +188,7 @@ def write_figures(
     if report.track_hover_only is not None:
         flown["hover only"] = report.track_hover_only
     if baseline is not None:
-        flown[baseline[0]] = baseline[1].track
+        flown[baseline[0]] = baseline[1]
     radius = report.settle_radius_m
     traces = {
         label: ErrorTrace(

@@ -47,7 +47,7 @@ the flown mass, every principal moment of inertia, the arm length (the roll and 
 torques), the thrust coefficient (thrust and those torques) and the yaw coefficient."""
 
 
-def _put(values: torch.Tensor, ids: Any, new: torch.Tensor | float) -> torch.Tensor:
+def put_rows(values: torch.Tensor, ids: Any, new: torch.Tensor | float) -> torch.Tensor:
     """``values`` with ``values[ids] = new``, out of place: a differentiable rollout's graph
     may hold the per-robot values it stepped with, which an episode's reset changes."""
     index = torch.as_tensor(ids, device=values.device)
@@ -191,11 +191,11 @@ class TorchQuads:
 
     def set_payload(self, ids: torch.Tensor, mass: torch.Tensor | float) -> None:
         """Set the mass held at the body centre of robots ``ids`` (0 to release)."""
-        self.payload = _put(self.payload, ids, mass)
+        self.payload = put_rows(self.payload, ids, mass)
 
     def set_aero_scale(self, ids: torch.Tensor, scale: torch.Tensor | float) -> None:
         """Scale the aerodynamic coefficients of robots ``ids`` (1 = the configured ones)."""
-        self.aero_scale = _put(self.aero_scale, ids, scale)
+        self.aero_scale = put_rows(self.aero_scale, ids, scale)
         self._scaled = True
 
     def set_airframe_factor(
@@ -226,7 +226,7 @@ class TorchQuads:
                 (self.num_robots,), self.params.motor_alpha, device=self.device, dtype=self.dtype
             )
         tau = torch.as_tensor(tau, device=self.device, dtype=self.dtype)
-        self.motor_alpha = _put(self.motor_alpha, ids, lag_weight(tau, self.params.physics_dt))
+        self.motor_alpha = put_rows(self.motor_alpha, ids, lag_weight(tau, self.params.physics_dt))
 
     def step(self, rpm_cmd: torch.Tensor) -> None:
         """Hold the (N, R) rotor command for ``params.substeps`` physics steps (in place:

@@ -110,18 +110,12 @@ def test_apg_back_propagates_with_every_airframe_switch_and_draw_on() -> None:
     # Episodes of 5 control steps end inside every 16-step window, so robots are re-drawn
     # (lag, latency, aerodynamic scale, payload) while a window's graph holds the old
     # values, and the latency queue carries commands from one window into the next.
-    from htamp.config.motion import MotionAlgo, RandomizationConfig
+    from htamp.config.motion import MotionAlgo
     from htamp.config.sim import AirframeConfig
     from htamp.motion.train import build_learner
+    from tests.helpers import EVERY_RANGE
 
-    randomize = RandomizationConfig(
-        mass_scale=[0.8, 1.2],
-        thrust_scale=[0.9, 1.1],
-        aero_scale=[0.5, 1.5],
-        motor_time_constant=[0.0, 0.06],
-        latency_steps=[0, 1],
-        noise_scale=[0.5, 1.5],
-    )
+    randomize = dataclasses.replace(EVERY_RANGE, payload_kg=[0.0, 0.006], aero_scale=[0.5, 1.5])
     motion = paper_motion(
         algo=MotionAlgo.apg, num_envs=16, actor_hidden=[16, 16], randomize=randomize
     )

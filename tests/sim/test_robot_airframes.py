@@ -18,18 +18,7 @@ from htamp.envs.vec_env import MotionVecEnv
 from htamp.motion.training_env import TrainingEnv, stage_env_config
 from htamp.sim.dynamics import TorchQuads
 from htamp.sim.params import QuadParams
-
-EVERY_RANGE = RandomizationConfig(
-    payload_kg=[0.0, 0.0],
-    mass_scale=[0.8, 1.2],
-    inertia_scale=[0.8, 1.2],
-    arm_scale=[0.9, 1.1],
-    thrust_scale=[0.9, 1.1],
-    torque_scale=[0.9, 1.1],
-    motor_time_constant=[0.0, 0.05],
-    latency_steps=[0, 2],
-    noise_scale=[0.0, 3.0],
-)
+from tests.helpers import EVERY_RANGE
 
 
 def _quads(n: int, robot: RobotConfig | None = None, sim: SimConfig | None = None) -> TorchQuads:

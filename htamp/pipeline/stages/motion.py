@@ -216,7 +216,7 @@ def run_motion(ctx: StageContext) -> None:
         env,
         ctx.out_dir,
         motion.eval.pair_speed,
-        None if geometric is None else ("geometric", geometric),
+        None if geometric is None else ("geometric", geometric.track),
     )
     train = {k: v for k, v in info.items() if k != "curves"}
     meta = {**policy.meta, "metrics": metrics, "scenario": ctx.scenario.name}
