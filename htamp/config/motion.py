@@ -1,6 +1,7 @@
 """Typed config of motion learning: the algorithm, its networks, its loop, its evaluation.
 
-Every motion default lives here, once: the values the default pipeline trains with
+Every motion default lives here or in the learners' files beside it (``off_policy.py``,
+``learners.py``), once: the values the default pipeline trains with
 (``htamp --cfg job`` shows them; evidence in docs/experiments/2026-12-13-default-curriculum.md).
 The files under ``conf/motion/`` pick the algorithm and state only where an option differs;
 a curriculum file holds its stages and no motion setting.
@@ -21,6 +22,7 @@ from htamp.config.motion_env import (
     RewardConfig,
     TrackConfig,
 )
+from htamp.config.off_policy import OffPolicyConfig
 
 DEVICE_NAME = re.compile(r"cpu|cuda(:\d+)?|mps|xpu(:\d+)?")
 """The torch devices ``motion.device`` may name."""
@@ -48,89 +50,6 @@ class SimBackend(str, Enum):
 
     torch = "torch"
     pybullet = "pybullet"
-
-
-class NoiseKind(str, Enum):
-    """Exploration noise added to the actor's action."""
-
-    gaussian = "gaussian"
-    ou = "ou"
-
-
-class WarmupKind(str, Enum):
-    """How the first ``learning_starts`` transitions are collected."""
-
-    policy = "policy"
-    """The untrained actor plus exploration noise (near hover with a near-zero last layer)."""
-    uniform = "uniform"
-    """Uniform random actions in [-1, 1] (flip a quadrotor within a few steps)."""
-
-
-@dataclass
-class OffPolicyConfig:
-    """DDPG / TD3 hyperparameters (TD3's three changes are switched by ``algo``)."""
-
-    gamma: float = 0.97
-    """Discount (0.97: a horizon of ~0.7 s at 48 Hz, long enough to see a tilt become a
-    move; 0.99 learned more slowly in the bench)."""
-    tau: float = 0.01
-    """Polyak weight of the slow target networks."""
-    actor_lr: float = 3e-4
-    """Adam step size of the actor."""
-    critic_lr: float = 1e-3
-    """Adam step size of the critic(s)."""
-    batch_size: int = 256
-    """Transitions per gradient step."""
-    buffer_size: int = 1_000_000
-    """Replay capacity in transitions."""
-    learning_starts: int = 10_000
-    """Transitions collected before the first update (see ``warmup``)."""
-    warmup: WarmupKind = WarmupKind.policy
-    """What collects the first ``learning_starts`` transitions."""
-    updates_per_step: int = 4
-    """Gradient steps per step of the batched environment (all robots at once)."""
-    n_step: int = 3
-    """Steps summed into each TD target (1 = the paper's one-step DDPG; 3 reached 95 %
-    hover success in ~70 % of the updates in the bench)."""
-    noise: NoiseKind = NoiseKind.gaussian
-    """Exploration noise: Gaussian or Ornstein-Uhlenbeck."""
-    noise_sigma: float = 0.05
-    """Standard deviation of the exploration noise (action units). Small: a rotor-speed
-    difference of 0.1 spins a cf2x at ~50 rad/s^2."""
-    ou_theta: float = 0.15
-    """Mean reversion of the OU noise per control step."""
-    policy_delay: int = 2
-    """TD3: critic updates per actor update (DDPG: 1)."""
-    target_noise: float = 0.05
-    """TD3: std of the target-policy smoothing noise (DDPG: none)."""
-    target_noise_clip: float = 0.1
-    """TD3: clip of the target-policy smoothing noise."""
-    max_grad_norm: float = 0.0
-    """Gradient-norm clip; 0 disables it."""
-    final_layer_init: float = 3e-3
-    """The actor's last layer starts uniform in +-this (DDPG paper); 0 keeps torch's init."""
-    compile: bool = False
-    """Compile the update's losses (forward and backward) with ``torch.compile``: the
-    same results within float round-off (bench/bench_update.py measures the speed)."""
-    policy_average: float = 0.001
-    """Polyak weight of a slow average of the actor that the promotion checks judge and
-    the stages hand on (0: the online actor itself); 0.001 averages about a thousand
-    updates, since the online actor's tracking swings widely from one check to the next."""
-
-    def __post_init__(self) -> None:
-        """Reject values the loop cannot use, naming the key."""
-        require(
-            "motion.off_policy",
-            self,
-            ">= 1",
-            "batch_size",
-            "buffer_size",
-            "updates_per_step",
-            "policy_delay",
-            "n_step",
-        )
-        require("motion.off_policy", self, "in (0, 1]", "tau")
-        require("motion.off_policy", self, "in [0, 1)", "gamma", "policy_average")
 
 
 @dataclass

@@ -15,7 +15,9 @@ import torch
 import torch.nn.functional as F
 from torch import nn
 
-from htamp.config.motion import MotionAlgo, OffPolicyConfig
+from htamp.config.motion import MotionAlgo
+from htamp.config.off_policy import OffPolicyConfig, UpdateKind
+from htamp.learn.fused_update import FusedUpdate
 from htamp.learn.networks import (
     InputScaling,
     gradient_step,
@@ -111,11 +113,16 @@ class ActorCritic:
         """Critic updates done so far."""
         self._critic_loss_fn = self._critic_loss
         self._actor_loss_fn = self._actor_loss
-        if cfg.compile:
+        self._critic_step = self._autograd_critic_step
+        self._actor_step = self._autograd_actor_step
+        if UpdateKind(cfg.update) is UpdateKind.compiled:
             # Both losses' forward and backward fused by torch.compile; the optimisers'
             # fused Adam steps stay eager.
             self._critic_loss_fn = torch.compile(self._critic_loss, dynamic=False)
             self._actor_loss_fn = torch.compile(self._actor_loss, dynamic=False)
+        elif UpdateKind(cfg.update) is UpdateKind.fused:
+            fused = FusedUpdate(self)
+            self._critic_step, self._actor_step = fused.critic_step, fused.actor_step
 
     def _make_targets_and_optimisers(self) -> None:
         """Target copies of the networks, the actor's slow average when asked, and the
@@ -182,25 +189,30 @@ class ActorCritic:
         noise = (torch.randn(shape) * self.target_noise).clamp(-clip, clip)
         return noise.to(self.device)
 
+    def _autograd_critic_step(
+        self, batch: dict[str, torch.Tensor], noise: torch.Tensor | None
+    ) -> torch.Tensor:
+        loss = self._critic_loss_fn(batch, noise)
+        gradient_step(self.critic_opt, loss, self.critics.parameters(), self.cfg.max_grad_norm)
+        return loss.detach()
+
+    def _autograd_actor_step(self, obs: torch.Tensor) -> torch.Tensor:
+        self.critics.requires_grad_(False)
+        loss = self._actor_loss_fn(obs)
+        self.critics.requires_grad_(True)
+        gradient_step(self.actor_opt, loss, self.actor.parameters(), self.cfg.max_grad_norm)
+        return loss.detach()
+
     def update(self, batch: dict[str, torch.Tensor]) -> dict[str, float]:
         """One gradient step on a batch with ``obs``, ``action``, ``reward``, ``next_obs``
         and ``terminal`` (1.0 where the episode truly ended; time limits bootstrap), and
         optionally ``discount`` (the factor of the bootstrap, gamma^k for k-step returns)."""
-        critic_loss = self._critic_loss_fn(batch, self._smoothing_noise(batch))
-        gradient_step(
-            self.critic_opt, critic_loss, self.critics.parameters(), self.cfg.max_grad_norm
-        )
+        critic_loss = self._critic_step(batch, self._smoothing_noise(batch))
         self.updates += 1
-        info = {"critic_loss": float(critic_loss.detach()) / len(self.critics)}
+        info = {"critic_loss": float(critic_loss) / len(self.critics)}
         if self.updates % self.policy_delay == 0:
-            self.critics.requires_grad_(False)
-            actor_loss = self._actor_loss_fn(batch["obs"])
-            self.critics.requires_grad_(True)
-            gradient_step(
-                self.actor_opt, actor_loss, self.actor.parameters(), self.cfg.max_grad_norm
-            )
+            info["actor_loss"] = float(self._actor_step(batch["obs"]))
             self.soft_update()
-            info["actor_loss"] = float(actor_loss.detach())
         return info
 
     @torch.no_grad()

@@ -16,7 +16,7 @@ from dataclasses import dataclass, field
 import torch
 from tqdm import tqdm
 
-from htamp.config.motion import NoiseKind, OffPolicyConfig, WarmupKind
+from htamp.config.off_policy import NoiseKind, OffPolicyConfig, WarmupKind
 from htamp.learn.actor_critic import ActorCritic
 from htamp.learn.callback import TrainingCallback
 from htamp.learn.noise import GaussianNoise, OUNoise

@@ -8,7 +8,7 @@ import pytest
 import torch
 
 from htamp.config.curriculum import CurriculumConfig, CurriculumStage, PromotionMetric
-from htamp.config.motion import OffPolicyConfig
+from htamp.config.off_policy import OffPolicyConfig
 from htamp.learn.actor_critic import ActorCritic
 from htamp.learn.callback import CurriculumCallback
 from htamp.learn.off_policy import OffPolicyLearner
@@ -218,7 +218,7 @@ def _equal(a, b) -> bool:
 
 
 def _off_policy_learner():
-    from htamp.config.motion import NoiseKind
+    from htamp.config.off_policy import NoiseKind
 
     cfg = OffPolicyConfig(
         batch_size=32, learning_starts=64, updates_per_step=1, noise=NoiseKind.ou, n_step=3

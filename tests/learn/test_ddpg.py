@@ -5,7 +5,8 @@ from __future__ import annotations
 import pytest
 import torch
 
-from htamp.config.motion import MotionAlgo, NoiseKind, OffPolicyConfig
+from htamp.config.motion import MotionAlgo
+from htamp.config.off_policy import NoiseKind, OffPolicyConfig, UpdateKind
 from htamp.learn.actor_critic import ActorCritic
 from htamp.learn.callback import StopWhen
 from htamp.learn.noise import OUNoise
@@ -170,32 +171,65 @@ def test_should_stop_ends_training_early() -> None:
     assert result.stopped_by == "threshold" and 64 <= len(result.episode_returns) <= 80
 
 
-@pytest.mark.slow
-@pytest.mark.parametrize("algo", [MotionAlgo.ddpg, MotionAlgo.td3])
-def test_the_compiled_update_gives_the_eager_results(algo: MotionAlgo) -> None:
-    # motion.off_policy.compile: torch.compile fuses the losses; over a short run the
-    # weights stay within float round-off of the eager learner fed the same batches
-    # (TD3's smoothing noise is drawn eagerly, so both draw the same numbers).
-    def make(compile_: bool) -> ActorCritic:
-        cfg = OffPolicyConfig(compile=compile_)
+def _same_run(algo: MotionAlgo, update: UpdateKind, **cfg_overrides: float) -> None:
+    """An eager learner and one computing its updates as ``update``, from the same weights
+    fed the same 30 batches (n-step discounts and terminals among them): the weights stay
+    within float round-off, and the updates did move them."""
+
+    def make(kind: UpdateKind) -> ActorCritic:
+        cfg = OffPolicyConfig(update=kind, **cfg_overrides)  # type: ignore[arg-type]
         return ActorCritic(12, 4, [32, 32], [32, 32], cfg, algo, [0.5] * 12, 1.0)
 
     torch.manual_seed(0)
-    eager, compiled = make(False), make(True)
-    compiled.load_state_dict(eager.state_dict())
+    eager, other = make(UpdateKind.eager), make(update)
+    other.load_state_dict(eager.state_dict())
     start = [p.clone() for p in eager.actor.parameters()]
-    batches = [_batch() for _ in range(30)]
-    for learner in (eager, compiled):
-        torch.manual_seed(1)
-        for batch in batches:
-            learner.update(batch)
+    batches = [
+        {**_batch(), "terminal": (torch.rand(32) < 0.2).float(), "discount": torch.rand(32)}
+        for _ in range(30)
+    ]
+    losses, first_grads = {}, {}
+    for learner in (eager, other):
+        torch.manual_seed(1)  # TD3's smoothing noise: the same draws
+        delay = learner.policy_delay  # the first update that steps the actor too
+        losses[id(learner)] = [learner.update(batch) for batch in batches[:delay]]
+        nets = (learner.actor, learner.critics)
+        first_grads[id(learner)] = [p.grad.clone() for net in nets for p in net.parameters()]
+        losses[id(learner)] += [learner.update(batch) for batch in batches[delay:]]
+    # the gradients themselves (Adam's step hardly depends on their scale)
+    for a, b in zip(first_grads[id(eager)], first_grads[id(other)], strict=True):
+        assert torch.allclose(a, b, atol=1e-6, rtol=1e-4)
     pairs = [
-        *zip(eager.actor.parameters(), compiled.actor.parameters(), strict=True),
-        *zip(eager.critics.parameters(), compiled.critics.parameters(), strict=True),
+        *zip(eager.actor.parameters(), other.actor.parameters(), strict=True),
+        *zip(eager.critics.parameters(), other.critics.parameters(), strict=True),
+        *zip(eager.actor_target.parameters(), other.actor_target.parameters(), strict=True),
     ]
     assert all(torch.allclose(a, b, atol=1e-5, rtol=1e-4) for a, b in pairs)
+    for mine, theirs in zip(losses[id(eager)], losses[id(other)], strict=True):
+        assert mine.keys() == theirs.keys()
+        assert all(abs(mine[k] - theirs[k]) <= 1e-4 * (1 + abs(mine[k])) for k in mine)
     moved = max(
         float((a - b).detach().abs().max())
         for a, b in zip(start, eager.actor.parameters(), strict=False)
     )
     assert moved > 1e-3  # the updates did change the weights
+    assert (
+        other.actor_opt.state_dict()["state"][0]["step"]
+        == eager.actor_opt.state_dict()["state"][0]["step"]
+    )
+
+
+@pytest.mark.parametrize("algo", [MotionAlgo.ddpg, MotionAlgo.td3])
+@pytest.mark.parametrize("clip", [0.0, 0.05])
+def test_the_update_by_hand_gives_the_eager_results(algo: MotionAlgo, clip: float) -> None:
+    # motion.off_policy.update=fused: no autograd, Adam's kernel called directly; with a
+    # gradient clip small enough to act on every step, and without one.
+    _same_run(algo, UpdateKind.fused, max_grad_norm=clip)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("algo", [MotionAlgo.ddpg, MotionAlgo.td3])
+def test_the_compiled_update_gives_the_eager_results(algo: MotionAlgo) -> None:
+    # motion.off_policy.update=compiled: torch.compile fuses the losses (TD3's smoothing
+    # noise is drawn eagerly, so both draw the same numbers).
+    _same_run(algo, UpdateKind.compiled)
