@@ -52,8 +52,9 @@ def main() -> None:
     parser.add_argument("--blocks", type=int, default=10)
     parser.add_argument("--per-block", type=int, default=200)
     parser.add_argument("--batch", type=int, default=256)
+    parser.add_argument("--threads", type=int, default=1, help="torch intra-op threads")
     args = parser.parse_args()
-    torch.set_num_threads(1)
+    torch.set_num_threads(args.threads)
     scale = [1.0] * 3 + [0.5] * 3 + [0.2] * 6 + [33.3] * 3
     kinds = ["eager", *[k for k in args.kinds if k != "eager"]]  # eager: the reference
 
