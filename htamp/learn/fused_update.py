@@ -13,6 +13,7 @@ losses are :mod:`htamp.learn.actor_critic`'s, to float round-off (tests/learn/te
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
@@ -125,7 +126,7 @@ def adam_step(optimizer: torch.optim.Optimizer) -> None:
     )
 
 
-def clip_gradients(params: list[torch.Tensor], max_norm: float) -> None:
+def clip_gradients(params: Sequence[torch.Tensor], max_norm: float) -> None:
     """Scale the gradients of ``params`` to a total norm of at most ``max_norm`` (0: not
     clipped), as ``nn.utils.clip_grad_norm_`` does."""
     if max_norm > 0:
@@ -146,6 +147,10 @@ class FusedUpdate:
         self.actor_target = Dense.of(learner.actor_target)
         self.critics = [Dense.of(c) for c in learner.critics]
         self.critic_targets = [Dense.of(c) for c in learner.critic_targets]
+        self.actor_params = list(learner.actor.parameters())
+        """The actor's parameters, listed once (a module's listing walks its tree)."""
+        self.critic_params = list(learner.critics.parameters())
+        """The critics' parameters, listed once."""
 
     def _scaled(self, obs: torch.Tensor) -> torch.Tensor:
         return self.scaling(obs) if self.scaling is not None else obs
@@ -174,7 +179,7 @@ class FusedUpdate:
             error = q.squeeze(-1) - target
             loss = loss + error.square().mean()
             critic.backward(inputs, (error * (2.0 / len(error))).unsqueeze(-1))
-        clip_gradients(list(learner.critics.parameters()), learner.cfg.max_grad_norm)
+        clip_gradients(self.critic_params, learner.cfg.max_grad_norm)
         adam_step(learner.critic_opt)
         return loss
 
@@ -192,6 +197,6 @@ class FusedUpdate:
         assert grad_in is not None
         grad_action = grad_in[:, x.shape[1] :] * (1.0 - action * action)
         self.actor.backward(actor_inputs, grad_action)
-        clip_gradients(list(learner.actor.parameters()), learner.cfg.max_grad_norm)
+        clip_gradients(self.actor_params, learner.cfg.max_grad_norm)
         adam_step(learner.actor_opt)
         return -q.mean()
