@@ -12,7 +12,6 @@ apart, and the learners' weights after the same updates are compared with eager'
 from __future__ import annotations
 
 import argparse
-import copy
 import statistics
 import time
 
@@ -63,13 +62,11 @@ def main() -> None:
         torch.manual_seed(0)
         return ActorCritic(15, 4, [128, 128], [128, 128], cfg, MotionAlgo(args.algo), scale, 1.0)
 
-    learners = {kind: make(kind) for kind in kinds}
-    start = copy.deepcopy(learners["eager"].state_dict())
+    learners = {kind: make(kind) for kind in kinds}  # the same seed: the same weights
     gen = torch.Generator().manual_seed(1)
     batches = [_batch(gen, args.batch, 15) for _ in range(args.per_block)]
     first_s = {}
     for kind, learner in learners.items():
-        learner.load_state_dict(copy.deepcopy(start))
         torch.manual_seed(0)
         t0 = time.perf_counter()
         learner.update(batches[0])  # a compile happens here

@@ -115,12 +115,13 @@ class ActorCritic:
         self._actor_loss_fn = self._actor_loss
         self._critic_step = self._autograd_critic_step
         self._actor_step = self._autograd_actor_step
-        if UpdateKind(cfg.update) is UpdateKind.compiled:
+        kind = UpdateKind(cfg.update)
+        if kind is UpdateKind.compiled:
             # Both losses' forward and backward fused by torch.compile; the optimisers'
             # fused Adam steps stay eager.
             self._critic_loss_fn = torch.compile(self._critic_loss, dynamic=False)
             self._actor_loss_fn = torch.compile(self._actor_loss, dynamic=False)
-        elif UpdateKind(cfg.update) is UpdateKind.fused:
+        elif kind is UpdateKind.fused:
             fused = FusedUpdate(self)
             self._critic_step, self._actor_step = fused.critic_step, fused.actor_step
 

@@ -13,14 +13,13 @@ losses are :mod:`htamp.learn.actor_critic`'s, to float round-off (tests/learn/te
 
 from __future__ import annotations
 
-from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
 import torch
 from torch import nn
 
-from htamp.learn.networks import InputScaling
+from htamp.learn.networks import InputScaling, clip_gradients
 
 if TYPE_CHECKING:
     from htamp.learn.actor_critic import ActorCritic
@@ -124,13 +123,6 @@ def adam_step(optimizer: torch.optim.Optimizer) -> None:
         eps=group["eps"],
         maximize=False,
     )
-
-
-def clip_gradients(params: Sequence[torch.Tensor], max_norm: float) -> None:
-    """Scale the gradients of ``params`` to a total norm of at most ``max_norm`` (0: not
-    clipped), as ``nn.utils.clip_grad_norm_`` does."""
-    if max_norm > 0:
-        nn.utils.clip_grad_norm_(params, max_norm)
 
 
 class FusedUpdate:

@@ -87,12 +87,21 @@ def gradient_step(
     in a differentiable rollout reaches every weight through the backward pass)."""
     optimizer.zero_grad(set_to_none=True)
     loss.backward()
+    if not clip_gradients(params, max_grad_norm, finite_only):
+        optimizer.zero_grad(set_to_none=True)
+        return False
+    optimizer.step()
+    return True
+
+
+def clip_gradients(params, max_grad_norm: float = 0.0, finite_only: bool = False) -> bool:
+    """Scale the gradients of ``params`` to a total norm of at most ``max_grad_norm`` (0: not
+    clipped); with ``finite_only``, return False where the gradient is not finite
+    everywhere (True otherwise)."""
     if max_grad_norm > 0 or finite_only:
         norm = nn.utils.clip_grad_norm_(params, max_grad_norm if max_grad_norm > 0 else math.inf)
         if finite_only and not bool(torch.isfinite(norm)):
-            optimizer.zero_grad(set_to_none=True)
             return False
-    optimizer.step()
     return True
 
 
