@@ -40,6 +40,12 @@ TRACK_RMSE_HOVER_ONLY_PHASES = "track/eval/rmse_hover_only_phases_m"
 TRACK_SETTLE = "track/eval/settle_s"
 TRAIN_WALL = "motion/train/wall_s"
 TRAIN_STEPS = "motion/train/env_steps"
+STAGE_WALL = "{stage}/train/wall_s"
+"""Training seconds of one curriculum stage, checks included (``hover/train/wall_s``: the
+time to pass the hover stage)."""
+PEAK_RSS = "motion/peak_rss_mb"
+"""The process's peak resident memory when the motion stage ends (MB): the job's own where
+each job runs in a process of its own (``htamp`` alone, or a process-per-job launcher)."""
 
 #: Figure files written next to the policy (paper figures 4, 5 and 6, and figure 5's
 #: error over time).

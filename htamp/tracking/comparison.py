@@ -19,8 +19,13 @@ from htamp.stats.seeds import SeedSummary, summarize, summarize_rate
 HEADLINE = (
     "hover/eval/success_rate",
     "hover/eval/final_error_m",
+    "hover/eval/payload_success_rate",
+    "hover/eval/payload_final_error_m",
     "track/eval/rmse_m",
     "track/eval/rmse_phases_m",
+    "hover/train/wall_s",
+    "motion/train/wall_s",
+    "motion/peak_rss_mb",
     "uncertainty/p_pick",
     "uncertainty/p_collision",
     "task/vi/optimal_return",
@@ -36,6 +41,7 @@ HEADLINE = (
 #: their interval over seeds is Wilson's over the pooled counts.
 RATE_TRIALS = {
     "hover/eval/success_rate": "motion.eval.hover_episodes",
+    "hover/eval/payload_success_rate": "motion.eval.hover_episodes",
     "mission/success_rate": "mission.missions",
 }
 

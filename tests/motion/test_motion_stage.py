@@ -68,6 +68,11 @@ def test_motion_stage_records_and_reloads(compose_cfg, store: Path, tmp_path, mo
     child, parent = runs["motion"], runs["pipeline"]
     assert child.info.status == "FINISHED"
     assert set(child.data.metrics) >= DESIGN_METRICS
+    # each curriculum stage's seconds, which add up to the whole curriculum's; the peak memory
+    stage_walls = [child.data.metrics[f"{name}/train/wall_s"] for name in ("hover", *RAMP, "track")]
+    assert min(stage_walls) > 0
+    assert sum(stage_walls) == pytest.approx(child.data.metrics["motion/train/wall_s"])
+    assert child.data.metrics["motion/peak_rss_mb"] > 100  # torch alone takes more
     assert set(motion.metrics) >= {
         "hover/eval/payload_success_rate",
         "track/eval/pair_rmse_m",
@@ -152,6 +157,11 @@ def test_rsl_rl_algorithms_run_through_the_same_stage(
     assert motion.policy.spec["algo"] == algo and motion.policy.spec["output"] == output
     child = _runs(store)["motion"]
     assert set(child.data.metrics) >= DESIGN_METRICS
+    # each curriculum stage's seconds, which add up to the whole curriculum's; the peak memory
+    stage_walls = [child.data.metrics[f"{name}/train/wall_s"] for name in ("hover", *RAMP, "track")]
+    assert min(stage_walls) > 0
+    assert sum(stage_walls) == pytest.approx(child.data.metrics["motion/train/wall_s"])
+    assert child.data.metrics["motion/peak_rss_mb"] > 100  # torch alone takes more
     assert any(
         k.startswith(f"hover/{algo}/") for k in child.data.metrics
     )  # rsl-rl's own scalars, via its writer

@@ -90,3 +90,39 @@ def test_best_job_follows_the_objective_direction() -> None:
     )  # not the failed 99
     assert best_job(rows, None, "minimize") is None
     assert best_job(rows, "no/such/metric", "minimize") is None
+
+
+def test_one_table_of_learners_has_their_hover_time_memory_and_payload_rates() -> None:
+    """A sweep over ``motion=...`` compares what bench/bench_motion.py's rows do: the time
+    to pass the hover stage, the curriculum's, the peak memory, and the payload hover
+    success as a rate (Wilson over the pooled episodes)."""
+    rows = [
+        JobRow(
+            [f"motion={algo}", f"seed={seed}"],
+            "FINISHED",
+            {
+                "hover/train/wall_s": 60.0 + 10 * seed + (40 if algo == "ddpg" else 0),
+                "motion/train/wall_s": 400.0 + seed,
+                "motion/peak_rss_mb": 800.0,
+                "hover/eval/payload_success_rate": 0.99,
+                "hover/eval/success_rate": 1.0,
+            },
+            {"hover/eval/success_rate": 100, "hover/eval/payload_success_rate": 100},
+        )
+        for algo in ("ddpg", "apg")
+        for seed in range(3)
+    ]
+    stats = {(s.group, s.metric): s.summary for s in seed_statistics(rows)}
+    assert stats[("motion=ddpg", "hover/train/wall_s")].median == pytest.approx(110.0)
+    assert stats[("motion=apg", "hover/train/wall_s")].median == pytest.approx(70.0)
+    payload = stats[("motion=apg", "hover/eval/payload_success_rate")]
+    assert payload.interval == "wilson"
+    assert (payload.ci95_low, payload.ci95_high) == pytest.approx(wilson_interval(297, 300))
+    metrics = [m for (group, m) in stats if group == "motion=apg"]
+    assert metrics == [
+        "hover/eval/success_rate",
+        "hover/eval/payload_success_rate",
+        "hover/train/wall_s",
+        "motion/train/wall_s",
+        "motion/peak_rss_mb",
+    ]

@@ -16,6 +16,7 @@ from __future__ import annotations
 
 import dataclasses
 import json
+import resource
 from typing import TYPE_CHECKING, Any
 
 from omegaconf import OmegaConf
@@ -119,6 +120,7 @@ def _train(
     for k, o in enumerate(outcomes):
         wall, env_steps = wall + o.train.wall_s, env_steps + o.train.env_steps
         rec.log_metrics({rep.TRAIN_WALL: wall, rep.TRAIN_STEPS: env_steps}, k)
+    rec.log_metrics({rep.STAGE_WALL.format(stage=o.name): o.train.wall_s for o in outcomes}, 0)
     rec.set_tags({f"motion.{o.name}.promoted_by": o.promoted_by for o in outcomes})
     policy = outcomes[-1].policy.with_stages({o.name: o.policy for o in outcomes})
     info = {
@@ -210,6 +212,10 @@ def run_motion(ctx: StageContext) -> None:
         geometric = rep.evaluate_baseline(_geometric(ctx, robot, sim), env, robot, sim, motion.eval)
         metrics.update(rep.prefixed(geometric))
     ctx.recorder.log_metrics(metrics, 0)
+    # Apart from the evaluation's metrics: a reloaded policy's evaluation repeats them exactly.
+    ctx.recorder.log_metrics(
+        {rep.PEAK_RSS: resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024}, 0
+    )
     figures = rep.write_figures(
         report,
         info.get("curves", {}),
