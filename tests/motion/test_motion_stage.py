@@ -56,6 +56,14 @@ def _runs(store: Path) -> dict[str, object]:
     return {r.data.tags["htamp.stage"]: r for r in runs}
 
 
+def _assert_stage_seconds_and_memory(metrics: dict[str, float]) -> None:
+    """Each curriculum stage's seconds, which add up to the whole curriculum's; the peak memory."""
+    stage_walls = [metrics[f"{name}/train/wall_s"] for name in ("hover", *RAMP, "track")]
+    assert min(stage_walls) > 0
+    assert sum(stage_walls) == pytest.approx(metrics["motion/train/wall_s"])
+    assert metrics["motion/peak_rss_mb"] > 100  # torch alone takes more
+
+
 @pytest.mark.slow
 def test_motion_stage_records_and_reloads(compose_cfg, store: Path, tmp_path, monkeypatch) -> None:
     scratch = tmp_path / "scratch"
@@ -68,11 +76,7 @@ def test_motion_stage_records_and_reloads(compose_cfg, store: Path, tmp_path, mo
     child, parent = runs["motion"], runs["pipeline"]
     assert child.info.status == "FINISHED"
     assert set(child.data.metrics) >= DESIGN_METRICS
-    # each curriculum stage's seconds, which add up to the whole curriculum's; the peak memory
-    stage_walls = [child.data.metrics[f"{name}/train/wall_s"] for name in ("hover", *RAMP, "track")]
-    assert min(stage_walls) > 0
-    assert sum(stage_walls) == pytest.approx(child.data.metrics["motion/train/wall_s"])
-    assert child.data.metrics["motion/peak_rss_mb"] > 100  # torch alone takes more
+    _assert_stage_seconds_and_memory(child.data.metrics)
     assert set(motion.metrics) >= {
         "hover/eval/payload_success_rate",
         "track/eval/pair_rmse_m",
@@ -157,11 +161,7 @@ def test_rsl_rl_algorithms_run_through_the_same_stage(
     assert motion.policy.spec["algo"] == algo and motion.policy.spec["output"] == output
     child = _runs(store)["motion"]
     assert set(child.data.metrics) >= DESIGN_METRICS
-    # each curriculum stage's seconds, which add up to the whole curriculum's; the peak memory
-    stage_walls = [child.data.metrics[f"{name}/train/wall_s"] for name in ("hover", *RAMP, "track")]
-    assert min(stage_walls) > 0
-    assert sum(stage_walls) == pytest.approx(child.data.metrics["motion/train/wall_s"])
-    assert child.data.metrics["motion/peak_rss_mb"] > 100  # torch alone takes more
+    _assert_stage_seconds_and_memory(child.data.metrics)
     assert any(
         k.startswith(f"hover/{algo}/") for k in child.data.metrics
     )  # rsl-rl's own scalars, via its writer

@@ -119,8 +119,10 @@ def _train(
     wall = env_steps = 0.0
     for k, o in enumerate(outcomes):
         wall, env_steps = wall + o.train.wall_s, env_steps + o.train.env_steps
-        rec.log_metrics({rep.TRAIN_WALL: wall, rep.TRAIN_STEPS: env_steps}, k)
-    rec.log_metrics({rep.STAGE_WALL.format(stage=o.name): o.train.wall_s for o in outcomes}, 0)
+        stage_wall = rep.STAGE_WALL.format(stage=o.name)
+        rec.log_metrics(
+            {rep.TRAIN_WALL: wall, rep.TRAIN_STEPS: env_steps, stage_wall: o.train.wall_s}, k
+        )
     rec.set_tags({f"motion.{o.name}.promoted_by": o.promoted_by for o in outcomes})
     policy = outcomes[-1].policy.with_stages({o.name: o.policy for o in outcomes})
     info = {
