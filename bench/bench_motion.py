@@ -30,7 +30,6 @@ from __future__ import annotations
 
 import argparse
 import math
-import resource
 import statistics
 import time
 
@@ -47,6 +46,7 @@ from htamp.motion.evaluate import evaluate_hover
 from htamp.motion.train import build_learner, hover_score
 from htamp.motion.training_env import make_training_env, stage_env_config
 from htamp.stats.seeds import summarize
+from htamp.tracking.provenance import peak_rss_mb
 
 
 def default_setup(hydra_overrides: list[str]) -> tuple:
@@ -188,7 +188,7 @@ def main() -> None:
             f"{spread.q25:.0f}-{spread.q75:.0f} | {ci} | {low:.2f} |"
         )
     print(
-        f"\npeak RSS {resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024:.0f} MB; "
+        f"\npeak RSS {peak_rss_mb():.0f} MB; "
         f"{'the paper settings' if args.paper else 'htamp config'}; stage settings "
         f"{settings or 'none'}; overrides: {' '.join(args.set + args.overrides) or 'none'}"
     )

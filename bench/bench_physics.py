@@ -32,13 +32,10 @@ from __future__ import annotations
 import argparse
 import functools
 import multiprocessing as mp
-import resource
 import statistics
 import time
 
-
-def _rss_mb() -> float:
-    return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0
+from htamp.tracking.provenance import peak_rss_mb
 
 
 def _timed(step, seconds: float, warmup: int = 5) -> tuple[int, float]:
@@ -127,7 +124,7 @@ def _row(kind: str, n: int, seconds: float, threads: int, effects: str = "") -> 
     from htamp.envs.vec_env import MotionVecEnv
 
     torch.set_num_threads(threads)
-    base = _rss_mb()
+    base = peak_rss_mb()
     sim = SimConfig(**{e: True for e in effects.split("+") if e})
     if kind.startswith("bare pybullet"):
         step, close = _bare_pybullet(wrench=kind.endswith("wrench"))
@@ -159,7 +156,7 @@ def _result(kind: str, n: int, calls: int, elapsed: float, base: float, effects:
         "n": n,
         "steps_per_s": calls / elapsed,
         "robot_steps_per_s": calls * n / elapsed,
-        "mem_mb": _rss_mb() - base,
+        "mem_mb": peak_rss_mb() - base,
         "calls": calls,
     }
 

@@ -21,7 +21,6 @@ from __future__ import annotations
 
 import argparse
 import json
-import resource
 import subprocess
 import sys
 import tempfile
@@ -37,6 +36,7 @@ from htamp.config.task import TaskConfig, UncertaintyConfig, UncertaintyKind
 from htamp.learn.dqn import QNetwork, greedy_actions
 from htamp.plan.size import model_size
 from htamp.task.solve import run_task_planning
+from htamp.tracking.provenance import peak_rss_mb
 
 SIZES = ["2x2x6", "3x2x6", "2x3x6", "3x3x6", "2x4x8", "3x3x12", "4x4x16"]
 COLUMNS = (
@@ -101,7 +101,7 @@ def one(size: str, kind: str, seed: int, overrides: list[str]) -> dict:
             ret("heuristic"),
             f"{m['task/dqn/success_rate']:.3f}",
             f"{1e3 * sorted(times)[len(times) // 2]:.3f}",
-            f"{resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024:.0f}",
+            f"{peak_rss_mb():.0f}",
             f"{wall:.0f}",
         ]
     }

@@ -1,8 +1,10 @@
-"""Where a run came from: the git commit of the htamp checkout, and the process that owns it."""
+"""Where a run came from: the git commit of the htamp checkout, and the process that owns it
+(and the most memory it has held)."""
 
 from __future__ import annotations
 
 import os
+import resource
 import socket
 import subprocess
 from functools import lru_cache
@@ -61,3 +63,8 @@ def owner_alive(tags: dict[str, str]) -> bool | None:
         return None
     started = process_start(int(tags["htamp.pid"]))
     return started is not None and started == tags.get("htamp.pid_start", started)
+
+
+def peak_rss_mb() -> float:
+    """This process's peak resident memory so far (MB; Linux reports ``ru_maxrss`` in KiB)."""
+    return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024

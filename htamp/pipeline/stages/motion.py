@@ -16,7 +16,6 @@ from __future__ import annotations
 
 import dataclasses
 import json
-import resource
 from typing import TYPE_CHECKING, Any
 
 from omegaconf import OmegaConf
@@ -27,6 +26,7 @@ from htamp.config.store import typed_group
 from htamp.learn.callback import CurriculumCallback
 from htamp.pipeline.context import StageContext, UserError
 from htamp.pipeline.results import MotionOutput
+from htamp.tracking.provenance import peak_rss_mb
 
 if TYPE_CHECKING:
     from htamp.learn.policy import MotionPolicy
@@ -215,9 +215,7 @@ def run_motion(ctx: StageContext) -> None:
         metrics.update(rep.prefixed(geometric))
     ctx.recorder.log_metrics(metrics, 0)
     # Apart from the evaluation's metrics: a reloaded policy's evaluation repeats them exactly.
-    ctx.recorder.log_metrics(
-        {rep.PEAK_RSS: resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024}, 0
-    )
+    ctx.recorder.log_metrics({rep.PEAK_RSS: peak_rss_mb()}, 0)
     figures = rep.write_figures(
         report,
         info.get("curves", {}),
