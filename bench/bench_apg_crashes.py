@@ -17,7 +17,6 @@ torque: each pattern is the sign of the mixer's column), next to the untrained o
 from __future__ import annotations
 
 import argparse
-import copy
 import math
 
 import torch
@@ -84,8 +83,9 @@ def main() -> None:
     loop = hover_loop(motion, robot, sim, [f"num_envs={args.robots}"], args.seed)
     actor = loop.learner.actor
     probe = loop.env.get_observations()["policy"].detach().clone()
-    untrained = copy.deepcopy(actor)
     patterns = rotor_patterns(robot, sim)
+    with torch.no_grad():
+        untrained = (actor(probe) @ patterns.T).mean(0).tolist()
     windows = 0
     for target in sorted(args.at):
         while windows < target:
@@ -93,18 +93,12 @@ def main() -> None:
             windows += 1
             if windows == 1:
                 with torch.no_grad():
-                    before = untrained(probe) @ patterns.T
-                    shift = actor(probe) @ patterns.T - before
-                print(
-                    "first step, mean output along "
-                    + ", ".join(
-                        f"{p} {b:+.4f} -> shift {s:+.4f}"
-                        for p, b, s in zip(
-                            PATTERNS, before.mean(0).tolist(), shift.mean(0).tolist(), strict=True
-                        )
-                    ),
-                    flush=True,
+                    after = (actor(probe) @ patterns.T).mean(0).tolist()
+                steps = (
+                    f"{p} {b:+.4f} -> shift {a - b:+.4f}"
+                    for p, b, a in zip(PATTERNS, untrained, after, strict=True)
                 )
+                print("first step, mean output along " + ", ".join(steps), flush=True)
         line = endings(actor, motion, robot, sim, args.fly, args.seed + 777)
         print(f"after {windows:4d} windows: {line}", flush=True)
 
