@@ -10,6 +10,10 @@ suction gripper:
 - :class:`Grip`: the reference creeps down to ``bottom``; the gripper engages as soon as
   the target object is within suction reach. Waiting ``timeout_s`` at the bottom without
   catching it is a pick failure.
+- :class:`Place`: the reference lowers the held object to ``goal``; the segment ends as
+  a settling :class:`Fly` does, or as soon as the object touches down on anything (a
+  robot that follows the reference a few millimetres low would otherwise set the object
+  on the table while still holding it, and drag it or tip over on it).
 - :class:`Release`: the gripper lets go, the reference holds for ``settle_s``.
 - :class:`Hold`: the reference holds for ``seconds``.
 """
@@ -51,6 +55,16 @@ class Grip:
 
 
 @dataclass
+class Place:
+    """Lower the held object to ``goal``; done there, or at its first touch-down."""
+
+    goal: np.ndarray
+    """(3,) lowest reference point (m)."""
+    speed: float
+    """Descent speed of the reference (m/s)."""
+
+
+@dataclass
 class Release:
     """Switch suction off, then hold."""
 
@@ -66,7 +80,7 @@ class Hold:
     """Duration (s)."""
 
 
-Segment = Fly | Grip | Release | Hold
+Segment = Fly | Grip | Place | Release | Hold
 """One part of a primitive."""
 
 
@@ -143,10 +157,14 @@ class PrimitiveRunner:
             self.ref_vel[:] = 0.0
             return
         seg, fl = self.primitive.segments[self.index], self.flight
-        if isinstance(seg, Fly):
+        if isinstance(seg, Fly | Place):
             there = self._advance(np.asarray(seg.goal, float), seg.speed)
             close = np.linalg.norm(pos - seg.goal) < fl.waypoint_tolerance
-            if there and close and (not seg.settle or np.linalg.norm(vel) < fl.settle_speed):
+            settled = (
+                np.linalg.norm(vel) < fl.settle_speed or isinstance(seg, Fly) and not seg.settle
+            )
+            touched = isinstance(seg, Place) and suction.set_down(robot)
+            if there and close and settled or touched:
                 self._next()
         elif isinstance(seg, Grip):
             if self._advance(np.asarray(seg.bottom, float), seg.speed):

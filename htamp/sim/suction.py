@@ -53,6 +53,15 @@ class SuctionGrippers:
                     best = (name, d)
         return best
 
+    def set_down(self, robot: int) -> bool:
+        """Whether the object robot ``robot`` holds touches anything (a table, another
+        object) after the last physics step; False with an empty hand."""
+        name = self._held[robot]
+        if name is None:
+            return False
+        obj = self.object_ids[name]
+        return bool(p.getContactPoints(bodyA=obj, physicsClientId=self.client))
+
     def engage(self, robot: int) -> str | None:
         """Switch suction on: grab the nearest free object within reach.
 

@@ -252,3 +252,16 @@ def test_the_airframes_latency_and_noise_act_between_the_controller_and_the_robo
     applied.clear()
     ex._control(w.state(), refs, vels)
     np.testing.assert_allclose(applied[0], hover)  # a new mission starts its queue at hover
+
+
+def test_a_drop_lets_go_where_the_object_touches_down(make_executor):
+    # The descent aims the object 6 cm into table_2's top, beyond the waypoint tolerance:
+    # the robot never reaches its goal, and lets go as the object touches the table.
+    ex = make_executor("paper_setting_a", flight=FlightConfig(drop_clearance=-0.06))
+    for names in (("pick", "pick"), ("move", "wait")):
+        ex.joint_step(actions(ex, *names))
+    step = ex.joint_step(actions(ex, "drop", "wait"))
+    assert ex.w.suction.held(0) is None and step.flags[0, DROPPED] and step.timed_out == []
+    table_2 = ex.w.scenario.tables[1]
+    assert abs(ex.w.object_position("r1")[2] - (table_2.height + 0.015)) < 0.002
+    assert step.collisions == [] and step.state.counts == ((2, 0), (1, 2))
