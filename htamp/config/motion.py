@@ -135,14 +135,20 @@ class RandomizationConfig:
     noise_scale: list[float] = field(default_factory=lambda: [1.0, 1.0])
     """Range of the factor on every standard deviation of ``sim.airframe``'s observation
     noise (which must be on for it to act)."""
+    payload_offset_m: list[float] = field(default_factory=lambda: [0.0, 0.0])
+    """Range of the payload's horizontal distance from the body centre (m), in a direction
+    drawn uniformly: its weight then twists the body, as an object gripped off-centre in a
+    mission does (a 5 g object 2 cm off needs 1 mN m). [0, 0]: every payload at the centre."""
     in_checks: bool = False
     """Whether the promotion checks' hovers fly robots drawn as training's are (the payload
-    aside), so that a stage hands on a policy that holds on the airframes it trained on."""
+    and its offset aside), so that a stage hands on a policy that holds on the airframes it
+    trained on."""
 
     NEUTRAL = {
         name: [1.0, 1.0] if name.endswith("_scale") else [0.0, 0.0]
         for name in ("payload_kg", "aero_scale", "mass_scale", "inertia_scale", "arm_scale")
         + ("thrust_scale", "torque_scale", "motor_time_constant", "latency_steps", "noise_scale")
+        + ("payload_offset_m",)
     }
     """The value of each range that draws nothing (every robot as configured)."""
 

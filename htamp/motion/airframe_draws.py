@@ -36,6 +36,7 @@ class AirframeDraws:
             "payload_kg": quads.set_payload,
             "aero_scale": quads.set_aero_scale,
             "motor_time_constant": quads.set_motor_time_constant,
+            "payload_offset_m": quads.set_payload_offset,
         }
         for factor in AIRFRAME_FACTORS:
             setters[f"{factor}_scale"] = functools.partial(quads.set_airframe_factor, factor)
@@ -51,6 +52,15 @@ class AirframeDraws:
             u = torch.rand(len(ids), generator=self._generator, device=ids.device)
             if name == "latency_steps":  # whole steps, both ends included
                 value = (low + (high - low + 1) * u).floor().clamp(max=high)
+            elif name == "payload_offset_m":  # a distance, then a direction
+                turn = (
+                    2.0
+                    * torch.pi
+                    * torch.rand(len(ids), generator=self._generator, device=ids.device)
+                )
+                value = (low + (high - low) * u)[:, None] * torch.stack(
+                    [turn.cos(), turn.sin()], -1
+                )
             else:
                 value = low + (high - low) * u
             self._setters[name](ids, value)

@@ -256,9 +256,8 @@ def _fly_hovers(
                 quads.set_payload(ids, kg)
         if randomize is not None:
             generator = torch.Generator().manual_seed(seed)
-            AirframeDraws(quads, task, randomize, generator, skip=("payload_kg",)).draw(
-                torch.arange(total)
-            )
+            payload = ("payload_kg", "payload_offset_m")  # the check's own, at the centre
+            AirframeDraws(quads, task, randomize, generator, skip=payload).draw(torch.arange(total))
         act = _actor(policy, quads, task)
         hold = max(1, round(cfg.hold_s / quads.params.control_dt))
         alive = np.ones(total, dtype=bool)

@@ -109,6 +109,9 @@ class TorchQuads:
         self._rpm = torch.full((params.num_rotors, num_robots), params.hover_rpm, **like)
         self.payload = torch.zeros(num_robots, **like)
         """(N,) extra mass held at the body centre (kg)."""
+        self.payload_offset: torch.Tensor | None = None
+        """(2, N) each payload's horizontal offset from the body centre in the body frame
+        (m; :meth:`set_payload_offset`), or None: every payload at the centre."""
         self._mixer_t = torch.as_tensor(params.physics_mixer.T.copy(), **like)
         drag = params.linear_drag
         self._linear_drag = None if drag is None else torch.as_tensor(drag, **like)
@@ -193,6 +196,16 @@ class TorchQuads:
         """Set the mass held at the body centre of robots ``ids`` (0 to release)."""
         self.payload = put_rows(self.payload, ids, mass)
 
+    def set_payload_offset(self, ids: torch.Tensor, offset: torch.Tensor) -> None:
+        """Hold robots ``ids``' payloads at the (n, 2) body-frame horizontal ``offset`` (m)
+        from the body centre: the payload's weight then acts there, a torque on the body
+        as an object gripped off-centre gives (its inertia is left out)."""
+        if self.payload_offset is None:
+            self.payload_offset = torch.zeros(
+                2, self.num_robots, device=self.device, dtype=self.dtype
+            )
+        self.payload_offset = put_rows(self.payload_offset.T, ids, offset.to(self.dtype)).T
+
     def set_aero_scale(self, ids: torch.Tensor, scale: torch.Tensor | float) -> None:
         """Scale the aerodynamic coefficients of robots ``ids`` (1 = the configured ones)."""
         self.aero_scale = put_rows(self.aero_scale, ids, scale)
@@ -265,7 +278,8 @@ class TorchQuads:
         inv_mass = 1.0 / (self.payload + self._mass)
         alpha: Any = p.motor_alpha if self.motor_alpha is None else self.motor_alpha
         lag = self.motor_alpha is not None or p.motor_alpha < 1.0
-        per_step = lag or p.loads_follow_state  # loads to recompute every physics step
+        # loads to recompute every physics step (an off-centre payload's torque follows the tilt)
+        per_step = lag or p.loads_follow_state or self.payload_offset is not None
         if not lag:
             rpm = cmd
         if not per_step:
@@ -287,7 +301,30 @@ class TorchQuads:
         wrench, force = self._rotor_loads(x, rpm)
         if self._wrench_factor is not None:
             wrench = wrench * self._wrench_factor
+        if self.payload_offset is not None:
+            wrench = wrench + self._payload_torque(x)
         return wrench, force
+
+    def _payload_torque(self, x: torch.Tensor) -> torch.Tensor:
+        """(4, N) the wrench of each payload's weight at its offset: no thrust, the body
+        torque r x (-m g u), u the world's up axis in the body frame (the third row of the
+        body-to-world rotation)."""
+        qx, qy, qz, qw = x[_QUAT]
+        ux, uy, uz = (
+            2.0 * (qx * qz - qw * qy),
+            2.0 * (qy * qz + qw * qx),
+            1.0 - 2.0 * (qx * qx + qy * qy),
+        )
+        rx, ry = self.payload_offset  # type: ignore[misc]
+        weight = self.payload * self.params.gravity
+        return torch.stack(
+            [
+                torch.zeros_like(weight),
+                -weight * ry * uz,
+                weight * rx * uz,
+                weight * (ry * ux - rx * uy),
+            ]
+        )
 
     def _rotor_loads(
         self, x: torch.Tensor, rpm: torch.Tensor
@@ -352,6 +389,7 @@ class TorchQuads:
             "x": self._x.clone(),
             "rpm": self._rpm.clone(),
             "payload": self.payload.clone(),
+            "payload_offset": None if self.payload_offset is None else self.payload_offset.clone(),
             "aero_scale": self.aero_scale.clone(),
             "airframe_factor": self.airframe_factor.clone(),
             "motor_alpha": None if self.motor_alpha is None else self.motor_alpha.clone(),
@@ -372,6 +410,8 @@ class TorchQuads:
             self._apply_factors(factored=bool((self.airframe_factor != 1.0).any()))
         if state.get("motor_alpha") is not None:
             self.motor_alpha = state["motor_alpha"].clone()
+        if state.get("payload_offset") is not None:
+            self.payload_offset = state["payload_offset"].clone()
 
     def state(self) -> QuadState:
         """Current state (views); ``angvel`` is rotated to the world frame."""

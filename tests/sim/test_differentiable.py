@@ -17,9 +17,9 @@ ALL_ON = dict(ground_effect=True, rotor_drag=True, downwash=True)
 
 
 def _quads(n: int, dtype: torch.dtype, seed: int = 0, device: str = "cpu", **sim) -> TorchQuads:
-    """``n`` robots near a table and each other, tilted, moving, some carrying a payload,
-    each with its own airframe factors and motor lag (drawn on the CPU, then placed on
-    ``device``)."""
+    """``n`` robots near a table and each other, tilted, moving, some carrying a payload
+    off-centre, each with its own airframe factors and motor lag (drawn on the CPU, then
+    placed on ``device``)."""
     params = QuadParams.from_config(RobotConfig(motor_time_constant=0.03), SimConfig(**sim))
     surfaces = table_surfaces([(0.0, 0.0, 0.5, 1.2, 0.4)])
     quads = TorchQuads(params, n, device, dtype, surfaces=surfaces, shared_airspace=True)
@@ -31,6 +31,8 @@ def _quads(n: int, dtype: torch.dtype, seed: int = 0, device: str = "cpu", **sim
     ids = torch.arange(n, device=device)
     quads.reset(ids, *(t.to(device, dtype) for t in (pos, quat, vel, angvel)))
     quads.set_payload(ids % 2 == 0, 0.005)
+    offset = 0.01 * torch.randn(n, 2, generator=g, dtype=dtype)
+    quads.set_payload_offset(ids, offset.to(device))
     quads.set_aero_scale(ids, torch.linspace(0.8, 1.2, n, dtype=dtype, device=device))
     for k, name in enumerate(AIRFRAME_FACTORS):
         quads.set_airframe_factor(name, ids, 0.9 + 0.05 * k + 0.02 * ids.to(dtype))
