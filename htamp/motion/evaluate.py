@@ -215,7 +215,8 @@ def evaluate_hovers(
     """:func:`evaluate_hover` once per payload, each group of ``episodes`` robots from the
     starts a world of its own would draw; the torch backend flies every group in one batch
     (a step of 2N robots costs about one of N) and, given ``randomize``, each robot on an
-    airframe drawn in its ranges (the payload's aside, drawn from ``seed``). A PyBullet
+    airframe drawn in its ranges (the payload's mass aside; its offset drawn too), drawn
+    from ``seed``. A PyBullet
     world carries one payload, so there each payload flies in a world of its own."""
     if backend == "pybullet" and randomize is not None:
         raise ValueError("drawn airframes fly on the torch backend only")
@@ -256,8 +257,9 @@ def _fly_hovers(
                 quads.set_payload(ids, kg)
         if randomize is not None:
             generator = torch.Generator().manual_seed(seed)
-            payload = ("payload_kg", "payload_offset_m")  # the check's own, at the centre
-            AirframeDraws(quads, task, randomize, generator, skip=payload).draw(torch.arange(total))
+            AirframeDraws(quads, task, randomize, generator, skip=("payload_kg",)).draw(
+                torch.arange(total)
+            )
         act = _actor(policy, quads, task)
         hold = max(1, round(cfg.hold_s / quads.params.control_dt))
         alive = np.ones(total, dtype=bool)

@@ -24,7 +24,7 @@ from htamp.config.curriculum import (
     CurriculumStage,
     PromotionMetric,
 )
-from htamp.config.motion import MotionAlgo, MotionConfig
+from htamp.config.motion import MotionAlgo, MotionConfig, RandomizationConfig
 from htamp.config.motion_env import MotionEnvConfig
 from htamp.config.robot import RobotConfig
 from htamp.config.sim import SimConfig
@@ -130,8 +130,16 @@ def _quick_hovers(policy, env, robot, sim, motion: MotionConfig, seed: int) -> l
         episodes=cfg.promotion_episodes,
         backend="torch",
         seed=seed,
-        randomize=motion.randomize if motion.randomize.in_checks else None,
+        randomize=_check_draws(motion.randomize),
     )
+
+
+def _check_draws(randomize: RandomizationConfig) -> RandomizationConfig | None:
+    """What the promotion checks draw: training's airframes with ``in_checks`` (each
+    check payload at the body centre, as the PyBullet evaluation holds it), else nothing."""
+    if not randomize.in_checks:
+        return None
+    return dataclasses.replace(randomize, payload_offset_m=[0.0, 0.0])
 
 
 def promotion_score(
