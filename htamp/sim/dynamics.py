@@ -15,11 +15,11 @@ Per physics step of length dt, for every robot (body frame b, world frame w):
    the exact rotation of the new angular velocity over dt, ``q <- q * exp(w_b dt / 2)``,
    renormalised.
 
-A payload held by suction adds its mass at the body centre (``payload`` below), which
-is how the PyBullet fixed constraint acts on the robot too. Domain randomisation sets
-each robot's own airframe (:meth:`TorchQuads.set_airframe_factor`,
-:meth:`TorchQuads.set_motor_time_constant`): factors on its mass, inertia, arm length,
-thrust and yaw-torque coefficients, and its motor lag.
+A payload held by suction adds its mass at the body centre (``payload`` below), as the
+PyBullet fixed constraint acts on the robot; held off it (``set_payload_offset``), its
+weight twists the body too. Domain randomisation sets each robot's own airframe
+(``set_airframe_factor``, ``set_motor_time_constant``): factors on its mass, inertia,
+arm length, thrust and yaw-torque coefficients, and its motor lag.
 
 Speed: the state is stored component-major, one contiguous (N,) row per coordinate, and
 the integrator is written out per component. On CPU an elementwise op on an (N,) row
@@ -37,7 +37,13 @@ import torch
 from htamp.sim.aero import body_force, ground_effect_gain, rotor_points
 from htamp.sim.backend import QuadState
 from htamp.sim.params import QuadParams, lag_weight
-from htamp.sim.rotations import body_z_components, quat_rotate, quat_rotate_inverse
+from htamp.sim.rotations import (
+    QUAT_RIGHT,
+    body_z_components,
+    quat_rotate,
+    quat_rotate_inverse,
+    world_up_components,
+)
 
 _POS, _QUAT, _VEL, _ANGVEL = slice(0, 3), slice(3, 7), slice(7, 10), slice(10, 13)
 
@@ -54,24 +60,6 @@ def put_rows(values: torch.Tensor, ids: Any, new: torch.Tensor | float) -> torch
     return values.index_put(
         (index,), torch.as_tensor(new, dtype=values.dtype, device=values.device)
     )
-
-
-# Rows of q * e_x, q * e_y, q * e_z (unit pure quaternions) as a linear map of q (x, y, z, w):
-# q * e_x = (w, z, -y, -x), q * e_y = (-z, w, x, -y), q * e_z = (y, -x, w, -z).
-_QUAT_RIGHT = [
-    [0, 0, 0, 1],
-    [0, 0, 1, 0],
-    [0, -1, 0, 0],
-    [-1, 0, 0, 0],
-    [0, 0, -1, 0],
-    [0, 0, 0, 1],
-    [1, 0, 0, 0],
-    [0, -1, 0, 0],
-    [0, 1, 0, 0],
-    [-1, 0, 0, 0],
-    [0, 0, 0, 1],
-    [0, 0, -1, 0],
-]
 
 
 class TorchQuads:
@@ -109,9 +97,9 @@ class TorchQuads:
         self._rpm = torch.full((params.num_rotors, num_robots), params.hover_rpm, **like)
         self.payload = torch.zeros(num_robots, **like)
         """(N,) extra mass held at the body centre (kg)."""
-        self.payload_offset: torch.Tensor | None = None
-        """(2, N) each payload's horizontal offset from the body centre in the body frame
-        (m; :meth:`set_payload_offset`), or None: every payload at the centre."""
+        self.payload_offset = torch.zeros(num_robots, 2, **like)
+        """(N, 2) each payload's horizontal offset from the body centre, body frame (m)."""
+        self._offcentre = False
         self._mixer_t = torch.as_tensor(params.physics_mixer.T.copy(), **like)
         drag = params.linear_drag
         self._linear_drag = None if drag is None else torch.as_tensor(drag, **like)
@@ -140,7 +128,7 @@ class TorchQuads:
         self._apply_factors(factored=False)
         self._next = torch.tensor([1, 2, 0], device=self.device)
         self._prev = torch.tensor([2, 0, 1], device=self.device)
-        self._quat_right = torch.as_tensor(_QUAT_RIGHT, **like)
+        self._quat_right = torch.as_tensor(QUAT_RIGHT, **like)
         self._gravity_dt = torch.tensor([[0.0], [0.0], [params.gravity * dt]], **like)
         self._tiny = torch.finfo(dtype).tiny
         self._advance = torch.compile(self._advance_eager, dynamic=False) if compile else None
@@ -197,14 +185,10 @@ class TorchQuads:
         self.payload = put_rows(self.payload, ids, mass)
 
     def set_payload_offset(self, ids: torch.Tensor, offset: torch.Tensor) -> None:
-        """Hold robots ``ids``' payloads at the (n, 2) body-frame horizontal ``offset`` (m)
-        from the body centre: the payload's weight then acts there, a torque on the body
-        as an object gripped off-centre gives (its inertia is left out)."""
-        if self.payload_offset is None:
-            self.payload_offset = torch.zeros(
-                2, self.num_robots, device=self.device, dtype=self.dtype
-            )
-        self.payload_offset = put_rows(self.payload_offset.T, ids, offset.to(self.dtype)).T
+        """Hold robots ``ids``' payloads at the (n, 2) body-frame horizontal ``offset`` (m):
+        their weight then twists the body, as an object gripped off-centre does."""
+        self.payload_offset = put_rows(self.payload_offset, ids, offset)
+        self._offcentre = True
 
     def set_aero_scale(self, ids: torch.Tensor, scale: torch.Tensor | float) -> None:
         """Scale the aerodynamic coefficients of robots ``ids`` (1 = the configured ones)."""
@@ -279,7 +263,7 @@ class TorchQuads:
         alpha: Any = p.motor_alpha if self.motor_alpha is None else self.motor_alpha
         lag = self.motor_alpha is not None or p.motor_alpha < 1.0
         # loads to recompute every physics step (an off-centre payload's torque follows the tilt)
-        per_step = lag or p.loads_follow_state or self.payload_offset is not None
+        per_step = lag or p.loads_follow_state or self._offcentre
         if not lag:
             rpm = cmd
         if not per_step:
@@ -301,29 +285,18 @@ class TorchQuads:
         wrench, force = self._rotor_loads(x, rpm)
         if self._wrench_factor is not None:
             wrench = wrench * self._wrench_factor
-        if self.payload_offset is not None:
+        if self._offcentre:
             wrench = wrench + self._payload_torque(x)
         return wrench, force
 
     def _payload_torque(self, x: torch.Tensor) -> torch.Tensor:
-        """(4, N) the wrench of each payload's weight at its offset: no thrust, the body
-        torque r x (-m g u), u the world's up axis in the body frame (the third row of the
-        body-to-world rotation)."""
-        qx, qy, qz, qw = x[_QUAT]
-        ux, uy, uz = (
-            2.0 * (qx * qz - qw * qy),
-            2.0 * (qy * qz + qw * qx),
-            1.0 - 2.0 * (qx * qx + qy * qy),
-        )
-        rx, ry = self.payload_offset  # type: ignore[misc]
-        weight = self.payload * self.params.gravity
+        """(4, N) the wrench of each payload's weight at its offset r: no thrust, the body
+        torque r x (-m g u), u the world's up axis in the body frame."""
+        ux, uy, uz = world_up_components(x[_QUAT].unbind(0))
+        rx, ry = self.payload_offset.T
+        w = self.payload * self.params.gravity
         return torch.stack(
-            [
-                torch.zeros_like(weight),
-                -weight * ry * uz,
-                weight * rx * uz,
-                weight * (ry * ux - rx * uy),
-            ]
+            [torch.zeros_like(w), -w * ry * uz, w * rx * uz, w * (ry * ux - rx * uy)]
         )
 
     def _rotor_loads(
@@ -389,7 +362,7 @@ class TorchQuads:
             "x": self._x.clone(),
             "rpm": self._rpm.clone(),
             "payload": self.payload.clone(),
-            "payload_offset": None if self.payload_offset is None else self.payload_offset.clone(),
+            "payload_offset": self.payload_offset.clone(),
             "aero_scale": self.aero_scale.clone(),
             "airframe_factor": self.airframe_factor.clone(),
             "motor_alpha": None if self.motor_alpha is None else self.motor_alpha.clone(),
@@ -410,8 +383,9 @@ class TorchQuads:
             self._apply_factors(factored=bool((self.airframe_factor != 1.0).any()))
         if state.get("motor_alpha") is not None:
             self.motor_alpha = state["motor_alpha"].clone()
-        if state.get("payload_offset") is not None:
+        if "payload_offset" in state:  # checkpoints before off-centre payloads have none
             self.payload_offset = state["payload_offset"].clone()
+            self._offcentre = bool(self.payload_offset.any())
 
     def state(self) -> QuadState:
         """Current state (views); ``angvel`` is rotated to the world frame."""

@@ -217,3 +217,29 @@ _PI, _TWO_PI = math.pi, 2.0 * math.pi
 def wrap_angle(a: Array) -> Array:
     """Angles wrapped to [-pi, pi)."""
     return (a + _PI) % _TWO_PI - _PI
+
+
+# Rows of q * e_x, q * e_y, q * e_z (unit pure quaternions) as a linear map of q (x, y, z, w):
+# q * e_x = (w, z, -y, -x), q * e_y = (-z, w, x, -y), q * e_z = (y, -x, w, -z).
+QUAT_RIGHT = [
+    [0, 0, 0, 1],
+    [0, 0, 1, 0],
+    [0, -1, 0, 0],
+    [-1, 0, 0, 0],
+    [0, 0, -1, 0],
+    [0, 0, 0, 1],
+    [1, 0, 0, 0],
+    [0, -1, 0, 0],
+    [0, 1, 0, 0],
+    [-1, 0, 0, 0],
+    [0, 0, 0, 1],
+    [0, 0, -1, 0],
+]
+"""The right multiplications by the unit pure quaternions, stacked (12, 4)."""
+
+
+def world_up_components(quat: Components) -> tuple:
+    """The world's up axis in the body frame (the third row of the body-to-world rotation)
+    from quaternion components (x, y, z, w)."""
+    x, y, z, w = quat
+    return 2.0 * (x * z - w * y), 2.0 * (y * z + w * x), 1.0 - 2.0 * (x * x + y * y)

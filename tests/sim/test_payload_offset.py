@@ -55,7 +55,7 @@ def test_training_draws_payload_offsets_in_range_in_every_direction() -> None:
     randomize = RandomizationConfig(payload_kg=[0.004, 0.006], payload_offset_m=[0.01, 0.02])
     TrainingEnv(base, ShapingConfig(), randomize, seed=0)
     offset = base.quads.payload_offset
-    distance, heading = offset.norm(dim=0), torch.atan2(offset[1], offset[0])
+    distance, heading = offset.norm(dim=1), torch.atan2(offset[:, 1], offset[:, 0])
     assert distance.min() >= 0.01 - 1e-7 and distance.max() <= 0.02 + 1e-7
     assert torch.histc(heading, bins=4, min=-math.pi, max=math.pi).min() > 40  # every quadrant
     again = MotionVecEnv(256, stage_env_config(MotionEnvConfig(), "htamp/QuadHover-v0"), seed=1)
