@@ -1,7 +1,8 @@
-"""Robots on drawn airframes: each robot's payload, aerodynamic factor, airframe factors,
-motor lag, latency and noise factor drawn uniformly in ``motion.randomize``'s ranges (the
-torch backend), for training (:class:`~htamp.motion.training_env.TrainingEnv`) and for the
-promotion checks that fly what training flies (``motion.randomize.in_checks``)."""
+"""Robots on drawn airframes: each robot's payload and its offset, aerodynamic factor,
+airframe factors, motor lag, latency and noise factor drawn uniformly in
+``motion.randomize``'s ranges (the torch backend), for training
+(:class:`~htamp.motion.training_env.TrainingEnv`) and for the promotion checks that fly
+what training flies (``motion.randomize.in_checks``)."""
 
 from __future__ import annotations
 
@@ -53,13 +54,10 @@ class AirframeDraws:
             if name == "latency_steps":  # whole steps, both ends included
                 value = (low + (high - low + 1) * u).floor().clamp(max=high)
             elif name == "payload_offset_m":  # a distance, then a direction
-                turn = (
-                    2.0
-                    * torch.pi
-                    * torch.rand(len(ids), generator=self._generator, device=ids.device)
-                )
-                value = (low + (high - low) * u)[:, None] * torch.stack(
-                    [turn.cos(), turn.sin()], -1
+                turn = torch.rand(len(ids), generator=self._generator, device=ids.device)
+                turn = 2.0 * torch.pi * turn
+                value = (
+                    torch.stack([turn.cos(), turn.sin()], -1) * (low + (high - low) * u)[:, None]
                 )
             else:
                 value = low + (high - low) * u

@@ -215,9 +215,8 @@ def evaluate_hovers(
     """:func:`evaluate_hover` once per payload, each group of ``episodes`` robots from the
     starts a world of its own would draw; the torch backend flies every group in one batch
     (a step of 2N robots costs about one of N) and, given ``randomize``, each robot on an
-    airframe drawn in its ranges (the payload's mass aside; its offset drawn too), drawn
-    from ``seed``. A PyBullet
-    world carries one payload, so there each payload flies in a world of its own."""
+    airframe drawn in its ranges from ``seed`` (the payload's mass aside; its offset too).
+    A PyBullet world carries one payload, so there each payload flies in a world of its own."""
     if backend == "pybullet" and randomize is not None:
         raise ValueError("drawn airframes fly on the torch backend only")
     worlds = [payloads] if backend == "torch" else [[kg] for kg in payloads]

@@ -71,8 +71,8 @@ def randomisation_problem(randomize: RandomizationConfig, backend: str) -> str |
 class TrainingEnv(VecEnvWrapper):
     """A MotionVecEnv as training sees it: the :class:`~htamp.config.motion.ShapingConfig`
     penalties subtracted from the reward (not on crash steps), and, on the torch backend,
-    every robot flying the payload, aerodynamic factor, airframe factors, motor lag,
-    latency and noise factor drawn in ``randomize``'s ranges, redrawn whenever its
+    every robot flying the payload (and its offset), aerodynamic factor, airframe factors,
+    motor lag, latency and noise factor drawn in ``randomize``'s ranges, redrawn whenever its
     episode ends (after its reset)."""
 
     def __init__(
