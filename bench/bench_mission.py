@@ -133,6 +133,9 @@ def main() -> None:
     parser.add_argument("--out", type=Path, default=None, help="keep the run directories here")
     parser.add_argument("overrides", nargs="*", help="htamp overrides, e.g. mission.trim.gain=0")
     args = parser.parse_args()
+    # overrides written after --scenarios land in its list: a scenario name has no "="
+    args.overrides += [s for s in args.scenarios if "=" in s]
+    args.scenarios = [s for s in args.scenarios if "=" not in s] or parser.get_default("scenarios")
     with tempfile.TemporaryDirectory() as tmp:
         out = args.out or Path(tmp)
         rows = [
