@@ -16,6 +16,7 @@ from __future__ import annotations
 
 import argparse
 import dataclasses
+from pathlib import Path
 
 import torch
 from table import composed_config, motion_groups, print_table
@@ -41,7 +42,7 @@ def main() -> None:
     rows = []
     for path in args.policy:
         policy = load_policy(path)
-        row: list[object] = [path.split("/")[-1]]
+        row: list[object] = [Path(path).name]
         for offset in args.offsets:
             draws = RandomizationConfig(payload_kg=[0.0, 0.0], payload_offset_m=[offset, offset])
             result = evaluate_hovers(
