@@ -6,14 +6,13 @@ suction gripper:
 
 - :class:`Fly`: the reference travels in a straight line to ``goal`` at ``speed``; the
   segment ends when the robot is within the waypoint tolerance of the goal (and slower
-  than the settle speed when ``settle``).
+  than the settle speed when ``settle``), or, ``until_set_down``, as soon as the object
+  it holds touches down on anything (a drop's last descent: a robot that follows the
+  reference a few millimetres low would otherwise set the object on the table while
+  still holding it, and drag it or tip over on it).
 - :class:`Grip`: the reference creeps down to ``bottom``; the gripper engages as soon as
   the target object is within suction reach. Waiting ``timeout_s`` at the bottom without
   catching it is a pick failure.
-- :class:`Place`: the reference lowers the held object to ``goal``; the segment ends as
-  a settling :class:`Fly` does, or as soon as the object touches down on anything (a
-  robot that follows the reference a few millimetres low would otherwise set the object
-  on the table while still holding it, and drag it or tip over on it).
 - :class:`Release`: the gripper lets go, the reference holds for ``settle_s``.
 - :class:`Hold`: the reference holds for ``seconds``.
 """
@@ -38,6 +37,8 @@ class Fly:
     """Reference speed (m/s)."""
     settle: bool = True
     """Also wait until the robot is nearly at rest there."""
+    until_set_down: bool = False
+    """Also end as soon as the held object touches down (the gripper lets go next)."""
 
 
 @dataclass
@@ -52,16 +53,6 @@ class Grip:
     """Descent speed of the reference (m/s)."""
     timeout_s: float
     """Time at the bottom before giving up (s)."""
-
-
-@dataclass
-class Place:
-    """Lower the held object to ``goal``; done there, or at its first touch-down."""
-
-    goal: np.ndarray
-    """(3,) lowest reference point (m)."""
-    speed: float
-    """Descent speed of the reference (m/s)."""
 
 
 @dataclass
@@ -80,7 +71,7 @@ class Hold:
     """Duration (s)."""
 
 
-Segment = Fly | Grip | Place | Release | Hold
+Segment = Fly | Grip | Release | Hold
 """One part of a primitive."""
 
 
@@ -157,14 +148,11 @@ class PrimitiveRunner:
             self.ref_vel[:] = 0.0
             return
         seg, fl = self.primitive.segments[self.index], self.flight
-        if isinstance(seg, Fly | Place):
+        if isinstance(seg, Fly):
             there = self._advance(np.asarray(seg.goal, float), seg.speed)
             close = np.linalg.norm(pos - seg.goal) < fl.waypoint_tolerance
-            settled = (
-                np.linalg.norm(vel) < fl.settle_speed or isinstance(seg, Fly) and not seg.settle
-            )
-            touched = isinstance(seg, Place) and suction.set_down(robot)
-            if there and close and settled or touched:
+            settled = not seg.settle or np.linalg.norm(vel) < fl.settle_speed
+            if there and close and settled or seg.until_set_down and suction.set_down(robot):
                 self._next()
         elif isinstance(seg, Grip):
             if self._advance(np.asarray(seg.bottom, float), seg.speed):

@@ -20,7 +20,7 @@ import numpy as np
 from scipy.optimize import linear_sum_assignment
 
 from htamp.config.mission import DropSlotRule, MissionConfig
-from htamp.mission.primitives import Fly, Grip, Hold, Place, Primitive, Release, Segment
+from htamp.mission.primitives import Fly, Grip, Hold, Primitive, Release, Segment
 from htamp.mission.world import Placement, nearest_table, object_bottom, slot_positions
 from htamp.sim.warehouse import Warehouse
 
@@ -193,7 +193,7 @@ class PrimitivePlanner:
             self._climb(ref)
             + self._descend(goal)
             + [
-                Place(goal, fl.approach_speed),
+                Fly(goal, fl.approach_speed, settle=True, until_set_down=True),
                 Release(fl.release_settle_s),
                 Fly(self._cruise(goal), fl.vertical_speed, settle=True),
             ]

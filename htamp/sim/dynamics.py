@@ -262,18 +262,19 @@ class TorchQuads:
         inv_mass = 1.0 / (self.payload + self._mass)
         alpha: Any = p.motor_alpha if self.motor_alpha is None else self.motor_alpha
         lag = self.motor_alpha is not None or p.motor_alpha < 1.0
-        # loads to recompute every physics step (an off-centre payload's torque follows the tilt)
-        per_step = lag or p.loads_follow_state or self._offcentre
+        per_step = lag or p.loads_follow_state  # loads to recompute every physics step
         if not lag:
             rpm = cmd
         if not per_step:
-            loads = self._loads(x, rpm)
+            wrench, force = self._loads(x, rpm)
         for _ in range(p.substeps):
             if lag:
                 rpm = rpm + alpha * (cmd - rpm)
             if per_step:
-                loads = self._loads(x, rpm)
-            x = self._substep(x, *loads, inv_mass, p.physics_dt)
+                wrench, force = self._loads(x, rpm)
+            # an off-centre payload's torque follows the tilt: every physics step, alone
+            pull = wrench + self._payload_torque(x) if self._offcentre else wrench
+            x = self._substep(x, pull, force, inv_mass, p.physics_dt)
         return x, rpm
 
     def _loads(
@@ -285,8 +286,6 @@ class TorchQuads:
         wrench, force = self._rotor_loads(x, rpm)
         if self._wrench_factor is not None:
             wrench = wrench * self._wrench_factor
-        if self._offcentre:
-            wrench = wrench + self._payload_torque(x)
         return wrench, force
 
     def _payload_torque(self, x: torch.Tensor) -> torch.Tensor:
